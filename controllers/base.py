@@ -1,0 +1,52 @@
+"""Controller and monitor interfaces (conventions: Parts / Controllers and observers).
+
+A controller sees only the measurement ``y`` and the reference ``r`` (``r[k]`` is the k-th
+derivative of the reference), never the plant's state. Its own states (observers, adaptive gains)
+are integrated inside ``__call__`` at the control period; each controller documents its scheme.
+"""
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import numpy as np
+
+
+class Controller(ABC):
+    """``u = controller(t, y, r)`` at every sample; ``signals()`` reports what the book plots."""
+
+    #: names of the inputs the controller produces, in the plant's order
+    output_names: tuple[str, ...] = ()
+    #: SI units of the entries of :meth:`signals`
+    signal_units: dict[str, str] = {}
+
+    @abstractmethod
+    def reset(self, t0: float, y0: np.ndarray, r0: np.ndarray) -> None:
+        """Initialise internal states from the first measurement and reference."""
+
+    @abstractmethod
+    def __call__(self, t: float, y: np.ndarray, r: np.ndarray) -> np.ndarray:
+        """The input to hold over the next control period."""
+
+    def signals(self) -> dict[str, float | np.ndarray]:
+        """Internal signals at the last sample (sliding surfaces, estimates, gains)."""
+        return {}
+
+
+class Monitor(ABC):
+    """An observer or fault detector beside the controller: reads ``(t, y, u)``, outputs signals
+    only (residuals, estimates, alarms), never inputs."""
+
+    name: str = "monitor"
+    signal_units: dict[str, str] = {}
+
+    @abstractmethod
+    def reset(self, t0: float, y0: np.ndarray) -> None:
+        """Initialise from the first measurement."""
+
+    @abstractmethod
+    def __call__(self, t: float, y: np.ndarray, u: np.ndarray) -> None:
+        """Update with the sample at ``t`` and the input held after it."""
+
+    @abstractmethod
+    def signals(self) -> dict[str, float | np.ndarray]:
+        """Signals at the last sample."""

@@ -1,0 +1,49 @@
+"""Baseline: computed-torque (inverse dynamics) control on a nominal rigid-body model.
+
+    u = M0(q) (q̈d - kd ė - kp e) + n0(q, q̇),   e = q - qd
+
+so that, when the nominal model is exact, ë + kd ė + kp e = 0. No internal states.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from .base import Controller
+
+
+@dataclass(frozen=True)
+class ComputedTorqueGains:
+    kp: float = field(default=100.0, metadata={"doc": "position gain (1/s^2)", "minimum": 0.0})
+    kd: float = field(default=20.0, metadata={"doc": "velocity gain (1/s)", "minimum": 0.0})
+
+
+class ComputedTorque(Controller):
+    """Inverse-dynamics tracking of ``r = [qd, qd_dot, qd_ddot]``."""
+
+    signal_units = {"e": "rad", "e_dot": "rad/s"}
+
+    def __init__(self, M: Callable[[np.ndarray], np.ndarray],
+                 bias: Callable[[np.ndarray, np.ndarray], np.ndarray],
+                 q_index: np.ndarray, v_index: np.ndarray, gains: ComputedTorqueGains) -> None:
+        self.M, self.bias = M, bias
+        self.q_index, self.v_index = np.asarray(q_index), np.asarray(v_index)
+        self.gains = gains
+        n = len(self.q_index)
+        self._e, self._ed = np.zeros(n), np.zeros(n)
+
+    def reset(self, t0: float, y0: np.ndarray, r0: np.ndarray) -> None:
+        self._e[:] = 0.0
+        self._ed[:] = 0.0
+
+    def __call__(self, t: float, y: np.ndarray, r: np.ndarray) -> np.ndarray:
+        q, v = y[self.q_index], y[self.v_index]
+        self._e = q - r[0]
+        self._ed = v - r[1]
+        g = self.gains
+        return self.M(q) @ (r[2] - g.kd * self._ed - g.kp * self._e) + self.bias(q, v)
+
+    def signals(self) -> dict[str, np.ndarray]:
+        return {"e": self._e, "e_dot": self._ed}

@@ -1,0 +1,120 @@
+"""The claims ledger: what the book says, what the testbed measures, and whether they agree.
+
+A chapter module registers :class:`Claim` objects. ``reproduce`` runs every scenario the claims
+need (each once), evaluates each check on the runs, draws the figures and writes ``report.md``.
+A claim that fails is reported as ``not reproduced``; nothing is hidden.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from .errors import ScenarioError
+from .loop import simulate
+from .run import Run
+from .scenario import Scenario, registry
+
+REPRODUCED, NOT_REPRODUCED, RECONSTRUCTED = "reproduced", "not reproduced", "reconstructed"
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What a check measured (as text, with units) and whether the claim holds."""
+
+    measured: str
+    holds: bool
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One statement of the book (or of the spec's reconstruction) checked on runs.
+
+    ``runs`` maps a key to the scenario whose run the check reads; ``reconstructed`` marks a
+    claim about a design the spec had to rebuild (it is never called reproduced).
+    """
+
+    id: str
+    text: str
+    book_value: str | None
+    runs: tuple[tuple[str, Scenario], ...]
+    check: Callable[[dict[str, Run]], Outcome]
+    figure: Callable[[dict[str, Run], Path], Path] | None = None
+    reconstructed: bool = False
+
+    def status(self, outcome: Outcome) -> str:
+        if not outcome.holds:
+            return NOT_REPRODUCED
+        return RECONSTRUCTED if self.reconstructed else REPRODUCED
+
+
+@dataclass(frozen=True)
+class ClaimResult:
+    claim: Claim
+    outcome: Outcome
+    status: str
+    figure: Path | None
+
+
+_LEDGER: dict[str, list[Claim]] = {}
+
+
+def declare(chapter: str, claim: Claim) -> Claim:
+    claims = _LEDGER.setdefault(chapter, [])
+    if any(c.id == claim.id for c in claims):
+        raise ScenarioError(f"claim '{claim.id}' declared twice in chapter {chapter}")
+    claims.append(claim)
+    return claim
+
+
+def chapters() -> list[str]:
+    registry()  # imports every chapter module, which declares its claims
+    return sorted(_LEDGER)
+
+
+def claims_of(chapter: str) -> list[Claim]:
+    if chapter not in chapters():
+        raise ScenarioError(f"no claims for chapter '{chapter}'", chapters() + ["all"])
+    return list(_LEDGER[chapter])
+
+
+def evaluate(chapter: str, out_dir: str | Path,
+             on_run: Callable[[str, int, int], None] | None = None) -> list[ClaimResult]:
+    """Run what the chapter's claims need (each distinct scenario once) and check them."""
+    out = Path(out_dir)
+    claims = claims_of(chapter)
+    needed = list(dict.fromkeys(sc for c in claims for _, sc in c.runs))
+    cache: dict[Scenario, Run] = {}
+    for i, sc in enumerate(needed):
+        if on_run is not None:
+            on_run(f"{sc.name} {dict(sc.overrides)}", i, len(needed))
+        cache[sc] = simulate(sc, raise_on_divergence=False)
+    results = []
+    for c in claims:
+        runs = {key: cache[sc] for key, sc in c.runs}
+        outcome = c.check(runs)
+        fig = c.figure(runs, out / f"{c.id}.png") if c.figure is not None else None
+        results.append(ClaimResult(c, outcome, c.status(outcome), fig))
+    return results
+
+
+def _cell(text: str | None) -> str:
+    return (text or "-").replace("|", "\\|").replace("\n", " ")
+
+
+def write_report(chapter: str, results: list[ClaimResult], out_dir: str | Path) -> Path:
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    counts = {s: sum(r.status == s for r in results)
+              for s in (REPRODUCED, RECONSTRUCTED, NOT_REPRODUCED)}
+    lines = [f"# Chapter {chapter}: claims ledger", "",
+             ", ".join(f"{n} {s}" for s, n in counts.items()), "",
+             "| claim | book value | measured | status | figure |",
+             "|---|---|---|---|---|"]
+    for r in results:
+        fig = f"![{r.claim.id}]({r.figure.name})" if r.figure else "-"
+        lines.append(f"| **{r.claim.id}**: {_cell(r.claim.text)} | {_cell(r.claim.book_value)} "
+                     f"| {_cell(r.outcome.measured)} | {r.status} | {fig} |")
+    path = out / "report.md"
+    path.write_text("\n".join(lines) + "\n")
+    return path

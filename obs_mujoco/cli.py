@@ -1,0 +1,191 @@
+"""The ``obs-mujoco`` command line (typer + rich).
+
+Exit codes: 0 success, 1 a run diverged (its partial run is saved), 2 bad input (unknown
+scenario, controller, setting or value; the valid names are listed).
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Optional
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.table import Table
+from typer.core import TyperGroup
+
+from .claims import chapters, evaluate, write_report
+from .errors import ObsMujocoError, ScenarioError
+from .figures import plot_overlay
+from .metrics import run_metrics
+from .outputs import run_to_dir
+from .scenario import Scenario, get, registry
+
+DEFAULT_SCENARIO = "demo.pendulum.mujoco"
+console = Console(stderr=True)
+_out = Console(width=max(Console().width, 140))
+
+
+class _Group(TyperGroup):
+    """Lists the valid command names when a command is mistyped."""
+
+    def resolve_command(self, ctx, args):  # type: ignore[no-untyped-def]
+        name = args[0] if args else None
+        if name and not name.startswith("-") and self.get_command(ctx, name) is None:
+            ctx.fail(f"no command '{name}'; valid: {', '.join(self.list_commands(ctx))}")
+        return super().resolve_command(ctx, args)
+
+
+app = typer.Typer(cls=_Group, add_completion=False, no_args_is_help=True,
+                  help="Observer-based controllers of the book on ODE and MuJoCo plants.")
+
+
+def _fail(exc: ObsMujocoError, code: int = 2) -> None:
+    console.print(f"[red]error:[/red] {exc}")
+    raise typer.Exit(code)
+
+
+def _parse_sets(sets: list[str]) -> dict[str, str]:
+    out = {}
+    for item in sets:
+        key, eq, value = item.partition("=")
+        if not eq or not key:
+            raise ScenarioError(f"--set expects key=value, got '{item}'")
+        out[key.strip()] = value.strip()
+    return out
+
+
+def _make(name: str, controller: str | None, sets: list[str], duration: float | None) -> Scenario:
+    settings = _parse_sets(sets)
+    if duration is not None:
+        settings["duration"] = str(duration)
+    return Scenario.make(name, controller, settings)
+
+
+def _progress() -> Progress:
+    return Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.percentage:>3.0f}%"),
+                    TimeElapsedColumn(), console=console, transient=True)
+
+
+@app.command("list")
+def list_cmd() -> None:
+    """List scenarios and their controllers, one line each."""
+    table = Table("scenario", "chapter", "controllers (default first)", "description")
+    for name, d in registry().items():
+        ctrls = [d.default_controller] + [c.name for c in d.controllers
+                                          if c.name != d.default_controller]
+        table.add_row(name, d.chapter, ", ".join(ctrls), d.doc)
+    _out.print(table)
+
+
+@app.command()
+def run(scenario: str = typer.Argument(DEFAULT_SCENARIO, help="scenario name (obs-mujoco list)"),
+        controller: Optional[str] = typer.Option(None, help="controller name"),
+        set_: list[str] = typer.Option([], "--set", help="key=value, any scenario or "
+                                       "controller setting (repeatable)"),
+        duration: Optional[float] = typer.Option(None, help="horizon in s"),
+        out: Optional[Path] = typer.Option(None, help="output directory (runs/<scenario>)"),
+        no_record: bool = typer.Option(False, "--no-record", help="skip the .rrd recording"),
+        json_: bool = typer.Option(False, "--json", help="print run.json to stdout")) -> None:
+    """Run one scenario and write run.npz, run.json, run.rrd and run.png."""
+    try:
+        sc = _make(scenario, controller, set_, duration)
+        out_dir = out or Path("runs") / sc.name
+        with _progress() as prog:
+            task = prog.add_task(f"{sc.name} / {sc.controller}", total=1.0)
+            r = run_to_dir(sc, out_dir, record=not no_record,
+                           progress=lambda f: prog.update(task, completed=f))
+    except ObsMujocoError as exc:
+        _fail(exc)
+    if json_:
+        print((out_dir / "run.json").read_text())
+    if r.diverged_at is not None:
+        console.print(f"[red]diverged:[/red] {r.meta['divergence']}; partial run in {out_dir}")
+        raise typer.Exit(1)
+    console.print(f"wrote {out_dir}/ (run.npz, run.json, run.png"
+                  f"{'' if no_record else ', run.rrd'})")
+
+
+@app.command()
+def compare(scenario: str = typer.Argument(..., help="scenario name"),
+            controllers: str = typer.Option("", help="comma-separated controllers (default: all)"),
+            set_: list[str] = typer.Option([], "--set", help="key=value scenario setting"),
+            duration: Optional[float] = typer.Option(None, help="horizon in s"),
+            out: Optional[Path] = typer.Option(None, help="output directory"),
+            no_record: bool = typer.Option(False, "--no-record")) -> None:
+    """Run several controllers on one scenario; print a metrics table, write an overlay PNG."""
+    try:
+        defn = get(scenario)
+        names = [c for c in controllers.split(",") if c] or [c.name for c in defn.controllers]
+        for n in names:
+            defn.controller(n)
+        out_dir = out or Path("runs") / f"compare-{scenario}"
+        runs = {}
+        with _progress() as prog:
+            for n in names:
+                task = prog.add_task(n, total=1.0)
+                sets = _parse_sets(set_)
+                valid = defn.all_settings(n)
+                own = {k: v for k, v in sets.items() if k in valid}
+                unknown = set(sets) - set().union(*(defn.all_settings(c) for c in names))
+                if unknown:
+                    raise ScenarioError(f"unknown setting '{sorted(unknown)[0]}' for "
+                                        f"scenario '{scenario}'", sorted(valid))
+                if duration is not None:
+                    own["duration"] = str(duration)
+                runs[n] = run_to_dir(Scenario.make(scenario, n, own), out_dir / n,
+                                     record=not no_record,
+                                     progress=lambda f, t=task: prog.update(t, completed=f))
+    except ObsMujocoError as exc:
+        _fail(exc)
+    table = Table("controller", "tracked", "IAE", "RMS", "max |e|", "final |e|", "energy",
+                  "peak |u|", "TV(u)", "diverged at", title=f"{scenario}")
+    for n, r in runs.items():
+        m = run_metrics(r)
+        inp = m.get("input", {})
+        for key, v in m.items():
+            if key == "input":
+                continue
+            table.add_row(n, key, f"{v['iae']:.3g}", f"{v['rms']:.3g}", f"{v['max']:.3g}",
+                          f"{v['final']:.3g}", f"{inp.get('energy', 0):.3g}",
+                          f"{inp.get('peak', 0):.3g}", f"{inp.get('total_variation', 0):.3g}",
+                          "-" if r.diverged_at is None else f"{r.diverged_at:.4g} s")
+    _out.print(table)
+    first = next(iter(runs.values()))
+    paths = [m for m, _ in first.meta["tracking"]] + [f"u/{u}" for u in first.arrays["u"]]
+    fig = plot_overlay(runs, paths, out_dir / "compare.png", f"{scenario}: controllers")
+    console.print(f"wrote {fig}")
+
+
+@app.command()
+def reproduce(chapter: str = typer.Argument(..., help="chapter (e.g. ch07) or all"),
+              out: Optional[Path] = typer.Option(None, help="output directory")) -> None:
+    """Run a chapter's book scenarios and write report.md with the claims and figures."""
+    try:
+        todo = chapters() if chapter == "all" else [chapter]
+        for ch in todo:
+            out_dir = (out or Path("runs") / "reproduce") / ch
+            with _progress() as prog:
+                task = prog.add_task(ch, total=None)
+
+                def step(desc: str, i: int, n: int) -> None:
+                    prog.update(task, description=f"{ch}: {desc}", completed=i, total=n)
+                results = evaluate(ch, out_dir, step)
+            path = write_report(ch, results, out_dir)
+            table = Table("claim", "measured", "status", title=f"chapter {ch}")
+            for r in results:
+                color = "green" if r.status != "not reproduced" else "red"
+                table.add_row(r.claim.id, r.outcome.measured, f"[{color}]{r.status}[/{color}]")
+            _out.print(table)
+            console.print(f"wrote {path}")
+    except ObsMujocoError as exc:
+        _fail(exc)
+
+
+def main() -> None:
+    app()
+
+
+if __name__ == "__main__":
+    main()

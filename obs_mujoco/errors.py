@@ -1,0 +1,48 @@
+"""Error hierarchy: every message names the file, parameter, value or time at fault."""
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+
+class ObsMujocoError(Exception):
+    """Base class of every error the testbed raises on purpose."""
+
+
+class ModelError(ObsMujocoError):
+    """A model file or model parameter is missing, malformed or invalid."""
+
+
+class ScenarioError(ObsMujocoError):
+    """An unknown scenario, controller or setting, or an invalid setting value."""
+
+    def __init__(self, message: str, valid: list[str] | None = None) -> None:
+        if valid:
+            message = f"{message}; valid: {', '.join(valid)}"
+        super().__init__(message)
+        self.valid = list(valid or [])
+
+
+class SynthesisInfeasible(ObsMujocoError):
+    """A synthesis (LMI, Riccati) has no solution; carries the solver status."""
+
+    def __init__(self, problem: str, status: str, solver: str | None = None) -> None:
+        where = f" ({solver})" if solver else ""
+        super().__init__(f"synthesis '{problem}' infeasible: solver status {status}{where}")
+        self.problem = problem
+        self.status = status
+        self.solver = solver
+
+
+class SimulationDiverged(ObsMujocoError):
+    """The state became non-finite or left the scenario bound; carries the partial Run."""
+
+    def __init__(self, time: float, state: np.ndarray, names: list[str], reason: str,
+                 run: Any = None) -> None:
+        shown = ", ".join(f"{n}={v:.4g}" for n, v in zip(names, np.asarray(state, float)))
+        super().__init__(f"simulation diverged at t={time:.6g} s ({reason}); state: {shown}")
+        self.time = time
+        self.state = np.asarray(state, float)
+        self.reason = reason
+        self.run = run

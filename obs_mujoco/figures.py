@@ -1,0 +1,73 @@
+"""PNG figures of runs (matplotlib, headless)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .run import Run  # noqa: E402
+
+MAX_SIGNAL_PANELS = 4
+
+
+def _save(fig: plt.Figure, path: str | Path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _label(run: Run, group: str, name: str) -> str:
+    unit = run.units.get(group, {}).get(name)
+    return f"{name} [{unit}]" if unit else name
+
+
+def plot_run(run: Run, path: str | Path, title: str = "") -> Path:
+    """Tracking (measured against reference), inputs and the first controller signals."""
+    pairs = run.meta.get("tracking", [])
+    signals = list(run.arrays["signals"])[:MAX_SIGNAL_PANELS]
+    rows = len(pairs) + 1 + len(signals)
+    fig, axes = plt.subplots(rows, 1, figsize=(8, 1.8 * rows + 0.6), sharex=True, squeeze=False)
+    ax = iter(axes[:, 0])
+    for measured, ref in pairs:
+        a = next(ax)
+        a.plot(run.t, run[measured], label=measured)
+        a.plot(run.t, run[ref], "--", label=ref)
+        a.set_ylabel(_label(run, *measured.split("/", 1)), fontsize=8)
+        a.legend(fontsize=7, loc="upper right")
+    a = next(ax)
+    for name, u in run.arrays["u"].items():
+        a.plot(run.t, u, label=name, lw=0.8)
+    a.set_ylabel("u", fontsize=8)
+    a.legend(fontsize=7, loc="upper right")
+    for name in signals:
+        a = next(ax)
+        a.plot(run.t, np.asarray(run.arrays["signals"][name]).reshape(len(run.t), -1), lw=0.8)
+        a.set_ylabel(_label(run, "signals", name), fontsize=8)
+    axes[-1, 0].set_xlabel("t [s]")
+    if run.diverged_at is not None:
+        for a in axes[:, 0]:
+            a.axvline(run.diverged_at, color="r", lw=0.8)
+    fig.suptitle(title or f"{run.meta.get('scenario')} / {run.meta.get('controller')}")
+    return _save(fig, path)
+
+
+def plot_overlay(runs: dict[str, Run], paths: list[str], path: str | Path,
+                 title: str = "") -> Path:
+    """The same arrays of several runs (e.g. controllers) on shared axes."""
+    fig, axes = plt.subplots(len(paths), 1, figsize=(8, 1.9 * len(paths) + 0.6), sharex=True,
+                             squeeze=False)
+    for a, p in zip(axes[:, 0], paths):
+        for label, run in runs.items():
+            a.plot(run.t, np.asarray(run[p]).reshape(len(run.t), -1), lw=0.8, label=label)
+        a.set_ylabel(p, fontsize=8)
+        a.legend(fontsize=7, loc="upper right")
+    axes[-1, 0].set_xlabel("t [s]")
+    fig.suptitle(title)
+    return _save(fig, path)

@@ -1,0 +1,244 @@
+"""MuJoCo plant: an MJCF model stepped by MuJoCo, addressed by names only."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Sequence
+
+import mujoco
+import numpy as np
+
+from ..errors import ModelError, SimulationDiverged
+from .base import Disturbance, Plant, PlantSpec, SignalGroup, check_period
+
+ASSETS = Path(__file__).resolve().parents[2] / "assets" / "mjcf"
+# ``qfrc`` for a joint's generalized force, ``xfrc`` for a body wrench in world axes.
+_XFRC = {"fx": 0, "fy": 1, "fz": 2, "tx": 3, "ty": 4, "tz": 5}
+_WARNINGS = ("mjWARN_BADQACC", "mjWARN_BADQVEL", "mjWARN_BADQPOS", "mjWARN_BADCTRL")
+GeneralizedForce = Callable[[mujoco.MjModel, mujoco.MjData, float], np.ndarray]
+
+
+def mjcf_path(name_or_path: str | Path) -> Path:
+    """Resolve an MJCF file name under ``assets/mjcf/`` (or an explicit path)."""
+    p = Path(name_or_path)
+    if not p.is_absolute() and not p.exists():
+        p = ASSETS / p
+    if not p.is_file():
+        raise ModelError(f"MJCF file not found: {p}")
+    return p
+
+
+def load_model(source: str | Path, xml: str | None = None) -> mujoco.MjModel:
+    """Load an MJCF model from a file (or from ``xml`` text), naming the file on error."""
+    if xml is not None:
+        try:
+            return mujoco.MjModel.from_xml_string(xml)
+        except ValueError as exc:
+            raise ModelError(f"malformed MJCF generated for {source}: {exc}") from None
+    path = mjcf_path(source)
+    try:
+        return mujoco.MjModel.from_xml_path(str(path))
+    except ValueError as exc:
+        raise ModelError(f"malformed MJCF file {path}: {exc}") from None
+
+
+@dataclass(frozen=True)
+class ForceChannel:
+    """One disturbance channel: ``qfrc:<joint>`` or ``xfrc:<body>:<fx|fy|fz|tx|ty|tz>``."""
+
+    name: str
+    target: str
+    unit: str
+
+
+def _joint_coordinate_names(m: mujoco.MjModel) -> tuple[list[str], list[str]]:
+    """Names of every qpos and qvel coordinate, derived from the joint names."""
+    qpos, qvel = [], []
+    for j in range(m.njnt):
+        name = m.joint(j).name or f"joint{j}"
+        jt = m.jnt_type[j]
+        if jt == mujoco.mjtJoint.mjJNT_FREE:
+            qpos += [f"{name}_{c}" for c in ("x", "y", "z", "qw", "qx", "qy", "qz")]
+            qvel += [f"{name}_{c}" for c in ("vx", "vy", "vz", "wx", "wy", "wz")]
+        elif jt == mujoco.mjtJoint.mjJNT_BALL:
+            qpos += [f"{name}_{c}" for c in ("qw", "qx", "qy", "qz")]
+            qvel += [f"{name}_{c}" for c in ("wx", "wy", "wz")]
+        else:
+            qpos.append(name)
+            qvel.append(f"{name}_vel")
+    return qpos, qvel
+
+
+class MujocoPlant(Plant):
+    """An MJCF plant. ``u`` drives the named actuators, ``y`` reads the named sensors, ``w``
+    enters ``qfrc_applied`` / ``xfrc_applied`` through named channels, and ``generalized_force``
+    (optional, a chapter's model perturbation) is added to ``qfrc_applied`` before every physics
+    substep. ``Ts / physics_dt`` must be an integer."""
+
+    def __init__(self, source: str | Path, *, xml: str | None = None,
+                 actuators: Sequence[str] | None = None, sensors: Sequence[str] | None = None,
+                 disturbances: Sequence[ForceChannel] = (), physics_dt: float | None = None,
+                 qpos0: Sequence[float] | None = None, qvel0: Sequence[float] | None = None,
+                 generalized_force: GeneralizedForce | None = None) -> None:
+        self.source = str(source)
+        self.model = load_model(source, xml)
+        m = self.model
+        if physics_dt is not None:
+            if not (np.isfinite(physics_dt) and physics_dt > 0):
+                raise ModelError(f"physics_dt must be > 0, got {physics_dt}")
+            m.opt.timestep = physics_dt
+        self.data = mujoco.MjData(m)
+        act_names = list(actuators) if actuators is not None else [m.actuator(i).name
+                                                                   for i in range(m.nu)]
+        self._act_ids = np.array([self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, a, "actuator")
+                                  for a in act_names], dtype=int)
+        sens_names = list(sensors) if sensors is not None else [m.sensor(i).name
+                                                                for i in range(m.nsensor)]
+        y_names, y_idx = [], []
+        for s in sens_names:
+            sid = self._id(mujoco.mjtObj.mjOBJ_SENSOR, s, "sensor")
+            adr, dim = m.sensor_adr[sid], m.sensor_dim[sid]
+            y_names += [s] if dim == 1 else [f"{s}_{i}" for i in range(dim)]
+            y_idx += list(range(adr, adr + dim))
+        self._y_idx = np.array(y_idx, dtype=int)
+        self._qfrc_w: list[tuple[int, int]] = []   # (w index, dof address)
+        self._xfrc_w: list[tuple[int, int, int]] = []  # (w index, body id, component)
+        for i, ch in enumerate(disturbances):
+            kind, _, rest = ch.target.partition(":")
+            if kind == "qfrc":
+                jid = self._id(mujoco.mjtObj.mjOBJ_JOINT, rest, "joint")
+                self._qfrc_w.append((i, int(m.jnt_dofadr[jid])))
+            elif kind == "xfrc":
+                body, _, comp = rest.partition(":")
+                if comp not in _XFRC:
+                    raise ModelError(f"disturbance '{ch.name}': component '{comp}' not in "
+                                     f"{', '.join(_XFRC)}")
+                bid = self._id(mujoco.mjtObj.mjOBJ_BODY, body, "body")
+                self._xfrc_w.append((i, bid, _XFRC[comp]))
+            else:
+                raise ModelError(f"disturbance '{ch.name}': target '{ch.target}' must start "
+                                 f"with qfrc: or xfrc:")
+        qpos_names, qvel_names = _joint_coordinate_names(m)
+        act_units = tuple("N*m" if m.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT else "N"
+                          for a in self._act_ids)
+        self.spec = PlantSpec(
+            u=SignalGroup(tuple(act_names), act_units),
+            w=SignalGroup(tuple(c.name for c in disturbances), tuple(c.unit for c in disturbances)),
+            y=SignalGroup.of(y_names, "SI"),
+            state=SignalGroup.of(qpos_names + qvel_names, "SI"),
+        )
+        self.qpos0 = np.array(m.qpos0 if qpos0 is None else qpos0, dtype=float)
+        self.qvel0 = np.zeros(m.nv) if qvel0 is None else np.array(qvel0, dtype=float)
+        if self.qpos0.shape != (m.nq,) or self.qvel0.shape != (m.nv,):
+            raise ModelError(f"{self.source}: qpos0 needs {m.nq} values and qvel0 {m.nv}")
+        self.generalized_force = generalized_force
+        self._warn_ids = [int(getattr(mujoco.mjtWarning, w)) for w in _WARNINGS]
+        self.reset()
+
+    # -------------------------------------------------------------------------------- names
+    def _id(self, obj: mujoco.mjtObj, name: str, what: str) -> int:
+        i = mujoco.mj_name2id(self.model, obj, name)
+        if i < 0:
+            raise ModelError(f"{self.source}: no {what} named '{name}'")
+        return int(i)
+
+    def body_id(self, name: str) -> int:
+        return self._id(mujoco.mjtObj.mjOBJ_BODY, name, "body")
+
+    def set_body_mass(self, name: str, mass: float) -> None:
+        """Set a body's mass (payload changes), keeping its inertia per unit mass."""
+        if not (np.isfinite(mass) and mass > 0):
+            raise ModelError(f"{self.source}: mass of body '{name}' must be > 0, got {mass}")
+        b = self.body_id(name)
+        old = self.model.body_mass[b]
+        if old > 0:
+            self.model.body_inertia[b] *= mass / old
+        self.model.body_mass[b] = mass
+        mujoco.mj_setConst(self.model, self.data)
+
+    def set_joint_damping(self, name: str, damping: float) -> None:
+        """Viscous damping of a joint's dofs (N*m*s/rad or N*s/m)."""
+        if not (np.isfinite(damping) and damping >= 0):
+            raise ModelError(f"{self.source}: damping of joint '{name}' must be >= 0, "
+                             f"got {damping}")
+        j = self._id(mujoco.mjtObj.mjOBJ_JOINT, name, "joint")
+        adr = self.model.jnt_dofadr[j]
+        n = {mujoco.mjtJoint.mjJNT_FREE: 6, mujoco.mjtJoint.mjJNT_BALL: 3}.get(
+            self.model.jnt_type[j], 1)
+        self.model.dof_damping[adr:adr + n] = damping
+
+    def body_mass(self, name: str) -> float:
+        return float(self.model.body_mass[self.body_id(name)])
+
+    # ------------------------------------------------------------------------------- plant
+    def reset(self, seed: int | None = None) -> np.ndarray:
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        d.qpos[:] = self.qpos0
+        d.qvel[:] = self.qvel0
+        mujoco.mj_forward(m, d)
+        self._warn_counts = [d.warning[w].number for w in self._warn_ids]
+        return self.measure()
+
+    def advance(self, u: np.ndarray, w: Disturbance, Ts: float) -> None:
+        """Hold ``u`` over ``Ts`` in ``Ts / physics_dt`` MuJoCo steps.
+
+        Sensors are read at the state reached, not one physics step behind it: with Euler and
+        implicit integrators the steps are split (``mj_step2`` then ``mj_step1``), so that each
+        step's position and velocity stage is computed once; RK4 steps whole and then refreshes
+        the sensors with ``mj_step1``."""
+        u = self.check_input(u)
+        m, d = self.model, self.data
+        n = check_period(Ts, m.opt.timestep, "physics_dt")
+        d.ctrl[self._act_ids] = u
+        forces = bool(self._qfrc_w or self._xfrc_w or self.generalized_force)
+        if m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4:
+            for _ in range(n):
+                if forces:
+                    self._apply_forces(w, d.time)
+                mujoco.mj_step(m, d)
+        else:  # d holds the position/velocity stage of the current state (mj_step1)
+            for i in range(n):
+                if i:
+                    mujoco.mj_step1(m, d)
+                if forces:
+                    self._apply_forces(w, d.time)
+                mujoco.mj_step2(m, d)
+        mujoco.mj_step1(m, d)
+        self._check_warnings()
+
+    def _apply_forces(self, w: Disturbance, t: float) -> None:
+        d = self.data
+        d.qfrc_applied[:] = 0.0
+        if self._qfrc_w or self._xfrc_w:
+            wt = w(t)
+            for i, dof in self._qfrc_w:
+                d.qfrc_applied[dof] += wt[i]
+            if self._xfrc_w:
+                d.xfrc_applied[:] = 0.0
+                for i, b, c in self._xfrc_w:
+                    d.xfrc_applied[b, c] += wt[i]
+        if self.generalized_force is not None:
+            d.qfrc_applied[:] += self.generalized_force(self.model, d, t)
+
+    def _check_warnings(self) -> None:
+        d = self.data
+        for k, w in enumerate(self._warn_ids):
+            if d.warning[w].number != self._warn_counts[k]:
+                raise SimulationDiverged(d.time, self.state, list(self.spec.state.names),
+                                         f"MuJoCo warning {_WARNINGS[k]} in {self.source}")
+        bad = ~np.isfinite(d.qacc)
+        if bad.any():
+            raise SimulationDiverged(d.time, self.state, list(self.spec.state.names),
+                                     f"non-finite qacc in {self.source}")
+
+    def measure(self) -> np.ndarray:
+        return self.data.sensordata[self._y_idx].copy()
+
+    @property
+    def state(self) -> np.ndarray:
+        return np.concatenate([self.data.qpos, self.data.qvel])
+
+    @property
+    def time(self) -> float:
+        return float(self.data.time)

@@ -1,0 +1,75 @@
+"""ODE plant: ``x' = f(t, x, u, w(t))``, ``y = h(t, x, u)``, fixed-step classical RK4."""
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+from ..errors import ModelError
+from .base import Disturbance, Plant, PlantSpec, check_period
+
+Rhs = Callable[[float, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
+Output = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
+
+
+class OdePlant(Plant):
+    """Book ODE model integrated by classical RK4 in ``substeps`` steps per control period.
+
+    The input is held exactly at its sampled value over the period (zero-order hold); the
+    disturbance ``w`` is evaluated at each RK4 stage time. ``project`` (optional) maps the state
+    after each step back onto its manifold (e.g. quaternion renormalisation).
+    """
+
+    def __init__(self, spec: PlantSpec, rhs: Rhs, output: Output, x0: np.ndarray,
+                 step: float, project: Callable[[np.ndarray], np.ndarray] | None = None) -> None:
+        x0 = np.asarray(x0, dtype=float)
+        if x0.shape != (len(spec.state),):
+            raise ModelError(f"x0 has shape {x0.shape}, state {spec.state.names} needs "
+                             f"({len(spec.state)},)")
+        if not (np.isfinite(step) and step > 0):
+            raise ModelError(f"integration step must be > 0, got {step}")
+        self.spec = spec
+        self.rhs = rhs
+        self.output = output
+        self.x0 = x0
+        self.step = float(step)
+        self.project = project
+        self._x = x0.copy()
+        self._t = 0.0
+        self._u = np.zeros(len(spec.u))
+
+    def reset(self, seed: int | None = None) -> np.ndarray:
+        self._x = self.x0.copy()
+        self._t = 0.0
+        self._u = np.zeros(len(self.spec.u))
+        return self.measure()
+
+    def advance(self, u: np.ndarray, w: Disturbance, Ts: float) -> None:
+        u = self.check_input(u)
+        n = check_period(Ts, self.step, "integration step")
+        h = Ts / n
+        f, x, t0 = self.rhs, self._x, self._t
+        for i in range(n):
+            t = t0 + i * h
+            k1 = f(t, x, u, w(t))
+            wm = w(t + 0.5 * h)
+            k2 = f(t + 0.5 * h, x + (0.5 * h) * k1, u, wm)
+            k3 = f(t + 0.5 * h, x + (0.5 * h) * k2, u, wm)
+            k4 = f(t + h, x + h * k3, u, w(t + h))
+            x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+            if self.project is not None:
+                x = self.project(x)
+        self._x = x
+        self._t = t0 + Ts
+        self._u = u
+
+    def measure(self) -> np.ndarray:
+        return np.asarray(self.output(self._t, self._x, self._u), dtype=float)
+
+    @property
+    def state(self) -> np.ndarray:
+        return self._x.copy()
+
+    @property
+    def time(self) -> float:
+        return self._t

@@ -1,0 +1,49 @@
+"""Pieces every robot scenario shares: the controller context built from a nominal model and
+the measured joint signals, and the baseline controllers that run on it."""
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from controllers.computed_torque import ComputedTorque, ComputedTorqueGains
+from controllers.pd import PDGains, PDGravity
+from .errors import ModelError
+from .nominal import NominalModel
+from .plants.base import Plant
+from .scenario import ControllerDef
+
+
+def robot_context(plant: Plant, nominal: NominalModel, q_sensors: list[str],
+                  v_sensors: list[str]) -> dict[str, Any]:
+    """Context for controller factories: the nominal model and where q, q̇ sit in ``y``,
+    in the nominal model's joint order. The plant itself is not handed on."""
+    names = plant.spec.y.names
+    for s in q_sensors + v_sensors:
+        if s not in names:
+            raise ModelError(f"sensor '{s}' not among the plant outputs {', '.join(names)}")
+    if len(q_sensors) != nominal.model.nv:
+        raise ModelError(f"{len(q_sensors)} joint sensors for a nominal model with "
+                         f"{nominal.model.nv} dofs ({nominal.source})")
+    return {
+        "nominal": nominal,
+        "q_index": np.array([names.index(s) for s in q_sensors]),
+        "v_index": np.array([names.index(s) for s in v_sensors]),
+    }
+
+
+def _computed_torque(ctx: dict[str, Any], gains: ComputedTorqueGains) -> ComputedTorque:
+    nom = ctx["nominal"]
+    return ComputedTorque(nom.M, nom.bias, ctx["q_index"], ctx["v_index"], gains)
+
+
+def _pd_gravity(ctx: dict[str, Any], gains: PDGains) -> PDGravity:
+    return PDGravity(ctx["nominal"].gravity, ctx["q_index"], ctx["v_index"], gains)
+
+
+BASELINES = (
+    ControllerDef("computed_torque", "baseline: inverse dynamics on the nominal model + PD",
+                  ComputedTorqueGains, _computed_torque),
+    ControllerDef("pd_gravity", "baseline: joint PD with nominal gravity compensation",
+                  PDGains, _pd_gravity),
+)

@@ -1,0 +1,90 @@
+"""The result of one simulation: named arrays on a common time axis, saved as npz + json."""
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .errors import ObsMujocoError
+
+GROUPS = ("state", "y", "u", "r", "w", "signals")
+
+
+@dataclass
+class Run:
+    """``arrays[group][name]`` has time as its first axis, aligned with ``t``.
+
+    Groups: ``state`` (ground truth), ``y`` (what the controller read), ``u`` (the controller's
+    command, held over the next period), ``r`` (reference value ``<name>`` and derivatives
+    ``<name>_d1``, ...), ``w`` (disturbance at the sample), ``signals`` (controller and monitor
+    internals). ``meta`` is the run.json header.
+    """
+
+    t: np.ndarray
+    arrays: dict[str, dict[str, np.ndarray]]
+    units: dict[str, dict[str, str]] = field(default_factory=dict)
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    def __getitem__(self, path: str) -> np.ndarray:
+        """``run["state/q1"]``."""
+        group, _, name = path.partition("/")
+        try:
+            return self.arrays[group][name]
+        except KeyError:
+            names = [f"{g}/{n}" for g, a in self.arrays.items() for n in a]
+            raise ObsMujocoError(f"run has no array '{path}'; it has {', '.join(names)}") from None
+
+    def stack(self, group: str, names: list[str] | tuple[str, ...]) -> np.ndarray:
+        """Columns ``names`` of ``group`` side by side, shape (len(t), len(names))."""
+        return np.column_stack([self.arrays[group][n] for n in names])
+
+    @property
+    def diverged_at(self) -> float | None:
+        return self.meta.get("diverged_at")
+
+    def save(self, out_dir: str | Path) -> Path:
+        """Write ``run.npz`` (``t`` and ``group/name``) and ``run.json`` atomically."""
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        flat = {"t": self.t}
+        for g, arrs in self.arrays.items():
+            for n, a in arrs.items():
+                flat[f"{g}/{n}"] = a
+        tmp = out / ".run.npz.partial"
+        with open(tmp, "wb") as fh:
+            np.savez(fh, **flat)
+        os.replace(tmp, out / "run.npz")
+        header = dict(self.meta, units=self.units)
+        tmp = out / ".run.json.partial"
+        tmp.write_text(json.dumps(header, indent=2, default=_jsonable))
+        os.replace(tmp, out / "run.json")
+        return out
+
+    @classmethod
+    def load(cls, out_dir: str | Path) -> "Run":
+        out = Path(out_dir)
+        for f in ("run.npz", "run.json"):
+            if not (out / f).is_file():
+                raise ObsMujocoError(f"no {f} in {out}")
+        header = json.loads((out / "run.json").read_text())
+        units = header.pop("units", {})
+        arrays: dict[str, dict[str, np.ndarray]] = {g: {} for g in GROUPS}
+        with np.load(out / "run.npz") as npz:
+            t = npz["t"]
+            for key in npz.files:
+                if key != "t":
+                    g, _, n = key.partition("/")
+                    arrays.setdefault(g, {})[n] = npz[key]
+        return cls(t, arrays, units, header)
+
+
+def _jsonable(x: Any) -> Any:
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    if isinstance(x, np.generic):
+        return x.item()
+    raise TypeError(f"not JSON serialisable: {type(x).__name__}")

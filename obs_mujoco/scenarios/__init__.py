@@ -1,0 +1,1 @@
+"""One module per chapter registering its named scenarios (imported by the registry)."""

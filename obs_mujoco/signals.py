@@ -1,0 +1,243 @@
+"""Time signals shared by all chapters: references with analytic derivatives, disturbances,
+seeded noise, faults and actuator saturation.
+
+A reference evaluated at ``t`` returns an array of shape ``(order + 1, n)``: row ``k`` is the
+k-th time derivative. A disturbance evaluated at ``t`` returns an array of shape ``(n,)``; plants
+evaluate it at their own substep times (RK4 stages, physics substeps).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable, Sequence
+
+import numpy as np
+
+from .errors import ScenarioError
+
+
+def sig(x: np.ndarray | float, a: float) -> np.ndarray | float:
+    """Signed power ``sig(x, a) = sign(x) * |x|**a`` (the one helper for fractional powers)."""
+    return np.sign(x) * np.abs(x) ** a
+
+
+def _vector(name: str, value: Sequence[float] | float, n: int) -> np.ndarray:
+    arr = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
+    if not np.all(np.isfinite(arr)):
+        raise ScenarioError(f"{name} must be finite, got {value!r}")
+    return arr
+
+
+# ---------------------------------------------------------------------------------- references
+@dataclass(frozen=True)
+class Sinusoid:
+    """``r_i(t) = offset_i + amplitude_i * sin(omega_i t + phase_i)``, derivatives in closed form:
+    ``d^k r_i/dt^k = amplitude_i omega_i^k sin(omega_i t + phase_i + k pi/2)``."""
+
+    names: tuple[str, ...]
+    amplitude: tuple[float, ...]
+    omega: tuple[float, ...]
+    phase: tuple[float, ...] = ()
+    offset: tuple[float, ...] = ()
+    order: int = 2
+
+    def __post_init__(self) -> None:
+        n = len(self.names)
+        for attr in ("amplitude", "omega"):
+            if len(getattr(self, attr)) != n:
+                raise ScenarioError(f"Sinusoid.{attr} needs {n} values, got {getattr(self, attr)}")
+        object.__setattr__(self, "_a", _vector("amplitude", self.amplitude, n))
+        object.__setattr__(self, "_w", _vector("omega", self.omega, n))
+        object.__setattr__(self, "_p", _vector("phase", self.phase or 0.0, n))
+        object.__setattr__(self, "_c", _vector("offset", self.offset or 0.0, n))
+        object.__setattr__(self, "_k", np.arange(self.order + 1)[:, None])
+
+    def __call__(self, t: float) -> np.ndarray:
+        k = self._k
+        out = self._a * self._w ** k * np.sin(self._w * t + self._p + k * (np.pi / 2))
+        out[0] += self._c
+        return out
+
+
+@dataclass(frozen=True)
+class Constant:
+    """A constant set-point; all its derivatives are zero."""
+
+    names: tuple[str, ...]
+    value: tuple[float, ...]
+    order: int = 2
+
+    def __call__(self, t: float) -> np.ndarray:
+        out = np.zeros((self.order + 1, len(self.names)))
+        out[0] = self.value
+        return out
+
+
+# ------------------------------------------------------------------------------- disturbances
+@dataclass(frozen=True)
+class Zero:
+    """No disturbance on any of the named channels."""
+
+    names: tuple[str, ...]
+
+    def __call__(self, t: float) -> np.ndarray:
+        return np.zeros(len(self.names))
+
+
+@dataclass(frozen=True)
+class TimeFunction:
+    """A disturbance given by a function of time (the chapter module names the book equation)."""
+
+    names: tuple[str, ...]
+    fn: Callable[[float], np.ndarray]
+
+    def __call__(self, t: float) -> np.ndarray:
+        return np.asarray(self.fn(t), dtype=float).reshape(len(self.names))
+
+
+@dataclass(frozen=True)
+class Pulse:
+    """A rectangular pulse of ``value`` on the named channels for ``t0 <= t < t0 + width``."""
+
+    names: tuple[str, ...]
+    value: tuple[float, ...]
+    t0: float
+    width: float
+
+    def __call__(self, t: float) -> np.ndarray:
+        on = self.t0 <= t < self.t0 + self.width
+        return np.asarray(self.value, float) if on else np.zeros(len(self.names))
+
+
+# ---------------------------------------------------------------------------------------- noise
+@dataclass
+class GaussianNoise:
+    """White Gaussian noise with per-channel standard deviation, drawn from a seeded generator."""
+
+    std: np.ndarray
+    rng: np.random.Generator
+
+    def __call__(self) -> np.ndarray:
+        return self.rng.standard_normal(self.std.shape) * self.std
+
+
+# --------------------------------------------------------------------------------------- faults
+@dataclass(frozen=True)
+class AdditiveBias:
+    """From ``t0`` on, channel ``channel`` reads (sensor) or delivers (actuator) ``x + value``."""
+
+    channel: int
+    t0: float
+    value: float
+
+    def apply(self, t: float, x: np.ndarray) -> None:
+        if t >= self.t0:
+            x[self.channel] += self.value
+
+
+@dataclass(frozen=True)
+class LossOfEffectiveness:
+    """From ``t0`` on, actuator ``channel`` delivers ``factor * u`` (0 <= factor <= 1)."""
+
+    channel: int
+    t0: float
+    factor: float
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.factor <= 1.0:
+            raise ScenarioError(f"LossOfEffectiveness.factor must be in [0, 1], got {self.factor}")
+
+    def apply(self, t: float, x: np.ndarray) -> None:
+        if t >= self.t0:
+            x[self.channel] *= self.factor
+
+
+@dataclass
+class StuckActuator:
+    """From ``t0`` on, actuator ``channel`` stays at ``value`` (default: the value it had at t0)."""
+
+    channel: int
+    t0: float
+    value: float | None = None
+    _held: float | None = field(default=None, init=False, repr=False)
+
+    def apply(self, t: float, x: np.ndarray) -> None:
+        if t < self.t0:
+            return
+        if self._held is None:
+            self._held = float(x[self.channel]) if self.value is None else float(self.value)
+        x[self.channel] = self._held
+
+    def reset(self) -> None:
+        self._held = None
+
+
+@dataclass(frozen=True)
+class SensorDrift:
+    """From ``t0`` on, sensor ``channel`` reads ``y + rate * (t - t0)``."""
+
+    channel: int
+    t0: float
+    rate: float
+
+    def apply(self, t: float, x: np.ndarray) -> None:
+        if t >= self.t0:
+            x[self.channel] += self.rate * (t - self.t0)
+
+
+Fault = AdditiveBias | LossOfEffectiveness | StuckActuator | SensorDrift
+
+
+@dataclass(frozen=True)
+class Saturation:
+    """Elementwise actuator limits ``lower <= u <= upper``."""
+
+    lower: np.ndarray
+    upper: np.ndarray
+
+    def __post_init__(self) -> None:
+        if np.any(np.asarray(self.lower) > np.asarray(self.upper)):
+            raise ScenarioError(f"Saturation lower {self.lower} exceeds upper {self.upper}")
+
+    def apply(self, u: np.ndarray) -> None:
+        np.clip(u, self.lower, self.upper, out=u)
+
+
+@dataclass
+class Actuators:
+    """What reaches the plant: ``u' = faults(sat(u))`` (limits first, then actuator faults)."""
+
+    saturation: Saturation | None = None
+    faults: list[Fault] = field(default_factory=list)
+
+    @property
+    def active(self) -> bool:
+        return self.saturation is not None or bool(self.faults)
+
+    def reset(self) -> None:
+        for f in self.faults:
+            if isinstance(f, StuckActuator):
+                f.reset()
+
+    def __call__(self, t: float, u: np.ndarray) -> np.ndarray:
+        out = np.array(u, dtype=float)
+        if self.saturation is not None:
+            self.saturation.apply(out)
+        for f in self.faults:
+            f.apply(t, out)
+        return out
+
+
+@dataclass
+class Sensors:
+    """What the controller reads: ``y_m = faults(y + noise)``."""
+
+    noise: GaussianNoise | None = None
+    faults: list[Fault] = field(default_factory=list)
+
+    def __call__(self, t: float, y: np.ndarray) -> np.ndarray:
+        out = np.array(y, dtype=float)
+        if self.noise is not None:
+            out += self.noise()
+        for f in self.faults:
+            f.apply(t, out)
+        return out

@@ -1,0 +1,87 @@
+"""LMI synthesis on cvxpy: solve with CLARABEL first and SCS as the fallback, and return gains
+with a certificate or raise :class:`SynthesisInfeasible` naming the solver status."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import cvxpy as cp
+import numpy as np
+
+from ..errors import ModelError, SynthesisInfeasible
+
+SOLVERS = ("CLARABEL", "SCS")
+_OK = (cp.OPTIMAL, cp.OPTIMAL_INACCURATE)
+
+
+@dataclass(frozen=True)
+class Certificate:
+    """Evidence that a synthesis is valid: solver and status, the smallest margin of the
+    constraints checked on the returned numbers, and the closed-loop eigenvalues."""
+
+    solver: str
+    status: str
+    margin: float
+    eigenvalues: np.ndarray
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+def solve(problem: cp.Problem, name: str) -> tuple[str, str]:
+    """Solve with each of :data:`SOLVERS` until one returns an optimal status.
+
+    Returns (solver, status); raises :class:`SynthesisInfeasible` with the last status."""
+    status, used = "not solved", None
+    for solver in SOLVERS:
+        used = solver
+        try:
+            problem.solve(solver=solver)
+        except cp.error.SolverError as exc:
+            status = f"solver error: {exc}"
+            continue
+        status = str(problem.status)
+        if status in _OK:
+            return solver, status
+        if status in (cp.INFEASIBLE, cp.UNBOUNDED):
+            break  # a clean infeasibility certificate: another solver will not change it
+    raise SynthesisInfeasible(name, status, used)
+
+
+def sym(X: cp.Expression) -> cp.Expression:
+    """The symmetric part of an expression: (X + X^T) / 2 (so cvxpy accepts it as an LMI)."""
+    return (X + X.T) / 2
+
+
+def _check_pair(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    A, B = np.atleast_2d(np.asarray(A, float)), np.asarray(B, float)
+    B = B.reshape(A.shape[0], -1) if B.ndim < 2 else B
+    if A.shape[0] != A.shape[1] or B.shape[0] != A.shape[0]:
+        raise ModelError(f"A must be square and B have as many rows: A {A.shape}, B {B.shape}")
+    return A, B
+
+
+def decay_rate_state_feedback(A: np.ndarray, B: np.ndarray, alpha: float,
+                              eps: float = 1e-6) -> tuple[np.ndarray, Certificate]:
+    """Gain K with every eigenvalue of A + B K left of -alpha.
+
+    LMI (variables P = P^T, Y):  P >= eps I,  A P + P A^T + B Y + Y^T B^T + 2 alpha P <= -eps I;
+    then K = Y P^{-1}.
+    """
+    A, B = _check_pair(A, B)
+    n, m = B.shape
+    P = cp.Variable((n, n), symmetric=True)
+    Y = cp.Variable((m, n))
+    lyap = 2 * sym(A @ P + B @ Y) + 2 * alpha * P
+    problem = cp.Problem(cp.Minimize(0), [P >> eps * np.eye(n), lyap << -eps * np.eye(n)])
+    solver, status = solve(problem, f"decay rate {alpha} state feedback")
+    Pv, Yv = P.value, Y.value
+    K = Yv @ np.linalg.inv(Pv)
+    Acl = A + B @ K
+    lmi = Acl @ Pv + Pv @ Acl.T + 2 * alpha * Pv
+    margin = min(np.linalg.eigvalsh(Pv).min(), -np.linalg.eigvalsh((lmi + lmi.T) / 2).max())
+    eig = np.linalg.eigvals(Acl)
+    if margin <= 0 or np.max(eig.real) >= -alpha + 1e-9 * max(1.0, abs(alpha)):
+        raise SynthesisInfeasible(f"decay rate {alpha} state feedback",
+                                  f"{status} but the returned gain fails verification "
+                                  f"(margin {margin:.3g}, max Re(eig) {np.max(eig.real):.6g})",
+                                  solver)
+    return K, Certificate(solver, status, float(margin), eig, {"P": Pv})
