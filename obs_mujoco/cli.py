@@ -11,6 +11,7 @@ from typing import Optional
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 from typer.core import TyperGroup
@@ -42,7 +43,7 @@ app = typer.Typer(cls=_Group, add_completion=False, no_args_is_help=True,
 
 
 def _fail(exc: ObsMujocoError, code: int = 2) -> None:
-    console.print(f"[red]error:[/red] {exc}")
+    console.print(f"[red]error:[/red] {escape(str(exc))}", soft_wrap=True)
     raise typer.Exit(code)
 
 
@@ -101,7 +102,8 @@ def run(scenario: str = typer.Argument(DEFAULT_SCENARIO, help="scenario name (ob
     if json_:
         print((out_dir / "run.json").read_text())
     if r.diverged_at is not None:
-        console.print(f"[red]diverged:[/red] {r.meta['divergence']}; partial run in {out_dir}")
+        console.print(f"[red]diverged:[/red] {escape(r.meta['divergence'])}; partial run in "
+                      f"{out_dir}", soft_wrap=True)
         raise typer.Exit(1)
     console.print(f"wrote {out_dir}/ (run.npz, run.json, run.png"
                   f"{'' if no_record else ', run.rrd'})")
@@ -181,6 +183,37 @@ def reproduce(chapter: str = typer.Argument(..., help="chapter (e.g. ch07) or al
             console.print(f"wrote {path}")
     except ObsMujocoError as exc:
         _fail(exc)
+
+
+@app.command()
+def campaign(scenario: str = typer.Argument(..., help="scenario name"),
+             controller: Optional[str] = typer.Option(None, help="controller name"),
+             grid: list[str] = typer.Option([], "--grid", help="key=v1,v2,... (repeatable)"),
+             seeds: int = typer.Option(1, help="number of seeds per grid point (0..N-1)"),
+             set_: list[str] = typer.Option([], "--set", help="key=value fixed setting"),
+             out: Optional[Path] = typer.Option(None, help="campaign directory"),
+             scheduler: Optional[str] = typer.Option(None, help="Dask scheduler address "
+                                                     "(default: a local cluster)"),
+             workers: int = typer.Option(2, help="local cluster workers")) -> None:
+    """A sweep / Monte Carlo on Dask; results go to DIR/results/*.parquet and resume."""
+    from .campaign import points, run_campaign
+    try:
+        axes = {}
+        for item in grid:
+            key, eq, values = item.partition("=")
+            if not eq or not values:
+                raise ScenarioError(f"--grid expects key=v1,v2,..., got '{item}'")
+            axes[key.strip()] = [v.strip() for v in values.split(",")]
+        todo = points(scenario, controller, axes, range(seeds), _parse_sets(set_))
+        out_dir = out or Path("runs") / f"campaign-{scenario}"
+        with _progress() as prog:
+            task = prog.add_task(f"campaign {scenario}", total=len(todo))
+            table = run_campaign(todo, out_dir, scheduler, workers,
+                                 on_done=lambda i, n: prog.update(task, completed=i))
+    except ObsMujocoError as exc:
+        _fail(exc)
+    table.to_csv(out_dir / "results.csv", index=False)
+    console.print(f"{len(table)} points in {out_dir}/results (summary: results.csv)")
 
 
 def main() -> None:

@@ -19,7 +19,7 @@ from typing import Callable
 
 import numpy as np
 
-from .errors import ObsMujocoError, SimulationDiverged
+from .errors import ObsMujocoError, ScenarioError, SimulationDiverged
 from .run import Run
 from .scenario import Scenario, Setup
 
@@ -70,6 +70,10 @@ def simulate(scenario: Scenario | Setup, *, setup: Setup | None = None,
     N = int(round(setup.horizon / Ts)) + 1
     t = np.arange(N) * Ts
 
+    w0 = np.asarray(setup.disturbance(0.0))
+    if w0.shape != (len(spec.w),):
+        raise ScenarioError(f"disturbance gives shape {w0.shape}, the plant's w channels "
+                            f"({', '.join(spec.w.names) or 'none'}) need ({len(spec.w)},)")
     y_true = plant.reset(seed)
     setup.actuators.reset()
     y = setup.sensors(0.0, y_true)

@@ -27,7 +27,8 @@ def dof_permutation(mj: mujoco.MjModel, nominal: NominalModel) -> np.ndarray:
         j = mujoco.mj_name2id(mj, mujoco.mjtObj.mjOBJ_JOINT, name)
         if j < 0:
             raise ModelError(f"{nominal.source}: Pinocchio joint '{name}' not in the MuJoCo model")
-        if mj.jnt_type[j] not in (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE):
+        if int(mj.jnt_type[j]) not in (int(mujoco.mjtJoint.mjJNT_HINGE),
+                                       int(mujoco.mjtJoint.mjJNT_SLIDE)):
             raise ModelError(f"{nominal.source}: cross_check supports hinge and slide joints, "
                              f"joint '{name}' is not one")
         perm.append(int(mj.jnt_dofadr[j]))

@@ -163,8 +163,8 @@ class MujocoPlant(Plant):
                              f"got {damping}")
         j = self._id(mujoco.mjtObj.mjOBJ_JOINT, name, "joint")
         adr = self.model.jnt_dofadr[j]
-        n = {mujoco.mjtJoint.mjJNT_FREE: 6, mujoco.mjtJoint.mjJNT_BALL: 3}.get(
-            self.model.jnt_type[j], 1)
+        n = {int(mujoco.mjtJoint.mjJNT_FREE): 6, int(mujoco.mjtJoint.mjJNT_BALL): 3}.get(
+            int(self.model.jnt_type[j]), 1)
         self.model.dof_damping[adr:adr + n] = damping
 
     def body_mass(self, name: str) -> float:

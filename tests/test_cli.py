@@ -1,0 +1,90 @@
+"""The run contract of ``obs-mujoco`` (other tools read these names)."""
+import json
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from obs_mujoco.cli import DEFAULT_SCENARIO, app
+
+runner = CliRunner()
+
+
+def invoke(*args):
+    return runner.invoke(app, list(args), catch_exceptions=False)
+
+
+def test_run_writes_npz_json_rrd_and_png(tmp_path):
+    out = tmp_path / "r"
+    res = invoke("run", "demo.pendulum.ode", "--set", "push=1.5", "--set", "kp=80",
+                 "--duration", "1", "--out", str(out), "--json")
+    assert res.exit_code == 0, res.output
+    for f in ("run.npz", "run.json", "run.rrd", "run.png"):
+        assert (out / f).is_file()
+    meta = json.loads((out / "run.json").read_text())
+    assert meta == json.loads(res.stdout[res.stdout.index("{"):])
+    assert meta["scenario"] == "demo.pendulum.ode" and meta["controller"] == "computed_torque"
+    assert meta["settings"]["push"] == 1.5 and meta["settings"]["kp"] == 80.0
+    assert meta["settings"]["duration"] == 1.0 and meta["seed"] == 0
+    assert meta["diverged_at"] is None and "mujoco" in meta["versions"]
+    assert meta["metrics"]["y/q1"]["max"] > 0
+    with np.load(out / "run.npz") as npz:
+        keys = set(npz.files)
+        assert {"t", "state/q1", "y/q1_dot", "u/tau2", "r/q1d", "r/q1d_d2", "w/tau_d1",
+                "signals/e"} <= keys
+        assert npz["t"].shape == (101,) and npz["signals/e"].shape == (101, 2)
+
+
+def test_run_without_scenario_runs_the_default(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    res = invoke("run", "--no-record", "--duration", "0.2")
+    assert res.exit_code == 0, res.output
+    out = tmp_path / "runs" / DEFAULT_SCENARIO
+    assert (out / "run.npz").is_file() and not (out / "run.rrd").exists()
+
+
+def test_unknown_names_exit_2_and_list_the_valid_ones(tmp_path):
+    res = invoke("run", "demo.pendulum.odee", "--out", str(tmp_path))
+    assert res.exit_code == 2 and "valid: demo.pendulum.mujoco, demo.pendulum.ode" in res.output
+    res = invoke("run", "demo.pendulum.ode", "--set", "gain=3", "--out", str(tmp_path))
+    assert res.exit_code == 2 and "unknown setting 'gain'" in res.output
+    assert "kd, kp" in res.output.replace("\n", " ")
+    res = invoke("run", "demo.pendulum.ode", "--controller", "lqr", "--out", str(tmp_path))
+    assert res.exit_code == 2 and "computed_torque, pd_gravity" in res.output
+    res = invoke("run", "demo.pendulum.ode", "--set", "Ts=0", "--out", str(tmp_path))
+    assert res.exit_code == 2 and "setting 'Ts' must be > 0.0, got 0.0" in res.output
+    res = invoke("rnu")
+    assert res.exit_code == 2 and "valid: list, run, compare, reproduce, campaign" in res.output
+
+
+def test_divergence_exits_1_and_saves_the_partial_run(tmp_path):
+    res = invoke("run", "demo.pendulum.ode", "--controller", "pd_gravity", "--set", "kp=2000",
+                 "--set", "kd=40", "--set", "state_bound=50", "--out", str(tmp_path))
+    assert res.exit_code == 1 and "diverged" in res.output
+    meta = json.loads((tmp_path / "run.json").read_text())
+    assert 0 < meta["diverged_at"] < 5.0
+
+
+def test_list_has_one_line_per_scenario():
+    res = invoke("list")
+    assert res.exit_code == 0
+    assert "demo.pendulum.mujoco" in res.output and "pd_gravity" in res.output
+
+
+def test_compare_prints_metrics_and_writes_an_overlay(tmp_path):
+    res = invoke("compare", "demo.pendulum.mujoco", "--controllers", "computed_torque,pd_gravity",
+                 "--duration", "1", "--no-record", "--out", str(tmp_path))
+    assert res.exit_code == 0, res.output
+    assert "computed_torque" in res.output and "pd_gravity" in res.output
+    assert (tmp_path / "compare.png").stat().st_size > 10_000
+    assert (tmp_path / "pd_gravity" / "run.npz").is_file()
+
+
+def test_reproduce_writes_a_report_with_every_claim(tmp_path):
+    res = invoke("reproduce", "demo", "--out", str(tmp_path))
+    assert res.exit_code == 0, res.output
+    report = (tmp_path / "demo" / "report.md").read_text()
+    assert "| **D1**" in report and "| **D2**" in report and "reproduced" in report
+    assert (tmp_path / "demo" / "D1.png").is_file()
+    res = invoke("reproduce", "ch99", "--out", str(tmp_path))
+    assert res.exit_code == 2 and "valid: demo" in res.output
