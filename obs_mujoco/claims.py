@@ -41,6 +41,7 @@ class Claim:
     check: Callable[[dict[str, Run]], Outcome]
     figure: Callable[[dict[str, Run], Path], Path] | None = None
     reconstructed: bool = False
+    note: str = ""  # why it does or does not reproduce (printed under the table)
 
     def status(self, outcome: Outcome) -> str:
         if not outcome.holds:
@@ -115,6 +116,9 @@ def write_report(chapter: str, results: list[ClaimResult], out_dir: str | Path) 
         fig = f"![{r.claim.id}]({r.figure.name})" if r.figure else "-"
         lines.append(f"| **{r.claim.id}**: {_cell(r.claim.text)} | {_cell(r.claim.book_value)} "
                      f"| {_cell(r.outcome.measured)} | {r.status} | {fig} |")
+    notes = [f"- **{r.claim.id}**: {r.claim.note}" for r in results if r.claim.note]
+    if notes:
+        lines += ["", "## Notes", ""] + notes
     path = out / "report.md"
     path.write_text("\n".join(lines) + "\n")
     return path

@@ -23,7 +23,7 @@ from .metrics import run_metrics
 from .outputs import run_to_dir
 from .scenario import Scenario, get, registry
 
-DEFAULT_SCENARIO = "demo.pendulum.mujoco"
+DEFAULT_SCENARIO = "ch07.mujoco"
 console = Console(stderr=True)
 _out = Console(width=max(Console().width, 140))
 
@@ -109,9 +109,17 @@ def run(scenario: str = typer.Argument(DEFAULT_SCENARIO, help="scenario name (ob
                   f"{'' if no_record else ', run.rrd'})")
 
 
+def _controller_spec(spec: str) -> tuple[str, dict[str, str]]:
+    """``name`` or ``name:key=value:key=value`` (e.g. ``agsmc:preset=P2``)."""
+    name, *items = spec.split(":")
+    return name, _parse_sets(items)
+
+
 @app.command()
 def compare(scenario: str = typer.Argument(..., help="scenario name"),
-            controllers: str = typer.Option("", help="comma-separated controllers (default: all)"),
+            controllers: str = typer.Option("", help="comma-separated controllers, each NAME or "
+                                            "NAME:key=value[:key=value] (default: the "
+                                            "scenario's comparison set)"),
             set_: list[str] = typer.Option([], "--set", help="key=value scenario setting"),
             duration: Optional[float] = typer.Option(None, help="horizon in s"),
             out: Optional[Path] = typer.Option(None, help="output directory"),
@@ -119,26 +127,23 @@ def compare(scenario: str = typer.Argument(..., help="scenario name"),
     """Run several controllers on one scenario; print a metrics table, write an overlay PNG."""
     try:
         defn = get(scenario)
-        names = [c for c in controllers.split(",") if c] or [c.name for c in defn.controllers]
-        for n in names:
-            defn.controller(n)
+        specs = [c for c in controllers.split(",") if c] or list(defn.comparison) or \
+            [c.name for c in defn.controllers]
+        shared = _parse_sets(set_)
+        if duration is not None:
+            shared["duration"] = str(duration)
+        todo = {}
+        for spec in specs:
+            name, own = _controller_spec(spec)
+            todo[spec] = Scenario.make(scenario, name, {**shared, **own})
         out_dir = out or Path("runs") / f"compare-{scenario}"
         runs = {}
         with _progress() as prog:
-            for n in names:
-                task = prog.add_task(n, total=1.0)
-                sets = _parse_sets(set_)
-                valid = defn.all_settings(n)
-                own = {k: v for k, v in sets.items() if k in valid}
-                unknown = set(sets) - set().union(*(defn.all_settings(c) for c in names))
-                if unknown:
-                    raise ScenarioError(f"unknown setting '{sorted(unknown)[0]}' for "
-                                        f"scenario '{scenario}'", sorted(valid))
-                if duration is not None:
-                    own["duration"] = str(duration)
-                runs[n] = run_to_dir(Scenario.make(scenario, n, own), out_dir / n,
-                                     record=not no_record,
-                                     progress=lambda f, t=task: prog.update(t, completed=f))
+            for label, sc in todo.items():
+                task = prog.add_task(label, total=1.0)
+                runs[label] = run_to_dir(sc, out_dir / label.replace(":", "_"),
+                                         record=not no_record,
+                                         progress=lambda f, t=task: prog.update(t, completed=f))
     except ObsMujocoError as exc:
         _fail(exc)
     table = Table("controller", "tracked", "IAE", "RMS", "max |e|", "final |e|", "energy",
@@ -156,7 +161,8 @@ def compare(scenario: str = typer.Argument(..., help="scenario name"),
     _out.print(table)
     first = next(iter(runs.values()))
     paths = [m for m, _ in first.meta["tracking"]] + [f"u/{u}" for u in first.arrays["u"]]
-    fig = plot_overlay(runs, paths, out_dir / "compare.png", f"{scenario}: controllers")
+    fig = plot_overlay(runs, paths, out_dir / "compare.png", f"{scenario}: controllers",
+                       dict(first.meta["tracking"]))
     console.print(f"wrote {fig}")
 
 

@@ -59,13 +59,20 @@ def plot_run(run: Run, path: str | Path, title: str = "") -> Path:
 
 
 def plot_overlay(runs: dict[str, Run], paths: list[str], path: str | Path,
-                 title: str = "") -> Path:
-    """The same arrays of several runs (e.g. controllers) on shared axes."""
+                 title: str = "", references: dict[str, str] | None = None) -> Path:
+    """The same arrays of several runs (e.g. controllers) on shared axes; ``references`` maps a
+    plotted path to the reference path drawn dashed (taken from the first run)."""
     fig, axes = plt.subplots(len(paths), 1, figsize=(8, 1.9 * len(paths) + 0.6), sharex=True,
                              squeeze=False)
+    first = next(iter(runs.values()))
     for a, p in zip(axes[:, 0], paths):
+        if references and p in references:
+            a.plot(first.t, first[references[p]], "k--", lw=0.8, label=references[p])
         for label, run in runs.items():
-            a.plot(run.t, np.asarray(run[p]).reshape(len(run.t), -1), lw=0.8, label=label)
+            cols = np.asarray(run[p]).reshape(len(run.t), -1)
+            for i in range(cols.shape[1]):
+                name = label if cols.shape[1] == 1 else f"{label} [{i + 1}]"
+                a.plot(run.t, cols[:, i], lw=0.8, label=name)
         a.set_ylabel(p, fontsize=8)
         a.legend(fontsize=7, loc="upper right")
     axes[-1, 0].set_xlabel("t [s]")

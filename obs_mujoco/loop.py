@@ -7,6 +7,7 @@ Every control period ``Ts``, at ``t_k = k Ts``::
     u  = controller(t_k, y, r)           (observers live inside the controller)
     monitors(t_k, y, u)
     u' = actuators(t_k, u)               (saturation, actuator faults)
+    plant.truth(u', w)                   (ground-truth diagnostics, recorded only)
     plant.advance(u', w, Ts)             (u' held: zero-order hold; w evaluated by the plant)
 
 Arrays are preallocated for the whole horizon; a divergence truncates them to the samples
@@ -89,6 +90,7 @@ def simulate(scenario: Scenario | Setup, *, setup: Setup | None = None,
     R = np.zeros((N,) + r.shape)
     sig: _Columns | None = None
     mon: list[_Columns] = []
+    truth: _Columns | None = None
     applied = np.zeros((N, len(spec.u))) if setup.actuators.active else None
     w_fn = setup.disturbance
     bound = setup.state_bound
@@ -112,6 +114,11 @@ def simulate(scenario: Scenario | Setup, *, setup: Setup | None = None,
                 mon.append(_Columns(N, ms))
             mon[i].put(k, ms)
         ua = setup.actuators(tk, u) if applied is not None else u
+        tr = plant.truth(ua, w_fn)
+        if tr:
+            if truth is None:
+                truth = _Columns(N, tr)
+            truth.put(k, tr)
         X[k] = plant.state
         Y[k], U[k], R[k], W[k] = y, u, r, w_fn(tk)
         if applied is not None:
@@ -155,6 +162,9 @@ def simulate(scenario: Scenario | Setup, *, setup: Setup | None = None,
             arrays["signals"][f"{m.name}.{name}"] = a
             if name in m.signal_units:
                 units["signals"][f"{m.name}.{name}"] = m.signal_units[name]
+    if truth is not None:
+        for name, a in truth.upto(done).items():
+            arrays["signals"][f"truth.{name}"] = a
     if applied is not None:
         for name, a in zip(spec.u.names, applied[:done].T):
             arrays["signals"][f"u_applied.{name}"] = a.copy()

@@ -2,19 +2,28 @@
 the measured joint signals, and the baseline controllers that run on it."""
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
 from controllers.computed_torque import ComputedTorque, ComputedTorqueGains
 from controllers.pd import PDGains, PDGravity
 from .errors import ModelError
-from .nominal import NominalModel
 from .plants.base import Plant
 from .scenario import ControllerDef
 
 
-def robot_context(plant: Plant, nominal: NominalModel, q_sensors: list[str],
+class RigidModel(Protocol):
+    """What a robot controller needs of its nominal model (Pinocchio or a book formula)."""
+
+    nv: int
+
+    def M(self, q: np.ndarray) -> np.ndarray: ...
+    def bias(self, q: np.ndarray, v: np.ndarray) -> np.ndarray: ...
+    def gravity(self, q: np.ndarray) -> np.ndarray: ...
+
+
+def robot_context(plant: Plant, nominal: RigidModel, q_sensors: list[str],
                   v_sensors: list[str]) -> dict[str, Any]:
     """Context for controller factories: the nominal model and where q, q̇ sit in ``y``,
     in the nominal model's joint order. The plant itself is not handed on."""
@@ -22,9 +31,9 @@ def robot_context(plant: Plant, nominal: NominalModel, q_sensors: list[str],
     for s in q_sensors + v_sensors:
         if s not in names:
             raise ModelError(f"sensor '{s}' not among the plant outputs {', '.join(names)}")
-    if len(q_sensors) != nominal.model.nv:
-        raise ModelError(f"{len(q_sensors)} joint sensors for a nominal model with "
-                         f"{nominal.model.nv} dofs ({nominal.source})")
+    if not len(q_sensors) == len(v_sensors) == nominal.nv:
+        raise ModelError(f"{len(q_sensors)} position and {len(v_sensors)} velocity sensors "
+                         f"for a nominal model with {nominal.nv} dofs")
     return {
         "nominal": nominal,
         "q_index": np.array([names.index(s) for s in q_sensors]),

@@ -86,7 +86,8 @@ class Setup:
     reference_names: tuple[str, ...]
     Ts: float
     horizon: float
-    context: dict[str, Any] = field(default_factory=dict)  # handed to controller factories
+    #: handed to controller factories (the control period "Ts" is added by Scenario.build)
+    context: dict[str, Any] = field(default_factory=dict)
     disturbance: Disturbance | None = None
     sensors: Sensors = field(default_factory=Sensors)
     actuators: Actuators = field(default_factory=Actuators)
@@ -138,6 +139,8 @@ class ScenarioDef:
     build: Callable[[dict[str, Value]], Setup]
     controllers: tuple[ControllerDef, ...]
     default_controller: str
+    #: what ``obs-mujoco compare`` runs by default: ``name`` or ``name:key=value``
+    comparison: tuple[str, ...] = ()
 
     def controller(self, name: str | None) -> ControllerDef:
         name = name or self.default_controller
@@ -237,6 +240,7 @@ class Scenario:
         setup = defn.build(values)
         if values["duration"] > 0:
             setup.horizon = float(values["duration"])
+        setup.context.setdefault("Ts", setup.Ts)
         cdef = defn.controller(self.controller)
         gains = cdef.gains(**{s.name: values[s.name] for s in cdef.settings})
         setup.controller = cdef.factory(setup.context, gains)

@@ -45,7 +45,7 @@ def test_run_without_scenario_runs_the_default(tmp_path, monkeypatch):
 
 def test_unknown_names_exit_2_and_list_the_valid_ones(tmp_path):
     res = invoke("run", "demo.pendulum.odee", "--out", str(tmp_path))
-    assert res.exit_code == 2 and "valid: demo.pendulum.mujoco, demo.pendulum.ode" in res.output
+    assert res.exit_code == 2 and "demo.pendulum.mujoco, demo.pendulum.ode" in res.output
     res = invoke("run", "demo.pendulum.ode", "--set", "gain=3", "--out", str(tmp_path))
     assert res.exit_code == 2 and "unknown setting 'gain'" in res.output
     assert "kd, kp" in res.output.replace("\n", " ")
@@ -87,4 +87,4 @@ def test_reproduce_writes_a_report_with_every_claim(tmp_path):
     assert "| **D1**" in report and "| **D2**" in report and "reproduced" in report
     assert (tmp_path / "demo" / "D1.png").is_file()
     res = invoke("reproduce", "ch99", "--out", str(tmp_path))
-    assert res.exit_code == 2 and "valid: demo" in res.output
+    assert res.exit_code == 2 and "valid: ch07, demo, all" in res.output

@@ -65,6 +65,10 @@ class NominalModel:
             _apply_mismatch(model, mj, mismatch, path)
         return cls(model, str(path))
 
+    @property
+    def nv(self) -> int:
+        return int(self.model.nv)
+
     def dof_names(self) -> list[str]:
         return [self.model.names[j] for j in range(1, self.model.njoints)]
 

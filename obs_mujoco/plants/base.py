@@ -81,6 +81,11 @@ class Plant(ABC):
     def time(self) -> float:
         """Plant time in seconds."""
 
+    def truth(self, u: np.ndarray, w: Disturbance) -> dict[str, np.ndarray]:
+        """Ground-truth diagnostics at the current sample with the input ``u`` about to be held
+        (e.g. a chapter's true lumped perturbation); recorded, never shown to the controller."""
+        return {}
+
     def check_input(self, u: np.ndarray) -> np.ndarray:
         u = np.asarray(u, dtype=float)
         if u.shape != (len(self.spec.u),):

@@ -156,16 +156,25 @@ class MujocoPlant(Plant):
         self.model.body_mass[b] = mass
         mujoco.mj_setConst(self.model, self.data)
 
-    def set_joint_damping(self, name: str, damping: float) -> None:
-        """Viscous damping of a joint's dofs (N*m*s/rad or N*s/m)."""
-        if not (np.isfinite(damping) and damping >= 0):
-            raise ModelError(f"{self.source}: damping of joint '{name}' must be >= 0, "
-                             f"got {damping}")
+    def _joint_dofs(self, name: str) -> slice:
         j = self._id(mujoco.mjtObj.mjOBJ_JOINT, name, "joint")
-        adr = self.model.jnt_dofadr[j]
+        adr = int(self.model.jnt_dofadr[j])
         n = {int(mujoco.mjtJoint.mjJNT_FREE): 6, int(mujoco.mjtJoint.mjJNT_BALL): 3}.get(
             int(self.model.jnt_type[j]), 1)
-        self.model.dof_damping[adr:adr + n] = damping
+        return slice(adr, adr + n)
+
+    def _set_dof(self, field: str, what: str, name: str, value: float) -> None:
+        if not (np.isfinite(value) and value >= 0):
+            raise ModelError(f"{self.source}: {what} of joint '{name}' must be >= 0, got {value}")
+        getattr(self.model, field)[self._joint_dofs(name)] = value
+
+    def set_joint_damping(self, name: str, damping: float) -> None:
+        """Viscous damping of a joint's dofs (N*m*s/rad or N*s/m)."""
+        self._set_dof("dof_damping", "damping", name, damping)
+
+    def set_joint_frictionloss(self, name: str, frictionloss: float) -> None:
+        """Dry (Coulomb-like, constraint-based) friction of a joint's dofs."""
+        self._set_dof("dof_frictionloss", "frictionloss", name, frictionloss)
 
     def body_mass(self, name: str) -> float:
         return float(self.model.body_mass[self.body_id(name)])

@@ -10,6 +10,7 @@ from .base import Disturbance, Plant, PlantSpec, check_period
 
 Rhs = Callable[[float, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 Output = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
+Truth = Callable[[float, np.ndarray, np.ndarray, np.ndarray], dict[str, np.ndarray]]
 
 
 class OdePlant(Plant):
@@ -17,11 +18,13 @@ class OdePlant(Plant):
 
     The input is held exactly at its sampled value over the period (zero-order hold); the
     disturbance ``w`` is evaluated at each RK4 stage time. ``project`` (optional) maps the state
-    after each step back onto its manifold (e.g. quaternion renormalisation).
+    after each step back onto its manifold (e.g. quaternion renormalisation); ``truth``
+    (optional) gives ground-truth diagnostics ``f(t, x, u, w(t))`` recorded with the run.
     """
 
     def __init__(self, spec: PlantSpec, rhs: Rhs, output: Output, x0: np.ndarray,
-                 step: float, project: Callable[[np.ndarray], np.ndarray] | None = None) -> None:
+                 step: float, project: Callable[[np.ndarray], np.ndarray] | None = None,
+                 truth: Truth | None = None) -> None:
         x0 = np.asarray(x0, dtype=float)
         if x0.shape != (len(spec.state),):
             raise ModelError(f"x0 has shape {x0.shape}, state {spec.state.names} needs "
@@ -34,6 +37,7 @@ class OdePlant(Plant):
         self.x0 = x0
         self.step = float(step)
         self.project = project
+        self.truth_fn = truth
         self._x = x0.copy()
         self._t = 0.0
         self._u = np.zeros(len(spec.u))
@@ -62,6 +66,11 @@ class OdePlant(Plant):
         self._x = x
         self._t = t0 + Ts
         self._u = u
+
+    def truth(self, u: np.ndarray, w: Disturbance) -> dict[str, np.ndarray]:
+        if self.truth_fn is None:
+            return {}
+        return self.truth_fn(self._t, self._x, u, w(self._t))
 
     def measure(self) -> np.ndarray:
         return np.asarray(self.output(self._t, self._x, self._u), dtype=float)

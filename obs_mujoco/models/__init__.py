@@ -1,0 +1,1 @@
+"""Book models of the chapters (formula dynamics, perturbations, MJCF generators)."""
