@@ -19,7 +19,7 @@ Integrated by forward Euler at the control period: Γ̂_{k+1} = Γ̂_k + Ts κ �
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from math import exp
+from math import exp, sqrt
 from typing import Callable
 
 import numpy as np
@@ -70,6 +70,8 @@ class AdaptiveGlobalSMC(Controller):
         self.gains = gains
         self.G = np.asarray(gains.G, dtype=float)
         self.per_joint, self.global_term = PRESETS[gains.preset]
+        self._G_norm = {"norm2": float(np.linalg.norm(self.G)),   # ‖s G^T‖ = |s| ‖G‖
+                        "norm1": float(np.abs(self.G).sum()), "abs": 1.0}[gains.law]
         n = len(self.q_index)
         self.r0 = np.zeros(n)
         self.Gamma_hat = gains.Gamma0
@@ -98,14 +100,13 @@ class AdaptiveGlobalSMC(Controller):
             s = self.G * z                     # s_i = G_i z_i
             x = self.G * s                     # G∘s
             switching = g.k * x + self.Gamma_hat * self._sgn(x)
-            rate = {"norm2": np.linalg.norm(x), "norm1": np.abs(x).sum(),
-                    "abs": np.linalg.norm(s)}[g.law]
+            rate = (sqrt(x @ x) if g.law == "norm2" else
+                    float(np.abs(x).sum()) if g.law == "norm1" else sqrt(s @ s))
         else:
             s = float(self.G @ z)              # (7.6), scalar
             x = s * self.G                     # s G^T
             switching = g.k * x + self.Gamma_hat * self._sgn(x)   # (7.10)
-            rate = {"norm2": abs(s) * np.linalg.norm(self.G), "norm1": abs(s) * np.abs(self.G).sum(),
-                    "abs": abs(s)}[g.law]
+            rate = abs(s) * self._G_norm
         vcmd = -r[2] + g.lam * ed + g.beta * self.r0 * decay + switching
         u = self.n0(q, v) - self.B0(q) @ vcmd                   # (7.11)
         self._s, self._e, self._ed = s, e, ed

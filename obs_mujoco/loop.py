@@ -16,6 +16,7 @@ completed and raises :class:`SimulationDiverged` carrying that partial run.
 from __future__ import annotations
 
 import importlib.metadata
+import math
 from typing import Callable
 
 import numpy as np
@@ -97,11 +98,13 @@ def simulate(scenario: Scenario | Setup, *, setup: Setup | None = None,
     report_every = max(1, N // 100)
     done, failure = N, None
 
+    sensors = setup.sensors if setup.sensors.active else None
+    reference, actuators = setup.reference, setup.actuators
     for k in range(N):
-        tk = t[k]
+        tk = float(t[k])
         if k:
-            y = setup.sensors(tk, plant.measure())
-            r = setup.reference(tk)
+            y = plant.measure() if sensors is None else sensors(tk, plant.measure())
+            r = reference(tk)
         u = np.asarray(ctrl(tk, y, r), dtype=float)
         s = ctrl.signals()
         if sig is None:
@@ -113,7 +116,7 @@ def simulate(scenario: Scenario | Setup, *, setup: Setup | None = None,
             if len(mon) <= i:
                 mon.append(_Columns(N, ms))
             mon[i].put(k, ms)
-        ua = setup.actuators(tk, u) if applied is not None else u
+        ua = actuators(tk, u) if applied is not None else u
         tr = plant.truth(ua, w_fn)
         if tr:
             if truth is None:
@@ -125,7 +128,7 @@ def simulate(scenario: Scenario | Setup, *, setup: Setup | None = None,
             applied[k] = ua
         if progress is not None and k % report_every == 0:
             progress(k / (N - 1) if N > 1 else 1.0)
-        if not np.all(np.isfinite(u)):
+        if not math.isfinite(u.sum()):
             done, failure = k + 1, SimulationDiverged(
                 tk, X[k], list(spec.state.names), "controller output is not finite")
             break
@@ -137,13 +140,10 @@ def simulate(scenario: Scenario | Setup, *, setup: Setup | None = None,
             done, failure = k + 1, exc
             break
         x = plant.state
-        if not np.all(np.isfinite(x)):
-            done, failure = k + 1, SimulationDiverged(t[k + 1], x, list(spec.state.names),
-                                                      "state is not finite")
-            break
-        if np.max(np.abs(x)) > bound:
-            done, failure = k + 1, SimulationDiverged(t[k + 1], x, list(spec.state.names),
-                                                      f"|state| exceeds the bound {bound:g}")
+        if not np.abs(x).max() <= bound:  # also catches NaN
+            reason = ("state is not finite" if not np.all(np.isfinite(x)) else
+                      f"|state| exceeds the bound {bound:g}")
+            done, failure = k + 1, SimulationDiverged(t[k + 1], x, list(spec.state.names), reason)
             break
 
     arrays = {

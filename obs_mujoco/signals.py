@@ -45,17 +45,19 @@ class Sinusoid:
         for attr in ("amplitude", "omega"):
             if len(getattr(self, attr)) != n:
                 raise ScenarioError(f"Sinusoid.{attr} needs {n} values, got {getattr(self, attr)}")
-        object.__setattr__(self, "_a", _vector("amplitude", self.amplitude, n))
-        object.__setattr__(self, "_w", _vector("omega", self.omega, n))
+        a = _vector("amplitude", self.amplitude, n)
+        w = _vector("omega", self.omega, n)
+        k = np.arange(self.order + 1)[:, None]
+        object.__setattr__(self, "_w", w)
+        object.__setattr__(self, "_gain", a * w ** k)     # amplitude_i omega_i^k
         object.__setattr__(self, "_p", _vector("phase", self.phase or 0.0, n))
-        object.__setattr__(self, "_c", _vector("offset", self.offset or 0.0, n))
-        object.__setattr__(self, "_k", np.arange(self.order + 1)[:, None])
+        object.__setattr__(self, "_quarter", k * (np.pi / 2))
+        offset = np.zeros((self.order + 1, n))
+        offset[0] = _vector("offset", self.offset or 0.0, n)
+        object.__setattr__(self, "_offset", offset)
 
     def __call__(self, t: float) -> np.ndarray:
-        k = self._k
-        out = self._a * self._w ** k * np.sin(self._w * t + self._p + k * (np.pi / 2))
-        out[0] += self._c
-        return out
+        return self._gain * np.sin(self._w * t + self._p + self._quarter) + self._offset
 
 
 @dataclass(frozen=True)
@@ -233,6 +235,10 @@ class Sensors:
 
     noise: GaussianNoise | None = None
     faults: list[Fault] = field(default_factory=list)
+
+    @property
+    def active(self) -> bool:
+        return self.noise is not None or bool(self.faults)
 
     def __call__(self, t: float, y: np.ndarray) -> np.ndarray:
         out = np.array(y, dtype=float)

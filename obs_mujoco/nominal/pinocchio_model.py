@@ -51,6 +51,10 @@ class NominalModel:
         self.model = model
         self.data = model.createData()
         self.source = source
+        # Pinocchio 3 filled only the upper triangle of crba's result, Pinocchio 4 fills both
+        q = pin.integrate(model, pin.neutral(model), np.linspace(0.3, 1.1, model.nv))
+        M = pin.crba(model, self.data, q)
+        self._full = bool(np.array_equal(M, M.T))
 
     @classmethod
     def from_mjcf(cls, source: str | Path, mismatch: Mismatch | None = None) -> "NominalModel":
@@ -73,9 +77,9 @@ class NominalModel:
         return [self.model.names[j] for j in range(1, self.model.njoints)]
 
     def M(self, q: np.ndarray) -> np.ndarray:
-        """Joint-space inertia (crba, armature included), symmetrized."""
+        """Joint-space inertia (crba, armature included), symmetric."""
         M = pin.crba(self.model, self.data, np.asarray(q, float))
-        return np.triu(M) + np.triu(M, 1).T
+        return M.copy() if self._full else np.triu(M) + np.triu(M, 1).T
 
     def bias(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Coriolis, centrifugal and gravity torques ``C(q, v) v + g(q)`` (no friction)."""

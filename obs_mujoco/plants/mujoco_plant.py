@@ -101,23 +101,26 @@ class MujocoPlant(Plant):
             y_names += [s] if dim == 1 else [f"{s}_{i}" for i in range(dim)]
             y_idx += list(range(adr, adr + dim))
         self._y_idx = np.array(y_idx, dtype=int)
-        self._qfrc_w: list[tuple[int, int]] = []   # (w index, dof address)
-        self._xfrc_w: list[tuple[int, int, int]] = []  # (w index, body id, component)
+        # w enters through two constant maps: qfrc_applied = Wq w, xfrc_applied = Wx w
+        Wq = np.zeros((m.nv, len(disturbances)))
+        Wx = np.zeros((m.nbody * 6, len(disturbances)))
         for i, ch in enumerate(disturbances):
             kind, _, rest = ch.target.partition(":")
             if kind == "qfrc":
                 jid = self._id(mujoco.mjtObj.mjOBJ_JOINT, rest, "joint")
-                self._qfrc_w.append((i, int(m.jnt_dofadr[jid])))
+                Wq[int(m.jnt_dofadr[jid]), i] = 1.0
             elif kind == "xfrc":
                 body, _, comp = rest.partition(":")
                 if comp not in _XFRC:
                     raise ModelError(f"disturbance '{ch.name}': component '{comp}' not in "
                                      f"{', '.join(_XFRC)}")
                 bid = self._id(mujoco.mjtObj.mjOBJ_BODY, body, "body")
-                self._xfrc_w.append((i, bid, _XFRC[comp]))
+                Wx[bid * 6 + _XFRC[comp], i] = 1.0
             else:
                 raise ModelError(f"disturbance '{ch.name}': target '{ch.target}' must start "
                                  f"with qfrc: or xfrc:")
+        self._w_qfrc = Wq if Wq.any() else None
+        self._w_xfrc = Wx if Wx.any() else None
         qpos_names, qvel_names = _joint_coordinate_names(m)
         act_units = tuple("N*m" if m.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT else "N"
                           for a in self._act_ids)
@@ -132,7 +135,14 @@ class MujocoPlant(Plant):
         if self.qpos0.shape != (m.nq,) or self.qvel0.shape != (m.nv,):
             raise ModelError(f"{self.source}: qpos0 needs {m.nq} values and qvel0 {m.nv}")
         self.generalized_force = generalized_force
+        self._forces = self._w_qfrc is not None or self._w_xfrc is not None or \
+            generalized_force is not None
+        self._rk4 = m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
+        self._period = (0.0, 0)
         self._warn_ids = [int(getattr(mujoco.mjtWarning, w)) for w in _WARNINGS]
+        self._warn_slice = slice(min(self._warn_ids), max(self._warn_ids) + 1)
+        if self._warn_slice.stop - self._warn_slice.start != len(self._warn_ids):
+            raise ModelError("MuJoCo's bad-state warnings are no longer contiguous")
         self.reset()
 
     # -------------------------------------------------------------------------------- names
@@ -186,7 +196,9 @@ class MujocoPlant(Plant):
         d.qpos[:] = self.qpos0
         d.qvel[:] = self.qvel0
         mujoco.mj_forward(m, d)
-        self._warn_counts = [d.warning[w].number for w in self._warn_ids]
+        numbers = d.warning.number
+        self._warn_counts = [int(numbers[w]) for w in self._warn_ids]
+        self._warn_sum = int(numbers[self._warn_slice].sum())
         return self.measure()
 
     def advance(self, u: np.ndarray, w: Disturbance, Ts: float) -> None:
@@ -198,10 +210,12 @@ class MujocoPlant(Plant):
         the sensors with ``mj_step1``."""
         u = self.check_input(u)
         m, d = self.model, self.data
-        n = check_period(Ts, m.opt.timestep, "physics_dt")
+        if Ts != self._period[0]:
+            self._period = (Ts, check_period(Ts, m.opt.timestep, "physics_dt"))
+        n = self._period[1]
         d.ctrl[self._act_ids] = u
-        forces = bool(self._qfrc_w or self._xfrc_w or self.generalized_force)
-        if m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4:
+        forces = self._forces
+        if self._rk4:
             for _ in range(n):
                 if forces:
                     self._apply_forces(w, d.time)
@@ -214,32 +228,31 @@ class MujocoPlant(Plant):
                     self._apply_forces(w, d.time)
                 mujoco.mj_step2(m, d)
         mujoco.mj_step1(m, d)
-        self._check_warnings()
+        if d.warning.number[self._warn_slice].sum() != self._warn_sum:
+            self._raise_warning()
 
     def _apply_forces(self, w: Disturbance, t: float) -> None:
+        """``qfrc_applied`` = map of w(t) + generalized_force; ``xfrc_applied`` = map of w(t)."""
         d = self.data
-        d.qfrc_applied[:] = 0.0
-        if self._qfrc_w or self._xfrc_w:
+        if self._w_qfrc is not None or self._w_xfrc is not None:
             wt = w(t)
-            for i, dof in self._qfrc_w:
-                d.qfrc_applied[dof] += wt[i]
-            if self._xfrc_w:
-                d.xfrc_applied[:] = 0.0
-                for i, b, c in self._xfrc_w:
-                    d.xfrc_applied[b, c] += wt[i]
+            if self._w_qfrc is not None:
+                d.qfrc_applied[:] = self._w_qfrc @ wt
+            if self._w_xfrc is not None:
+                d.xfrc_applied[:] = (self._w_xfrc @ wt).reshape(-1, 6)
         if self.generalized_force is not None:
-            d.qfrc_applied[:] += self.generalized_force(self.model, d, t)
+            f = self.generalized_force(self.model, d, t)
+            if self._w_qfrc is None:
+                d.qfrc_applied[:] = f
+            else:
+                d.qfrc_applied[:] += f
 
-    def _check_warnings(self) -> None:
-        d = self.data
+    def _raise_warning(self) -> None:
+        numbers = self.data.warning.number
         for k, w in enumerate(self._warn_ids):
-            if d.warning[w].number != self._warn_counts[k]:
-                raise SimulationDiverged(d.time, self.state, list(self.spec.state.names),
+            if numbers[w] != self._warn_counts[k]:
+                raise SimulationDiverged(self.data.time, self.state, list(self.spec.state.names),
                                          f"MuJoCo warning {_WARNINGS[k]} in {self.source}")
-        bad = ~np.isfinite(d.qacc)
-        if bad.any():
-            raise SimulationDiverged(d.time, self.state, list(self.spec.state.names),
-                                     f"non-finite qacc in {self.source}")
 
     def measure(self) -> np.ndarray:
         return self.data.sensordata[self._y_idx].copy()
