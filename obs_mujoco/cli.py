@@ -222,6 +222,26 @@ def campaign(scenario: str = typer.Argument(..., help="scenario name"),
     console.print(f"{len(table)} points in {out_dir}/results (summary: results.csv)")
 
 
+@app.command()
+def bench(out: Path = typer.Option(Path("bench.json"), help="where to write the figures")) -> None:
+    """Run the benchmarks (ratios measured in one run) and print their table."""
+    from .bench import run_all
+    with _progress() as prog:
+        task = prog.add_task("bench", total=None)
+        result = run_all(out, on_figure=lambda n: prog.update(task, description=f"bench: {n}"))
+    table = Table("figure", "value", "target", "meets", "unit", "measured",
+                  title=f"benchmarks on {result['machine']}")
+    for name, f in result.items():
+        if name == "machine":
+            continue
+        value = "-" if f["value"] is None else f"{f['value']:.2f}"
+        target = "-" if f["target"] is None else f"<= {f['target']:g}"
+        meets = {True: "[green]yes[/green]", False: "[red]no[/red]", None: "-"}[f.get("meets")]
+        table.add_row(name, value, target, meets, f["unit"], f.get("note", ""))
+    _out.print(table)
+    console.print(f"wrote {out}")
+
+
 def main() -> None:
     app()
 

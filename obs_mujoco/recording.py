@@ -114,7 +114,9 @@ def write_rrd(run: Run, path: str | Path, plant: object | None = None,
     app = "obs_mujoco_" + re.sub(r"[^A-Za-z0-9_-]", "_", name)
     rec = rr.RecordingStream(app, recording_id=app)
     rec.save(str(tmp))
-    time = rr.TimeColumn(TIMELINE, duration=run.t)
+    # integer nanoseconds: rerun converts a float array element by element (hundreds of ms)
+    time = rr.TimeColumn(TIMELINE, duration=np.round(run.t * 1e9).astype(np.int64)
+                         .astype("timedelta64[ns]"))
     if isinstance(plant, MujocoPlant):
         rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         _log_geometry(rec, plant.model, "world")

@@ -1,0 +1,95 @@
+"""Benchmark figures: ratios measured in one process, in one run (never timed assertions).
+
+Each script in ``benchmarks/`` defines ``NAME``, ``TARGET``, ``UNIT`` and ``measure() -> float``;
+:func:`run_all` imports them, measures, and writes ``bench.json`` mapping every name to
+``{"value", "target", "unit", "meets"}`` (``value`` null with a ``note`` when a figure needs a
+chapter that is not there yet).
+"""
+from __future__ import annotations
+
+import importlib.util
+import json
+import platform
+import time
+from pathlib import Path
+from typing import Callable
+
+BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
+ORDER = ("loop_overhead", "recording_cost", "ode_step_ratio", "flexible_arm_ratio", "scaling")
+
+
+def best_time(fn: Callable[[], object], repeat: int = 3) -> float:
+    """Smallest wall time of ``repeat`` calls (the least disturbed by the rest of the machine)."""
+    best = float("inf")
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def _load(path: Path):
+    spec = importlib.util.spec_from_file_location(f"benchmarks.{path.stem}", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def run_all(out: Path, on_figure: Callable[[str], None] | None = None) -> dict[str, dict]:
+    mods = {m.NAME: m for m in (_load(p) for p in sorted(BENCHMARKS.glob("*.py")))}
+    figures: dict[str, dict] = {}
+    for name in ORDER:
+        if on_figure is not None:
+            on_figure(name)
+        mod = mods.get(name)
+        if mod is None:
+            figures[name] = {"value": None, "target": None, "unit": "",
+                             "note": "no benchmark script yet"}
+            continue
+        value, note = mod.measure()
+        figures[name] = {"value": value, "target": mod.TARGET, "unit": mod.UNIT,
+                         "meets": None if value is None else value <= mod.TARGET, "note": note}
+    result = {"machine": f"{platform.machine()}, {platform.processor() or 'cpu'}, "
+                         f"Python {platform.python_version()}", **figures}
+    out.write_text(json.dumps(result, indent=2))
+    return result
+
+
+def closed_loop_step(scenario, record: bool) -> float:  # type: ignore[no-untyped-def]
+    """Seconds per control step of a run: simulate and (``record``) write the .rrd. Building the
+    scenario (parsing the MJCF, once per run) is outside the timed part."""
+    import tempfile
+
+    from .loop import simulate
+    from .recording import write_rrd
+
+    best = float("inf")
+    with tempfile.TemporaryDirectory() as tmp:
+        for _ in range(3):
+            setup = scenario.build()
+            t0 = time.perf_counter()
+            run = simulate(scenario, setup=setup)
+            if record:
+                write_rrd(run, Path(tmp) / "run.rrd", setup.plant, setup.ghost)
+            best = min(best, (time.perf_counter() - t0) / (len(run.t) - 1))
+    return best
+
+
+def bare_robot_step(mjcf: str | Path, steps: int = 4000) -> float:
+    """Seconds for one mj_step plus one crba plus one nonLinearEffects on the same model."""
+    import mujoco
+    import numpy as np
+    import pinocchio as pin
+
+    m = mujoco.MjModel.from_xml_path(str(mjcf))
+    d = mujoco.MjData(m)
+    model = pin.buildModelFromMJCF(str(mjcf))
+    data = model.createData()
+    q, v = pin.neutral(model), np.zeros(model.nv)
+
+    def once() -> None:
+        for _ in range(steps):
+            mujoco.mj_step(m, d)
+            pin.crba(model, data, q)
+            pin.nonLinearEffects(model, data, q, v)
+    return best_time(once) / steps
