@@ -58,6 +58,12 @@ class ClaimResult:
 
 
 _LEDGER: dict[str, list[Claim]] = {}
+_PREAMBLE: dict[str, str] = {}
+
+
+def describe(chapter: str, text: str) -> None:
+    """A paragraph printed at the top of the chapter's report (what the ledger rests on)."""
+    _PREAMBLE[chapter] = text
 
 
 def declare(chapter: str, claim: Claim) -> Claim:
@@ -108,8 +114,10 @@ def write_report(chapter: str, results: list[ClaimResult], out_dir: str | Path) 
     out.mkdir(parents=True, exist_ok=True)
     counts = {s: sum(r.status == s for r in results)
               for s in (REPRODUCED, RECONSTRUCTED, NOT_REPRODUCED)}
-    lines = [f"# Chapter {chapter}: claims ledger", "",
-             ", ".join(f"{n} {s}" for s, n in counts.items()), "",
+    lines = [f"# Chapter {chapter}: claims ledger", ""]
+    if chapter in _PREAMBLE:
+        lines += [_PREAMBLE[chapter], ""]
+    lines += [", ".join(f"{n} {s}" for s, n in counts.items()), "",
              "| claim | book value | measured | status | figure |",
              "|---|---|---|---|---|"]
     for r in results:

@@ -99,7 +99,7 @@ def simulate(scenario: Scenario | Setup, *, setup: Setup | None = None,
     done, failure = N, None
 
     sensors = setup.sensors if setup.sensors.active else None
-    reference, actuators = setup.reference, setup.actuators
+    reference, actuators, annotations = setup.reference, setup.actuators, setup.annotations
     for k in range(N):
         tk = float(t[k])
         if k:
@@ -118,6 +118,8 @@ def simulate(scenario: Scenario | Setup, *, setup: Setup | None = None,
             mon[i].put(k, ms)
         ua = actuators(tk, u) if applied is not None else u
         tr = plant.truth(ua, w_fn)
+        if annotations:
+            tr = dict(tr, **{name: f(tk) for name, f in annotations.items()})
         if tr:
             if truth is None:
                 truth = _Columns(N, tr)

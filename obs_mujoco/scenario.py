@@ -95,6 +95,9 @@ class Setup:
     monitors: list[Monitor] = field(default_factory=list)
     #: (measured path, reference path) pairs the metrics and figures treat as tracking
     tracking: list[tuple[str, str]] = field(default_factory=list)
+    #: ground truth known to the scenario (e.g. the fault schedule), recorded as
+    #: ``signals/truth.<name>`` for plots and metrics, never shown to the controller
+    annotations: dict[str, Callable[[float], Any]] = field(default_factory=dict)
     #: qpos coordinate -> run array drawn as a translucent reference pose in the recording
     ghost: dict[str, str] = field(default_factory=dict)
     controller: Controller | None = None

@@ -113,27 +113,38 @@ class Pulse:
 # ---------------------------------------------------------------------------------------- noise
 @dataclass
 class GaussianNoise:
-    """White Gaussian noise with per-channel standard deviation, drawn from a seeded generator."""
+    """White Gaussian noise with per-channel standard deviation, drawn from a seeded generator;
+    with ``channels`` only those entries of the signal are noisy (one draw each per sample)."""
 
     std: np.ndarray
     rng: np.random.Generator
+    channels: tuple[int, ...] | None = None
 
-    def __call__(self) -> np.ndarray:
-        return self.rng.standard_normal(self.std.shape) * self.std
+    def add(self, y: np.ndarray) -> None:
+        noise = self.rng.standard_normal(self.std.shape) * self.std
+        if self.channels is None:
+            y += noise
+        else:
+            y[list(self.channels)] += noise
 
 
 # --------------------------------------------------------------------------------------- faults
 @dataclass(frozen=True)
 class AdditiveBias:
-    """From ``t0`` on, channel ``channel`` reads (sensor) or delivers (actuator) ``x + value``."""
+    """For ``t0 <= t < t1``, channel ``channel`` reads (sensor) or delivers (actuator)
+    ``x + value``."""
 
     channel: int
     t0: float
     value: float
+    t1: float = float("inf")
 
     def apply(self, t: float, x: np.ndarray) -> None:
-        if t >= self.t0:
+        if self.t0 <= t < self.t1:
             x[self.channel] += self.value
+
+    def value_at(self, t: float) -> float:
+        return self.value if self.t0 <= t < self.t1 else 0.0
 
 
 @dataclass(frozen=True)
@@ -243,7 +254,7 @@ class Sensors:
     def __call__(self, t: float, y: np.ndarray) -> np.ndarray:
         out = np.array(y, dtype=float)
         if self.noise is not None:
-            out += self.noise()
+            self.noise.add(out)
         for f in self.faults:
             f.apply(t, out)
         return out

@@ -16,7 +16,7 @@ import numpy as np
 
 from controllers.adaptive_global_smc import AdaptiveGlobalSMC, AdaptiveGlobalSMCGains
 from controllers.smc import SlidingModeControl, SMCGains
-from ..claims import Claim, Outcome, declare
+from ..claims import Claim, Outcome, declare, describe
 from ..figures import plot_overlay
 from ..models.ch07_arm import (MODELS, Arm3BookDynamics, Arm3Formula, Arm3Params, Perturbations,
                                delta_B, delta_n, mjcf_file, tau1)
@@ -228,6 +228,9 @@ GAIN = ("The final gain of the book is most likely the reaching-phase integral o
 TORQUE = ("With kr = 100 (assumed; the book gives no gear ratio) the inverse-dynamics torques "
           "alone exceed Fig 7.3's u2 and u3 axes, and pure sgn adds a switching band of "
           "+/- Γ̂ times the row sums of B0 (spec G9, G12).")
+describe("ch07", "Book ODE plant, consistent model, kr = 100 (assumed: the book gives no gear "
+         "ratio), h = 1e-3 s. P1 is the law as printed; P2 and P3 are the spec's per-joint "
+         "reconstructions (status `reconstructed`).")
 for claim in (
     Claim("7.2-P1", "Fig 7.2: the joints track the references and the tracking errors converge "
           "(printed scalar law P1)", "errors converge; |q_i| <= 0.5 rad", (("P1", P1),),

@@ -85,3 +85,40 @@ def decay_rate_state_feedback(A: np.ndarray, B: np.ndarray, alpha: float,
                                   f"(margin {margin:.3g}, max Re(eig) {np.max(eig.real):.6g})",
                                   solver)
     return K, Certificate(solver, status, float(margin), eig, {"P": Pv})
+
+
+def polytopic_observer_gains(As: list[np.ndarray], C: np.ndarray, alpha: float,
+                             name: str = "polytopic observer",
+                             eps: float = 1e-6) -> tuple[list[np.ndarray], Certificate]:
+    """Vertex gains L_i with a common Lyapunov matrix P for e' = (A_i - L_i C) e.
+
+    LMIs (variables P = P^T, W_i, tau):  P >= I;
+        A_i^T P + P A_i - C^T W_i^T - W_i C + 2 alpha P <= -eps I  (each vertex);
+        [[tau I, W_i], [W_i^T, tau I]] >= 0  (gain bound);  minimise tau.
+    Then L_i = P^{-1} W_i, and V = e^T P e decays at rate 2 alpha for any convex combination of
+    the vertices, however fast it varies.
+    """
+    n, p = As[0].shape[0], C.shape[0]
+    P = cp.Variable((n, n), symmetric=True)
+    tau = cp.Variable()
+    Ws = [cp.Variable((n, p)) for _ in As]
+    cons = [P >> np.eye(n)]
+    for Ai, Wi in zip(As, Ws):
+        cons.append(2 * sym(Ai.T @ P - Wi @ C) + 2 * alpha * P << -eps * np.eye(n))
+        cons.append(cp.bmat([[tau * np.eye(n), Wi], [Wi.T, tau * np.eye(p)]]) >> 0)
+    problem = cp.Problem(cp.Minimize(tau), cons)
+    solver, status = solve(problem, name)
+    Pv = P.value
+    Ls = [np.linalg.solve(Pv, Wi.value) for Wi in Ws]
+    margin, eigs = np.inf, []
+    for Ai, Li in zip(As, Ls):
+        F = Ai - Li @ C
+        lmi = F.T @ Pv + Pv @ F + 2 * alpha * Pv
+        margin = min(margin, -np.linalg.eigvalsh((lmi + lmi.T) / 2).max())
+        eigs.append(np.linalg.eigvals(F))
+    margin = min(margin, np.linalg.eigvalsh(Pv).min())
+    if margin <= 0:
+        raise SynthesisInfeasible(name, f"{status} but the gains fail verification "
+                                        f"(margin {margin:.3g})", solver)
+    return Ls, Certificate(solver, status, float(margin), np.array(eigs),
+                           {"P": Pv, "tau": float(tau.value)})

@@ -1,0 +1,27 @@
+"""An open-loop input profile on the controller interface (no feedback)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from .base import Controller
+
+
+@dataclass(frozen=True)
+class OpenLoopGains:
+    """No gains: the profile is the scenario's."""
+
+
+class OpenLoopProfile(Controller):
+    """``u(t) = profile(t)``, whatever is measured."""
+
+    def __init__(self, profile: Callable[[float], np.ndarray]) -> None:
+        self.profile = profile
+
+    def reset(self, t0: float, y0: np.ndarray, r0: np.ndarray) -> None:
+        pass
+
+    def __call__(self, t: float, y: np.ndarray, r: np.ndarray) -> np.ndarray:
+        return np.asarray(self.profile(t), dtype=float)

@@ -1,0 +1,221 @@
+"""Chapter 10 (RECONSTRUCTED: the source has only the chapter's headings; the spec rebuilds it
+from the standard literature): lateral vehicle dynamics as an LPV bicycle model, a steering
+actuator fault and a yaw-rate sensor fault estimated by an LPV unknown input observer.
+
+``ch10.book``: 40 s, v_x(t) = 20 + 4 sin(2 pi t / 40), open-loop steering, f_a = 0.01 rad on
+[10, 30) s, f_s = 0.02 rad/s from 20 s, accelerometer and gyro noise. The UIO (and a Luenberger
+baseline at 20 m/s) run as monitors beside the open-loop steering profile.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from controllers.detector import ThresholdDetector
+from controllers.luenberger import LuenbergerObserver
+from controllers.lpv_uio import LPVUnknownInputObserver
+from controllers.open_loop import OpenLoopGains, OpenLoopProfile
+from ..claims import Claim, Outcome, declare, describe
+from ..figures import plot_overlay
+from ..metrics import detection_delay, false_alarms, rms
+from ..models.ch10_vehicle import (CBAR, Bicycle, VehicleModel, VehicleParams, Ebar, speed,
+                                   steering, vertices, zero_dynamics)
+from ..plants import OdePlant, PlantSpec, SignalGroup
+from ..run import Run
+from ..scenario import ControllerDef, Scenario, ScenarioDef, Setting, Setup, register
+from ..signals import Actuators, AdditiveBias, Constant, GaussianNoise, Sensors
+from ..synthesis import decay_rate_state_feedback, design_lpv_uio
+
+RECONSTRUCTED_NOTE = "reconstruction: the source has only the chapter's headings"
+ZETA0 = (0.3, 0.02, 0.0, 0.0)
+T_FA, T_FA_END, T_FS = 10.0, 30.0, 20.0
+
+SETTINGS = (
+    Setting("alpha", 0.5, "decay rate of the UIO error (1/s)", minimum=0.0),
+    Setting("v_min", 15.0, "lower speed of the polytope (m/s)", minimum=0.0, exclusive=True),
+    Setting("v_max", 25.0, "upper speed of the polytope (m/s)", minimum=0.0, exclusive=True),
+    Setting("dt", 1e-3, "sample period = plant RK4 step (s)", minimum=0.0, exclusive=True),
+    Setting("fa", 0.01, "steering actuator fault on [10, 30) s (rad)"),
+    Setting("fs", 0.02, "yaw-rate sensor fault from 20 s (rad/s)"),
+    Setting("noise", True, "accelerometer (0.05 m/s^2) and gyro (0.001 rad/s) noise"),
+    Setting("stiffness_scale", 1.0, "plant cornering stiffnesses / nominal (robustness: 0.9)",
+            minimum=0.0, exclusive=True),
+    Setting("tau_e", 0.1, "low-pass time constant of the fault estimates (s)", minimum=0.0),
+    Setting("h_a", 2.5e-3, "detection threshold on the steering fault (rad)", minimum=0.0),
+    Setting("h_s", 5e-3, "detection threshold on the gyro fault (rad/s)", minimum=0.0),
+)
+
+
+def nominal(s: dict[str, Any]) -> VehicleModel:
+    return VehicleModel(VehicleParams(v_min=float(s["v_min"]), v_max=float(s["v_max"])))
+
+
+def build(s: dict[str, Any]) -> Setup:
+    model = nominal(s)
+    p_plant = model.p.scaled_stiffness(float(s["stiffness_scale"]))
+    bike = Bicycle(p_plant)
+    dt = float(s["dt"])
+    spec = PlantSpec(u=SignalGroup.of(("delta",), "rad"), w=SignalGroup.of((), ""),
+                     y=SignalGroup(("a_y", "r", "v_x"), ("m/s^2", "rad/s", "m/s")),
+                     state=SignalGroup(("v_y", "r"), ("m/s", "rad/s")))
+    plant = OdePlant(spec, bike.rhs, bike.output, np.zeros(2), dt)
+    fa = AdditiveBias(0, T_FA, float(s["fa"]), T_FA_END)
+    fs = AdditiveBias(1, T_FS, float(s["fs"]))
+    noise = None
+    if s["noise"]:
+        rng = np.random.default_rng(int(s["seed"]))
+        noise = GaussianNoise(np.array([0.05, 0.001]), rng, channels=(0, 1))
+    design = design_lpv_uio(model.vertex_matrices(), Ebar(model.p), CBAR, float(s["alpha"]))
+    h = np.array([s["h_a"], s["h_s"]], dtype=float)
+    uio = LPVUnknownInputObserver(design, model, dt, np.array(ZETA0), float(s["tau_e"]),
+                                  ThresholdDetector(h, 2.0))
+    v0 = 20.0
+    A0, C0 = model.A(v0), model.C(v0)
+    L, _ = decay_rate_state_feedback(A0.T, C0.T, 2.0)    # observer gain by duality
+    luen = LuenbergerObserver(A0, model.B, C0, model.D, -L.T, dt,
+                              ThresholdDetector(np.array([5 * 0.05, 5e-3]), 2.0))
+    return Setup(plant=plant, reference=Constant(("delta_ref",), (0.0,)),
+                 reference_names=("delta_ref",), Ts=dt, horizon=40.0,
+                 context={"design": design}, sensors=Sensors(noise, [fs]),
+                 actuators=Actuators(faults=[fa]), monitors=[uio, luen],
+                 annotations={"f_a": fa.value_at, "f_s": fs.value_at, "v_x": speed},
+                 state_bound=1e3)
+
+
+CONTROLLERS = (ControllerDef("open_loop", "open-loop steering delta(t) = 0.02 sin(2 pi 0.2 t)",
+                             OpenLoopGains, lambda ctx, g: OpenLoopProfile(
+                                 lambda t: np.array([steering(t)]))),)
+register(ScenarioDef("ch10.book", f"ch10 ({RECONSTRUCTED_NOTE}): LPV UIO fault estimation",
+                     "ch10", SETTINGS, build, CONTROLLERS, "open_loop"))
+
+
+# ------------------------------------------------------------------------------ measurements
+def state_errors(run: Run, monitor: str = "uio") -> np.ndarray:
+    return np.column_stack([run["state/v_y"] - run[f"signals/{monitor}.vy_hat"],
+                            run["state/r"] - run[f"signals/{monitor}.r_hat"]])
+
+
+def window_mean(run: Run, path: str, t0: float, t1: float) -> float:
+    inside = (run.t >= t0) & (run.t < t1)
+    return float(np.mean(run[path][inside]))
+
+
+def settle_time(run: Run, path: str, t_step: float, target: float, size: float) -> float:
+    """Time after ``t_step`` until ``path`` stays within 10 % of ``size`` of ``target`` (up to
+    the next 5 s)."""
+    inside = (run.t >= t_step) & (run.t < t_step + 5.0)
+    t, x = run.t[inside], run[path][inside]
+    out = np.nonzero(np.abs(x - target) > 0.1 * abs(size))[0]
+    return 0.0 if len(out) == 0 else float(t[out[-1]] - t_step + (t[1] - t[0]))
+
+
+def detection(run: Run, monitor: str = "uio") -> dict[str, Any]:
+    t = run.t
+    return {
+        "delay_a": detection_delay(t, run[f"signals/{monitor}.alarm_a"], T_FA),
+        "delay_s": detection_delay(t, run[f"signals/{monitor}.alarm_s"], T_FS),
+        "false_a": false_alarms(t, run[f"signals/{monitor}.alarm_a"], T_FA),
+        "false_s": false_alarms(t, run[f"signals/{monitor}.alarm_s"], T_FS),
+    }
+
+
+NOMINAL = Scenario("ch10.book", "open_loop")
+ROBUST = Scenario("ch10.book", "open_loop", (("stiffness_scale", 0.9),))
+
+
+def _figure(runs: dict[str, Run], path: Path) -> Path:
+    run = next(iter(runs.values()))
+    paths = ["signals/truth.v_x", "state/v_y", "state/r", "signals/uio.fa_lp",
+             "signals/uio.fs_lp"]
+    refs = {"state/v_y": "signals/uio.vy_hat", "state/r": "signals/uio.r_hat",
+            "signals/uio.fa_lp": "signals/truth.f_a", "signals/uio.fs_lp": "signals/truth.f_s"}
+    return plot_overlay(runs, paths, path, f"ch10 ({RECONSTRUCTED_NOTE}); dashed: estimate "
+                        "(states) or true fault", refs) if run else path
+
+
+def check_lmi(runs: dict[str, Run]) -> Outcome:
+    model = nominal({"v_min": 15.0, "v_max": 25.0})
+    d = design_lpv_uio(model.vertex_matrices(), Ebar(model.p), CBAR, 0.5)
+    worst = float(np.max(d.certificate.eigenvalues.real))
+    zeros_ok = all(np.min(np.abs(np.linalg.eigvals(F)[:, None] - zero_dynamics(model.p, *v)),
+                          axis=0).max() < 1e-6 for F, v in zip(d.F, vertices(model.p)))
+    return Outcome(f"{d.certificate.solver} {d.certificate.status}, tau = "
+                   f"{d.certificate.extra['tau']:.3f}, max Re eig(F_i) = {worst:.3f}",
+                   worst <= -0.5 and zeros_ok)
+
+
+def check_states(runs: dict[str, Run]) -> Outcome:
+    run = runs["nominal"]
+    e = state_errors(run)[run.t > 2.0]
+    r_vy, r_r = rms(e[:, 0]), rms(e[:, 1])
+    return Outcome(f"RMS error after 2 s: v_y {r_vy:.1e} m/s, r {r_r:.1e} rad/s",
+                   max(r_vy, r_r) < 1e-3 and np.max(np.abs(e)) < 5e-3)
+
+
+def check_faults(runs: dict[str, Run]) -> Outcome:
+    run = runs["nominal"]
+    steps = [settle_time(run, "signals/uio.fa_lp", T_FA, 0.01, 0.01),
+             settle_time(run, "signals/uio.fs_lp", T_FS, 0.02, 0.02),
+             settle_time(run, "signals/uio.fa_lp", T_FA_END, 0.0, 0.01)]
+    means = [window_mean(run, "signals/uio.fa_lp", 11, 20), window_mean(run, "signals/uio.fa_lp",
+                                                                     21, 30),
+             window_mean(run, "signals/uio.fs_lp", 21, 30), window_mean(run, "signals/uio.fs_lp",
+                                                                     31, 40)]
+    rel = max(abs(means[0] / 0.01 - 1), abs(means[1] / 0.01 - 1), abs(means[2] / 0.02 - 1),
+              abs(means[3] / 0.02 - 1))
+    return Outcome(f"10 % band reached {', '.join(f'{s:.3f}' for s in steps)} s after the steps; "
+                   f"window means within {100 * rel:.2f} %", max(steps) < 0.5 and rel < 0.02)
+
+
+def check_detection(runs: dict[str, Run]) -> Outcome:
+    d = detection(runs["nominal"])
+    ok = (d["false_a"] == 0 and d["false_s"] == 0 and d["delay_a"] is not None and
+          d["delay_s"] is not None and max(d["delay_a"], d["delay_s"]) < 0.1)
+    return Outcome(f"delays {d['delay_a']} s / {d['delay_s']} s; false alarms "
+                   f"{d['false_a']} / {d['false_s']}", ok)
+
+
+def check_robustness(runs: dict[str, Run]) -> Outcome:
+    nom = rms(state_errors(runs["nominal"])[runs["nominal"].t > 2])
+    rob = rms(state_errors(runs["robust"])[runs["robust"].t > 2])
+    d = detection(runs["robust"])
+    return Outcome(f"state RMS error x{rob / nom:.0f} with -10 % stiffness; false alarms "
+                   f"{d['false_a']} / {d['false_s']}", rob > 10 * nom)
+
+
+def check_baseline(runs: dict[str, Run]) -> Outcome:
+    """The Luenberger yaw-rate residual shifts under the steering fault alone: no isolation."""
+    run = runs["nominal"]
+    before = abs(window_mean(run, "signals/luenberger.res_r", 2, 10))
+    steering_only = abs(window_mean(run, "signals/luenberger.res_r", 11, 20))
+    d = detection(run, "luenberger")
+    return Outcome(f"Luenberger yaw residual mean {before:.1e} rad/s before any fault, "
+                   f"{steering_only:.1e} under the steering fault alone; gyro alarm raised "
+                   f"{d['false_s']} time(s) before the gyro fault",
+                   steering_only > max(5 * before, 5e-3))
+
+
+describe("ch10", "**This chapter is a reconstruction.** The source has only its section headings: "
+         "the model, parameters, observer, LMIs and scenario were rebuilt from the standard "
+         "literature (spec ch10). Every claim below is about that reconstruction, never a "
+         "comparison with the book, hence the status `reconstructed`.")
+for claim in (
+    Claim("R10-LMI", "UIO LMIs feasible on [15, 25] m/s with decay rate 0.5, one common "
+          "Lyapunov matrix; the fixed zero dynamics stay", None, (), check_lmi,
+          reconstructed=True),
+    Claim("R10-states", "state estimates converge and overlap the true states", None,
+          (("nominal", NOMINAL),), check_states, _figure, reconstructed=True),
+    Claim("R10-faults", "steering and gyro faults are estimated (steps followed within 0.5 s)",
+          None, (("nominal", NOMINAL),), check_faults, _figure, reconstructed=True),
+    Claim("R10-detect", "threshold detection without false alarms, delay < 0.1 s", None,
+          (("nominal", NOMINAL),), check_detection, reconstructed=True),
+    Claim("R10-robust", "with -10 % cornering stiffness the design is no longer exact", None,
+          (("nominal", NOMINAL), ("robust", ROBUST)), check_robustness, _figure,
+          reconstructed=True),
+    Claim("R10-baseline", "without decoupling (Luenberger at 20 m/s) the steering fault shows "
+          "in the yaw-rate residual", None, (("nominal", NOMINAL),), check_baseline,
+          reconstructed=True),
+):
+    declare("ch10", claim)
