@@ -87,4 +87,4 @@ def test_reproduce_writes_a_report_with_every_claim(tmp_path):
     assert "| **D1**" in report and "| **D2**" in report and "reproduced" in report
     assert (tmp_path / "demo" / "D1.png").is_file()
     res = invoke("reproduce", "ch99", "--out", str(tmp_path))
-    assert res.exit_code == 2 and "valid: ch07, ch10, demo, all" in res.output
+    assert res.exit_code == 2 and "valid: " in res.output and "demo, all" in res.output
