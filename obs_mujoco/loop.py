@@ -7,10 +7,10 @@ Every control period ``Ts``, at ``t_k = k Ts``::
     u  = controller(t_k, y, r)           (observers live inside the controller)
     monitors(t_k, y, u)
     u' = actuators(t_k, u)               (saturation, actuator faults)
-    plant.truth(u', w)                   (ground-truth diagnostics, recorded only)
     plant.advance(u', w, Ts)             (u' held: zero-order hold; w evaluated by the plant)
 
-Arrays are preallocated for the whole horizon; a divergence truncates them to the samples
+Ground-truth diagnostics (``plant.truth``, the scenario's annotations) are computed from the
+recorded arrays after the loop. Arrays are preallocated for the whole horizon; a divergence truncates them to the samples
 completed and raises :class:`SimulationDiverged` carrying that partial run.
 """
 from __future__ import annotations
@@ -91,7 +91,6 @@ def simulate(scenario: Scenario | Setup, *, setup: Setup | None = None,
     R = np.zeros((N,) + r.shape)
     sig: _Columns | None = None
     mon: list[_Columns] = []
-    truth: _Columns | None = None
     applied = np.zeros((N, len(spec.u))) if setup.actuators.active else None
     w_fn = setup.disturbance
     bound = setup.state_bound
@@ -117,13 +116,6 @@ def simulate(scenario: Scenario | Setup, *, setup: Setup | None = None,
                 mon.append(_Columns(N, ms))
             mon[i].put(k, ms)
         ua = actuators(tk, u) if applied is not None else u
-        tr = plant.truth(ua, w_fn)
-        if annotations:
-            tr = dict(tr, **{name: f(tk) for name, f in annotations.items()})
-        if tr:
-            if truth is None:
-                truth = _Columns(N, tr)
-            truth.put(k, tr)
         X[k] = plant.state
         Y[k], U[k], R[k], W[k] = y, u, r, w_fn(tk)
         if applied is not None:
@@ -164,9 +156,11 @@ def simulate(scenario: Scenario | Setup, *, setup: Setup | None = None,
             arrays["signals"][f"{m.name}.{name}"] = a
             if name in m.signal_units:
                 units["signals"][f"{m.name}.{name}"] = m.signal_units[name]
-    if truth is not None:
-        for name, a in truth.upto(done).items():
-            arrays["signals"][f"truth.{name}"] = a
+    truth = plant.truth(t[:done], X[:done], (U if applied is None else applied)[:done], W[:done])
+    for name, f in annotations.items():
+        truth[name] = np.array([f(tk) for tk in t[:done]])
+    for name, a in truth.items():
+        arrays["signals"][f"truth.{name}"] = a
     if applied is not None:
         for name, a in zip(spec.u.names, applied[:done].T):
             arrays["signals"][f"u_applied.{name}"] = a.copy()

@@ -144,6 +144,8 @@ class ScenarioDef:
     default_controller: str
     #: what ``obs-mujoco compare`` runs by default: ``name`` or ``name:key=value``
     comparison: tuple[str, ...] = ()
+    #: defaults of this scenario for any setting, scenario's or controller's (a variant)
+    defaults: tuple[tuple[str, Value], ...] = ()
 
     def controller(self, name: str | None) -> ControllerDef:
         name = name or self.default_controller
@@ -160,6 +162,8 @@ class ScenarioDef:
                 raise ScenarioError(f"controller setting '{s.name}' clashes with a scenario "
                                     f"setting of '{self.name}'")
             out[s.name] = s
+        for name, value in self.defaults:
+            out[name] = dataclasses.replace(out[name], default=out[name].parse(value))
         return out
 
 

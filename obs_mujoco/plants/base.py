@@ -81,9 +81,11 @@ class Plant(ABC):
     def time(self) -> float:
         """Plant time in seconds."""
 
-    def truth(self, u: np.ndarray, w: Disturbance) -> dict[str, np.ndarray]:
-        """Ground-truth diagnostics at the current sample with the input ``u`` about to be held
-        (e.g. a chapter's true lumped perturbation); recorded, never shown to the controller."""
+    def truth(self, t: np.ndarray, X: np.ndarray, U: np.ndarray,
+              W: np.ndarray) -> dict[str, np.ndarray]:
+        """Ground-truth diagnostics of a finished run (e.g. a chapter's true lumped
+        perturbation), from the sample times, states, applied inputs (held after each sample)
+        and disturbances; recorded, never shown to the controller. Arrays: time first."""
         return {}
 
     def check_input(self, u: np.ndarray) -> np.ndarray:

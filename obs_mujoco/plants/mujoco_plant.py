@@ -138,7 +138,7 @@ class MujocoPlant(Plant):
         self._forces = self._w_qfrc is not None or self._w_xfrc is not None or \
             generalized_force is not None
         self._rk4 = m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
-        self._period = (0.0, 0)
+        self._period = (float("nan"), 0)  # (Ts, substeps) of the last advance
         self._warn_ids = [int(getattr(mujoco.mjtWarning, w)) for w in _WARNINGS]
         self._warn_slice = slice(min(self._warn_ids), max(self._warn_ids) + 1)
         if self._warn_slice.stop - self._warn_slice.start != len(self._warn_ids):

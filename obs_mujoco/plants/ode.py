@@ -7,19 +7,34 @@ import numpy as np
 
 from ..errors import ModelError
 from .base import Disturbance, Plant, PlantSpec, check_period
+from .rk4 import rk4_stepper
 
 Rhs = Callable[[float, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 Output = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
-Truth = Callable[[float, np.ndarray, np.ndarray, np.ndarray], dict[str, np.ndarray]]
+Truth = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], dict[str, np.ndarray]]
+
+
+class CompiledRhs:
+    """A numba right-hand side ``f(t, x, u, p)`` with its parameter array ``p`` (and the slice
+    of the state renormalised after every step, if any): integrated by the compiled RK4."""
+
+    def __init__(self, f, params: np.ndarray, normalize: slice | None = None) -> None:  # noqa: ANN001
+        self.f, self.params = f, np.ascontiguousarray(params, dtype=float)
+        self.steps = rk4_stepper(f, *((normalize.start, normalize.stop) if normalize else (-1, -1)))
+
+    def __call__(self, t: float, x: np.ndarray, u: np.ndarray, w: np.ndarray) -> np.ndarray:
+        return self.f(t, x, u, self.params)
 
 
 class OdePlant(Plant):
     """Book ODE model integrated by classical RK4 in ``substeps`` steps per control period.
 
     The input is held exactly at its sampled value over the period (zero-order hold); the
-    disturbance ``w`` is evaluated at each RK4 stage time. ``project`` (optional) maps the state
+    disturbance ``w`` is evaluated at each RK4 stage time. A :class:`CompiledRhs` (numba, plant
+    disturbances internal to it) is integrated by the compiled RK4 of the same scheme. ``project`` (optional) maps the state
     after each step back onto its manifold (e.g. quaternion renormalisation); ``truth``
-    (optional) gives ground-truth diagnostics ``f(t, x, u, w(t))`` recorded with the run.
+    (optional) gives ground-truth diagnostics of a finished run, ``f(t, X, U, W)`` on the arrays
+    of sample times, states, held inputs and disturbances.
     """
 
     def __init__(self, spec: PlantSpec, rhs: Rhs, output: Output, x0: np.ndarray,
@@ -41,6 +56,7 @@ class OdePlant(Plant):
         self._x = x0.copy()
         self._t = 0.0
         self._u = np.zeros(len(spec.u))
+        self._period = (float("nan"), 0)  # (Ts, substeps) of the last advance
 
     def reset(self, seed: int | None = None) -> np.ndarray:
         self._x = self.x0.copy()
@@ -50,8 +66,16 @@ class OdePlant(Plant):
 
     def advance(self, u: np.ndarray, w: Disturbance, Ts: float) -> None:
         u = self.check_input(u)
-        n = check_period(Ts, self.step, "integration step")
+        if Ts != self._period[0]:
+            self._period = (Ts, check_period(Ts, self.step, "integration step"))
+        n = self._period[1]
         h = Ts / n
+        if isinstance(self.rhs, CompiledRhs):  # the same scheme, compiled (no exogenous w)
+            c = self.rhs
+            self._x = c.steps(self._t, self._x, u, c.params, h, n)
+            self._t += Ts
+            self._u = u
+            return
         f, x, t0 = self.rhs, self._x, self._t
         for i in range(n):
             t = t0 + i * h
@@ -67,10 +91,9 @@ class OdePlant(Plant):
         self._t = t0 + Ts
         self._u = u
 
-    def truth(self, u: np.ndarray, w: Disturbance) -> dict[str, np.ndarray]:
-        if self.truth_fn is None:
-            return {}
-        return self.truth_fn(self._t, self._x, u, w(self._t))
+    def truth(self, t: np.ndarray, X: np.ndarray, U: np.ndarray,
+              W: np.ndarray) -> dict[str, np.ndarray]:
+        return {} if self.truth_fn is None else self.truth_fn(t, X, U, W)
 
     def measure(self) -> np.ndarray:
         return np.asarray(self.output(self._t, self._x, self._u), dtype=float)

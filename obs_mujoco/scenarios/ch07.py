@@ -83,7 +83,8 @@ def build_book(s: dict[str, Any]) -> Setup:
                                        ("rad",) * 3 + ("rad/s",) * 3))
     h = float(s["h"])
     plant = OdePlant(spec, dyn.rhs, lambda t, x, u: x.copy(), np.array(Q0 + (0.0,) * 3), h,
-                     truth=lambda t, x, u, w: {"D": dyn.lumped_D(x, u, w)})
+                     truth=lambda t, X, U, W: {"D": np.array([dyn.lumped_D(x, u, w)
+                                                              for x, u, w in zip(X, U, W)])})
     return _common(plant, nominal, s, h)
 
 

@@ -1,0 +1,34 @@
+"""Compiled classical RK4 for ODE plants whose right-hand side is a numba function
+``f(t, x, u, p) -> x'`` (``p``: the plant's parameter array). The stage scheme is that of
+:meth:`OdePlant.advance`: u held, stages at t, t + h/2, t + h/2, t + h; the slice
+``norm_lo:norm_hi`` of the state (a quaternion) is renormalised after each step if
+``norm_lo >= 0``.
+
+:func:`rk4_stepper` compiles one stepper per right-hand side (a closure, so that numba calls
+``f`` directly instead of dispatching on a function argument every step); numba's cache keys
+closures by their captured values, so each model gets its own cached machine code.
+"""
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+from numba import njit
+
+
+@lru_cache(maxsize=None)
+def rk4_stepper(f, norm_lo: int = -1, norm_hi: int = -1):  # noqa: ANN001, ANN201
+    @njit(cache=True)
+    def steps(t0: float, x: np.ndarray, u: np.ndarray, p: np.ndarray, h: float,
+              n: int) -> np.ndarray:
+        for i in range(n):
+            t = t0 + i * h
+            k1 = f(t, x, u, p)
+            k2 = f(t + 0.5 * h, x + (0.5 * h) * k1, u, p)
+            k3 = f(t + 0.5 * h, x + (0.5 * h) * k2, u, p)
+            k4 = f(t + h, x + h * k3, u, p)
+            x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+            if norm_lo >= 0:
+                x[norm_lo:norm_hi] = x[norm_lo:norm_hi] / np.sqrt(np.sum(x[norm_lo:norm_hi] ** 2))
+        return x
+    return steps
