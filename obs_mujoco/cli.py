@@ -159,6 +159,14 @@ def compare(scenario: str = typer.Argument(..., help="scenario name"),
                           f"{inp.get('peak', 0):.3g}", f"{inp.get('total_variation', 0):.3g}",
                           "-" if r.diverged_at is None else f"{r.diverged_at:.4g} s")
     _out.print(table)
+    own = [(n, r.meta["metrics"]["scenario"]) for n, r in runs.items()
+           if "scenario" in r.meta.get("metrics", {})]
+    if own:
+        keys = list(own[0][1])
+        extra = Table("controller", *keys, title=f"{scenario}: the chapter's figures of merit")
+        for n, m in own:
+            extra.add_row(n, *(f"{m[k]:.3g}" for k in keys))
+        _out.print(extra)
     first = next(iter(runs.values()))
     paths = [m for m, _ in first.meta["tracking"]] + [f"u/{u}" for u in first.arrays["u"]]
     fig = plot_overlay(runs, paths, out_dir / "compare.png", f"{scenario}: controllers",

@@ -24,6 +24,9 @@ def run_to_dir(scenario: Scenario, out_dir: str | Path, record: bool = True,
     except SimulationDiverged as exc:
         run = exc.run
     run.meta["metrics"] = run_metrics(run)
+    own = scenario.definition.metrics
+    if own is not None and len(run.t) > 1:
+        run.meta["metrics"]["scenario"] = own(run)
     run.save(out)
     if record:
         write_rrd(run, out / "run.rrd", setup.plant, setup.ghost, name=scenario.name)

@@ -146,6 +146,8 @@ class ScenarioDef:
     comparison: tuple[str, ...] = ()
     #: defaults of this scenario for any setting, scenario's or controller's (a variant)
     defaults: tuple[tuple[str, Value], ...] = ()
+    #: the chapter's own figures of merit of a run (shown by ``compare``, saved in run.json)
+    metrics: Callable[[Any], dict[str, float]] | None = None
 
     def controller(self, name: str | None) -> ControllerDef:
         name = name or self.default_controller

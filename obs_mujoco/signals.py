@@ -68,10 +68,14 @@ class Constant:
     value: tuple[float, ...]
     order: int = 2
 
-    def __call__(self, t: float) -> np.ndarray:
+    def __post_init__(self) -> None:
         out = np.zeros((self.order + 1, len(self.names)))
         out[0] = self.value
-        return out
+        out.flags.writeable = False   # one array for every sample, so nobody may change it
+        object.__setattr__(self, "_out", out)
+
+    def __call__(self, t: float) -> np.ndarray:
+        return self._out
 
 
 # ------------------------------------------------------------------------------- disturbances

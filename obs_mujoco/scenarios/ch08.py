@@ -98,11 +98,6 @@ VARIANTS = {
     "ch08.v4": ("V4: Ts = 0.05 s", "dob", (("Ts", 0.05),)),
     "ch08.v5": ("V5: inclination 97.5 deg", "dob", (("inclination_deg", 97.5),)),
 }
-for _name, (_doc, _ctrl, _defaults) in VARIANTS.items():
-    register(ScenarioDef(_name, f"ch08 {_doc}", "ch08", SETTINGS, build, CONTROLLERS, _ctrl,
-                         ("baseline", "dob"), _defaults))
-
-
 # ------------------------------------------------------------------------------ measurements
 def window(run: Run, t0_T: float, t1_T: float) -> np.ndarray:
     return (run.t >= t0_T * PERIOD) & (run.t <= t1_T * PERIOD)
@@ -166,6 +161,20 @@ def comparison(base: Run, dob: Run, t0_T: float, t1_T: float) -> dict[str, float
         "estimation_error": float(np.max(est)),
         "T_star_max": float(np.max(np.abs(true_lumped_disturbance(dob)[md]))),
     }
+
+
+def figures_of_merit(run: Run) -> dict[str, float]:
+    """Effort, reaching control and chattering from 1 T on (from 0.5 T on shorter runs)."""
+    start = 1.0 if run.t[-1] >= 1.5 * PERIOD else min(0.5, 0.5 * run.t[-1] / PERIOD)
+    m = window(run, start, run.t[-1] / PERIOD)
+    return {"window_start_T": start, "mean_|M_c|_Am2": mean_dipole(run, m),
+            "rms_|u_reach|_Nm": rms_reach(run, m), "rms_|dω|_rad_s": chattering(run, m),
+            "final_error_deg": float(attitude_error_deg(run)[-1])}
+
+
+for _name, (_doc, _ctrl, _defaults) in VARIANTS.items():
+    register(ScenarioDef(_name, f"ch08 {_doc}", "ch08", SETTINGS, build, CONTROLLERS, _ctrl,
+                         ("baseline", "dob"), _defaults, figures_of_merit))
 
 
 S1, S2 = Scenario("ch08.s1", "baseline"), Scenario("ch08.s2", "dob")
