@@ -71,11 +71,10 @@ class Constant:
     def __post_init__(self) -> None:
         out = np.zeros((self.order + 1, len(self.names)))
         out[0] = self.value
-        out.flags.writeable = False   # one array for every sample, so nobody may change it
         object.__setattr__(self, "_out", out)
 
     def __call__(self, t: float) -> np.ndarray:
-        return self._out
+        return self._out.copy()
 
 
 # ------------------------------------------------------------------------------- disturbances

@@ -12,8 +12,6 @@ generator writes the spec's ``ch07_planar3r.xml`` for any gear ratio.
 """
 from __future__ import annotations
 
-import hashlib
-import tempfile
 from dataclasses import dataclass
 from math import cos, pi, sin
 from pathlib import Path
@@ -21,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ModelError
-from ..plants.mujoco_plant import ASSETS
+from ..plants.mujoco_plant import generated_mjcf
 
 MODELS = ("consistent", "printed", "printed_literal_I")
 
@@ -304,14 +302,5 @@ COMMITTED = {100.0: "ch07_planar3r.xml", 1.0: "ch07_planar3r_kr1.xml"}
 def mjcf_file(kr: float) -> Path:
     """The MJCF file for gear ratio ``kr``: the committed assets for kr = 100 and 1, otherwise a
     generated file in a cache folder (MuJoCo and Pinocchio then read the same file)."""
-    text = mjcf_text(Arm3Params(kr=float(kr)))
-    if float(kr) in COMMITTED:
-        return ASSETS / COMMITTED[float(kr)]
-    digest = hashlib.sha256(text.encode()).hexdigest()[:12]
-    path = Path(tempfile.gettempdir()) / "obs_mujoco_mjcf" / f"ch07_planar3r_{digest}.xml"
-    if not path.is_file():
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_suffix(".partial")
-        tmp.write_text(text)
-        tmp.replace(path)
-    return path
+    return generated_mjcf("ch07_planar3r", mjcf_text(Arm3Params(kr=float(kr))),
+                          COMMITTED.get(float(kr)))

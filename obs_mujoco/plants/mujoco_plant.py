@@ -1,6 +1,9 @@
 """MuJoCo plant: an MJCF model stepped by MuJoCo, addressed by names only."""
 from __future__ import annotations
 
+import hashlib
+import os
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Sequence
@@ -28,6 +31,22 @@ def mjcf_path(name_or_path: str | Path) -> Path:
     return p
 
 
+def generated_mjcf(stem: str, text: str, committed: str | None = None) -> Path:
+    """The file holding a generated MJCF ``text``: the committed asset ``committed`` (which the
+    tests keep equal to the generator's output) or a file in a cache folder named by the text's
+    hash, so that MuJoCo and Pinocchio read the same file."""
+    if committed is not None:
+        return ASSETS / committed
+    digest = hashlib.sha256(text.encode()).hexdigest()[:12]
+    path = Path(tempfile.gettempdir()) / "obs_mujoco_mjcf" / f"{stem}_{digest}.xml"
+    if not path.is_file():
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.partial")
+        tmp.write_text(text)
+        tmp.replace(path)
+    return path
+
+
 def load_model(source: str | Path, xml: str | None = None) -> mujoco.MjModel:
     """Load an MJCF model from a file (or from ``xml`` text), naming the file on error."""
     if xml is not None:
@@ -44,7 +63,10 @@ def load_model(source: str | Path, xml: str | None = None) -> mujoco.MjModel:
 
 @dataclass(frozen=True)
 class ForceChannel:
-    """One disturbance channel: ``qfrc:<joint>`` or ``xfrc:<body>:<fx|fy|fz|tx|ty|tz>``."""
+    """One disturbance channel: ``qfrc:<joint>`` (generalized force), ``xfrc:<body>:<fx|fy|fz|
+    tx|ty|tz>`` (body wrench, world axes) or ``qpos:<joint>`` (a velocity-level, kinematic
+    disturbance of a hinge or slide: q' = v + w, applied as qpos += w(t + dt/2) dt after every
+    physics step)."""
 
     name: str
     target: str
@@ -104,6 +126,7 @@ class MujocoPlant(Plant):
         # w enters through two constant maps: qfrc_applied = Wq w, xfrc_applied = Wx w
         Wq = np.zeros((m.nv, len(disturbances)))
         Wx = np.zeros((m.nbody * 6, len(disturbances)))
+        Wp = np.zeros((m.nq, len(disturbances)))
         for i, ch in enumerate(disturbances):
             kind, _, rest = ch.target.partition(":")
             if kind == "qfrc":
@@ -116,11 +139,18 @@ class MujocoPlant(Plant):
                                      f"{', '.join(_XFRC)}")
                 bid = self._id(mujoco.mjtObj.mjOBJ_BODY, body, "body")
                 Wx[bid * 6 + _XFRC[comp], i] = 1.0
+            elif kind == "qpos":
+                jid = self._id(mujoco.mjtObj.mjOBJ_JOINT, rest, "joint")
+                if int(m.jnt_type[jid]) not in (int(mujoco.mjtJoint.mjJNT_HINGE),
+                                                int(mujoco.mjtJoint.mjJNT_SLIDE)):
+                    raise ModelError(f"disturbance '{ch.name}': qpos: needs a hinge or slide")
+                Wp[int(m.jnt_qposadr[jid]), i] = 1.0
             else:
                 raise ModelError(f"disturbance '{ch.name}': target '{ch.target}' must start "
-                                 f"with qfrc: or xfrc:")
+                                 f"with qfrc:, xfrc: or qpos:")
         self._w_qfrc = Wq if Wq.any() else None
         self._w_xfrc = Wx if Wx.any() else None
+        self._w_qpos = Wp if Wp.any() else None
         qpos_names, qvel_names = _joint_coordinate_names(m)
         act_units = tuple("N*m" if m.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT else "N"
                           for a in self._act_ids)
@@ -215,11 +245,14 @@ class MujocoPlant(Plant):
         n = self._period[1]
         d.ctrl[self._act_ids] = u
         forces = self._forces
+        kinematic, dt = self._w_qpos, m.opt.timestep
         if self._rk4:
             for _ in range(n):
                 if forces:
                     self._apply_forces(w, d.time)
                 mujoco.mj_step(m, d)
+                if kinematic is not None:
+                    d.qpos[:] += kinematic @ w(d.time - 0.5 * dt) * dt
         else:  # d holds the position/velocity stage of the current state (mj_step1)
             for i in range(n):
                 if i:
@@ -227,6 +260,8 @@ class MujocoPlant(Plant):
                 if forces:
                     self._apply_forces(w, d.time)
                 mujoco.mj_step2(m, d)
+                if kinematic is not None:
+                    d.qpos[:] += kinematic @ w(d.time - 0.5 * dt) * dt
         mujoco.mj_step1(m, d)
         if d.warning.number[self._warn_slice].sum() != self._warn_sum:
             self._raise_warning()

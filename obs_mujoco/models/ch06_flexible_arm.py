@@ -1,0 +1,211 @@
+"""Chapter 6: two-link flexible manipulator (Quanser 2-DOF serial flexible link, Table 6.3) as a
+**lumped-link model** (a reconstruction: the book gives no mode-shape data, spec G1). Each link is
+N rigid segments joined by passive spring-damper hinges; hub joints theta_i carry the reflected
+motor inertia Jeq_i (armature) and damping Beq_i; a welded payload sits at the tip of link 2.
+Horizontal plane, no gravity. Coordinates in chain order (MuJoCo qpos = Pinocchio q):
+N = 2: [theta1, alpha11, alpha12, theta2, alpha21, alpha22]; N = 1: [theta1, alpha11, theta2, alpha21].
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from math import atan2, exp, pi
+
+import numpy as np
+
+from ..errors import ModelError
+from ..plants.mujoco_plant import generated_mjcf
+
+
+@dataclass(frozen=True)
+class ArmParams:
+    """Table 6.3 plus the spec's assumptions (hub bodies, payload inertia, structural damping)."""
+
+    m1: float = 0.15268
+    m2: float = 0.0535
+    L1: float = 0.201
+    L2: float = 0.201
+    Jarm1: float = 0.002035
+    Jarm2: float = 0.0007204
+    Jeq1: float = 0.17043
+    Jeq2: float = 0.0064387
+    Beq1: float = 4.0
+    Beq2: float = 1.5
+    Ks1: float = 22.0
+    Ks2: float = 2.5
+    payload: float = 0.145
+    N: int = 2
+    hub_mass: float = 1e-3
+    hub_inertia: float = 1e-7
+    payload_inertia: float = 1e-6
+    beta: float = 1e-3          # structural damping c = beta k (assumption, G10)
+
+    def __post_init__(self) -> None:
+        if self.N < 1:
+            raise ModelError(f"segments per link N must be >= 1, got {self.N}")
+        if not self.payload >= 0:
+            raise ModelError(f"payload mass must be >= 0, got {self.payload}")
+
+    @property
+    def n(self) -> int:
+        return 2 + 2 * self.N
+
+    @property
+    def rigid(self) -> np.ndarray:
+        """Indices of theta1, theta2 in q."""
+        return np.array([0, 1 + self.N])
+
+    @property
+    def flexible(self) -> np.ndarray:
+        return np.array([i for i in range(self.n) if i not in (0, 1 + self.N)])
+
+    def joint_names(self) -> list[str]:
+        return (["theta1"] + [f"alpha1{j}" for j in range(1, self.N + 1)] + ["theta2"]
+                + [f"alpha2{j}" for j in range(1, self.N + 1)])
+
+    def springs(self, Ks: float) -> np.ndarray:
+        """k_ij = Ks (1 - x_j)^2 / ((1 - x_j)^3 - (1 - x_{j+1})^3), x_j = (j-1)/N: keeps the
+        static tip compliance L^2/Ks of Quanser's one-spring model."""
+        x = np.arange(self.N + 1) / self.N
+        return Ks * (1 - x[:-1]) ** 2 / ((1 - x[:-1]) ** 3 - (1 - x[1:]) ** 3)
+
+    def segment_inertia(self, m: float, L: float, Jarm: float) -> float:
+        """Planar inertia of one segment about its COM so that the straight link has Jarm."""
+        a, N = L / self.N, self.N
+        centres = (np.arange(1, N + 1) - 0.5) * a
+        return (Jarm - (m / N) * float(np.sum(centres ** 2))) / N
+
+    @property
+    def K_f(self) -> np.ndarray:
+        """Spring stiffnesses of the flexible coordinates (alpha11.., alpha21..)."""
+        return np.concatenate([self.springs(self.Ks1), self.springs(self.Ks2)])
+
+    @property
+    def D_r(self) -> np.ndarray:
+        return np.array([self.Beq1, self.Beq2])
+
+    @property
+    def D_f(self) -> np.ndarray:
+        return self.beta * self.K_f
+
+
+def mjcf_text(p: ArmParams) -> str:
+    """The spec's MJCF (Sec. 9): hub1 -> link1 segments -> hub2 -> link2 segments -> payload."""
+    def f(x: float) -> str:
+        return f"{x:.10g}"
+    k1, k2 = p.springs(p.Ks1), p.springs(p.Ks2)
+    lines = []
+    depth = [2]
+
+    def add(text: str) -> None:
+        lines.append("  " * depth[0] + text)
+
+    def hub(name: str, pos: float, joint: str, armature: float, damping: float) -> None:
+        add(f'<body name="{name}" pos="{f(pos)} 0 0">')
+        depth[0] += 1
+        add(f'<joint name="{joint}" armature="{f(armature)}" damping="{f(damping)}"/>')
+        add(f'<inertial pos="0 0 0" mass="{f(p.hub_mass)}" diaginertia="{f(p.hub_inertia)} '
+            f'{f(p.hub_inertia)} {f(p.hub_inertia)}"/>')
+        add(f'<geom name="{name}" type="cylinder" size="0.02 0.01" rgba="0.3 0.3 0.3 1"/>')
+
+    def segments(link: int, m: float, L: float, Jarm: float, k: np.ndarray) -> None:
+        a = L / p.N
+        I = p.segment_inertia(m, L, Jarm)
+        for j in range(1, p.N + 1):
+            add(f'<body name="link{link}_seg{j}" pos="{f(0.0 if j == 1 else a)} 0 0">')
+            depth[0] += 1
+            kj = k[j - 1]
+            add(f'<joint name="alpha{link}{j}" stiffness="{f(kj)}" damping="{f(p.beta * kj)}" '
+                f'springref="0"/>')
+            add(f'<inertial pos="{f(a / 2)} 0 0" mass="{f(m / p.N)}" diaginertia="{f(0.01 * I)} '
+                f'{f(I)} {f(I)}"/>')
+            add(f'<geom name="link{link}_seg{j}" type="capsule" fromto="0 0 0 {f(a)} 0 0" '
+                f'size="0.006" mass="0" rgba="0.75 0.75 0.8 1"/>')
+        return a
+
+    hub("hub1", 0.0, "theta1", p.Jeq1, p.Beq1)
+    a1 = segments(1, p.m1, p.L1, p.Jarm1, k1)
+    add(f'<site name="tip1" pos="{f(a1)} 0 0"/>')
+    hub("hub2", a1, "theta2", p.Jeq2, p.Beq2)
+    a2 = segments(2, p.m2, p.L2, p.Jarm2, k2)
+    add(f'<body name="payload" pos="{f(a2)} 0 0">')
+    depth[0] += 1
+    add(f'<inertial pos="0 0 0" mass="{f(max(p.payload, 1e-9))}" diaginertia="'
+        f'{f(p.payload_inertia)} {f(p.payload_inertia)} {f(p.payload_inertia)}"/>')
+    add('<geom name="payload" type="sphere" size="0.015" mass="0" rgba="0.8 0.3 0.2 1"/>')
+    add('<site name="tip2"/>')
+    while depth[0] > 2:
+        depth[0] -= 1
+        add("</body>")
+    joints = p.joint_names()
+    sensors = "\n".join([f'    <jointpos name="{j}" joint="{j}"/>' for j in joints]
+                        + [f'    <jointvel name="{j}_dot" joint="{j}"/>' for j in joints]
+                        + ['    <framepos name="tip1_pos" objtype="site" objname="tip1"/>',
+                           '    <framepos name="tip2_pos" objtype="site" objname="tip2"/>'])
+    body = "\n".join(lines)
+    return f"""<!-- Chapter 6: two-link flexible arm, lumped links (N = {p.N} segments per link,
+     payload {f(p.payload)} kg). Generated by obs_mujoco.models.ch06_flexible_arm.mjcf_text. -->
+<mujoco model="tlfm_lumped_N{p.N}">
+  <option timestep="1e-4" gravity="0 0 0" integrator="RK4"/>
+  <default>
+    <joint type="hinge" axis="0 0 1" limited="false"/>
+    <geom contype="0" conaffinity="0"/>
+  </default>
+  <worldbody>
+{body}
+  </worldbody>
+  <actuator>
+    <motor name="tau1" joint="theta1" gear="1"/>
+    <motor name="tau2" joint="theta2" gear="1"/>
+  </actuator>
+  <sensor>
+{sensors}
+  </sensor>
+</mujoco>
+"""
+
+
+COMMITTED = {(2, 0.145): "tlfm_lumped_N2_payload0145.xml", (2, 0.3): "tlfm_lumped_N2_payload03.xml",
+             (1, 0.145): "tlfm_lumped_N1_payload0145.xml", (1, 0.3): "tlfm_lumped_N1_payload03.xml"}
+
+
+def mjcf_file(p: ArmParams) -> object:
+    """The committed asset for the spec's four instances, else a cached generated file."""
+    default = ArmParams(N=p.N, payload=p.payload)
+    key = (p.N, p.payload) if p == default else None
+    return generated_mjcf(f"tlfm_lumped_N{p.N}", mjcf_text(p), COMMITTED.get(key))
+
+
+# ------------------------------------------------------------------------------- closed form
+def closed_form_N1(p: ArmParams, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """M(q), h(q, ω) of the N = 1 model (spec 2.2), with the MJCF's small assumed bodies
+    included: hub 2 (1 g, 1e-7 kg m^2) at the end of link 1, hub 1 (1e-7) and the payload's own
+    inertia (1e-6), so that it matches Pinocchio to rounding."""
+    A = p.Jarm1 + (p.m2 + p.payload + p.hub_mass) * p.L1 ** 2 + p.hub_inertia
+    Bc = (p.m2 * p.L2 / 2 + p.payload * p.L2) * p.L1
+    C = p.Jarm2 + p.payload * p.L2 ** 2 + p.payload_inertia
+    beta = q[2] + q[3]
+    u, w = v[0] + v[1], v[2] + v[3]
+    Sm = np.array([[1.0, 1, 0, 0], [0, 0, 1, 1]])
+    cb, sb = np.cos(beta), np.sin(beta)
+    M = Sm.T @ np.array([[A + C + 2 * Bc * cb, C + Bc * cb], [C + Bc * cb, C]]) @ Sm
+    M += np.diag([p.Jeq1 + p.hub_inertia, 0, p.Jeq2, 0])
+    h = Sm.T @ np.array([-Bc * sb * (2 * u * w + w ** 2), Bc * sb * u ** 2])
+    return M, h
+
+
+def tip_deflection(p: ArmParams, alphas: np.ndarray, L: float) -> tuple[float, float]:
+    """psi = atan2(y, x) of the link tip in its hub frame (rad) and the lateral offset y (m)."""
+    a = L / p.N
+    ang = np.cumsum(alphas)
+    x, y = float(np.sum(a * np.cos(ang))), float(np.sum(a * np.sin(ang)))
+    return atan2(y, x), y
+
+
+def reference(t: float) -> np.ndarray:
+    """(6.63), reading B (spec G21): theta_d1 = pi/4 - 7/6 e^{-1.5t} + 7/19 e^{-2t},
+    theta_d2 = pi/6 - 7/5 e^{-1.5t} + 7/11 e^{-2t}; rows value, first, second derivative."""
+    e15, e2 = exp(-1.5 * t), exp(-2 * t)
+    a1, a2, b1, b2 = 7 / 6, 7 / 5, 7 / 19, 7 / 11
+    return np.array([[pi / 4 - a1 * e15 + b1 * e2, pi / 6 - a2 * e15 + b2 * e2],
+                     [1.5 * a1 * e15 - 2 * b1 * e2, 1.5 * a2 * e15 - 2 * b2 * e2],
+                     [-2.25 * a1 * e15 + 4 * b1 * e2, -2.25 * a2 * e15 + 4 * b2 * e2]])
