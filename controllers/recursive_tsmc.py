@@ -18,7 +18,7 @@ from typing import Callable
 
 import numpy as np
 
-from obs_mujoco.models.ch05_chained import drift, reference_inputs
+from obs_mujoco.models.ch05_chained import ChainedReference, drift
 from .base import Controller
 
 
@@ -80,32 +80,22 @@ class RecursiveTSMC(Controller):
             raise ValueError("mode 'oracle' needs the true disturbance")
         self.g, self.Ts, self.with_drift = gains, float(Ts), with_drift
         self.oracle = oracle
-        self.xd0 = np.asarray(xd0, float)
-        self.scale = ref_scale
+        self.reference = ChainedReference(with_drift, xd0, ref_scale)
         self._out: dict[str, float] = {}
 
-    def refs(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        a, b = reference_inputs(t)
-        return a * self.scale[0], b * self.scale[1]
-
     def reset(self, t0: float, y0: np.ndarray, r0: np.ndarray) -> None:
-        self.xd = self.xd0.copy()
+        self.reference.reset()
         self.v2 = 0.0
         self.z = float(y0[2]) + self.g.z0_offset
         self.dF = np.zeros(3)
         self.gate_open = not self.g.gate
         self._s_sign0 = None
 
-    def _xd_rhs(self, t: float, xd: np.ndarray) -> np.ndarray:
-        u1d, u2d = self.refs(t)
-        fd = drift(xd[0], xd[1], u1d[0], u2d[0], 0.0, 0.0, self.with_drift)[0]
-        return np.array([u1d[0], u2d[0], xd[1] * u1d[0] + fd])
-
     def __call__(self, t: float, y: np.ndarray, r: np.ndarray) -> np.ndarray:
         g, e = self.g, self.g.eps_reg
         x1, x2, x3, u1, u2 = (float(v) for v in y[:5])
-        u1d, u2d = self.refs(t)
-        xd = self.xd
+        u1d, u2d = self.reference.inputs(t)
+        xd = self.reference.xd
         # first channel (5.5)
         e1, e2 = x1 - xd[0], u1 - u1d[0]
         ph1 = phi(e1, 3 / 5, e)
@@ -167,11 +157,7 @@ class RecursiveTSMC(Controller):
                      "w": w, "d_hat": d_hat, "d_F": self.dF[0], "x3_dot_hat": x2 * u1 + f + D0}
         # advance the controller states over [t, t + Ts]
         h = self.Ts
-        k1 = self._xd_rhs(t, xd)
-        k2 = self._xd_rhs(t + h / 2, xd + h / 2 * k1)
-        k3 = self._xd_rhs(t + h / 2, xd + h / 2 * k2)
-        k4 = self._xd_rhs(t + h, xd + h * k3)
-        self.xd = xd + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        self.reference.advance(t, h)
         self.z += h * zdot
         self.v2 += h * w
         if g.mode == "filter" and self.gate_open:

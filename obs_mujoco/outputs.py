@@ -29,6 +29,7 @@ def run_to_dir(scenario: Scenario, out_dir: str | Path, record: bool = True,
         run.meta["metrics"]["scenario"] = own(run)
     run.save(out)
     if record:
-        write_rrd(run, out / "run.rrd", setup.plant, setup.ghost, name=scenario.name)
+        write_rrd(run, out / "run.rrd", setup.plant, setup.ghost, name=scenario.name,
+                  paths=setup.paths)
     plot_run(run, out / "run.png")
     return run

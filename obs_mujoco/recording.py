@@ -105,9 +105,11 @@ def _qpos_of(run: Run, plant: MujocoPlant, ghost: dict[str, str] | None) -> np.n
 
 
 def write_rrd(run: Run, path: str | Path, plant: object | None = None,
-              ghost: dict[str, str] | None = None, name: str = "obs_mujoco") -> Path:
+              ghost: dict[str, str] | None = None, name: str = "obs_mujoco",
+              paths: dict[str, tuple[str, str]] | None = None) -> Path:
     """Write ``run`` to ``path`` (.rrd). With a :class:`MujocoPlant` the 3-D scene is included;
-    ``ghost`` maps qpos coordinates to run arrays for a translucent reference pose."""
+    ``ghost`` maps qpos coordinates to run arrays for a translucent reference pose; ``paths``
+    (name -> x and y arrays) are drawn as line strips on ``world/paths/<name>``."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.partial")
@@ -124,6 +126,9 @@ def write_rrd(run: Run, path: str | Path, plant: object | None = None,
         if ghost:
             _log_geometry(rec, plant.model, "world/reference", alpha=0.25)
             _send_scene(rec, plant.model, _qpos_of(run, plant, ghost), time, "world/reference")
+        for pname, (px, py) in (paths or {}).items():
+            strip = np.column_stack([run[px], run[py], np.full(len(run.t), 1e-3)])
+            rec.log(f"world/paths/{pname}", rr.LineStrips3D([strip], radii=[0.004]), static=True)
     for group, arrays in run.arrays.items():
         for sname, a in arrays.items():
             a = np.asarray(a, dtype=float).reshape(len(run.t), -1)

@@ -98,6 +98,8 @@ class Setup:
     #: ground truth known to the scenario (e.g. the fault schedule), recorded as
     #: ``signals/truth.<name>`` for plots and metrics, never shown to the controller
     annotations: dict[str, Callable[[float], Any]] = field(default_factory=dict)
+    #: name -> (run array x, run array y): planar paths drawn in the 3-D scene of the recording
+    paths: dict[str, tuple[str, str]] = field(default_factory=dict)
     #: qpos coordinate -> run array drawn as a translucent reference pose in the recording
     ghost: dict[str, str] = field(default_factory=dict)
     controller: Controller | None = None
@@ -164,8 +166,9 @@ class ScenarioDef:
                 raise ScenarioError(f"controller setting '{s.name}' clashes with a scenario "
                                     f"setting of '{self.name}'")
             out[s.name] = s
-        for name, value in self.defaults:
-            out[name] = dataclasses.replace(out[name], default=out[name].parse(value))
+        for name, value in self.defaults:   # a default for another controller's gain is skipped
+            if name in out:
+                out[name] = dataclasses.replace(out[name], default=out[name].parse(value))
         return out
 
 

@@ -137,5 +137,107 @@ def test_claims_ledger(tmp_path):
     status = {r.claim.id: r.status for r in evaluate("ch05", tmp_path)}
     assert status == {"5.2-A": "reproduced", "5.2-BC": "not reproduced", "5.3": "reproduced",
                       "5.4-A": "reproduced", "5.4-B": "not reproduced", "B0": "reconstructed",
-                      "DOB": "reconstructed"}
+                      "DOB": "reconstructed", "M1": "reconstructed", "M1-ideal": "reconstructed"}
     assert (tmp_path / "5.2-BC.png").is_file()
+
+
+# ------------------------------------------------------------------------------ MuJoCo robot
+import mujoco  # noqa: E402
+
+from obs_mujoco.models.ch05_diffdrive import SCENE, ReducedDiffDrive, selection, yaw  # noqa: E402
+from obs_mujoco.plants import load_model  # noqa: E402
+from obs_mujoco.recording import rrd_contents  # noqa: E402
+
+
+def robot(name="ch05.m1", controller=None, **s) -> Run:
+    return _robot(name, controller, tuple(sorted(s.items())))
+
+
+@lru_cache(maxsize=None)
+def _robot(name, controller, items) -> Run:
+    return simulate(Scenario.make(name, controller, dict(items)), raise_on_divergence=False)
+
+
+def test_M1_a_reduced_dynamics():
+    red = ReducedDiffDrive()
+    m, r, b = 4.6, 0.05, 0.24
+    Iz = 0.043333 + 4.0 * 0.02 ** 2 + 2 * (2.03125e-4 + 0.3 * 0.12 ** 2)
+    a, c, Iw = m * r * r / 4, Iz * r * r / b ** 2, 3.75e-4
+    np.testing.assert_allclose(red.M_red, [[a + c + Iw, a - c], [a - c, a + c + Iw]], atol=1e-9)
+    # MuJoCo's own inertia projected with its S (world-frame linear velocity: R(theta) rows)
+    model = load_model(SCENE)
+    data = mujoco.MjData(model)
+    th = 0.7
+    data.qpos[:7] = [0.3, -0.2, 0.0499, np.cos(th / 2), 0, 0, np.sin(th / 2)]
+    mujoco.mj_forward(model, data)
+    M = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, M)
+    S = np.zeros((model.nv, 2))
+    S[0] = np.cos(th) * r / 2 * np.array([1, 1])
+    S[1] = np.sin(th) * r / 2 * np.array([1, 1])
+    S[5] = [r / b, -r / b]
+    S[6, 0] = S[7, 1] = 1.0
+    np.testing.assert_allclose(S.T @ M @ S, red.M_red, atol=1e-9)
+    eta = np.array([3.0, 1.0])
+    v, w = r * eta.sum() / 2, r * (eta[0] - eta[1]) / b
+    J = selection()[[0, 5]]
+    np.testing.assert_allclose(red.h_red(eta), J.T @ np.array([-0.08 * w ** 2, 0.08 * v * w]),
+                               atol=1e-9)
+
+
+def test_M1_b_tracking_on_the_robot():
+    r = robot()
+    late, mid = r.t >= 2.0, r.t >= 1.5
+    assert np.max(np.abs(r["signals/x1e"][mid])) < 1e-3
+    assert np.max(np.abs(r["signals/x2e"][late])) < 0.15
+    assert np.max(np.abs(r["signals/x3e"][late])) < 0.15
+
+
+def test_M1_c_robot_matches_the_ideal_plant():
+    mj, ideal = robot(), robot("ch05.ideal")
+    for k in ("x1e", "x2e", "x3e"):
+        assert np.max(np.abs(mj[f"signals/{k}"] - ideal[f"signals/{k}"])) < 0.05, k
+
+
+def test_M1_d_no_wheel_spin():
+    r = robot()
+    th = np.array([yaw(q) for q in r.stack("state", ["root_qw", "root_qx", "root_qy", "root_qz"])])
+    vx, vy = r["state/root_vx"], r["state/root_vy"]
+    late = r.t > 0.05
+    v_true = vx * np.cos(th) + vy * np.sin(th)
+    v_lat = -vx * np.sin(th) + vy * np.cos(th)
+    assert np.max(np.abs(v_true - r["signals/v_odo"])[late]) < 0.01
+    assert np.max(np.abs(v_lat + r["signals/truth.d"])[late]) < 0.02
+    assert np.max(np.abs(r.stack("u", ["tau_R", "tau_L"]))) < 1.0
+
+
+def test_M1_e_the_start_up_gate_matters():
+    r = robot(gate=False, duration=0.3)
+    assert np.max(np.abs(r.stack("u", ["tau_R", "tau_L"])[r.t <= 0.2])) > 1.0
+
+
+def test_M2_push_recovers():
+    base, pushed = robot(), robot("ch05.m2")
+    after = base.t >= 8.0
+    assert np.max(np.abs(pushed["w/push_x"])) == 2.0
+    for k in ("x2e", "x3e"):
+        assert np.max(np.abs(pushed[f"signals/{k}"] - base[f"signals/{k}"])[after]) < 0.03
+        assert np.max(np.abs(pushed[f"signals/{k}"] - base[f"signals/{k}"])) > 0.005
+
+
+def test_baseline_tracker_converges_without_drift():
+    r = robot(controller="kanayama", drift_scale=0.0)
+    late = r.t >= 5.0
+    for k in ("e_x", "e_y", "e_th"):
+        assert np.max(np.abs(r[f"signals/{k}"][late])) < 0.02, k
+
+
+def test_robot_recording_has_the_scene_reference_and_trail(tmp_path):
+    from typer.testing import CliRunner
+    from obs_mujoco.cli import app
+    res = CliRunner().invoke(app, ["run", "ch05.m1", "--duration", "0.5", "--out", str(tmp_path)])
+    assert res.exit_code == 0, res.output
+    rows = rrd_contents(tmp_path / "run.rrd")
+    for body in ("chassis", "wheel_R", "wheel_L", "deck"):
+        assert rows[f"world/{body}"] == 501
+    assert rows["world/paths/reference"] == 1 and rows["world/paths/trail"] == 1

@@ -55,6 +55,35 @@ def printed_chained(x: float, y: float, theta: float, w1: float, w2: float) -> n
     return np.array([theta, y * c - x * s, y * s + x * c, w2, w1 - (x * c + y * s) * w2])
 
 
+class ChainedReference:
+    """The reference model (5.2): xd' = [u1d, u2d, x2d u1d + f(xd)] driven by the known
+    u1d = a (1 - e^-t), u2d = b (1 - e^-3t) (a = b = 1 in the book); RK4 over each step."""
+
+    def __init__(self, with_drift: bool, xd0: np.ndarray, scale: tuple[float, float] = (1, 1)):
+        self.with_drift, self.xd0, self.scale = with_drift, np.asarray(xd0, float), scale
+        self.xd = self.xd0.copy()
+
+    def reset(self) -> None:
+        self.xd = self.xd0.copy()
+
+    def inputs(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        a, b = reference_inputs(t)
+        return a * self.scale[0], b * self.scale[1]
+
+    def _rhs(self, t: float, xd: np.ndarray) -> np.ndarray:
+        u1d, u2d = self.inputs(t)
+        fd = drift(xd[0], xd[1], u1d[0], u2d[0], 0.0, 0.0, self.with_drift)[0]
+        return np.array([u1d[0], u2d[0], xd[1] * u1d[0] + fd])
+
+    def advance(self, t: float, h: float) -> None:
+        xd = self.xd
+        k1 = self._rhs(t, xd)
+        k2 = self._rhs(t + h / 2, xd + h / 2 * k1)
+        k3 = self._rhs(t + h / 2, xd + h / 2 * k2)
+        k4 = self._rhs(t + h, xd + h * k3)
+        self.xd = xd + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
 class ChainedDynamics:
     """Right-hand side of (5.1) + (5.3): x = [x1, x2, x3, u1, u2], input (v1, v2), w = d(t)."""
 

@@ -19,6 +19,7 @@ ASSETS = Path(__file__).resolve().parents[2] / "assets" / "mjcf"
 _XFRC = {"fx": 0, "fy": 1, "fz": 2, "tx": 3, "ty": 4, "tz": 5}
 _WARNINGS = ("mjWARN_BADQACC", "mjWARN_BADQVEL", "mjWARN_BADQPOS", "mjWARN_BADCTRL")
 GeneralizedForce = Callable[[mujoco.MjModel, mujoco.MjData, float], np.ndarray]
+Environment = Callable[[mujoco.MjModel, mujoco.MjData, float], None]
 
 
 def mjcf_path(name_or_path: str | Path) -> Path:
@@ -95,13 +96,15 @@ class MujocoPlant(Plant):
     """An MJCF plant. ``u`` drives the named actuators, ``y`` reads the named sensors, ``w``
     enters ``qfrc_applied`` / ``xfrc_applied`` through named channels, and ``generalized_force``
     (optional, a chapter's model perturbation) is added to ``qfrc_applied`` before every physics
-    substep. ``Ts / physics_dt`` must be an integer."""
+    substep; ``environment`` (optional) drives the scene's own actuators (a moving ground) before
+    every substep. ``Ts / physics_dt`` must be an integer."""
 
     def __init__(self, source: str | Path, *, xml: str | None = None,
                  actuators: Sequence[str] | None = None, sensors: Sequence[str] | None = None,
                  disturbances: Sequence[ForceChannel] = (), physics_dt: float | None = None,
                  qpos0: Sequence[float] | None = None, qvel0: Sequence[float] | None = None,
-                 generalized_force: GeneralizedForce | None = None) -> None:
+                 generalized_force: GeneralizedForce | None = None,
+                 environment: Environment | None = None) -> None:
         self.source = str(source)
         self.model = load_model(source, xml)
         m = self.model
@@ -165,8 +168,9 @@ class MujocoPlant(Plant):
         if self.qpos0.shape != (m.nq,) or self.qvel0.shape != (m.nv,):
             raise ModelError(f"{self.source}: qpos0 needs {m.nq} values and qvel0 {m.nv}")
         self.generalized_force = generalized_force
+        self.environment = environment
         self._forces = self._w_qfrc is not None or self._w_xfrc is not None or \
-            generalized_force is not None
+            generalized_force is not None or environment is not None
         self._rk4 = m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
         self._period = (float("nan"), 0)  # (Ts, substeps) of the last advance
         self._warn_ids = [int(getattr(mujoco.mjtWarning, w)) for w in _WARNINGS]
@@ -275,6 +279,8 @@ class MujocoPlant(Plant):
                 d.qfrc_applied[:] = self._w_qfrc @ wt
             if self._w_xfrc is not None:
                 d.xfrc_applied[:] = (self._w_xfrc @ wt).reshape(-1, 6)
+        if self.environment is not None:
+            self.environment(self.model, d, t)
         if self.generalized_force is not None:
             f = self.generalized_force(self.model, d, t)
             if self._w_qfrc is None:

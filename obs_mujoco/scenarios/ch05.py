@@ -185,3 +185,137 @@ for claim in (
           (("B1F", B1F),), check_filter, reconstructed=True),
 ):
     declare("ch05", claim)
+
+
+# ------------------------------------------------------------------------------ MuJoCo robot
+from math import cos as _cos, sin as _sin   # noqa: E402
+
+import mujoco  # noqa: E402
+
+from controllers.diffdrive import ChainedTorqueAdapter, KanayamaGains, KanayamaTracker  # noqa: E402
+from ..models.ch05_chained import ChainedReference, from_chained  # noqa: E402
+from ..models.ch05_diffdrive import SCENE, ReducedDiffDrive, yaw  # noqa: E402
+from ..plants import ForceChannel, MujocoPlant  # noqa: E402
+from ..signals import Pulse  # noqa: E402
+
+XE0_ROBOT = (0.3, 0.0, -0.2)   # chained errors at t = 0 (xd(0) = 0): rad, m, m
+REF_SCALE = (0.5, 0.2)         # Omega (rad/s), V (m/s)
+ROBOT_DEFAULTS = (("beta", 0.2), ("mode", "filter"), ("obs", "sat"), ("z0_offset", 0.05))
+ROBOT_SETTINGS = (
+    Setting("control_hz", 1000.0, "control rate (Hz)", minimum=0.0, exclusive=True),
+    Setting("physics_dt", 1e-3, "MuJoCo timestep (s)", minimum=0.0, exclusive=True),
+    Setting("drift_scale", 0.05, "d_M = drift_scale d(t): lateral drift of the deck (m/s)"),
+    Setting("push_force", 0.0, "world force (F, F, 0) N on the chassis for t in [5, 5.5] s"),
+    Setting("state_bound", 1e4, "divergence bound on |state|", minimum=0.0, exclusive=True),
+)
+
+
+def drift_speed(s: dict[str, Any]):  # type: ignore[no-untyped-def]
+    scale = float(s["drift_scale"])
+    return lambda t: scale * disturbance(t)[0]
+
+
+def build_robot(s: dict[str, Any]) -> Setup:
+    """M1/M2: the robot on a deck whose lateral drift v_lat = -d_M(t) is the chapter's d."""
+    d_M = drift_speed(s)
+    x, y, th = from_chained(*XE0_ROBOT)
+
+    def deck(m: mujoco.MjModel, d: mujoco.MjData, t: float) -> None:
+        heading = yaw(d.qpos[3:7])
+        v_lat = -d_M(t)
+        d.ctrl[2], d.ctrl[3] = -v_lat * _sin(heading), v_lat * _cos(heading)
+
+    F = float(s["push_force"])
+    qpos0 = np.zeros(11)
+    qpos0[:7] = [x, y, 0.0499, _cos(th / 2), 0.0, 0.0, _sin(th / 2)]
+    plant = MujocoPlant(SCENE, actuators=["tau_R", "tau_L"], physics_dt=float(s["physics_dt"]),
+                        qpos0=qpos0, environment=deck,
+                        disturbances=[ForceChannel("push_x", "xfrc:chassis:fx", "N"),
+                                      ForceChannel("push_y", "xfrc:chassis:fy", "N")])
+    Ts = 1.0 / float(s["control_hz"])
+    return Setup(plant=plant, reference=Constant(("none",), (0.0,)), reference_names=("none",),
+                 Ts=Ts, horizon=10.0, disturbance=Pulse(("push_x", "push_y"), (F, F), 5.0, 0.5),
+                 context={"with_drift": False, "xd0": np.zeros(3), "oracle": None,
+                          "ref_scale": REF_SCALE, "reduced": ReducedDiffDrive()},
+                 state_bound=float(s["state_bound"]), annotations={"d": d_M},
+                 paths={"reference": ("signals/ref_x", "signals/ref_y"),
+                        "trail": ("state/root_x", "state/root_y")})
+
+
+def build_ideal(s: dict[str, Any]) -> Setup:
+    """The same controller on the ideal plant (5.1) + (5.3), f = 0, d = d_M, at the same rate."""
+    dyn = ChainedDynamics(False)
+    spec = PlantSpec(u=SignalGroup.of(("v1", "v2"), "SI"), w=SignalGroup.of(("d",), "m/s"),
+                     y=SignalGroup.of(NAMES, "SI"), state=SignalGroup.of(NAMES, "SI"))
+    Ts = 1.0 / float(s["control_hz"])
+    plant = OdePlant(spec, dyn.rhs, lambda t, x, u: x.copy(),
+                     np.array(XE0_ROBOT + (0.0, 0.0)), Ts)
+    d_M = drift_speed(s)
+    return Setup(plant=plant, reference=Constant(("none",), (0.0,)), reference_names=("none",),
+                 Ts=Ts, horizon=10.0, disturbance=TimeFunction(("d",), lambda t: np.array([d_M(t)])),
+                 context={"with_drift": False, "xd0": np.zeros(3), "oracle": None,
+                          "ref_scale": REF_SCALE}, annotations={"d": d_M})
+
+
+def _robot_tsmc(ctx: dict[str, Any], gains: TSMCGains) -> ChainedTorqueAdapter:
+    return ChainedTorqueAdapter(_tsmc(ctx, gains), ctx["reduced"])
+
+
+def _kanayama(ctx: dict[str, Any], gains: KanayamaGains) -> KanayamaTracker:
+    return KanayamaTracker(ChainedReference(False, ctx["xd0"], REF_SCALE), ctx["reduced"],
+                           ctx["Ts"], gains)
+
+
+ROBOT_CONTROLLERS = (
+    ControllerDef("tsmc", "chapter 5: DOB + recursive TSMC through the reduced dynamics",
+                  TSMCGains, _robot_tsmc),
+    ControllerDef("kanayama", "baseline: Kanayama tracking + wheel-speed loop", KanayamaGains,
+                  _kanayama),
+)
+
+
+def robot_metrics(run: Run) -> dict[str, float]:
+    late = run.t >= min(2.0, run.t[-1] / 2)
+    return {name: float(np.max(np.abs(run[f"signals/{name}"][late]))) for name in
+            ("x1e", "x2e", "x3e")} | {"peak_|tau|_Nm": float(np.max(np.abs(
+                run.stack("u", list(run.arrays["u"])))))}
+
+
+register(ScenarioDef("ch05.m1", "ch05 M1: MuJoCo differential-drive robot on a drifting deck",
+                     "ch05", ROBOT_SETTINGS, build_robot, ROBOT_CONTROLLERS, "tsmc",
+                     ("tsmc", "kanayama"), ROBOT_DEFAULTS, robot_metrics))
+register(ScenarioDef("ch05.m2", "ch05 M2: M1 with a 2 N push at 5 s", "ch05", ROBOT_SETTINGS,
+                     build_robot, ROBOT_CONTROLLERS, "tsmc", ("tsmc", "kanayama"),
+                     ROBOT_DEFAULTS + (("push_force", 2.0),), robot_metrics))
+register(ScenarioDef("ch05.ideal", "ch05: the M1 controller on the ideal chained plant", "ch05",
+                     ROBOT_SETTINGS, build_ideal, CONTROLLERS, "tsmc", (), ROBOT_DEFAULTS))
+
+
+M1, IDEAL = Scenario("ch05.m1", "tsmc"), Scenario("ch05.ideal", "tsmc")
+
+
+def check_robot(runs: dict[str, Run]) -> Outcome:
+    run = runs["M1"]
+    late = run.t >= 2.0
+    e = {k: float(np.max(np.abs(run[f"signals/{k}"][late]))) for k in ("x1e", "x2e", "x3e")}
+    return Outcome(f"on [2, 10] s: |x1e| {e['x1e']:.1e} rad, |x2e| {e['x2e']:.3f} m, |x3e| "
+                   f"{e['x3e']:.3f} m; peak |tau| {float(np.max(np.abs(run.stack('u', ['tau_R', 'tau_L'])))):.2f} N m",
+                   e["x1e"] < 1e-3 and max(e["x2e"], e["x3e"]) < 0.15)
+
+
+def check_robot_vs_ideal(runs: dict[str, Run]) -> Outcome:
+    gaps = {k: float(np.max(np.abs(runs["M1"][f"signals/{k}"] - runs["ideal"][f"signals/{k}"])))
+            for k in ("x1e", "x2e", "x3e")}
+    return Outcome("max |MuJoCo - ideal plant|: " + ", ".join(f"{k} {v:.3f}" for k, v in
+                                                             gaps.items()), max(gaps.values()) < 0.05)
+
+
+for claim in (
+    Claim("M1", "(not in the book) the design on a MuJoCo robot whose ground drifts sideways: "
+          "x1e -> 0, x2e and x3e bounded", None, (("M1", M1),), check_robot, reconstructed=True,
+          note="d is a physical lateral drift of the deck; f = 0 (the book's f has no physical "
+               "meaning for a robot, spec 9.5)."),
+    Claim("M1-ideal", "(not in the book) MuJoCo against the ideal chained plant, same controller",
+          None, (("M1", M1), ("ideal", IDEAL)), check_robot_vs_ideal, reconstructed=True),
+):
+    declare("ch05", claim)
