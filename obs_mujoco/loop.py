@@ -177,6 +177,8 @@ def simulate(scenario: Scenario | Setup, *, setup: Setup | None = None,
         "diverged_at": None,
     }
     run = Run(t[:done].copy(), arrays, units, meta)
+    if setup.derived is not None and done:
+        arrays["signals"].update(setup.derived(run))
     if failure is not None:
         meta.update(diverged_at=failure.time, divergence=str(failure),
                     diverged_state=dict(zip(spec.state.names, failure.state.tolist())))

@@ -98,6 +98,9 @@ class Setup:
     #: ground truth known to the scenario (e.g. the fault schedule), recorded as
     #: ``signals/truth.<name>`` for plots and metrics, never shown to the controller
     annotations: dict[str, Callable[[float], Any]] = field(default_factory=dict)
+    #: signals derived from a finished run (e.g. tip deflections from the joint angles), added
+    #: to ``signals/`` after the loop
+    derived: Callable[[Any], dict[str, np.ndarray]] | None = None
     #: name -> (run array x, run array y): planar paths drawn in the 3-D scene of the recording
     paths: dict[str, tuple[str, str]] = field(default_factory=dict)
     #: qpos coordinate -> run array drawn as a translucent reference pose in the recording
@@ -150,6 +153,8 @@ class ScenarioDef:
     defaults: tuple[tuple[str, Value], ...] = ()
     #: the chapter's own figures of merit of a run (shown by ``compare``, saved in run.json)
     metrics: Callable[[Any], dict[str, float]] | None = None
+    #: extra arrays the ``compare`` overlay figure shows (besides tracking and inputs)
+    compare_paths: tuple[str, ...] = ()
 
     def controller(self, name: str | None) -> ControllerDef:
         name = name or self.default_controller

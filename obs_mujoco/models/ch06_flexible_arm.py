@@ -8,7 +8,7 @@ N = 2: [theta1, alpha11, alpha12, theta2, alpha21, alpha22]; N = 1: [theta1, alp
 from __future__ import annotations
 
 from dataclasses import dataclass
-from math import atan2, exp, pi
+from math import exp, pi
 
 import numpy as np
 
@@ -193,12 +193,13 @@ def closed_form_N1(p: ArmParams, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarr
     return M, h
 
 
-def tip_deflection(p: ArmParams, alphas: np.ndarray, L: float) -> tuple[float, float]:
-    """psi = atan2(y, x) of the link tip in its hub frame (rad) and the lateral offset y (m)."""
+def tip_deflection(p: ArmParams, alphas: np.ndarray, L: float) -> tuple[np.ndarray, np.ndarray]:
+    """psi = atan2(y, x) of the link tip in its hub frame (rad) and the lateral offset y (m),
+    from the link's hinge angles (last axis; any leading axes, e.g. time)."""
     a = L / p.N
-    ang = np.cumsum(alphas)
-    x, y = float(np.sum(a * np.cos(ang))), float(np.sum(a * np.sin(ang)))
-    return atan2(y, x), y
+    ang = np.cumsum(alphas, axis=-1)
+    x, y = np.sum(a * np.cos(ang), axis=-1), np.sum(a * np.sin(ang), axis=-1)
+    return np.arctan2(y, x), y
 
 
 def reference(t: float) -> np.ndarray:

@@ -75,7 +75,12 @@ def _setup(plant, p: ArmParams, nominal: NominalModel, s: dict[str, Any]) -> Set
     ref = Constant(("theta1d", "theta2d"), (0.0, 0.0)) if s["hold"] else \
         TimeFunction(("theta1d", "theta2d"), reference)
     ref_fn = ref if s["hold"] else reference
+    def derived(run: Run) -> dict[str, np.ndarray]:
+        psi = tip_deflections(run, p)
+        return {"psi1": psi[:, 0], "psi2": psi[:, 1]}
+
     return Setup(plant=plant, reference=ref_fn, reference_names=("theta1d", "theta2d"),
+                 derived=derived,
                  Ts=float(s["control_dt"]), horizon=3.0 if s["hold"] else 12.0, context=ctx,
                  disturbance=_disturbance(s), state_bound=float(s["state_bound"]),
                  tracking=[("y/theta1", "r/theta1d"), ("y/theta2", "r/theta2d")],
@@ -162,15 +167,15 @@ COMPARISON = ("composite", "composite:fast=false", "rigid_ct", "joint_pd")
 def tip_deflections(run: Run, p: ArmParams) -> np.ndarray:
     """psi_1, psi_2 (rad) at every sample (spec 2.5)."""
     names = p.joint_names()
-    links = [[n for n in names if n.startswith(f"alpha{i}")] for i in (1, 2)]
-    L = (p.L1, p.L2)
-    return np.array([[tip_deflection(p, np.array([run[f"state/{a}"][k] for a in links[i]]),
-                                     L[i])[0] for i in range(2)] for k in range(len(run.t))])
+    out = np.zeros((len(run.t), 2))
+    for i, L in enumerate((p.L1, p.L2)):
+        alphas = run.stack("state", [n for n in names if n.startswith(f"alpha{i + 1}")])
+        out[:, i] = tip_deflection(p, alphas, L)[0]
+    return out
 
 
 def figures_of_merit(run: Run) -> dict[str, float]:
-    p = ArmParams(N=int(run.meta["settings"]["N"]), payload=float(run.meta["settings"]["payload"]))
-    psi = np.abs(tip_deflections(run, p))
+    psi = np.abs(np.column_stack([run["signals/psi1"], run["signals/psi2"]]))
     u = run.stack("u", ["tau1", "tau2"])
     e = np.abs(run.stack("y", ["theta1", "theta2"]) - run.stack("r", ["theta1d", "theta2d"]))
     late = run.t >= min(2.0, run.t[-1] / 2)
@@ -203,7 +208,8 @@ VARIANTS = {
 }
 for _name, (_doc, _build, _defaults) in VARIANTS.items():
     register(ScenarioDef(_name, f"ch06 {_doc}", "ch06", SETTINGS, _build, CONTROLLERS,
-                         "composite", COMPARISON, _defaults, figures_of_merit))
+                         "composite", COMPARISON, _defaults, figures_of_merit,
+                         ("signals/psi1", "signals/psi2")))
 
 
 # ------------------------------------------------------------------------------------ claims
@@ -219,16 +225,7 @@ def tracking_times(run: Run) -> list[float]:
     return out
 
 
-def with_tip_deflections(run: Run) -> Run:
-    """The run with psi1, psi2 added to its signals (a new Run; the original is unchanged)."""
-    p = ArmParams(N=int(run.meta["settings"]["N"]), payload=float(run.meta["settings"]["payload"]))
-    psi = tip_deflections(run, p)
-    signals = dict(run.arrays["signals"], psi1=psi[:, 0], psi2=psi[:, 1])
-    return Run(run.t, dict(run.arrays, signals=signals), run.units, run.meta)
-
-
 def _figure(runs: dict[str, Run], path: Path) -> Path:
-    runs = {key: with_tip_deflections(run) for key, run in runs.items()}
     paths = ["y/theta1", "y/theta2", "signals/psi1", "signals/psi2", "signals/tau_s",
              "signals/tau_f", "u/tau1", "u/tau2"]
     return plot_overlay(runs, paths, path, "ch06 lumped arm (book ODE): layout of Figs 6.4-6.10",
