@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import importlib.metadata
 import math
+from functools import lru_cache
 from typing import Callable
 
 import numpy as np
@@ -28,6 +29,7 @@ from .scenario import Scenario, Setup
 PACKAGES = ("obs-mujoco", "mujoco", "pin", "numpy", "scipy", "cvxpy", "rerun-sdk")
 
 
+@lru_cache(maxsize=1)
 def package_versions() -> dict[str, str]:
     out = {}
     for p in PACKAGES:
@@ -173,7 +175,7 @@ def simulate(scenario: Scenario | Setup, *, setup: Setup | None = None,
         "Ts": Ts,
         "horizon": setup.horizon,
         "tracking": setup.tracking,
-        "versions": package_versions(),
+        "versions": dict(package_versions()),
         "diverged_at": None,
     }
     run = Run(t[:done].copy(), arrays, units, meta)
