@@ -50,3 +50,29 @@ class Monitor(ABC):
     @abstractmethod
     def signals(self) -> dict[str, float | np.ndarray]:
         """Signals at the last sample."""
+
+
+class JointErrorTracking(Controller):
+    """Shared part of the joint-space baselines: where q and q̇ sit in ``y``, and the tracking
+    errors e = q - qd, ė = q̇ - q̇d of the last sample (logged as signals)."""
+
+    signal_units = {"e": "rad", "e_dot": "rad/s"}
+
+    def __init__(self, q_index: np.ndarray, v_index: np.ndarray) -> None:
+        self.q_index, self.v_index = np.asarray(q_index), np.asarray(v_index)
+        n = len(self.q_index)
+        self._e, self._ed = np.zeros(n), np.zeros(n)
+
+    def reset(self, t0: float, y0: np.ndarray, r0: np.ndarray) -> None:
+        self._e = np.zeros(len(self.q_index))
+        self._ed = np.zeros(len(self.q_index))
+
+    def errors(self, y: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(q, q̇) from the measurement; stores e and ė."""
+        q, v = y[self.q_index], y[self.v_index]
+        self._e = q - r[0]
+        self._ed = v - r[1]
+        return q, v
+
+    def signals(self) -> dict[str, np.ndarray]:
+        return {"e": self._e, "e_dot": self._ed}

@@ -11,7 +11,7 @@ from typing import Callable
 
 import numpy as np
 
-from .base import Controller
+from .base import JointErrorTracking
 
 
 @dataclass(frozen=True)
@@ -20,30 +20,17 @@ class ComputedTorqueGains:
     kd: float = field(default=20.0, metadata={"doc": "velocity gain (1/s)", "minimum": 0.0})
 
 
-class ComputedTorque(Controller):
+class ComputedTorque(JointErrorTracking):
     """Inverse-dynamics tracking of ``r = [qd, qd_dot, qd_ddot]``."""
-
-    signal_units = {"e": "rad", "e_dot": "rad/s"}
 
     def __init__(self, M: Callable[[np.ndarray], np.ndarray],
                  bias: Callable[[np.ndarray, np.ndarray], np.ndarray],
                  q_index: np.ndarray, v_index: np.ndarray, gains: ComputedTorqueGains) -> None:
+        super().__init__(q_index, v_index)
         self.M, self.bias = M, bias
-        self.q_index, self.v_index = np.asarray(q_index), np.asarray(v_index)
         self.gains = gains
-        n = len(self.q_index)
-        self._e, self._ed = np.zeros(n), np.zeros(n)
-
-    def reset(self, t0: float, y0: np.ndarray, r0: np.ndarray) -> None:
-        self._e[:] = 0.0
-        self._ed[:] = 0.0
 
     def __call__(self, t: float, y: np.ndarray, r: np.ndarray) -> np.ndarray:
-        q, v = y[self.q_index], y[self.v_index]
-        self._e = q - r[0]
-        self._ed = v - r[1]
+        q, v = self.errors(y, r)
         g = self.gains
         return self.M(q) @ (r[2] - g.kd * self._ed - g.kp * self._e) + self.bias(q, v)
-
-    def signals(self) -> dict[str, np.ndarray]:
-        return {"e": self._e, "e_dot": self._ed}

@@ -66,16 +66,23 @@ class Inertia:
 
 
 @njit(cache=True)
-def rhs(t: float, x: np.ndarray, M: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """x = [q1, q2, q3, q4, ω1, ω2, ω3]; p = [J (9), J^-1 (9), env]."""
+def environment_torques(t: float, x: np.ndarray, p: np.ndarray):  # noqa: ANN201
+    """(J, J^-1, body field B, the four disturbance torques (4, 3)) at time t and state x;
+    p = [J (9), J^-1 (9), env]."""
     J = p[0:9].reshape((3, 3))
     Jinv = p[9:18].reshape((3, 3))
     env = p[18:]
-    q, q4, w = x[0:3], x[3], x[4:7]
-    A = attitude_matrix(q, q4)
+    A = attitude_matrix(x[0:3], x[3])
     r, v = orbit(t, env)
     B = A @ field_inertial(t, r, env)
-    T = torques(r, v, A, J, B, env)
+    return J, Jinv, B, torques(r, v, A, J, B, env)
+
+
+@njit(cache=True)
+def rhs(t: float, x: np.ndarray, M: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """x = [q1, q2, q3, q4, ω1, ω2, ω3]; (8.1), (8.8) with T_mc = M × B."""
+    J, Jinv, B, T = environment_torques(t, x, p)
+    q, q4, w = x[0:3], x[3], x[4:7]
     Td = T[0] + T[1] + T[2] + T[3]
     wdot = Jinv @ (Td + cross(M, B) - cross(w, J @ w))
     out = np.empty(7)
@@ -110,15 +117,10 @@ def diagnostics(t: np.ndarray, X: np.ndarray, U: np.ndarray, p: np.ndarray,
 def diagnostics_at(t: float, x: np.ndarray, M: np.ndarray, p: np.ndarray,
                    Jn: np.ndarray) -> np.ndarray:
     """Rows: T_gg, T_aero, T_solar, T_mag, T_unc (8.18) with the input M held at t."""
-    J = p[0:9].reshape((3, 3))
-    Jinv = p[9:18].reshape((3, 3))
-    env = p[18:]
-    q, q4, w = x[0:3], x[3], x[4:7]
-    A = attitude_matrix(q, q4)
-    r, v = orbit(t, env)
-    B = A @ field_inertial(t, r, env)
+    J, Jinv, B, T = environment_torques(t, x, p)
+    w = x[4:7]
     out = np.zeros((5, 3))
-    out[0:4] = torques(r, v, A, J, B, env)
+    out[0:4] = T
     Td = out[0] + out[1] + out[2] + out[3]
     dJ = J - Jn
     out[4] = -cross(w, dJ @ w) - dJ @ (Jinv @ (-cross(w, J @ w) + Td + cross(M, B)))
