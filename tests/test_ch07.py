@@ -296,3 +296,31 @@ def test_mujoco_recording_shows_the_arm_and_its_reference(tmp_path):
     for body in ("link1", "link2", "link3", "rotor2", "rotor3"):
         assert rows[f"world/{body}"] == 501 and rows[f"world/reference/{body}"] == 501
     assert rows["plots/signals/Gamma_hat"] == 501 and rows["plots/signals/s/2"] == 501
+
+
+@pytest.mark.parametrize("preset", ["P2", "P3"])
+def test_cli_runs_the_mujoco_presets_to_the_end(tmp_path, preset):
+    import json
+    from typer.testing import CliRunner
+    from obs_mujoco.cli import app
+    res = CliRunner().invoke(app, ["run", "ch07.mujoco", "--set", f"preset={preset}", "--no-record",
+                                   "--out", str(tmp_path)])
+    assert res.exit_code == 0, res.output
+    meta = json.loads((tmp_path / "run.json").read_text())
+    assert meta["diverged_at"] is None and meta["settings"]["preset"] == preset
+    assert all(meta["metrics"][f"y/q{i}"]["final"] < 5e-3 for i in (1, 2, 3))
+
+
+def test_compare_presets_against_the_baselines(tmp_path):
+    from typer.testing import CliRunner
+    from obs_mujoco.cli import app
+    res = CliRunner().invoke(app, ["compare", "ch07.mujoco", "--controllers",
+                                   "agsmc:preset=P1,agsmc:preset=P2,smc,computed_torque",
+                                   "--duration", "1", "--no-record", "--out", str(tmp_path)])
+    assert res.exit_code == 0, res.output
+    for name in ("agsmc:preset=P1", "agsmc:preset=P2", "smc", "computed_torque"):
+        assert name in res.output
+    assert (tmp_path / "compare.png").stat().st_size > 10_000
+    res = CliRunner().invoke(app, ["compare", "ch07.mujoco", "--controllers", "agsmc:preset=P9",
+                                   "--out", str(tmp_path)])
+    assert res.exit_code == 2 and "P1, P2, P3, P4" in res.output
