@@ -62,7 +62,7 @@ class ChainedTorqueAdapter(Controller):
         tau = np.clip(self.reduced.torques(eta_dot, np.array([y[10], y[11]])), -TAU_MAX, TAU_MAX)
         xd = self.inner.reference.xd
         ref_x, ref_y, _ = from_chained(*xd)
-        self._out = dict(s, v_odo=v, omega_odo=om, ref_x=ref_x, ref_y=ref_y)
+        self._out = dict(s, u1=u1, u2=x[4], v_odo=v, omega_odo=om, ref_x=ref_x, ref_y=ref_y)
         return tau
 
     def signals(self) -> dict[str, float]:

@@ -72,12 +72,12 @@ def _progress() -> Progress:
 @app.command("list")
 def list_cmd() -> None:
     """List scenarios and their controllers, one line each."""
-    table = Table("scenario", "chapter", "controllers (default first)", "description")
-    for name, d in registry().items():
+    reg = registry()
+    width = max(len(n) for n in reg)
+    for name, d in reg.items():
         ctrls = [d.default_controller] + [c.name for c in d.controllers
                                           if c.name != d.default_controller]
-        table.add_row(name, d.chapter, ", ".join(ctrls), d.doc)
-    _out.print(table)
+        print(f"{name:<{width}}  controllers: {', '.join(ctrls)}  -  {d.doc}")
 
 
 @app.command()

@@ -66,9 +66,12 @@ def test_divergence_exits_1_and_saves_the_partial_run(tmp_path):
 
 
 def test_list_has_one_line_per_scenario():
+    from obs_mujoco import registry
     res = invoke("list")
     assert res.exit_code == 0
-    assert "demo.pendulum.mujoco" in res.output and "pd_gravity" in res.output
+    lines = res.output.strip().splitlines()
+    assert len(lines) == len(registry())
+    assert any(l.startswith("demo.pendulum.mujoco") and "pd_gravity" in l for l in lines)
 
 
 def test_compare_prints_metrics_and_writes_an_overlay(tmp_path):

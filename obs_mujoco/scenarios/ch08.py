@@ -16,6 +16,7 @@ import numpy as np
 from controllers.magnetic_smc import MagneticSMC, MagneticSMCGains
 from ..claims import Claim, Outcome, declare, describe
 from ..figures import plot_overlay
+from ..metrics import rms
 from ..models.ch08_spacecraft import Inertia, diagnostics, measure, plant_params, rhs
 from ..models.space_env import Environment, error_angle
 from ..plants import OdePlant, PlantSpec, SignalGroup
@@ -69,7 +70,13 @@ def build(s: dict[str, Any]) -> Setup:
     actuators = Actuators(Saturation(np.full(3, -m_max), np.full(3, m_max))) if m_max > 0 else \
         Actuators()
     bounds = env.bounds(inertia.Jmax, inertia.Jmin, inertia.L2)
-    return Setup(plant=plant, reference=Constant(("q1r", "q2r", "q3r"), (0.0, 0.0, 0.0)),
+
+    def derived(run: Run) -> dict[str, np.ndarray]:
+        """The attitude error angle and the true continuous lumped disturbance T*_d (8.31)."""
+        return {"error_angle_deg": attitude_error_deg(run),
+                "T_star_d": true_lumped_disturbance(run, bool(s["ideal_inertia"]))}
+
+    return Setup(derived=derived, plant=plant, reference=Constant(("q1r", "q2r", "q3r"), (0.0, 0.0, 0.0)),
                  reference_names=("q1r", "q2r", "q3r"), Ts=Ts, horizon=float(s["orbits"]) * PERIOD,
                  context={"inertia": inertia, "env": env, "S": bounds["S"]},
                  actuators=actuators, state_bound=10.0,
@@ -112,14 +119,14 @@ def mean_dipole(run: Run, mask: np.ndarray) -> float:
 
 
 def rms_reach(run: Run, mask: np.ndarray) -> float:
-    return float(np.sqrt(np.mean(np.sum(run["signals/u_reach"][mask] ** 2, axis=1))))
+    """RMS of |u_reach| over the window (metrics.rms)."""
+    return rms(run["signals/u_reach"][mask])
 
 
 def chattering(run: Run, mask: np.ndarray) -> float:
-    """RMS of |ω(t_{k+1}) - ω(t_k)| over the window."""
+    """RMS of |ω(t_{k+1}) - ω(t_k)| over the window (metrics.rms)."""
     w = run.stack("state", ["w1", "w2", "w3"])
-    dw = np.linalg.norm(np.diff(w, axis=0), axis=1)
-    return float(np.sqrt(np.mean(dw[mask[1:]] ** 2)))
+    return rms(np.diff(w, axis=0)[mask[1:]])
 
 
 def true_lumped_disturbance(run: Run, ideal_inertia: bool = False) -> np.ndarray:
@@ -150,7 +157,7 @@ def envelope(run: Run, S: float, gains: MagneticSMCGains = MagneticSMCGains()) -
 
 def comparison(base: Run, dob: Run, t0_T: float, t1_T: float) -> dict[str, float]:
     mb, md = window(base, t0_T, t1_T), window(dob, t0_T, t1_T)
-    est = np.abs(true_lumped_disturbance(dob) - dob["signals/T_hat"])[md]
+    est = np.abs(dob["signals/T_star_d"] - dob["signals/T_hat"])[md]
     return {
         "effort_ratio": mean_dipole(base, mb) / mean_dipole(dob, md),
         "reach_ratio": rms_reach(base, mb) / rms_reach(dob, md),
@@ -159,7 +166,7 @@ def comparison(base: Run, dob: Run, t0_T: float, t1_T: float) -> dict[str, float
                                      dob.stack("state", ["q1", "q2", "q3", "q4"])))),
         "s_dob": float(np.max(np.abs(dob["signals/s"][md]))),
         "estimation_error": float(np.max(est)),
-        "T_star_max": float(np.max(np.abs(true_lumped_disturbance(dob)[md]))),
+        "T_star_max": float(np.max(np.abs(dob["signals/T_star_d"][md]))),
     }
 
 
