@@ -32,6 +32,13 @@ def mjcf_path(name_or_path: str | Path) -> Path:
     return p
 
 
+def _as_slice(idx: np.ndarray) -> slice | np.ndarray:
+    """A contiguous ascending index array as a slice (cheaper to index with), else itself."""
+    if len(idx) and np.array_equal(idx, np.arange(idx[0], idx[0] + len(idx))):
+        return slice(int(idx[0]), int(idx[0]) + len(idx))
+    return idx
+
+
 def generated_mjcf(stem: str, text: str, committed: str | None = None) -> Path:
     """The file holding a generated MJCF ``text``: the committed asset ``committed`` (which the
     tests keep equal to the generator's output) or a file in a cache folder named by the text's
@@ -113,6 +120,9 @@ class MujocoPlant(Plant):
                 raise ModelError(f"physics_dt must be > 0, got {physics_dt}")
             m.opt.timestep = physics_dt
         self.data = mujoco.MjData(m)
+        # views into the data, made once (each attribute access builds a new array wrapper)
+        self._qpos, self._qvel = self.data.qpos, self.data.qvel
+        self._sensordata = self.data.sensordata
         act_names = list(actuators) if actuators is not None else [m.actuator(i).name
                                                                    for i in range(m.nu)]
         self._act_ids = np.array([self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, a, "actuator")
@@ -126,6 +136,8 @@ class MujocoPlant(Plant):
             y_names += [s] if dim == 1 else [f"{s}_{i}" for i in range(dim)]
             y_idx += list(range(adr, adr + dim))
         self._y_idx = np.array(y_idx, dtype=int)
+        self._y_slice = _as_slice(self._y_idx)
+        self._u_slice = _as_slice(self._act_ids)
         # w enters through two constant maps: qfrc_applied = Wq w, xfrc_applied = Wx w
         Wq = np.zeros((m.nv, len(disturbances)))
         Wx = np.zeros((m.nbody * 6, len(disturbances)))
@@ -247,7 +259,7 @@ class MujocoPlant(Plant):
         if Ts != self._period[0]:
             self._period = (Ts, check_period(Ts, m.opt.timestep, "physics_dt"))
         n = self._period[1]
-        d.ctrl[self._act_ids] = u
+        d.ctrl[self._u_slice] = u
         forces = self._forces
         kinematic, dt = self._w_qpos, m.opt.timestep
         if self._rk4:
@@ -296,11 +308,11 @@ class MujocoPlant(Plant):
                                          f"MuJoCo warning {_WARNINGS[k]} in {self.source}")
 
     def measure(self) -> np.ndarray:
-        return self.data.sensordata[self._y_idx].copy()
+        return self._sensordata[self._y_slice].copy()
 
     @property
     def state(self) -> np.ndarray:
-        return np.concatenate([self.data.qpos, self.data.qvel])
+        return np.concatenate((self._qpos, self._qvel))
 
     @property
     def time(self) -> float:
