@@ -37,11 +37,13 @@ def body_poses(model: mujoco.MjModel, qpos: np.ndarray) -> tuple[np.ndarray, np.
     T = qpos.shape[0]
     pos = np.zeros((T, model.nbody, 3))
     quat = np.zeros((T, model.nbody, 4))
+    q, xpos, xquat = d.qpos, d.xpos, d.xquat   # views, made once
+    kinematics = mujoco.mj_kinematics
     for k in range(T):
-        d.qpos[:] = qpos[k]
-        mujoco.mj_kinematics(model, d)
-        pos[k] = d.xpos
-        quat[k] = d.xquat
+        q[:] = qpos[k]
+        kinematics(model, d)
+        pos[k] = xpos
+        quat[k] = xquat
     return pos, quat
 
 

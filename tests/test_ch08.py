@@ -202,8 +202,8 @@ def test_23_conclusions_are_robust(variant):
     assert c["chatter_ratio"] >= 100 and c["estimation_error"] < 5e-7
 
 
-@pytest.mark.slow
 def test_claims_ledger(tmp_path):
+    """Runs S1 and S2 over the full 3 T (about 5 s each once compiled)."""
     status = {r.claim.id: r.status for r in evaluate("ch08", tmp_path)}
     assert status == {"8.6": "reproduced", "8.15": "reproduced", "8.18": "reproduced",
                       "8.16": "reproduced", "8.12": "not reproduced"}
