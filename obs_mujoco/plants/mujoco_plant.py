@@ -81,22 +81,44 @@ class ForceChannel:
     unit: str
 
 
-def _joint_coordinate_names(m: mujoco.MjModel) -> tuple[list[str], list[str]]:
-    """Names of every qpos and qvel coordinate, derived from the joint names."""
-    qpos, qvel = [], []
+def _joint_coordinates(m: mujoco.MjModel) -> tuple[list[str], list[str], list[str], list[str]]:
+    """Names and SI units of every qpos and qvel coordinate, from the joints."""
+    qpos, qvel, upos, uvel = [], [], [], []
     for j in range(m.njnt):
         name = m.joint(j).name or f"joint{j}"
         jt = m.jnt_type[j]
         if jt == mujoco.mjtJoint.mjJNT_FREE:
             qpos += [f"{name}_{c}" for c in ("x", "y", "z", "qw", "qx", "qy", "qz")]
             qvel += [f"{name}_{c}" for c in ("vx", "vy", "vz", "wx", "wy", "wz")]
+            upos += ["m"] * 3 + ["1"] * 4
+            uvel += ["m/s"] * 3 + ["rad/s"] * 3
         elif jt == mujoco.mjtJoint.mjJNT_BALL:
             qpos += [f"{name}_{c}" for c in ("qw", "qx", "qy", "qz")]
             qvel += [f"{name}_{c}" for c in ("wx", "wy", "wz")]
+            upos += ["1"] * 4
+            uvel += ["rad/s"] * 3
         else:
+            hinge = jt == mujoco.mjtJoint.mjJNT_HINGE
             qpos.append(name)
             qvel.append(f"{name}_vel")
-    return qpos, qvel
+            upos.append("rad" if hinge else "m")
+            uvel.append("rad/s" if hinge else "m/s")
+    return qpos, qvel, upos, uvel
+
+
+_SENSOR_UNITS = {"mjSENS_FRAMEPOS": "m", "mjSENS_FRAMEQUAT": "1", "mjSENS_GYRO": "rad/s",
+                 "mjSENS_ACCELEROMETER": "m/s^2", "mjSENS_VELOCIMETER": "m/s",
+                 "mjSENS_FRAMELINVEL": "m/s", "mjSENS_FRAMEANGVEL": "rad/s",
+                 "mjSENS_ACTUATORFRC": "N*m", "mjSENS_FORCE": "N", "mjSENS_TORQUE": "N*m"}
+
+
+def _sensor_unit(m: mujoco.MjModel, sid: int) -> str:
+    """SI unit of a sensor (joint sensors by the joint type)."""
+    kind = mujoco.mjtSensor(int(m.sensor_type[sid])).name
+    if kind in ("mjSENS_JOINTPOS", "mjSENS_JOINTVEL"):
+        hinge = m.jnt_type[m.sensor_objid[sid]] == mujoco.mjtJoint.mjJNT_HINGE
+        return ("rad" if hinge else "m") + ("/s" if kind == "mjSENS_JOINTVEL" else "")
+    return _SENSOR_UNITS.get(kind, "SI")
 
 
 class MujocoPlant(Plant):
@@ -129,12 +151,13 @@ class MujocoPlant(Plant):
                                   for a in act_names], dtype=int)
         sens_names = list(sensors) if sensors is not None else [m.sensor(i).name
                                                                 for i in range(m.nsensor)]
-        y_names, y_idx = [], []
+        y_names, y_idx, y_units = [], [], []
         for s in sens_names:
             sid = self._id(mujoco.mjtObj.mjOBJ_SENSOR, s, "sensor")
             adr, dim = m.sensor_adr[sid], m.sensor_dim[sid]
             y_names += [s] if dim == 1 else [f"{s}_{i}" for i in range(dim)]
             y_idx += list(range(adr, adr + dim))
+            y_units += [_sensor_unit(m, sid)] * dim
         self._y_idx = np.array(y_idx, dtype=int)
         self._y_slice = _as_slice(self._y_idx)
         self._u_slice = _as_slice(self._act_ids)
@@ -166,14 +189,14 @@ class MujocoPlant(Plant):
         self._w_qfrc = Wq if Wq.any() else None
         self._w_xfrc = Wx if Wx.any() else None
         self._w_qpos = Wp if Wp.any() else None
-        qpos_names, qvel_names = _joint_coordinate_names(m)
+        qpos_names, qvel_names, qpos_units, qvel_units = _joint_coordinates(m)
         act_units = tuple("N*m" if m.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT else "N"
                           for a in self._act_ids)
         self.spec = PlantSpec(
             u=SignalGroup(tuple(act_names), act_units),
             w=SignalGroup(tuple(c.name for c in disturbances), tuple(c.unit for c in disturbances)),
-            y=SignalGroup.of(y_names, "SI"),
-            state=SignalGroup.of(qpos_names + qvel_names, "SI"),
+            y=SignalGroup(tuple(y_names), tuple(y_units)),
+            state=SignalGroup(tuple(qpos_names + qvel_names), tuple(qpos_units + qvel_units)),
         )
         self.qpos0 = np.array(m.qpos0 if qpos0 is None else qpos0, dtype=float)
         self.qvel0 = np.zeros(m.nv) if qvel0 is None else np.array(qvel0, dtype=float)

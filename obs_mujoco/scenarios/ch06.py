@@ -130,8 +130,10 @@ def build_ode(s: dict[str, Any]) -> Setup:
     spec = PlantSpec(u=SignalGroup.of(("tau1", "tau2"), "N*m"),
                      w=SignalGroup.of(W_NAMES, "rad/s" if s["disturbance"] == "kinematic"
                                       else "N*m"),
-                     y=SignalGroup.of(names + tuple(f"{j}_dot" for j in names), "SI"),
-                     state=SignalGroup.of(names + tuple(f"{j}_vel" for j in names), "SI"))
+                     y=SignalGroup(names + tuple(f"{j}_dot" for j in names),
+                                   ("rad",) * p.n + ("rad/s",) * p.n),
+                     state=SignalGroup(names + tuple(f"{j}_vel" for j in names),
+                                       ("rad",) * p.n + ("rad/s",) * p.n))
     x0 = np.concatenate([_initial(p, s["hold"]), np.zeros(p.n)])
     plant = OdePlant(spec, dyn.rhs, lambda t, x, u: x.copy(), x0, float(s["physics_dt"]))
     return _setup(plant, p, nominal, s)
