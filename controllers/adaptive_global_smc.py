@@ -19,10 +19,11 @@ Integrated by forward Euler at the control period: Γ̂_{k+1} = Γ̂_k + Ts κ �
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from math import exp, sqrt
 from typing import Callable
 
 import numpy as np
+
+from numba import njit
 
 from .base import Controller
 
@@ -56,6 +57,27 @@ class AdaptiveGlobalSMCGains:
     G: tuple[float, ...] = (1.5, 0.9, 1.2)
 
 
+@njit(cache=True)
+def sliding_law(e: np.ndarray, ed: np.ndarray, qdd_d: np.ndarray, r0: np.ndarray, G: np.ndarray,
+                t: float, lam: float, beta: float, k: float, Gamma: float, eps: float,
+                per_joint: bool, law: int, G_norm: float):  # noqa: ANN201
+    """v of u = n0 - B0 v (7.11), the sliding variable and the adaptation rate of (7.9);
+    law: 0 norm2, 1 norm1, 2 abs."""
+    decay = np.exp(-beta * t)
+    z = ed + lam * e - r0 * decay
+    if per_joint:
+        s = G * z
+        x = G * s
+        rate = np.sqrt(x @ x) if law == 0 else (np.abs(x).sum() if law == 1 else np.sqrt(s @ s))
+    else:
+        s = np.full(1, (G * z).sum())
+        x = s[0] * G
+        rate = abs(s[0]) * G_norm
+    sw = np.sign(x) if eps == 0 else x / (np.abs(x) + eps)
+    vcmd = -qdd_d + lam * ed + beta * r0 * decay + (k * x + Gamma * sw)
+    return vcmd, s, rate
+
+
 class AdaptiveGlobalSMC(Controller):
     """The chapter's controller; B0 and n0 come from the nominal model (formula or Pinocchio)."""
 
@@ -86,30 +108,16 @@ class AdaptiveGlobalSMC(Controller):
         self.r0 = ed + self.gains.lam * e if self.global_term else np.zeros(len(e))
         self.Gamma_hat = self.gains.Gamma0
 
-    def _sgn(self, x: np.ndarray) -> np.ndarray:
-        eps = self.gains.sgn_eps
-        return np.sign(x) if eps == 0 else x / (np.abs(x) + eps)
-
     def __call__(self, t: float, y: np.ndarray, r: np.ndarray) -> np.ndarray:
         g = self.gains
         q, v = y[self.q_index], y[self.v_index]
         e, ed = q - r[0], v - r[1]
-        decay = exp(-g.beta * t)
-        z = ed + g.lam * e - self.r0 * decay
-        if self.per_joint:
-            s = self.G * z                     # s_i = G_i z_i
-            x = self.G * s                     # G∘s
-            switching = g.k * x + self.Gamma_hat * self._sgn(x)
-            rate = (sqrt(x @ x) if g.law == "norm2" else
-                    float(np.abs(x).sum()) if g.law == "norm1" else sqrt(s @ s))
-        else:
-            s = float(self.G @ z)              # (7.6), scalar
-            x = s * self.G                     # s G^T
-            switching = g.k * x + self.Gamma_hat * self._sgn(x)   # (7.10)
-            rate = abs(s) * self._G_norm
-        vcmd = -r[2] + g.lam * ed + g.beta * self.r0 * decay + switching
+        vcmd, s, rate = sliding_law(e, ed, r[2], self.r0, self.G, t, g.lam, g.beta, g.k,
+                                    self.Gamma_hat, g.sgn_eps, self.per_joint,
+                                    ("norm2", "norm1", "abs").index(g.law), self._G_norm)
         u = self.n0(q, v) - self.B0(q) @ vcmd                   # (7.11)
-        self._s, self._e, self._ed = s, e, ed
+        self._s = s if self.per_joint else float(s[0])
+        self._e, self._ed = e, ed
         self._Gamma_used = self.Gamma_hat
         self.Gamma_hat = self.Gamma_hat + self.Ts * g.kappa * rate   # (7.9), forward Euler
         return u
