@@ -14,7 +14,6 @@ Per sample t_k (period dt), with measurement y_k = [a_y, r, v_x] and the steerin
 """
 from __future__ import annotations
 
-from math import exp
 
 import numpy as np
 

@@ -5,7 +5,6 @@ scenario, controller, setting or value; the valid names are listed).
 """
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Optional
 

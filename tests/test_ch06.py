@@ -1,7 +1,6 @@
 """Chapter 6 acceptance checks 1-17 of ``ch06-flexible-arm.md`` (lumped-link reconstruction)."""
 from functools import lru_cache
 
-import mujoco
 import numpy as np
 import pytest
 

@@ -2,7 +2,6 @@
 import json
 
 import numpy as np
-import pytest
 from typer.testing import CliRunner
 
 from obs_mujoco.cli import DEFAULT_SCENARIO, app

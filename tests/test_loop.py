@@ -68,8 +68,9 @@ def test_divergence_stops_with_time_and_state_and_keeps_the_partial_run(tmp_path
         simulate(sc)
     partial = e.value.run
     assert 0 < len(partial.t) < 501 and partial.diverged_at == pytest.approx(e.value.time)
-    run = run_to_dir(sc, tmp_path, record=True)
+    saved = run_to_dir(sc, tmp_path, record=True)
     back = Run.load(tmp_path)
+    assert np.array_equal(saved.t, back.t)
     assert back.meta["diverged_at"] == pytest.approx(e.value.time)
     assert len(back.t) == len(partial.t) and (tmp_path / "run.rrd").is_file()
     assert "q1" in back.meta["diverged_state"]
