@@ -194,6 +194,30 @@ def _figure(runs: dict[str, Run], path: Path) -> Path:
     return plot_overlay(runs, paths, path, "ch08: baseline against DOB (switch at 0.5 T)")
 
 
+def _estimation_figure(runs: dict[str, Run], path: Path) -> Path:
+    """Figs 8.12-8.14: the true T*_d (dashed) and the DOB estimate, one panel per component,
+    the axes set by T*_d (the estimate's start-up transient is off the scale)."""
+    import matplotlib.pyplot as plt
+    run = runs["dob"]
+    t = run.t / PERIOD
+    fig, axes = plt.subplots(3, 1, figsize=(8, 6), sharex=True)
+    for i, a in enumerate(axes):
+        true, est = run["signals/T_star_d"][:, i], run["signals/T_hat"][:, i]
+        a.plot(t, est, lw=0.7, label="T̂*_d (DOB run)")
+        a.plot(t, true, "k--", lw=0.8, label="T*_d")
+        lim = 1.5 * np.max(np.abs(true))
+        a.set_ylim(-lim, lim)
+        a.set_ylabel(f"component {i + 1} [N m]", fontsize=8)
+        a.axvline(0.5, color="r", lw=0.6)
+        a.legend(fontsize=7, loc="upper right")
+    axes[-1].set_xlabel("t [orbits]; red: DOB switched on")
+    fig.suptitle("ch08 (Figs 8.12-8.14): true lumped disturbance and its estimate")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def check_same_response(runs: dict[str, Run]) -> Outcome:
     c = comparison(runs["base"], runs["dob"], 1.0, 3.0)
     err = attitude_error_deg(runs["dob"])
@@ -240,7 +264,7 @@ for claim in (
     Claim("8.16", "Fig 8.16: chattering visibly alleviated with the DOB", "alleviated", PAIR,
           check_chattering, _figure),
     Claim("8.12", "Figs 8.12-8.14 and (8.56): the estimate follows T*_d with |e|∞ = 1e-9 N m",
-          "1e-9 N m", PAIR, check_estimation, _figure,
+          "1e-9 N m", PAIR, check_estimation, _estimation_figure,
           note="With the reconstructed disturbances (residual dipole turning at about 2n) the "
                "filter lag alone gives about 1e-7 N m; the book's disturbances were probably "
                "smaller or slower (spec Gaps #9). The estimate still tracks within a few %."),
