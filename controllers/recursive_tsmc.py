@@ -69,9 +69,8 @@ P0, P1, P2, P3 = 3 / 5, 5 / 9, 5 / 7, 3 / 5
 
 
 class RecursiveTSMC(Controller):
-    """Outputs (v1, v2); measures x = [x1, x2, x3, u1, u2] (``y``)."""
-
-    signal_units = {}
+    """Outputs (v1, v2); measures x = [x1, x2, x3, u1, u2] (``y``). Units follow the plant:
+    dimensionless in the book benchmark, rad and m on the robot."""
 
     def __init__(self, gains: TSMCGains, Ts: float, with_drift: bool, xd0: np.ndarray,
                  oracle: Callable[[float], tuple[float, float, float]] | None,

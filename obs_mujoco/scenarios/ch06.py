@@ -72,14 +72,12 @@ def _setup(plant, p: ArmParams, nominal: NominalModel, s: dict[str, Any]) -> Set
     ctx = {"nominal": nominal, "params": p,
            "q_index": np.array([y.index(j) for j in names]),
            "v_index": np.array([y.index(f"{j}_dot") for j in names])}
-    ref = Constant(("theta1d", "theta2d"), (0.0, 0.0)) if s["hold"] else \
-        TimeFunction(("theta1d", "theta2d"), reference)
-    ref_fn = ref if s["hold"] else reference
+    ref = Constant(("theta1d", "theta2d"), (0.0, 0.0)) if s["hold"] else reference   # (6.63)
     def derived(run: Run) -> dict[str, np.ndarray]:
         psi = tip_deflections(run, p)
         return {"psi1": psi[:, 0], "psi2": psi[:, 1]}
 
-    return Setup(plant=plant, reference=ref_fn, reference_names=("theta1d", "theta2d"),
+    return Setup(plant=plant, reference=ref, reference_names=("theta1d", "theta2d"),
                  derived=derived,
                  Ts=float(s["control_dt"]), horizon=3.0 if s["hold"] else 12.0, context=ctx,
                  disturbance=_disturbance(s), state_bound=float(s["state_bound"]),

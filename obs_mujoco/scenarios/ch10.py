@@ -126,13 +126,12 @@ ROBUST = Scenario("ch10.book", "open_loop", (("stiffness_scale", 0.9),))
 
 
 def _figure(runs: dict[str, Run], path: Path) -> Path:
-    run = next(iter(runs.values()))
     paths = ["signals/truth.v_x", "state/v_y", "state/r", "signals/uio.fa_lp",
              "signals/uio.fs_lp"]
     refs = {"state/v_y": "signals/uio.vy_hat", "state/r": "signals/uio.r_hat",
             "signals/uio.fa_lp": "signals/truth.f_a", "signals/uio.fs_lp": "signals/truth.f_s"}
     return plot_overlay(runs, paths, path, f"ch10 ({RECONSTRUCTED_NOTE}); dashed: estimate "
-                        "(states) or true fault", refs) if run else path
+                        "(states) or true fault", refs)
 
 
 def check_lmi(runs: dict[str, Run]) -> Outcome:
