@@ -101,8 +101,9 @@ def simulate(scenario: Scenario | Setup, *, setup: Setup | None = None,
 
     sensors = setup.sensors if setup.sensors.active else None
     reference, actuators, annotations = setup.reference, setup.actuators, setup.annotations
+    times = t.tolist()   # Python floats, cheaper per step than indexing the array
     for k in range(N):
-        tk = float(t[k])
+        tk = times[k]
         if k:
             y = plant.measure() if sensors is None else sensors(tk, plant.measure())
             r = reference(tk)

@@ -60,7 +60,10 @@ MUJOCO_SETTINGS = COMMON + (
 def _disturbance(s: dict[str, Any]):
     if not s["tau1"]:
         return Zero(W_NAMES)
-    return TimeFunction(W_NAMES, lambda t: np.full(3, -tau1(t)))  # torque applied: -τ1
+    def applied(t: float) -> np.ndarray:
+        v = -tau1(t)     # the torque the disturbance applies is -τ1 on every joint
+        return np.array((v, v, v))
+    return TimeFunction(W_NAMES, applied)
 
 
 def _common(plant, nominal, s: dict[str, Any], Ts: float) -> Setup:
