@@ -1,22 +1,17 @@
 """Flexible arm: ch06.s3 (N = 2, payload 0.145 kg, 1e-4 s control and physics, no recording)
 wall time per control step over one mj_step + crba + nonLinearEffects on the same model,
 measured in the same run. The note gives the 12 s wall time."""
-import time
-
-from obs_mujoco import Scenario, simulate
-from obs_mujoco.bench import bare_robot_step
+from obs_mujoco import Scenario
+from obs_mujoco.bench import bare_robot_step, timed_run
 from obs_mujoco.models.ch06_flexible_arm import ArmParams, mjcf_file
 
 NAME, TARGET, UNIT = "flexible_arm_ratio", 3.0, "ch06.s3 step / (mj_step + crba + nle)"
 
 
 def measure() -> tuple[float, str]:
-    simulate(Scenario.make("ch06.s3", settings={"duration": 0.01}))   # compile the kernels
     bare = bare_robot_step(mjcf_file(ArmParams()))
-    t0 = time.perf_counter()
-    run = simulate(Scenario.make("ch06.s3"))
-    wall = time.perf_counter() - t0
-    step = wall / (len(run.t) - 1)
+    wall, step = timed_run(Scenario.make("ch06.s3"),
+                           Scenario.make("ch06.s3", settings={"duration": 0.01}))
     return step / bare, (f"12 s ch06.s3 run {wall:.1f} s ({step * 1e6:.1f} us per step, "
                          f"{bare * 1e6:.2f} us bare)")
 

@@ -2,12 +2,10 @@
 minimal hand-written RK4 step of the same compiled right-hand side (four calls and the stage
 arithmetic in Python, no controller, no recording), measured in the same run. The note gives
 the 3-orbit wall time."""
-import time
-
 import numpy as np
 
-from obs_mujoco import Scenario, simulate
-from obs_mujoco.bench import best_time
+from obs_mujoco import Scenario
+from obs_mujoco.bench import best_time, timed_run
 from obs_mujoco.models.ch08_spacecraft import Inertia, plant_params, rhs
 from obs_mujoco.models.space_env import Environment
 
@@ -35,12 +33,8 @@ def minimal_rk4_step(steps: int = 20000) -> float:
 
 
 def measure() -> tuple[float, str]:
-    simulate(Scenario.make("ch08.s2", settings={"orbits": 0.001}))  # compile, load the cache
     bare = minimal_rk4_step()
-    t0 = time.perf_counter()
-    run = simulate(SCENARIO)
-    wall = time.perf_counter() - t0
-    step = wall / (len(run.t) - 1)
+    wall, step = timed_run(SCENARIO, Scenario.make("ch08.s2", settings={"orbits": 0.001}))
     return step / bare, (f"3-orbit ch08.s2 run {wall:.1f} s ({step * 1e6:.1f} us per step, "
                          f"minimal RK4 {bare * 1e6:.1f} us)")
 

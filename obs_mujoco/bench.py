@@ -93,3 +93,15 @@ def bare_robot_step(mjcf: str | Path, steps: int = 4000) -> float:
             pin.crba(model, data, q)
             pin.nonLinearEffects(model, data, q, v)
     return best_time(once) / steps
+
+
+def timed_run(scenario, warm_up):  # type: ignore[no-untyped-def]
+    """Wall time of one whole run and its time per control step, after ``warm_up`` (a short
+    run that compiles the numba kernels or loads them from the cache)."""
+    from .loop import simulate
+
+    simulate(warm_up)
+    t0 = time.perf_counter()
+    run = simulate(scenario)
+    wall = time.perf_counter() - t0
+    return wall, wall / (len(run.t) - 1)

@@ -14,7 +14,8 @@ from .run import Run  # noqa: E402
 MAX_SIGNAL_PANELS = 4
 
 
-def _save(fig: plt.Figure, path: str | Path) -> Path:
+def save_figure(fig: plt.Figure, path: str | Path) -> Path:
+    """Lay out, write as PNG and close."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.tight_layout()
@@ -55,7 +56,7 @@ def plot_run(run: Run, path: str | Path, title: str = "") -> Path:
         for a in axes[:, 0]:
             a.axvline(run.diverged_at, color="r", lw=0.8)
     fig.suptitle(title or f"{run.meta.get('scenario')} / {run.meta.get('controller')}")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_overlay(runs: dict[str, Run], paths: list[str], path: str | Path,
@@ -77,4 +78,4 @@ def plot_overlay(runs: dict[str, Run], paths: list[str], path: str | Path,
         a.legend(fontsize=7, loc="upper right")
     axes[-1, 0].set_xlabel("t [s]")
     fig.suptitle(title)
-    return _save(fig, path)
+    return save_figure(fig, path)

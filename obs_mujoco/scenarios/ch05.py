@@ -16,7 +16,7 @@ import numpy as np
 
 from controllers.recursive_tsmc import RecursiveTSMC, TSMCGains
 from ..claims import Claim, Outcome, declare, describe
-from ..figures import plot_overlay
+from ..figures import plot_overlay, save_figure
 from ..models.ch05_chained import ChainedDynamics, disturbance
 from ..plants import OdePlant, PlantSpec, SignalGroup
 from ..run import Run
@@ -102,10 +102,7 @@ def _zero_dynamics_figure(runs: dict[str, Run], path: Path) -> Path:
     b.set_xlabel("t [s]")
     b.legend(fontsize=7)
     fig.suptitle("ch05: on sigma1 = 0, x3e' = -c(t) x3e + d; c < 0 after 2.07 s (spec G22)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def check_x1e(runs: dict[str, Run]) -> Outcome:

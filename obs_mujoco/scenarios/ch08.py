@@ -15,7 +15,7 @@ import numpy as np
 
 from controllers.magnetic_smc import MagneticSMC, MagneticSMCGains
 from ..claims import Claim, Outcome, declare, describe
-from ..figures import plot_overlay
+from ..figures import plot_overlay, save_figure
 from ..metrics import rms
 from ..models.ch08_spacecraft import Inertia, diagnostics, measure, plant_params, rhs
 from ..models.space_env import Environment, error_angle
@@ -212,10 +212,7 @@ def _estimation_figure(runs: dict[str, Run], path: Path) -> Path:
         a.legend(fontsize=7, loc="upper right")
     axes[-1].set_xlabel("t [orbits]; red: DOB switched on")
     fig.suptitle("ch08 (Figs 8.12-8.14): true lumped disturbance and its estimate")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def check_same_response(runs: dict[str, Run]) -> Outcome:
