@@ -126,3 +126,12 @@ def test_claims_are_all_marked_reconstructed(tmp_path):
     assert all(r.status == RECONSTRUCTED for r in results)
     report = (tmp_path / "R10-faults.png")
     assert report.is_file()
+
+
+def test_speed_profile_must_stay_in_the_polytope():
+    from obs_mujoco.errors import ScenarioError
+    with pytest.raises(ScenarioError, match=r"speed profile \[14, 26\] m/s .* polytope \[15, 25\]"):
+        Scenario.make("ch10.book", settings={"v_amp": 6.0}).build()
+    slow = run(v_mean=17.0, v_amp=1.5, duration=12.0)
+    assert np.max(np.abs(slow["signals/truth.v_x"] - 17.0)) <= 1.5
+    assert np.sqrt(np.mean(state_errors(slow)[slow.t > 2] ** 2)) < 1e-3

@@ -109,9 +109,16 @@ def zero_dynamics(p: VehicleParams, rho1: float, rho2: float) -> np.ndarray:
 
 
 # -------------------------------------------------------------------------------- scenario
-def speed(t: float) -> float:
-    """v_x(t) = 20 + 4 sin(2 pi t / 40) m/s (spec 7)."""
-    return 20.0 + 4.0 * sin(2 * pi * t / 40.0)
+@dataclass(frozen=True)
+class SpeedProfile:
+    """v_x(t) = mean + amplitude sin(2 pi t / period) m/s (spec 7: 20 + 4 sin(2 pi t / 40))."""
+
+    mean: float = 20.0
+    amplitude: float = 4.0
+    period: float = 40.0
+
+    def __call__(self, t: float) -> float:
+        return self.mean + self.amplitude * sin(2 * pi * t / self.period)
 
 
 def steering(t: float) -> float:
@@ -122,16 +129,16 @@ def steering(t: float) -> float:
 class Bicycle:
     """Plant (R10.4)-(R10.5): x = [v_y, r], u = applied steering, y = [a_y, r, v_x]."""
 
-    def __init__(self, p: VehicleParams) -> None:
-        self.p = p
+    def __init__(self, p: VehicleParams, speed: SpeedProfile = SpeedProfile()) -> None:
+        self.p, self.speed = p, speed
         self._A1, self._B, self._D = A1(p), B(p), D(p)
 
     def rhs(self, t: float, x: np.ndarray, u: np.ndarray, w: np.ndarray) -> np.ndarray:
-        vx = speed(t)
+        vx = self.speed(t)
         return (self._A1 / vx + A2 * vx) @ x + self._B * u[0]
 
     def output(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        vx = speed(t)
+        vx = self.speed(t)
         ay = self._A1[0] @ x / vx + self._D[0] * u[0]
         return np.array([ay, x[1], vx])
 

@@ -20,10 +20,11 @@ from controllers.open_loop import OpenLoopGains, OpenLoopProfile
 from ..claims import Claim, Outcome, declare, describe
 from ..figures import plot_overlay
 from ..metrics import detection_delay, false_alarms, rms
-from ..models.ch10_vehicle import (CBAR, Bicycle, VehicleModel, VehicleParams, Ebar, speed,
+from ..models.ch10_vehicle import (CBAR, Bicycle, VehicleModel, VehicleParams, Ebar, SpeedProfile,
                                    steering, vertices, zero_dynamics)
 from ..plants import OdePlant, PlantSpec, SignalGroup
 from ..run import Run
+from ..errors import ScenarioError
 from ..scenario import ControllerDef, Scenario, ScenarioDef, Setting, Setup, register
 from ..signals import Actuators, AdditiveBias, Constant, GaussianNoise, Sensors
 from ..synthesis import decay_rate_state_feedback, design_lpv_uio
@@ -36,6 +37,8 @@ SETTINGS = (
     Setting("alpha", 0.5, "decay rate of the UIO error (1/s)", minimum=0.0),
     Setting("v_min", 15.0, "lower speed of the polytope (m/s)", minimum=0.0, exclusive=True),
     Setting("v_max", 25.0, "upper speed of the polytope (m/s)", minimum=0.0, exclusive=True),
+    Setting("v_mean", 20.0, "mean longitudinal speed (m/s)", minimum=0.0, exclusive=True),
+    Setting("v_amp", 4.0, "amplitude of the speed sinusoid, period 40 s (m/s)", minimum=0.0),
     Setting("dt", 1e-3, "sample period = plant RK4 step (s)", minimum=0.0, exclusive=True),
     Setting("fa", 0.01, "steering actuator fault on [10, 30) s (rad)"),
     Setting("fs", 0.02, "yaw-rate sensor fault from 20 s (rad/s)"),
@@ -55,7 +58,12 @@ def nominal(s: dict[str, Any]) -> VehicleModel:
 def build(s: dict[str, Any]) -> Setup:
     model = nominal(s)
     p_plant = model.p.scaled_stiffness(float(s["stiffness_scale"]))
-    bike = Bicycle(p_plant)
+    speed = SpeedProfile(float(s["v_mean"]), float(s["v_amp"]))
+    lo, hi = speed.mean - speed.amplitude, speed.mean + speed.amplitude
+    if lo < model.p.v_min or hi > model.p.v_max:
+        raise ScenarioError(f"speed profile [{lo:g}, {hi:g}] m/s (v_mean, v_amp) leaves the "
+                            f"polytope [{model.p.v_min:g}, {model.p.v_max:g}] m/s (v_min, v_max)")
+    bike = Bicycle(p_plant, speed)
     dt = float(s["dt"])
     spec = PlantSpec(u=SignalGroup.of(("delta",), "rad"), w=SignalGroup.of((), ""),
                      y=SignalGroup(("a_y", "r", "v_x"), ("m/s^2", "rad/s", "m/s")),
