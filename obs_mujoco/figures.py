@@ -32,7 +32,8 @@ def _label(run: Run, group: str, name: str) -> str:
 def plot_run(run: Run, path: str | Path, title: str = "") -> Path:
     """Tracking (measured against reference), inputs and the first controller signals."""
     pairs = run.meta.get("tracking", [])
-    signals = list(run.arrays["signals"])[:MAX_SIGNAL_PANELS]
+    shown = {p for pair in pairs for p in pair}
+    signals = [n for n in run.arrays["signals"] if f"signals/{n}" not in shown][:MAX_SIGNAL_PANELS]
     rows = len(pairs) + 1 + len(signals)
     fig, axes = plt.subplots(rows, 1, figsize=(8, 1.8 * rows + 0.6), sharex=True, squeeze=False)
     ax = iter(axes[:, 0])

@@ -89,6 +89,10 @@ def build(s: dict[str, Any]) -> Setup:
                  context={"design": design}, sensors=Sensors(noise, [fs]),
                  actuators=Actuators(faults=[fa]), monitors=[uio, luen],
                  annotations={"f_a": fa.value_at, "f_s": fs.value_at, "v_x": speed},
+                 # an observer chapter: the estimates "track" the truth (metrics = estimation)
+                 tracking=[("signals/uio.vy_hat", "state/v_y"), ("signals/uio.r_hat", "state/r"),
+                           ("signals/uio.fa_lp", "signals/truth.f_a"),
+                           ("signals/uio.fs_lp", "signals/truth.f_s")],
                  state_bound=1e3)
 
 
