@@ -30,6 +30,6 @@ def run_to_dir(scenario: Scenario, out_dir: str | Path, record: bool = True,
     run.save(out)
     if record:
         write_rrd(run, out / "run.rrd", setup.plant, setup.ghost, name=scenario.name,
-                  paths=setup.paths)
+                  paths=setup.paths, scene=setup.scene)
     plot_run(run, out / "run.png")
     return run

@@ -21,7 +21,7 @@ import numpy as np
 import rerun as rr
 
 from .errors import ObsMujocoError
-from .plants.mujoco_plant import MujocoPlant
+from .plants.mujoco_plant import MujocoPlant, load_model
 from .run import Run
 
 TIMELINE = "sim_time"
@@ -108,10 +108,12 @@ def _qpos_of(run: Run, plant: MujocoPlant, ghost: dict[str, str] | None) -> np.n
 
 def write_rrd(run: Run, path: str | Path, plant: object | None = None,
               ghost: dict[str, str] | None = None, name: str = "obs_mujoco",
-              paths: dict[str, tuple[str, str]] | None = None) -> Path:
+              paths: dict[str, tuple[str, str]] | None = None,
+              scene: tuple[str, object] | None = None) -> Path:
     """Write ``run`` to ``path`` (.rrd). With a :class:`MujocoPlant` the 3-D scene is included;
     ``ghost`` maps qpos coordinates to run arrays for a translucent reference pose; ``paths``
-    (name -> x and y arrays) are drawn as line strips on ``world/paths/<name>``."""
+    (name -> x and y arrays) are drawn as line strips on ``world/paths/<name>``; ``scene``
+    (MJCF file, run -> qpos) gives an ODE plant a 3-D view, replayed kinematically."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.partial")
@@ -131,6 +133,11 @@ def write_rrd(run: Run, path: str | Path, plant: object | None = None,
         for pname, (px, py) in (paths or {}).items():
             strip = np.column_stack([run[px], run[py], np.full(len(run.t), 1e-3)])
             rec.log(f"world/paths/{pname}", rr.LineStrips3D([strip], radii=[0.004]), static=True)
+    if scene is not None and not isinstance(plant, MujocoPlant):
+        model = load_model(scene[0])
+        rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        _log_geometry(rec, model, "world")
+        _send_scene(rec, model, np.asarray(scene[1](run)), time, "world")
     for group, arrays in run.arrays.items():
         for sname, a in arrays.items():
             a = np.asarray(a, dtype=float).reshape(len(run.t), -1)

@@ -101,6 +101,8 @@ class Setup:
     #: signals derived from a finished run (e.g. tip deflections from the joint angles), added
     #: to ``signals/`` after the loop
     derived: Callable[[Any], dict[str, np.ndarray]] | None = None
+    #: a 3-D view for a plant that is not MuJoCo: (MJCF file, run -> qpos trajectory (T, nq))
+    scene: tuple[str, Callable[[Any], np.ndarray]] | None = None
     #: name -> (run array x, run array y): planar paths drawn in the 3-D scene of the recording
     paths: dict[str, tuple[str, str]] = field(default_factory=dict)
     #: qpos coordinate -> run array drawn as a translucent reference pose in the recording

@@ -207,3 +207,67 @@ def test_claims_ledger(tmp_path):
     status = {r.claim.id: r.status for r in evaluate("ch08", tmp_path)}
     assert status == {"8.6": "reproduced", "8.15": "reproduced", "8.18": "reproduced",
                       "8.16": "reproduced", "8.12": "not reproduced"}
+
+
+# ------------------------------------------------------------------- MuJoCo cross-check (spec 9)
+def mujoco_free_body(q: np.ndarray, w: np.ndarray, duration: float,
+                     torque_body: np.ndarray | None = None) -> np.ndarray:
+    """Final (q1, q2, q3, q4) of the spacecraft MJCF stepped by MuJoCo (RK4, 0.01 s), torque in
+    body axes applied through xfrc_applied in world axes, refreshed every step."""
+    import mujoco
+    from obs_mujoco.plants import load_model
+    from obs_mujoco.scenarios.ch08 import MJCF
+    m = load_model(MJCF)
+    d = mujoco.MjData(m)
+    d.qpos[3:7] = [q[3], q[0], q[1], q[2]]
+    d.qvel[3:6] = w                       # free-joint angular velocity is in body axes
+    body = m.body("spacecraft").id
+    for _ in range(int(round(duration / m.opt.timestep))):
+        if torque_body is not None:
+            qq = d.qpos[3:7]
+            A = attitude_matrix(np.array(qq[1:]), qq[0])
+            d.xfrc_applied[body, 3:6] = A.T @ torque_body
+        mujoco.mj_step(m, d)
+    out = np.array([d.qpos[4], d.qpos[5], d.qpos[6], d.qpos[3]])
+    return out * np.sign(out[3])
+
+
+def test_mujoco_free_body_matches_the_ode_plant_when_torque_free():
+    from dataclasses import replace
+    from obs_mujoco.models.ch08_spacecraft import plant_params, rhs
+    from obs_mujoco.plants.rk4 import rk4_stepper
+    quiet = replace(ENV, rho=0.0, A_sol=0.0, m_res=(0.0, 0.0, 0.0), gravity_gradient=False)
+    w0 = 20 * W0
+    x = rk4_stepper(rhs, 0, 4)(0.0, np.concatenate([q0, w0]), np.zeros(3),
+                               plant_params(INERTIA.J_true(), quiet), 0.01, 60000)
+    ode = x[:4] * np.sign(x[3])
+    mj = mujoco_free_body(q0, w0, 600.0)
+    assert np.max(np.abs(mj - ode)) < 1e-12
+    assert np.max(np.abs(ode - q0)) > 0.1          # it did tumble
+
+
+def test_mujoco_free_body_with_a_constant_body_torque():
+    """Euler's equations and the kinematics (8.8) by RK4 against MuJoCo: the torque is held in
+    world axes over each 0.01 s step there, an O(h |omega|) difference (spec 9: 1e-5)."""
+    J, Jinv = INERTIA.J_true(), np.linalg.inv(INERTIA.J_true())
+    T = np.array([3e-6, -2e-6, 1e-6])
+
+    def f(x):
+        q, q4, w = x[:3], x[3], x[4:]
+        return np.concatenate([0.5 * (q4 * w + np.cross(q, w)), [-0.5 * q @ w],
+                               Jinv @ (T - np.cross(w, J @ w))])
+    x, h = np.concatenate([q0, W0]), 0.01
+    for _ in range(60000):
+        k1 = f(x); k2 = f(x + h / 2 * k1); k3 = f(x + h / 2 * k2); k4 = f(x + h * k3)
+        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        x[:4] /= np.linalg.norm(x[:4])
+    mj = mujoco_free_body(q0, W0, 600.0, T)
+    assert np.max(np.abs(mj - x[:4] * np.sign(x[3]))) < 1e-5
+
+
+def test_ode_runs_are_recorded_with_the_spacecraft_turning(tmp_path):
+    from obs_mujoco.outputs import run_to_dir
+    from obs_mujoco.recording import rrd_contents
+    run = run_to_dir(Scenario.make("ch08.s2", settings={"orbits": 0.005}), tmp_path)
+    rows = rrd_contents(tmp_path / "run.rrd")
+    assert rows["world/spacecraft"] == len(run.t) and rows["world/spacecraft/bus"] >= 1

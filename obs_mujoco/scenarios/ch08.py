@@ -28,6 +28,7 @@ from ..signals import Constant, Saturation, Actuators
 Q0 = np.array([0.123, 0.707, 0.0, 0.696])
 W0 = np.array([5.0, 7.0, 6.0]) * 1e-2 * np.pi / 180   # Table 8.1, deg/s -> rad/s
 PERIOD = 5939.0
+MJCF = "ch08_spacecraft.xml"   # the 3-D view (and the MuJoCo cross-check) of the spacecraft
 DISTURBANCES = ("T_gg", "T_aero", "T_solar", "T_mag")
 
 SETTINGS = (
@@ -45,6 +46,13 @@ def environment(s: dict[str, Any]) -> Environment:
     if not s["disturbances"]:
         env = replace(env, rho=0.0, A_sol=0.0, m_res=(0.0, 0.0, 0.0), gravity_gradient=False)
     return env
+
+
+def replay_qpos(run: Run) -> np.ndarray:
+    """Free-joint qpos (x, y, z, w, x, y, z) of the attitude: MuJoCo's quaternion is
+    (q4, q1, q2, q3)."""
+    q = run.stack("state", ["q4", "q1", "q2", "q3"])
+    return np.column_stack([np.zeros((len(run.t), 3)), q])
 
 
 def build(s: dict[str, Any]) -> Setup:
@@ -76,7 +84,7 @@ def build(s: dict[str, Any]) -> Setup:
         return {"error_angle_deg": attitude_error_deg(run),
                 "T_star_d": true_lumped_disturbance(run, bool(s["ideal_inertia"]))}
 
-    return Setup(derived=derived, plant=plant, reference=Constant(("q1r", "q2r", "q3r"), (0.0, 0.0, 0.0)),
+    return Setup(derived=derived, scene=(MJCF, replay_qpos), plant=plant, reference=Constant(("q1r", "q2r", "q3r"), (0.0, 0.0, 0.0)),
                  reference_names=("q1r", "q2r", "q3r"), Ts=Ts, horizon=float(s["orbits"]) * PERIOD,
                  context={"inertia": inertia, "env": env, "S": bounds["S"]},
                  actuators=actuators, state_bound=10.0,
