@@ -102,6 +102,7 @@ def simulate(scenario: Scenario | Setup, *, setup: Setup | None = None,
     sensors = setup.sensors if setup.sensors.active else None
     reference, actuators, annotations = setup.reference, setup.actuators, setup.annotations
     times = t.tolist()   # Python floats, cheaper per step than indexing the array
+    x = plant.state      # read once per step: after advance, for the check and the next row
     for k in range(N):
         tk = times[k]
         if k:
@@ -119,7 +120,7 @@ def simulate(scenario: Scenario | Setup, *, setup: Setup | None = None,
                 mon.append(_Columns(N, ms))
             mon[i].put(k, ms)
         ua = actuators(tk, u) if applied is not None else u
-        X[k] = plant.state
+        X[k] = x
         Y[k], U[k], R[k], W[k] = y, u, r, w_fn(tk)
         if applied is not None:
             applied[k] = ua
