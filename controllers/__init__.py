@@ -1,4 +1,4 @@
 """Observers and controllers, one module per method, plus baselines."""
-from .base import Controller, Monitor
+from .base import Controller, Observer, ObserverBased
 
-__all__ = ["Controller", "Monitor"]
+__all__ = ["Controller", "Observer", "ObserverBased"]

@@ -84,17 +84,18 @@ class AdaptiveGlobalSMC(Controller):
     signal_units = {"s": "rad/s", "Gamma_hat": "rad/s^2", "e": "rad", "e_dot": "rad/s"}
 
     def __init__(self, B0: Callable[[np.ndarray], np.ndarray],
-                 n0: Callable[[np.ndarray, np.ndarray], np.ndarray], q_index: np.ndarray,
-                 v_index: np.ndarray, Ts: float, gains: AdaptiveGlobalSMCGains) -> None:
+                 n0: Callable[[np.ndarray, np.ndarray], np.ndarray], q_names: tuple[str, ...],
+                 v_names: tuple[str, ...], u_names: tuple[str, ...], Ts: float,
+                 gains: AdaptiveGlobalSMCGains) -> None:
         self.B0, self.n0 = B0, n0
-        self.q_index, self.v_index = np.asarray(q_index), np.asarray(v_index)
+        self.reads, self.commands = tuple(q_names) + tuple(v_names), tuple(u_names)
         self.Ts = float(Ts)
         self.gains = gains
         self.G = np.asarray(gains.G, dtype=float)
         self.per_joint, self.global_term = PRESETS[gains.preset]
         self._G_norm = {"norm2": float(np.linalg.norm(self.G)),   # ‖s G^T‖ = |s| ‖G‖
                         "norm1": float(np.abs(self.G).sum()), "abs": 1.0}[gains.law]
-        n = len(self.q_index)
+        n = self.n = len(q_names)
         self.r0 = np.zeros(n)
         self.Gamma_hat = gains.Gamma0
         self._s: float | np.ndarray = np.zeros(n) if self.per_joint else 0.0
@@ -103,14 +104,14 @@ class AdaptiveGlobalSMC(Controller):
 
     def reset(self, t0: float, y0: np.ndarray, r0: np.ndarray) -> None:
         """Store r(0) from the first measurement (P3/P4: r(0) = 0) and set Γ̂ = Γ̂(0)."""
-        e = y0[self.q_index] - r0[0]
-        ed = y0[self.v_index] - r0[1]
+        e = y0[:self.n] - r0[0]
+        ed = y0[self.n:] - r0[1]
         self.r0 = ed + self.gains.lam * e if self.global_term else np.zeros(len(e))
         self.Gamma_hat = self.gains.Gamma0
 
     def __call__(self, t: float, y: np.ndarray, r: np.ndarray) -> np.ndarray:
         g = self.gains
-        q, v = y[self.q_index], y[self.v_index]
+        q, v = y[:self.n], y[self.n:]
         e, ed = q - r[0], v - r[1]
         vcmd, s, rate = sliding_law(e, ed, r[2], self.r0, self.G, t, g.lam, g.beta, g.k,
                                     self.Gamma_hat, g.sgn_eps, self.per_joint,

@@ -1,21 +1,32 @@
-"""Controller and monitor interfaces (conventions: Parts / Controllers and observers).
+"""Controller and observer interfaces.
 
-A controller sees only the measurement ``y`` and the reference ``r`` (``r[k]`` is the k-th
-derivative of the reference), never the plant's state. Its own states (observers, adaptive gains)
-are integrated inside ``__call__`` at the control period; each controller documents its scheme.
+Every controller and observer declares, by name, the measurements it reads (``reads``) and,
+for a controller, the plant inputs it commands (``commands``); observers also name the inputs
+they read (``reads_u``). The loop resolves these names once against the plant's signal spec and
+hands each object its own vector in its own declared order: a controller never indexes ``y`` by
+a position it did not declare by name.
+
+A controller sees only its measurements and the reference ``r`` (``r[k]`` is the k-th derivative
+of the reference), never the plant's state. Its own states (observers, adaptive gains) are
+integrated inside ``__call__`` at the control period; each controller documents its scheme.
 """
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from typing import Callable
 
 import numpy as np
+
+Signals = dict[str, float | np.ndarray]
 
 
 class Controller(ABC):
     """``u = controller(t, y, r)`` at every sample; ``signals()`` reports what the book plots."""
 
-    #: names of the inputs the controller produces, in the plant's order
-    output_names: tuple[str, ...] = ()
+    #: measurement names, in the order of the ``y`` the controller is given
+    reads: tuple[str, ...] = ()
+    #: plant input names, in the order of the ``u`` the controller returns
+    commands: tuple[str, ...] = ()
     #: SI units of the entries of :meth:`signals`
     signal_units: dict[str, str] = {}
 
@@ -27,16 +38,24 @@ class Controller(ABC):
     def __call__(self, t: float, y: np.ndarray, r: np.ndarray) -> np.ndarray:
         """The input to hold over the next control period."""
 
-    def signals(self) -> dict[str, float | np.ndarray]:
+    def signals(self) -> Signals:
         """Internal signals at the last sample (sliding surfaces, estimates, gains)."""
         return {}
 
 
-class Monitor(ABC):
-    """An observer or fault detector beside the controller: reads ``(t, y, u)``, outputs signals
-    only (residuals, estimates, alarms), never inputs."""
+class Observer(ABC):
+    """An estimator updated from the measurement ``y_k`` and the input ``u_k`` held over the
+    coming period ``[t_k, t_k + Ts)``; it outputs named estimates only, never inputs.
 
-    name: str = "monitor"
+    The same object serves inside an observer-based controller (:class:`ObserverBased`) and
+    beside the loop as a monitor (estimation and detection only, its signals recorded as
+    ``signals/<name>.<estimate>``)."""
+
+    name: str = "observer"
+    #: measurement names it reads, in the order of the ``y`` it is given
+    reads: tuple[str, ...] = ()
+    #: input names it reads, in the order of the ``u`` it is given
+    reads_u: tuple[str, ...] = ()
     signal_units: dict[str, str] = {}
 
     @abstractmethod
@@ -44,35 +63,81 @@ class Monitor(ABC):
         """Initialise from the first measurement."""
 
     @abstractmethod
-    def __call__(self, t: float, y: np.ndarray, u: np.ndarray) -> None:
-        """Update with the sample at ``t`` and the input held after it."""
+    def update(self, t: float, y: np.ndarray, u: np.ndarray) -> None:
+        """Take the sample ``y`` at ``t`` and the input ``u`` held after it; advance to the
+        next sample."""
 
     @abstractmethod
-    def signals(self) -> dict[str, float | np.ndarray]:
-        """Signals at the last sample."""
+    def signals(self) -> Signals:
+        """Estimates (and residuals, alarms) at the last sample, before its update."""
+
+
+#: a control law on top of an observer: ``u = law(t, y, r, estimates)``
+Law = Callable[[float, np.ndarray, np.ndarray, Signals], np.ndarray]
+
+
+class ObserverBased(Controller):
+    """An observer composed with a control law: at every sample the law reads the observer's
+    estimates of the current sample (from ``y_0..y_{k-1}`` and ``u_0..u_{k-1}``), then the
+    observer takes ``y_k`` and the input just computed. The controller reads the union of the
+    law's and the observer's measurements (``law_reads`` first)."""
+
+    def __init__(self, observer: Observer, law: Law, law_reads: tuple[str, ...],
+                 commands: tuple[str, ...], law_units: dict[str, str] | None = None) -> None:
+        if set(observer.reads_u) - set(commands):
+            raise ValueError(f"observer '{observer.name}' reads inputs "
+                             f"{sorted(set(observer.reads_u) - set(commands))} the law does "
+                             f"not command")
+        self.observer, self.law = observer, law
+        self.reads = law_reads + tuple(n for n in observer.reads if n not in law_reads)
+        self.commands = tuple(commands)
+        self._law_y = np.array([self.reads.index(n) for n in law_reads], dtype=int)
+        self._obs_y = np.array([self.reads.index(n) for n in observer.reads], dtype=int)
+        self._obs_u = np.array([self.commands.index(n) for n in observer.reads_u], dtype=int)
+        self.signal_units = {f"{observer.name}.{k}": v for k, v in
+                             observer.signal_units.items()} | dict(law_units or {})
+        self._law_signals: Signals = {}
+
+    def reset(self, t0: float, y0: np.ndarray, r0: np.ndarray) -> None:
+        self.observer.reset(t0, y0[self._obs_y])
+
+    def __call__(self, t: float, y: np.ndarray, r: np.ndarray) -> np.ndarray:
+        estimates = self.observer.signals()
+        u = np.asarray(self.law(t, y[self._law_y], r, estimates), dtype=float)
+        self.observer.update(t, y[self._obs_y], u[self._obs_u])
+        self._estimates = estimates
+        return u
+
+    def signals(self) -> Signals:
+        return {f"{self.observer.name}.{k}": v for k, v in self._estimates.items()}
 
 
 class JointErrorTracking(Controller):
-    """Shared part of the joint-space baselines: where q and q̇ sit in ``y``, and the tracking
-    errors e = q - qd, ė = q̇ - q̇d of the last sample (logged as signals)."""
+    """Shared part of the joint-space baselines: it reads the joint positions ``q_names`` then
+    the joint rates ``v_names`` and commands ``u_names``; e = q - qd, ė = q̇ - q̇d of the last
+    sample are logged as signals."""
 
     signal_units = {"e": "rad", "e_dot": "rad/s"}
 
-    def __init__(self, q_index: np.ndarray, v_index: np.ndarray) -> None:
-        self.q_index, self.v_index = np.asarray(q_index), np.asarray(v_index)
-        n = len(self.q_index)
-        self._e, self._ed = np.zeros(n), np.zeros(n)
+    def __init__(self, q_names: tuple[str, ...], v_names: tuple[str, ...],
+                 u_names: tuple[str, ...]) -> None:
+        if len(q_names) != len(v_names):
+            raise ValueError(f"{len(q_names)} joint positions but {len(v_names)} rates")
+        self.reads = tuple(q_names) + tuple(v_names)
+        self.commands = tuple(u_names)
+        self.n = len(q_names)
+        self._e, self._ed = np.zeros(self.n), np.zeros(self.n)
 
     def reset(self, t0: float, y0: np.ndarray, r0: np.ndarray) -> None:
-        self._e = np.zeros(len(self.q_index))
-        self._ed = np.zeros(len(self.q_index))
+        self._e = np.zeros(self.n)
+        self._ed = np.zeros(self.n)
 
     def errors(self, y: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q, q̇) from the measurement; stores e and ė."""
-        q, v = y[self.q_index], y[self.v_index]
+        q, v = y[:self.n], y[self.n:]
         self._e = q - r[0]
         self._ed = v - r[1]
         return q, v
 
-    def signals(self) -> dict[str, np.ndarray]:
+    def signals(self) -> Signals:
         return {"e": self._e, "e_dot": self._ed}

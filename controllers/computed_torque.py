@@ -25,8 +25,9 @@ class ComputedTorque(JointErrorTracking):
 
     def __init__(self, M: Callable[[np.ndarray], np.ndarray],
                  bias: Callable[[np.ndarray, np.ndarray], np.ndarray],
-                 q_index: np.ndarray, v_index: np.ndarray, gains: ComputedTorqueGains) -> None:
-        super().__init__(q_index, v_index)
+                 q_names: tuple[str, ...], v_names: tuple[str, ...], u_names: tuple[str, ...],
+                 gains: ComputedTorqueGains) -> None:
+        super().__init__(q_names, v_names, u_names)
         self.M, self.bias = M, bias
         self.gains = gains
 

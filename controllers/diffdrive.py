@@ -11,39 +11,56 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from math import cos, sin
+from typing import Protocol
 
 import numpy as np
 
-from obs_mujoco.models.ch05_chained import ChainedReference, from_chained, to_chained
-from obs_mujoco.models.ch05_diffdrive import (TRACK, WHEEL_RADIUS, ReducedDiffDrive, unwrap,
-                                              wheel_rates, yaw)
+from obs_mujoco.rotations import unwrap, yaw
+from obs_mujoco.unicycle import from_chained, to_chained
 from .base import Controller
+from .recursive_tsmc import ReferenceModel, RecursiveTSMC
 
 TAU_MAX = 3.0
+#: what both controllers read: chassis position (x, y), chassis quaternion (w, x, y, z) and the
+#: right and left wheel rates
+READS = ("chassis_pos_0", "chassis_pos_1", "chassis_quat_0", "chassis_quat_1", "chassis_quat_2",
+         "chassis_quat_3", "wR", "wL")
+COMMANDS = ("tau_R", "tau_L")
+
+
+class WheelDynamics(Protocol):
+    """The robot's reduced (rolling, no-slip) dynamics on the nominal model."""
+
+    r: float   # wheel radius (m)
+    b: float   # track (m)
+
+    def torques(self, eta_dot: np.ndarray, eta: np.ndarray) -> np.ndarray: ...
+    def wheel_rates(self, v: float, omega: float) -> np.ndarray: ...
 
 
 class _Odometry:
-    """Pose with an unwrapped yaw, and (v, omega) from the wheel encoders."""
+    """Pose with an unwrapped yaw, and (v, omega) from the wheel encoders (``READS`` order)."""
 
-    def __init__(self) -> None:
-        self.theta = 0.0
+    def __init__(self, r: float, b: float) -> None:
+        self.theta, self.r, self.b = 0.0, r, b
 
     def __call__(self, y: np.ndarray, first: bool = False) -> tuple[float, float, float, float, float]:
-        raw = yaw(y[3:7])
+        raw = yaw(y[2:6])
         self.theta = raw if first else unwrap(self.theta, raw)
-        wR, wL = y[10], y[11]
-        return (float(y[0]), float(y[1]), self.theta, WHEEL_RADIUS * (wR + wL) / 2,
-                WHEEL_RADIUS * (wR - wL) / TRACK)
+        wR, wL = y[6], y[7]
+        return (float(y[0]), float(y[1]), self.theta, self.r * (wR + wL) / 2,
+                self.r * (wR - wL) / self.b)
 
 
 class ChainedTorqueAdapter(Controller):
     """Drives the robot with a chained-form controller (``RecursiveTSMC``)."""
 
     signal_units = {"tau_R": "N*m", "tau_L": "N*m"}
+    reads, commands = READS, COMMANDS
 
-    def __init__(self, inner: Controller, reduced: ReducedDiffDrive) -> None:
+    def __init__(self, inner: RecursiveTSMC, reduced: WheelDynamics) -> None:
         self.inner, self.reduced = inner, reduced
-        self.odometry = _Odometry()
+        self.odometry = _Odometry(reduced.r, reduced.b)
         self._out: dict[str, float] = {}
 
     def reset(self, t0: float, y0: np.ndarray, r0: np.ndarray) -> None:
@@ -58,8 +75,8 @@ class ChainedTorqueAdapter(Controller):
         u1, x3 = x[3], x[2]
         omega_dot = v1
         v_dot = v2 + s["x3_dot_hat"] * u1 + x3 * v1                  # (5.Ea)
-        eta_dot = wheel_rates(v_dot, omega_dot)
-        tau = np.clip(self.reduced.torques(eta_dot, np.array([y[10], y[11]])), -TAU_MAX, TAU_MAX)
+        eta_dot = self.reduced.wheel_rates(v_dot, omega_dot)
+        tau = np.clip(self.reduced.torques(eta_dot, np.array([y[6], y[7]])), -TAU_MAX, TAU_MAX)
         xd = self.inner.reference.xd
         ref_x, ref_y, _ = from_chained(*xd)
         self._out = dict(s, u1=u1, u2=x[4], v_odo=v, omega_odo=om, ref_x=ref_x, ref_y=ref_y)
@@ -86,11 +103,12 @@ class KanayamaTracker(Controller):
     and tau = M_red k_wheel (eta(v, omega) - eta) + h_red(eta)."""
 
     signal_units = {"e_x": "m", "e_y": "m", "e_th": "rad"}
+    reads, commands = READS, COMMANDS
 
-    def __init__(self, reference: ChainedReference, reduced: ReducedDiffDrive, Ts: float,
+    def __init__(self, reference: ReferenceModel, reduced: WheelDynamics, Ts: float,
                  gains: KanayamaGains) -> None:
         self.reference, self.reduced, self.Ts, self.g = reference, reduced, Ts, gains
-        self.odometry = _Odometry()
+        self.odometry = _Odometry(reduced.r, reduced.b)
         self._out: dict[str, float] = {}
 
     def reset(self, t0: float, y0: np.ndarray, r0: np.ndarray) -> None:
@@ -109,8 +127,8 @@ class KanayamaTracker(Controller):
         g = self.g
         v = v_r * cos(eth) + g.Kx * ex
         om = om_r + v_r * (g.Ky * ey + g.Kth * sin(eth))
-        eta = np.array([y[10], y[11]])
-        tau = self.reduced.torques(g.k_wheel * (wheel_rates(v, om) - eta), eta)
+        eta = np.array([y[6], y[7]])
+        tau = self.reduced.torques(g.k_wheel * (self.reduced.wheel_rates(v, om) - eta), eta)
         x = to_chained(px, py, th, 0.0, 0.0)
         self._out = {"e_x": ex, "e_y": ey, "e_th": eth, "x1e": th - xd[0], "x2e": x[1] - xd[1],
                      "x3e": x[2] - xd[2], "ref_x": xr, "ref_y": yr}

@@ -17,12 +17,17 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import Monitor
+from .base import Observer
 from .detector import ThresholdDetector
 
 
-class LPVUnknownInputObserver(Monitor):
+class LPVUnknownInputObserver(Observer):
+    """Reads the lateral acceleration, the yaw rate and the speed (the scheduling variable), and
+    the steering input."""
+
     name = "uio"
+    reads = ("a_y", "r", "v_x")
+    reads_u = ("delta",)
     signal_units = {"vy_hat": "m/s", "r_hat": "rad/s", "fa_hat": "rad", "fs_hat": "rad/s",
                     "fa_lp": "rad", "fs_lp": "rad/s"}
 
@@ -53,7 +58,7 @@ class LPVUnknownInputObserver(Monitor):
              delta: float) -> np.ndarray:
         return F @ zeta + self._TB * delta + K @ z
 
-    def __call__(self, t: float, y: np.ndarray, u: np.ndarray) -> None:
+    def update(self, t: float, y: np.ndarray, u: np.ndarray) -> None:
         m, d = self.model, self.design
         vx = float(y[2])
         mu = m.weights(vx)

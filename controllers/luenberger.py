@@ -10,12 +10,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import Monitor
+from .base import Observer
 from .detector import ThresholdDetector
 
 
-class LuenbergerObserver(Monitor):
+class LuenbergerObserver(Observer):
+    """Reads the lateral acceleration and the yaw rate, and the steering input."""
+
     name = "luenberger"
+    reads = ("a_y", "r")
+    reads_u = ("delta",)
     signal_units = {"vy_hat": "m/s", "r_hat": "rad/s", "res_ay": "m/s^2", "res_r": "rad/s"}
 
     def __init__(self, A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray,
@@ -29,8 +33,8 @@ class LuenbergerObserver(Monitor):
         self.u_prev = 0.0
         self._out: dict[str, float] = {}
 
-    def __call__(self, t: float, y: np.ndarray, u: np.ndarray) -> None:
-        res = y[:2] - self.C @ self.x - self.D * self.u_prev
+    def update(self, t: float, y: np.ndarray, u: np.ndarray) -> None:
+        res = y - self.C @ self.x - self.D * self.u_prev
         alarm = self.detector(t, res)
         self._out = {"vy_hat": self.x[0], "r_hat": self.x[1], "res_ay": res[0], "res_r": res[1],
                      "alarm_a": alarm[0], "alarm_s": alarm[1]}

@@ -21,7 +21,7 @@ from math import exp, sqrt
 import numpy as np
 from numba import njit
 
-from obs_mujoco.models.space_env import cross
+from obs_mujoco.rotations import cross
 from .base import Controller
 
 # layout of the kernel's gain vector
@@ -105,7 +105,12 @@ def smc_step(t: float, y: np.ndarray, st: np.ndarray, g: np.ndarray, Jn: np.ndar
 
 
 class MagneticSMC(Controller):
-    """Baseline (``dob=False``) or DOB-based (``dob=True``, switch at ``t_switch_T`` periods)."""
+    """Baseline (``dob=False``) or DOB-based (``dob=True``, switch at ``t_switch_T`` periods).
+    Reads the attitude quaternion (vector part, scalar part), the body rates and the body
+    magnetic field; commands the three magnetorquer dipoles."""
+
+    reads = ("q1", "q2", "q3", "q4", "w1", "w2", "w3", "B1", "B2", "B3")
+    commands = ("M1", "M2", "M3")
 
     signal_units = {"s": "1/s", "u_eq": "N m", "u_reach": "N m", "kss": "N m", "T_hat": "N m",
                     "dob_on": "1"}
@@ -133,8 +138,9 @@ class MagneticSMC(Controller):
     def reset(self, t0: float, y0: np.ndarray, r0: np.ndarray) -> None:
         """∫q = ∫Jn⁻¹D_B u = 0, ω_f = ω0, u_f = 0, z = -ke Jn ω0 (so T̂(0) = 0)."""
         self.state[:] = 0.0
-        self.state[6:9] = y0[4:7]
-        self.state[12:15] = -self.g[3] * (self.Jn @ y0[4:7])
+        w0 = y0[4:7]   # w1, w2, w3 of ``reads``
+        self.state[6:9] = w0
+        self.state[12:15] = -self.g[3] * (self.Jn @ w0)
 
     def __call__(self, t: float, y: np.ndarray, r: np.ndarray) -> np.ndarray:
         smc_step(t, y, self.state, self.g, self.Jn, self.out)

@@ -110,12 +110,15 @@ class CompositeFlexibleControl(Controller):
                     "delta_bar": "rad", "z1": "rad", "eps": "1"}
 
     def __init__(self, nominal, rigid: np.ndarray, flexible: np.ndarray, K_f: np.ndarray,  # noqa: ANN001
-                 D_r: np.ndarray, q_index: np.ndarray, v_index: np.ndarray, Ts: float,
-                 gains: CompositeGains) -> None:
+                 D_r: np.ndarray, q_names: tuple[str, ...], v_names: tuple[str, ...],
+                 u_names: tuple[str, ...], Ts: float, gains: CompositeGains) -> None:
+        """``q_names``, ``v_names``: every joint's position and rate signal in the nominal
+        model's order; ``rigid``, ``flexible``: positions of the hub and spring joints in it."""
         self.nominal = nominal
         self.r, self.f = np.asarray(rigid), np.asarray(flexible)
         self.K_f, self.D_r = np.asarray(K_f, float), np.asarray(D_r, float)
-        self.q_index, self.v_index = np.asarray(q_index), np.asarray(v_index)
+        self.reads, self.commands = tuple(q_names) + tuple(v_names), tuple(u_names)
+        self.n = len(q_names)
         self.gains = gains
         self.eps = gains.eps if gains.eps > 0 else self.auto_eps(gains.eps_rule)
         self.g = np.array([gains.k, gains.rho, gains.n_obs, gains.R1, gains.R2, self.eps,
@@ -136,10 +139,10 @@ class CompositeFlexibleControl(Controller):
 
     def reset(self, t0: float, y0: np.ndarray, r0: np.ndarray) -> None:
         """p(0) = -n theta(0), so that dhat(0) = 0."""
-        self.p = -self.gains.n_obs * y0[self.q_index][self.r]
+        self.p = -self.gains.n_obs * y0[:self.n][self.r]
 
     def __call__(self, t: float, y: np.ndarray, r: np.ndarray) -> np.ndarray:
-        q, v = y[self.q_index], y[self.v_index]
+        q, v = y[:self.n], y[self.n:]
         qbar, vbar = q.copy(), v.copy()
         qbar[self.f] = 0.0
         vbar[self.f] = 0.0

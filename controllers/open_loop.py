@@ -17,8 +17,8 @@ class OpenLoopGains:
 class OpenLoopProfile(Controller):
     """``u(t) = profile(t)``, whatever is measured."""
 
-    def __init__(self, profile: Callable[[float], np.ndarray]) -> None:
-        self.profile = profile
+    def __init__(self, profile: Callable[[float], np.ndarray], commands: tuple[str, ...]) -> None:
+        self.profile, self.commands = profile, tuple(commands)
 
     def reset(self, t0: float, y0: np.ndarray, r0: np.ndarray) -> None:
         pass

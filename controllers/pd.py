@@ -21,9 +21,9 @@ class PDGains:
 class PDGravity(JointErrorTracking):
     """Joint-space PD plus the nominal gravity torque."""
 
-    def __init__(self, gravity: Callable[[np.ndarray], np.ndarray], q_index: np.ndarray,
-                 v_index: np.ndarray, gains: PDGains) -> None:
-        super().__init__(q_index, v_index)
+    def __init__(self, gravity: Callable[[np.ndarray], np.ndarray], q_names: tuple[str, ...],
+                 v_names: tuple[str, ...], u_names: tuple[str, ...], gains: PDGains) -> None:
+        super().__init__(q_names, v_names, u_names)
         self.gravity = gravity
         self.gains = gains
 

@@ -9,17 +9,38 @@ u1 = u1d) or the ``exact`` form (5.Ex).
 Sampled at Ts with the inputs held: the reference model xd (driven by the known u1d, u2d) is
 integrated by RK4, the observer state z, the integrator v2 (v2' = w) and the filter by forward
 Euler.
+
+What the controller gets besides its measurement ``x = [x1, x2, x3, u1, u2]``: the chapter's
+reference model (5.2) and its known drift f with the derivatives (5.Ef1)-(5.Ef2); in mode
+``oracle`` also the named input ``oracle(t) = (d, d', d'')``, the true disturbance and its
+derivatives that the proof of Theorem 2 assumes known. The disturbance information the law used
+is recorded as the signal ``d_used``.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from math import copysign
-from typing import Callable
+from typing import Callable, Protocol
 
 import numpy as np
 
-from obs_mujoco.models.ch05_chained import ChainedReference, drift
 from .base import Controller
+
+#: f, f', f'' of the known drift at (x1, x2, u1, u2, v1, v2)
+Drift = Callable[[float, float, float, float, float, float], tuple[float, float, float]]
+#: (d, d', d'') at t: the true disturbance, known in mode ``oracle`` only
+Oracle = Callable[[float], tuple[float, float, float]]
+
+
+class ReferenceModel(Protocol):
+    """The reference model (5.2): state ``xd``, known inputs u1d, u2d (rows: value and first two
+    derivatives), advanced over one control period by :meth:`advance`."""
+
+    xd: np.ndarray
+
+    def reset(self) -> None: ...
+    def inputs(self, t: float) -> tuple[np.ndarray, np.ndarray]: ...
+    def advance(self, t: float, h: float) -> None: ...
 
 
 def sig(x: float, a: float) -> float:
@@ -69,17 +90,18 @@ P0, P1, P2, P3 = 3 / 5, 5 / 9, 5 / 7, 3 / 5
 
 
 class RecursiveTSMC(Controller):
-    """Outputs (v1, v2); measures x = [x1, x2, x3, u1, u2] (``y``). Units follow the plant:
+    """Commands (v1, v2); reads x = [x1, x2, x3, u1, u2]. Units follow the plant:
     dimensionless in the book benchmark, rad and m on the robot."""
 
-    def __init__(self, gains: TSMCGains, Ts: float, with_drift: bool, xd0: np.ndarray,
-                 oracle: Callable[[float], tuple[float, float, float]] | None,
-                 ref_scale: tuple[float, float] = (1.0, 1.0)) -> None:
+    reads = ("x1", "x2", "x3", "u1", "u2")
+    commands = ("v1", "v2")
+
+    def __init__(self, gains: TSMCGains, Ts: float, reference: ReferenceModel, drift: Drift,
+                 oracle: Oracle | None) -> None:
         if gains.mode == "oracle" and oracle is None:
-            raise ValueError("mode 'oracle' needs the true disturbance")
-        self.g, self.Ts, self.with_drift = gains, float(Ts), with_drift
-        self.oracle = oracle
-        self.reference = ChainedReference(with_drift, xd0, ref_scale)
+            raise ValueError("mode 'oracle' needs the true disturbance (the oracle input)")
+        self.g, self.Ts = gains, float(Ts)
+        self.reference, self.drift, self.oracle = reference, drift, oracle
         self._out: dict[str, float] = {}
 
     def reset(self, t0: float, y0: np.ndarray, r0: np.ndarray) -> None:
@@ -101,8 +123,8 @@ class RecursiveTSMC(Controller):
         S = e2 + 5 * ph1[0]
         v1 = u1d[1] - 5 * sig(S, 3 / 5) - 5 * ph1[1] * e2
         v2 = self.v2
-        f, f1, f2 = drift(x1, x2, u1, u2, v1, v2, self.with_drift)
-        fd, fd1, fd2 = drift(xd[0], xd[1], u1d[0], u2d[0], u1d[1], u2d[1], self.with_drift)
+        f, f1, f2 = self.drift(x1, x2, u1, u2, v1, v2)
+        fd, fd1, fd2 = self.drift(xd[0], xd[1], u1d[0], u2d[0], u1d[1], u2d[1])
         # observer (5.10)-(5.12)
         s = self.z - x3
         sw = sgn(s) if g.obs == "sign" else max(-1.0, min(1.0, s / 0.01))
@@ -153,7 +175,8 @@ class RecursiveTSMC(Controller):
             w = -K - T1 - T2 - S_dot + reach
         self._out = {"x1e": e1, "x2e": x2e, "x3e": x3e, "s": s, "sigma1": s1, "sigma2": s2,
                      "sigma3": s3, "S": S, "u1d": u1d[0], "u2d": u2d[0], "v1": v1, "v2": v2,
-                     "w": w, "d_hat": d_hat, "d_F": self.dF[0], "x3_dot_hat": x2 * u1 + f + D0}
+                     "w": w, "d_hat": d_hat, "d_F": self.dF[0], "d_used": D0,
+                     "x3_dot_hat": x2 * u1 + f + D0}
         # advance the controller states over [t, t + Ts]
         h = self.Ts
         self.reference.advance(t, h)

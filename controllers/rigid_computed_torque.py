@@ -16,10 +16,13 @@ class RigidComputedTorque(Controller):
     signal_units = {"e": "rad"}
 
     def __init__(self, nominal, rigid: np.ndarray, flexible: np.ndarray, D_r: np.ndarray,  # noqa: ANN001
-                 q_index: np.ndarray, v_index: np.ndarray, gains: ComputedTorqueGains) -> None:
+                 q_names: tuple[str, ...], v_names: tuple[str, ...], u_names: tuple[str, ...],
+                 gains: ComputedTorqueGains) -> None:
+        """``q_names``, ``v_names``: every joint's signals in the nominal model's order."""
         self.nominal, self.r, self.f = nominal, np.asarray(rigid), np.asarray(flexible)
         self.D_r = np.asarray(D_r, float)
-        self.q_index, self.v_index = np.asarray(q_index), np.asarray(v_index)
+        self.reads, self.commands = tuple(q_names) + tuple(v_names), tuple(u_names)
+        self.n = len(q_names)
         self.gains = gains
         self._e = np.zeros(2)
 
@@ -27,7 +30,7 @@ class RigidComputedTorque(Controller):
         self._e = np.zeros(2)
 
     def __call__(self, t: float, y: np.ndarray, r: np.ndarray) -> np.ndarray:
-        q, v = y[self.q_index].copy(), y[self.v_index].copy()
+        q, v = y[:self.n].copy(), y[self.n:].copy()
         q[self.f] = 0.0
         v[self.f] = 0.0
         M, h = self.nominal.M(q), self.nominal.bias(q, v)

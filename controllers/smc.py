@@ -28,20 +28,21 @@ class SlidingModeControl(Controller):
     signal_units = {"s": "rad/s", "e": "rad"}
 
     def __init__(self, B0: Callable[[np.ndarray], np.ndarray],
-                 n0: Callable[[np.ndarray, np.ndarray], np.ndarray], q_index: np.ndarray,
-                 v_index: np.ndarray, gains: SMCGains) -> None:
+                 n0: Callable[[np.ndarray, np.ndarray], np.ndarray], q_names: tuple[str, ...],
+                 v_names: tuple[str, ...], u_names: tuple[str, ...], gains: SMCGains) -> None:
         self.B0, self.n0 = B0, n0
-        self.q_index, self.v_index = np.asarray(q_index), np.asarray(v_index)
+        self.reads, self.commands = tuple(q_names) + tuple(v_names), tuple(u_names)
+        self.n = len(q_names)
         self.gains = gains
-        self._s = np.zeros(len(self.q_index))
-        self._e = np.zeros(len(self.q_index))
+        self._s = np.zeros(self.n)
+        self._e = np.zeros(self.n)
 
     def reset(self, t0: float, y0: np.ndarray, r0: np.ndarray) -> None:
         self._s[:] = 0.0
 
     def __call__(self, t: float, y: np.ndarray, r: np.ndarray) -> np.ndarray:
         g = self.gains
-        q, v = y[self.q_index], y[self.v_index]
+        q, v = y[:self.n], y[self.n:]
         e, ed = q - r[0], v - r[1]
         s = ed + g.lam * e
         self._s, self._e = s, e

@@ -11,8 +11,8 @@ from pathlib import Path
 from typing import Callable
 
 from .errors import ScenarioError
-from .loop import simulate
 from .run import Run
+from .runner import run_scenario
 from .scenario import Scenario, registry
 
 REPRODUCED, NOT_REPRODUCED, RECONSTRUCTED = "reproduced", "not reproduced", "reconstructed"
@@ -28,10 +28,10 @@ class Outcome:
 
 @dataclass(frozen=True)
 class Claim:
-    """One statement of the book (or of the spec's reconstruction) checked on runs.
+    """One statement of the book (or of this project's reconstruction) checked on runs.
 
     ``runs`` maps a key to the scenario whose run the check reads; ``reconstructed`` marks a
-    claim about a design the spec had to rebuild (it is never called reproduced).
+    claim about a design the project had to rebuild (it is never called reproduced).
     """
 
     id: str
@@ -95,7 +95,7 @@ def evaluate(chapter: str, out_dir: str | Path,
     for i, sc in enumerate(needed):
         if on_run is not None:
             on_run(f"{sc.name} {dict(sc.overrides)}", i, len(needed))
-        cache[sc] = simulate(sc, raise_on_divergence=False)
+        cache[sc] = run_scenario(sc, raise_on_divergence=False)
     results = []
     for c in claims:
         runs = {key: cache[sc] for key, sc in c.runs}

@@ -1,43 +1,35 @@
-"""The one sampled-data loop (conventions: Data flow of one run).
+"""The one sampled-data loop.
 
 Every control period ``Ts``, at ``t_k = k Ts``::
 
-    y  = sensors(plant.measure())        (noise, sensor faults)
-    r  = reference(t_k)                  (value and derivatives)
-    u  = controller(t_k, y, r)           (observers live inside the controller)
-    monitors(t_k, y, u)
-    u' = actuators(t_k, u)               (saturation, actuator faults)
-    plant.advance(u', w, Ts)             (u' held: zero-order hold; w evaluated by the plant)
+    y  = sensors(t_k, plant.measure())   noise, sensor faults
+    r  = reference(t_k)                  value and derivatives
+    u  = controller(t_k, y, r)           observers live inside observer-based controllers
+    monitors.update(t_k, y, u)           estimators and detectors beside the loop
+    u' = actuators(t_k, u)               saturation, actuator faults
+    plant.advance(u', w, Ts)             u' held (zero-order hold); w evaluated by the plant
 
-Ground-truth diagnostics (``plant.truth``, the scenario's annotations) are computed from the
-recorded arrays after the loop. Arrays are preallocated for the whole horizon; a divergence truncates them to the samples
-completed and raises :class:`SimulationDiverged` carrying that partial run.
+Each controller and monitor gets the measurements and inputs it declared by name (see
+:mod:`obs_mujoco.wiring`). Ground truth (``plant.truth``, the rig's ``truth`` functions) is
+computed from the recorded arrays after the loop. Arrays are preallocated for the whole horizon;
+a divergence truncates them to the samples completed and raises :class:`SimulationDiverged`
+carrying that partial run.
 """
 from __future__ import annotations
 
-import importlib.metadata
 import math
-from functools import lru_cache
-from typing import Callable
+from dataclasses import dataclass, field
+from typing import Callable, Sequence
 
 import numpy as np
 
-from .errors import ObsMujocoError, ScenarioError, SimulationDiverged
+from controllers.base import Controller, Observer
+from .errors import ModelError, ScenarioError, SimulationDiverged
+from .rig import Rig
 from .run import Run
-from .scenario import Scenario, Setup
+from .wiring import Wire, wire_controller, wire_observer
 
-PACKAGES = ("obs-mujoco", "mujoco", "pin", "numpy", "scipy", "cvxpy", "rerun-sdk")
-
-
-@lru_cache(maxsize=1)
-def package_versions() -> dict[str, str]:
-    out = {}
-    for p in PACKAGES:
-        try:
-            out[p] = importlib.metadata.version(p)
-        except importlib.metadata.PackageNotFoundError:
-            out[p] = "not installed"
-    return out
+Progress = Callable[[float], None]
 
 
 class _Columns:
@@ -54,144 +46,175 @@ class _Columns:
         return {name: a[:n].copy() for name, a in self.data.items()}
 
 
-def simulate(scenario: Scenario | Setup, *, setup: Setup | None = None,
-             raise_on_divergence: bool = True,
-             progress: Callable[[float], None] | None = None) -> Run:
-    """Run a scenario (or a bare :class:`Setup`) and return its :class:`Run`.
+@dataclass
+class _Record:
+    """The arrays of one run, preallocated for ``n`` samples."""
 
-    ``setup``, if given, is the scenario already built (the caller keeps its plant, e.g. for
-    the recording). With ``raise_on_divergence=False`` a diverged run is returned with
-    ``meta['diverged_at']`` set instead of raising.
-    """
-    if setup is None:
-        setup = scenario.build() if isinstance(scenario, Scenario) else scenario
-    seed = int(scenario.settings()["seed"]) if isinstance(scenario, Scenario) else 0
-    plant, ctrl = setup.plant, setup.controller
-    if ctrl is None:
-        raise ObsMujocoError("setup has no controller")
-    spec = plant.spec
-    Ts = setup.Ts
-    N = int(round(setup.horizon / Ts)) + 1
-    t = np.arange(N) * Ts
+    X: np.ndarray
+    Y: np.ndarray
+    U: np.ndarray
+    W: np.ndarray
+    R: np.ndarray
+    applied: np.ndarray | None
+    signals: _Columns | None = None
+    monitors: list[_Columns] = field(default_factory=list)
 
-    w0 = np.asarray(setup.disturbance(0.0))
+
+def seed_random_elements(rig: Rig, seed: int | np.random.SeedSequence) -> np.random.SeedSequence:
+    """One ``SeedSequence`` for the run, one spawned child per random element of the rig."""
+    root = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(int(seed))
+    elements = rig.random_elements()
+    for element, child in zip(elements, root.spawn(len(elements))):
+        element.reseed(child)
+    return root
+
+
+def simulate(rig: Rig, controller: Controller, *, seed: int | np.random.SeedSequence = 0,
+             monitors: Sequence[Observer] = (), raise_on_divergence: bool = True,
+             progress: Progress | None = None) -> Run:
+    """Run the loop over the rig's horizon and return the :class:`Run`.
+
+    With ``raise_on_divergence=False`` a diverged run is returned with ``meta['diverged_at']``
+    set instead of raising."""
+    spec = rig.plant.spec
+    wire, order = wire_controller(controller, spec)
+    mwires = [wire_observer(m, spec) for m in monitors]
+    root = seed_random_elements(rig, seed)
+    n = int(round(rig.horizon / rig.Ts)) + 1
+    t = np.arange(n) * rig.Ts
+    w0 = np.asarray(rig.disturbance(0.0))
     if w0.shape != (len(spec.w),):
         raise ScenarioError(f"disturbance gives shape {w0.shape}, the plant's w channels "
                             f"({', '.join(spec.w.names) or 'none'}) need ({len(spec.w)},)")
-    y_true = plant.reset(seed)
-    setup.actuators.reset()
-    y = setup.sensors(0.0, y_true)
-    r = np.asarray(setup.reference(0.0), dtype=float)
-    ctrl.reset(0.0, y, r)
-    for m in setup.monitors:
-        m.reset(0.0, y)
-
-    X = np.zeros((N, len(spec.state)))
-    Y = np.zeros((N, len(spec.y)))
-    U = np.zeros((N, len(spec.u)))
-    W = np.zeros((N, len(spec.w)))
-    R = np.zeros((N,) + r.shape)
-    sig: _Columns | None = None
-    mon: list[_Columns] = []
-    applied = np.zeros((N, len(spec.u))) if setup.actuators.active else None
-    w_fn = setup.disturbance
-    bound = setup.state_bound
-    report_every = max(1, N // 100)
-    done, failure = N, None
-
-    sensors = setup.sensors if setup.sensors.active else None
-    reference, actuators, annotations = setup.reference, setup.actuators, setup.annotations
-    times = t.tolist()   # Python floats, cheaper per step than indexing the array
-    x = plant.state      # read once per step: after advance, for the check and the next row
-    for k in range(N):
-        tk = times[k]
-        if k:
-            y = plant.measure() if sensors is None else sensors(tk, plant.measure())
-            r = reference(tk)
-        u = np.asarray(ctrl(tk, y, r), dtype=float)
-        s = ctrl.signals()
-        if sig is None:
-            sig = _Columns(N, s)
-        sig.put(k, s)
-        for i, m in enumerate(setup.monitors):
-            m(tk, y, u)
-            ms = m.signals()
-            if len(mon) <= i:
-                mon.append(_Columns(N, ms))
-            mon[i].put(k, ms)
-        ua = actuators(tk, u) if applied is not None else u
-        X[k] = x
-        Y[k], U[k], R[k], W[k] = y, u, r, w_fn(tk)
-        if applied is not None:
-            applied[k] = ua
-        if progress is not None and k % report_every == 0:
-            progress(k / (N - 1) if N > 1 else 1.0)
-        if not math.isfinite(u.sum()):
-            done, failure = k + 1, SimulationDiverged(
-                tk, X[k], list(spec.state.names), "controller output is not finite")
-            break
-        if k == N - 1:
-            break
-        try:
-            plant.advance(ua, w_fn, Ts)
-        except SimulationDiverged as exc:
-            done, failure = k + 1, exc
-            break
-        x = plant.state
-        if not np.abs(x).max() <= bound:  # also catches NaN
-            reason = ("state is not finite" if not np.all(np.isfinite(x)) else
-                      f"|state| exceeds the bound {bound:g}")
-            done, failure = k + 1, SimulationDiverged(t[k + 1], x, list(spec.state.names), reason)
-            break
-
-    arrays = {
-        "state": dict(zip(spec.state.names, X[:done].T.copy())),
-        "y": dict(zip(spec.y.names, Y[:done].T.copy())),
-        "u": dict(zip(spec.u.names, U[:done].T.copy())),
-        "r": _reference_arrays(setup.reference_names, R[:done]),
-        "w": dict(zip(spec.w.names, W[:done].T.copy())),
-        "signals": sig.upto(done) if sig is not None else {},
-    }
-    units = {g: dict(zip(grp.names, grp.units)) for g, grp in
-             (("state", spec.state), ("y", spec.y), ("u", spec.u), ("w", spec.w))}
-    units["signals"] = dict(ctrl.signal_units)
-    for m, cols in zip(setup.monitors, mon):
-        for name, a in cols.upto(done).items():
-            arrays["signals"][f"{m.name}.{name}"] = a
-            if name in m.signal_units:
-                units["signals"][f"{m.name}.{name}"] = m.signal_units[name]
-    truth = plant.truth(t[:done], X[:done], (U if applied is None else applied)[:done], W[:done])
-    for name, f in annotations.items():
-        truth[name] = np.array([f(tk) for tk in t[:done]])
-    for name, a in truth.items():
-        arrays["signals"][f"truth.{name}"] = a
-    if applied is not None:
-        for name, a in zip(spec.u.names, applied[:done].T):
-            arrays["signals"][f"u_applied.{name}"] = a.copy()
-    meta = {
-        "scenario": scenario.name if isinstance(scenario, Scenario) else None,
-        "controller": scenario.controller if isinstance(scenario, Scenario) else
-        type(ctrl).__name__,
-        "settings": scenario.settings() if isinstance(scenario, Scenario) else {},
-        "seed": seed,
-        "Ts": Ts,
-        "horizon": setup.horizon,
-        "tracking": setup.tracking,
-        "versions": dict(package_versions()),
-        "diverged_at": None,
-    }
-    run = Run(t[:done].copy(), arrays, units, meta)
-    if setup.derived is not None and done:
-        arrays["signals"].update(setup.derived(run))
+    r0 = np.asarray(rig.reference(0.0), dtype=float)
+    rec = _Record(*(np.zeros((n, len(g))) for g in (spec.state, spec.y, spec.u, spec.w)),
+                  R=np.zeros((n,) + r0.shape),
+                  applied=np.zeros((n, len(spec.u))) if rig.actuators.active else None)
+    done, failure = _run_loop(rig, controller, wire, order, list(zip(monitors, mwires)), t, rec,
+                              progress)
+    run = _assemble(rig, controller, monitors, t[:done], rec, done)
+    run.meta.update(seed=root.entropy, Ts=rig.Ts, horizon=rig.horizon, diverged_at=None)
     if failure is not None:
-        meta.update(diverged_at=failure.time, divergence=str(failure),
-                    diverged_state=dict(zip(spec.state.names, failure.state.tolist())))
+        run.meta.update(diverged_at=failure.time, divergence=str(failure),
+                        diverged_state=dict(zip(spec.state.names, failure.state.tolist())))
         failure.run = run
         if raise_on_divergence:
             raise failure
     elif progress is not None:
         progress(1.0)
     return run
+
+
+def _run_loop(rig: Rig, ctrl: Controller, wire: Wire, order: np.ndarray | None,
+              monitors: list[tuple[Observer, Wire]], t: np.ndarray, rec: _Record,
+              progress: Progress | None) -> tuple[int, SimulationDiverged | None]:
+    """The sampled-data loop; returns the number of samples completed and the failure."""
+    plant, n, Ts = rig.plant, len(t), rig.Ts
+    names = list(plant.spec.state.names)
+    sensors = rig.sensors if rig.sensors.active else None
+    reference, actuators, w_fn, bound = rig.reference, rig.actuators, rig.disturbance, rig.state_bound
+    ysel = wire.y
+    y = _start(rig, ctrl, wire, monitors)
+    r = np.asarray(reference(0.0), dtype=float)
+    X, Y, U, W, R, applied = rec.X, rec.Y, rec.U, rec.W, rec.R, rec.applied
+    report_every = max(1, n // 100)
+    times = t.tolist()   # Python floats, cheaper per step than indexing the array
+    x = plant.state      # read once per step: after advance, for the check and the next row
+    for k in range(n):
+        tk = times[k]
+        if k:
+            y = plant.measure() if sensors is None else sensors(tk, plant.measure())
+            r = reference(tk)
+        u = np.asarray(ctrl(tk, y if ysel is None else y[ysel], r), dtype=float)
+        if order is not None:
+            u = u[order]
+        _put_signals(rec, k, n, ctrl, monitors, tk, y, u)
+        ua = actuators(tk, u) if applied is not None else u
+        X[k] = x
+        Y[k], U[k], R[k], W[k] = y, u, r, w_fn(tk)
+        if applied is not None:
+            applied[k] = ua
+        if progress is not None and k % report_every == 0:
+            progress(k / (n - 1) if n > 1 else 1.0)
+        if not math.isfinite(u.sum()):
+            return k + 1, SimulationDiverged(tk, X[k], names, "controller output is not finite")
+        if k == n - 1:
+            break
+        try:
+            plant.advance(ua, w_fn, Ts)
+        except SimulationDiverged as exc:
+            return k + 1, exc
+        x = plant.state
+        if not np.abs(x).max() <= bound:  # also catches NaN
+            reason = ("state is not finite" if not np.all(np.isfinite(x)) else
+                      f"|state| exceeds the bound {bound:g}")
+            return k + 1, SimulationDiverged(t[k + 1], x, names, reason)
+    return n, None
+
+
+def _start(rig: Rig, ctrl: Controller, wire: Wire,
+           monitors: list[tuple[Observer, Wire]]) -> np.ndarray:
+    """Reset plant, actuators, controller and monitors; the first measurement."""
+    y_true = rig.plant.reset()
+    rig.actuators.reset()
+    y = rig.sensors(0.0, y_true)
+    r = np.asarray(rig.reference(0.0), dtype=float)
+    ctrl.reset(0.0, wire.pick_y(y), r)
+    for m, w in monitors:
+        m.reset(0.0, w.pick_y(y))
+    return y
+
+
+def _put_signals(rec: _Record, k: int, n: int, ctrl: Controller,
+                 monitors: list[tuple[Observer, Wire]], tk: float, y: np.ndarray,
+                 u: np.ndarray) -> None:
+    """Controller signals of sample k, then each monitor's update and signals."""
+    s = ctrl.signals()
+    if rec.signals is None:
+        rec.signals = _Columns(n, s)
+    rec.signals.put(k, s)
+    for i, (m, w) in enumerate(monitors):
+        m.update(tk, w.pick_y(y), w.pick_u(u))
+        ms = m.signals()
+        if len(rec.monitors) <= i:
+            rec.monitors.append(_Columns(n, ms))
+        rec.monitors[i].put(k, ms)
+
+
+def _assemble(rig: Rig, ctrl: Controller, monitors: Sequence[Observer], t: np.ndarray,
+              rec: _Record, done: int) -> Run:
+    """Named arrays and units of the samples completed, ground truth computed from them."""
+    spec = rig.plant.spec
+    arrays = {
+        "state": dict(zip(spec.state.names, rec.X[:done].T.copy())),
+        "y": dict(zip(spec.y.names, rec.Y[:done].T.copy())),
+        "u": dict(zip(spec.u.names, rec.U[:done].T.copy())),
+        "r": _reference_arrays(tuple(rig.reference.names), rec.R[:done]),
+        "w": dict(zip(spec.w.names, rec.W[:done].T.copy())),
+        "signals": rec.signals.upto(done) if rec.signals is not None else {},
+    }
+    units = {g: dict(zip(grp.names, grp.units)) for g, grp in
+             (("state", spec.state), ("y", spec.y), ("u", spec.u), ("w", spec.w))}
+    units["signals"] = dict(ctrl.signal_units)
+    for m, cols in zip(monitors, rec.monitors):
+        for name, a in cols.upto(done).items():
+            arrays["signals"][f"{m.name}.{name}"] = a
+            if name in m.signal_units:
+                units["signals"][f"{m.name}.{name}"] = m.signal_units[name]
+    held = rec.U if rec.applied is None else rec.applied
+    truth = rig.plant.truth(t, rec.X[:done], held[:done], rec.W[:done])
+    if set(truth) != set(spec.truth.names):
+        raise ModelError(f"plant ground truth gives {sorted(truth)}, its spec declares "
+                         f"{sorted(spec.truth.names)}")
+    units["signals"].update({f"truth.{k}": u for k, u in zip(spec.truth.names, spec.truth.units)})
+    for name, f in rig.truth.items():
+        truth[name] = np.array([f(tk) for tk in t])
+    for name, a in truth.items():
+        arrays["signals"][f"truth.{name}"] = a
+    if rec.applied is not None:
+        for name, a in zip(spec.u.names, rec.applied[:done].T):
+            arrays["signals"][f"u_applied.{name}"] = a.copy()
+    return Run(t.copy(), arrays, units, {})
 
 
 def _reference_arrays(names: tuple[str, ...], R: np.ndarray) -> dict[str, np.ndarray]:

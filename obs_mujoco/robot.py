@@ -1,15 +1,15 @@
-"""Pieces every robot scenario shares: the controller context built from a nominal model and
-the measured joint signals, and the baseline controllers that run on it."""
+"""Pieces every robot scenario shares: the typed controller context (a nominal model and the
+names of the joint signals) and the baseline controllers that run on it."""
 from __future__ import annotations
 
-from typing import Any, Protocol
+from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
 from controllers.computed_torque import ComputedTorque, ComputedTorqueGains
 from controllers.pd import PDGains, PDGravity
 from .errors import ModelError
-from .plants.base import Plant
 from .scenario import ControllerDef
 
 
@@ -23,31 +23,32 @@ class RigidModel(Protocol):
     def gravity(self, q: np.ndarray) -> np.ndarray: ...
 
 
-def robot_context(plant: Plant, nominal: RigidModel, q_sensors: list[str],
-                  v_sensors: list[str]) -> dict[str, Any]:
-    """Context for controller factories: the nominal model and where q, q̇ sit in ``y``,
-    in the nominal model's joint order. The plant itself is not handed on."""
-    names = plant.spec.y.names
-    for s in q_sensors + v_sensors:
-        if s not in names:
-            raise ModelError(f"sensor '{s}' not among the plant outputs {', '.join(names)}")
-    if not len(q_sensors) == len(v_sensors) == nominal.nv:
-        raise ModelError(f"{len(q_sensors)} position and {len(v_sensors)} velocity sensors "
-                         f"for a nominal model with {nominal.nv} dofs")
-    return {
-        "nominal": nominal,
-        "q_index": np.array([names.index(s) for s in q_sensors]),
-        "v_index": np.array([names.index(s) for s in v_sensors]),
-    }
+@dataclass(frozen=True)
+class RobotContext:
+    """Handed to robot controller factories: the nominal model, the control period, and the
+    names of the measured joint positions and rates and of the joint inputs, in the nominal
+    model's joint order. The plant itself is not handed on."""
+
+    nominal: RigidModel
+    Ts: float
+    q_names: tuple[str, ...]
+    v_names: tuple[str, ...]
+    u_names: tuple[str, ...]
+
+    def __post_init__(self) -> None:
+        n = self.nominal.nv
+        if not len(self.q_names) == len(self.v_names) == n:
+            raise ModelError(f"{len(self.q_names)} position and {len(self.v_names)} rate "
+                             f"signals for a nominal model with {n} dofs")
 
 
-def _computed_torque(ctx: dict[str, Any], gains: ComputedTorqueGains) -> ComputedTorque:
-    nom = ctx["nominal"]
-    return ComputedTorque(nom.M, nom.bias, ctx["q_index"], ctx["v_index"], gains)
+def _computed_torque(ctx: RobotContext, gains: ComputedTorqueGains) -> ComputedTorque:
+    nom = ctx.nominal
+    return ComputedTorque(nom.M, nom.bias, ctx.q_names, ctx.v_names, ctx.u_names, gains)
 
 
-def _pd_gravity(ctx: dict[str, Any], gains: PDGains) -> PDGravity:
-    return PDGravity(ctx["nominal"].gravity, ctx["q_index"], ctx["v_index"], gains)
+def _pd_gravity(ctx: RobotContext, gains: PDGains) -> PDGravity:
+    return PDGravity(ctx.nominal.gravity, ctx.q_names, ctx.v_names, ctx.u_names, gains)
 
 
 BASELINES = (

@@ -1,24 +1,21 @@
 """Scenarios as data: a registered name plus settings rebuilds the same run anywhere.
 
-A :class:`ScenarioDef` (registered by a chapter module under ``obs_mujoco/scenarios/``) names its
-settings with defaults and a builder. A :class:`Scenario` is only ``(name, controller, settings)``
-with plain values, so it pickles and ships to another process or machine.
+A :class:`ScenarioDef` (registered by a chapter's ``scenarios.py``) names its settings with
+defaults and a builder returning a :class:`~obs_mujoco.rig.Setup`. A :class:`Scenario` is only
+``(name, controller, settings)`` with plain values, validated on every path (constructor,
+:meth:`Scenario.make`, :meth:`Scenario.with_settings`, unpickling), so it pickles and ships to
+another process or machine.
 """
 from __future__ import annotations
 
 import dataclasses
-import importlib
 import math
-import pkgutil
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Callable, Sequence
 
-import numpy as np
-
-from controllers.base import Controller, Monitor
+from controllers.base import Controller
 from .errors import ScenarioError
-from .plants.base import Disturbance, Plant
-from .signals import Actuators, Sensors, Zero
+from .rig import Setup
 
 Value = float | int | bool | str
 
@@ -77,47 +74,6 @@ def gain_settings(gains_type: type) -> tuple[Setting, ...]:
     return tuple(out)
 
 
-@dataclass
-class Setup:
-    """Everything one run needs, built from a scenario's settings."""
-
-    plant: Plant
-    reference: Callable[[float], np.ndarray]
-    reference_names: tuple[str, ...]
-    Ts: float
-    horizon: float
-    #: handed to controller factories (the control period "Ts" is added by Scenario.build)
-    context: dict[str, Any] = field(default_factory=dict)
-    disturbance: Disturbance | None = None
-    sensors: Sensors = field(default_factory=Sensors)
-    actuators: Actuators = field(default_factory=Actuators)
-    state_bound: float = math.inf
-    monitors: list[Monitor] = field(default_factory=list)
-    #: (measured path, reference path) pairs the metrics and figures treat as tracking
-    tracking: list[tuple[str, str]] = field(default_factory=list)
-    #: ground truth known to the scenario (e.g. the fault schedule), recorded as
-    #: ``signals/truth.<name>`` for plots and metrics, never shown to the controller
-    annotations: dict[str, Callable[[float], Any]] = field(default_factory=dict)
-    #: signals derived from a finished run (e.g. tip deflections from the joint angles), added
-    #: to ``signals/`` after the loop
-    derived: Callable[[Any], dict[str, np.ndarray]] | None = None
-    #: a 3-D view for a plant that is not MuJoCo: (MJCF file, run -> qpos trajectory (T, nq))
-    scene: tuple[str, Callable[[Any], np.ndarray]] | None = None
-    #: name -> (run array x, run array y): planar paths drawn in the 3-D scene of the recording
-    paths: dict[str, tuple[str, str]] = field(default_factory=dict)
-    #: qpos coordinate -> run array drawn as a translucent reference pose in the recording
-    ghost: dict[str, str] = field(default_factory=dict)
-    controller: Controller | None = None
-
-    def __post_init__(self) -> None:
-        if not (math.isfinite(self.Ts) and self.Ts > 0):
-            raise ScenarioError(f"control period Ts must be > 0, got {self.Ts}")
-        if not (math.isfinite(self.horizon) and self.horizon > 0):
-            raise ScenarioError(f"horizon must be > 0, got {self.horizon}")
-        if self.disturbance is None:
-            self.disturbance = Zero(self.plant.spec.w.names)
-
-
 @dataclass(frozen=True)
 class ControllerDef:
     """A controller a scenario can use: its gains dataclass and a factory."""
@@ -125,7 +81,8 @@ class ControllerDef:
     name: str
     doc: str
     gains: type
-    factory: Callable[[dict[str, Any], Any], Controller]
+    #: ``factory(context, gains)``: the context is the chapter's typed dataclass
+    factory: Callable[[Any, Any], Controller]
 
     @property
     def settings(self) -> tuple[Setting, ...]:
@@ -155,8 +112,6 @@ class ScenarioDef:
     defaults: tuple[tuple[str, Value], ...] = ()
     #: the chapter's own figures of merit of a run (shown by ``compare``, saved in run.json)
     metrics: Callable[[Any], dict[str, float]] | None = None
-    #: extra arrays the ``compare`` overlay figure shows (besides tracking and inputs)
-    compare_paths: tuple[str, ...] = ()
 
     def controller(self, name: str | None) -> ControllerDef:
         name = name or self.default_controller
@@ -194,10 +149,9 @@ def register(defn: ScenarioDef) -> ScenarioDef:
 def _load_all() -> None:
     global _LOADED
     if not _LOADED:
-        from . import scenarios
-        for mod in pkgutil.iter_modules(scenarios.__path__):
-            importlib.import_module(f"{scenarios.__name__}.{mod.name}")
         _LOADED = True
+        from .chapters import load_all
+        load_all()
 
 
 def registry() -> dict[str, ScenarioDef]:
@@ -206,6 +160,8 @@ def registry() -> dict[str, ScenarioDef]:
 
 
 def get(name: str) -> ScenarioDef:
+    if name in _REGISTRY:   # also while the chapters are being loaded
+        return _REGISTRY[name]
     reg = registry()
     if name not in reg:
         raise ScenarioError(f"unknown scenario '{name}'", list(reg))
@@ -214,27 +170,42 @@ def get(name: str) -> ScenarioDef:
 
 @dataclass(frozen=True)
 class Scenario:
-    """A scenario name, a controller name and setting overrides: plain data, picklable."""
+    """A scenario name, a controller name and setting overrides: plain data, picklable.
+
+    Every construction validates: an unknown scenario, controller or setting name, or an
+    invalid value, raises :class:`ScenarioError` listing the valid ones. Overrides are stored
+    parsed and sorted; ``controller=None`` means the scenario's default controller."""
 
     name: str
     controller: str | None = None
-    overrides: tuple[tuple[str, Value], ...] = ()
+    overrides: tuple[tuple[str, Any], ...] = ()
+
+    def __post_init__(self) -> None:
+        defn = get(self.name)
+        controller = defn.controller(self.controller).name
+        valid = defn.all_settings(controller)
+        parsed = {}
+        for item in self.overrides:
+            if not (isinstance(item, tuple) and len(item) == 2):
+                raise ScenarioError(f"scenario '{self.name}': overrides must be (name, value) "
+                                    f"pairs, got {item!r}")
+            key, value = item
+            if key not in valid:
+                raise ScenarioError(f"unknown setting '{key}' for scenario '{self.name}' with "
+                                    f"controller '{controller}'", sorted(valid))
+            parsed[key] = valid[key].parse(value)
+        object.__setattr__(self, "controller", controller)
+        object.__setattr__(self, "overrides", tuple(sorted(parsed.items())))
+
+    def __reduce__(self) -> tuple[type, tuple[Any, ...]]:
+        """Unpickling goes through the constructor, so it validates too."""
+        return (Scenario, (self.name, self.controller, self.overrides))
 
     @classmethod
     def make(cls, name: str, controller: str | None = None,
              settings: dict[str, Any] | Sequence[tuple[str, Any]] = ()) -> "Scenario":
-        """Validate and freeze the overrides (unknown names list the valid ones)."""
-        defn = get(name)
-        valid = defn.all_settings(controller)
-        items = dict(settings)
-        parsed = []
-        for key, value in items.items():
-            if key not in valid:
-                raise ScenarioError(f"unknown setting '{key}' for scenario '{name}' with "
-                                    f"controller '{controller or defn.default_controller}'",
-                                    sorted(valid))
-            parsed.append((key, valid[key].parse(value)))
-        return cls(name, controller or defn.default_controller, tuple(sorted(parsed)))
+        """From a mapping (or pairs) of settings, e.g. parsed from the command line."""
+        return cls(name, controller, tuple(dict(settings).items()))
 
     @property
     def definition(self) -> ScenarioDef:
@@ -253,13 +224,12 @@ class Scenario:
         return Scenario.make(self.name, self.controller, merged)
 
     def build(self) -> Setup:
-        """Build plant, reference, disturbances and controller from the settings."""
+        """Build rig, context, monitors, view and controller from the settings."""
         defn = self.definition
         values = self.settings()
         setup = defn.build(values)
         if values["duration"] > 0:
-            setup.horizon = float(values["duration"])
-        setup.context.setdefault("Ts", setup.Ts)
+            setup.rig.horizon = float(values["duration"])
         cdef = defn.controller(self.controller)
         gains = cdef.gains(**{s.name: values[s.name] for s in cdef.settings})
         setup.controller = cdef.factory(setup.context, gains)

@@ -77,6 +77,18 @@ class Constant:
         return self._out.copy()
 
 
+@dataclass(frozen=True)
+class Trajectory:
+    """A reference given in closed form by the chapter: ``fn(t)`` returns the rows value, first
+    and second derivative (the chapter module names the book equation)."""
+
+    names: tuple[str, ...]
+    fn: Callable[[float], np.ndarray]
+
+    def __call__(self, t: float) -> np.ndarray:
+        return self.fn(t)
+
+
 # ------------------------------------------------------------------------------- disturbances
 @dataclass(frozen=True)
 class Zero:
@@ -116,14 +128,21 @@ class Pulse:
 # ---------------------------------------------------------------------------------------- noise
 @dataclass
 class GaussianNoise:
-    """White Gaussian noise with per-channel standard deviation, drawn from a seeded generator;
-    with ``channels`` only those entries of the signal are noisy (one draw each per sample)."""
+    """White Gaussian noise with per-channel standard deviation; with ``channels`` only those
+    entries of the signal are noisy (one draw each per sample). Its generator comes from the
+    run's seed (:meth:`reseed`, called by the loop with a spawned ``SeedSequence``)."""
 
     std: np.ndarray
-    rng: np.random.Generator
     channels: tuple[int, ...] | None = None
+    rng: np.random.Generator | None = field(default=None, repr=False)
+
+    def reseed(self, seed: np.random.SeedSequence) -> None:
+        self.rng = np.random.default_rng(seed)
 
     def add(self, y: np.ndarray) -> None:
+        if self.rng is None:
+            raise ScenarioError("GaussianNoise has no generator: the run's seed was not spawned "
+                                "to it (reseed)")
         noise = self.rng.standard_normal(self.std.shape) * self.std
         if self.channels is None:
             y += noise

@@ -1,4 +1,4 @@
-"""The plant interface shared by MuJoCo and ODE plants (conventions: Parts / Plant)."""
+"""The plant interface shared by MuJoCo, ODE and discrete-time plants."""
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
@@ -41,14 +41,20 @@ class SignalGroup:
             raise ModelError(f"no signal '{name}'; valid: {', '.join(self.names)}") from None
 
 
+NO_SIGNALS = SignalGroup((), ())
+
+
 @dataclass(frozen=True)
 class PlantSpec:
-    """Signal spec of a plant: inputs u, disturbances w, measurements y, ground-truth state."""
+    """Signal spec of a plant: inputs u, disturbances w, measurements y, ground-truth state, and
+    the ground-truth diagnostics it reports after a run (``truth``: e.g. a state-dependent
+    perturbation inside the plant, recorded as ``signals/truth.<name>``)."""
 
     u: SignalGroup
     w: SignalGroup
     y: SignalGroup
     state: SignalGroup
+    truth: SignalGroup = NO_SIGNALS
 
 
 class Plant(ABC):
@@ -60,7 +66,7 @@ class Plant(ABC):
     spec: PlantSpec
 
     @abstractmethod
-    def reset(self, seed: int | None = None) -> np.ndarray:
+    def reset(self) -> np.ndarray:
         """Restore the initial condition and return the first measurement."""
 
     @abstractmethod
@@ -85,7 +91,8 @@ class Plant(ABC):
               W: np.ndarray) -> dict[str, np.ndarray]:
         """Ground-truth diagnostics of a finished run (e.g. a chapter's true lumped
         perturbation), from the sample times, states, applied inputs (held after each sample)
-        and disturbances; recorded, never shown to the controller. Arrays: time first."""
+        and disturbances; recorded, never shown to the controller. Arrays: time first; the keys
+        are ``spec.truth.names``."""
         return {}
 
     def check_input(self, u: np.ndarray) -> np.ndarray:

@@ -4,9 +4,10 @@ from __future__ import annotations
 import hashlib
 import os
 import tempfile
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import Sequence
 
 import mujoco
 import numpy as np
@@ -18,8 +19,30 @@ ASSETS = Path(__file__).resolve().parents[2] / "assets" / "mjcf"
 # ``qfrc`` for a joint's generalized force, ``xfrc`` for a body wrench in world axes.
 _XFRC = {"fx": 0, "fy": 1, "fz": 2, "tx": 3, "ty": 4, "tz": 5}
 _WARNINGS = ("mjWARN_BADQACC", "mjWARN_BADQVEL", "mjWARN_BADQPOS", "mjWARN_BADCTRL")
-GeneralizedForce = Callable[[mujoco.MjModel, mujoco.MjData, float], np.ndarray]
-Environment = Callable[[mujoco.MjModel, mujoco.MjData, float], None]
+
+
+class Perturbation(ABC):
+    """A state-dependent perturbation modelled inside a MuJoCo plant (a model error such as
+    chapter 7's Δn, a moving ground). :meth:`apply` runs before every physics substep and may
+    add to ``qfrc_applied`` or drive the scene's own actuators; :meth:`truth` recomputes what it
+    applied at the samples of a finished run, recorded as ``signals/truth.<name>``."""
+
+    #: names and SI units of the ground truth it reports
+    names: tuple[str, ...] = ()
+    units: tuple[str, ...] = ()
+    #: whether :meth:`apply` adds to ``qfrc_applied`` (the plant then clears it first)
+    adds_force: bool = True
+
+    def bind(self, model: mujoco.MjModel) -> None:
+        """Resolve the names it uses (joints, actuators) in the plant's model, once."""
+
+    @abstractmethod
+    def apply(self, model: mujoco.MjModel, data: mujoco.MjData, t: float) -> None:
+        """Act on ``data`` before the physics substep at time ``t``."""
+
+    @abstractmethod
+    def truth(self, t: np.ndarray, qpos: np.ndarray, qvel: np.ndarray) -> dict[str, np.ndarray]:
+        """What it applied at the sample times (arrays time first), keyed by ``names``."""
 
 
 def mjcf_path(name_or_path: str | Path) -> Path:
@@ -123,17 +146,15 @@ def _sensor_unit(m: mujoco.MjModel, sid: int) -> str:
 
 class MujocoPlant(Plant):
     """An MJCF plant. ``u`` drives the named actuators, ``y`` reads the named sensors, ``w``
-    enters ``qfrc_applied`` / ``xfrc_applied`` through named channels, and ``generalized_force``
-    (optional, a chapter's model perturbation) is added to ``qfrc_applied`` before every physics
-    substep; ``environment`` (optional) drives the scene's own actuators (a moving ground) before
-    every substep. ``Ts / physics_dt`` must be an integer."""
+    enters ``qfrc_applied`` / ``xfrc_applied`` through named channels, and each of the
+    ``perturbations`` (state-dependent plant-side models, declared by name) acts before every
+    physics substep. ``Ts / physics_dt`` must be an integer."""
 
     def __init__(self, source: str | Path, *, xml: str | None = None,
                  actuators: Sequence[str] | None = None, sensors: Sequence[str] | None = None,
                  disturbances: Sequence[ForceChannel] = (), physics_dt: float | None = None,
                  qpos0: Sequence[float] | None = None, qvel0: Sequence[float] | None = None,
-                 generalized_force: GeneralizedForce | None = None,
-                 environment: Environment | None = None) -> None:
+                 perturbations: Sequence[Perturbation] = ()) -> None:
         self.source = str(source)
         self.model = load_model(source, xml)
         m = self.model
@@ -192,20 +213,24 @@ class MujocoPlant(Plant):
         qpos_names, qvel_names, qpos_units, qvel_units = _joint_coordinates(m)
         act_units = tuple("N*m" if m.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT else "N"
                           for a in self._act_ids)
+        self.perturbations = tuple(perturbations)
+        for p in self.perturbations:
+            p.bind(m)
         self.spec = PlantSpec(
             u=SignalGroup(tuple(act_names), act_units),
             w=SignalGroup(tuple(c.name for c in disturbances), tuple(c.unit for c in disturbances)),
             y=SignalGroup(tuple(y_names), tuple(y_units)),
             state=SignalGroup(tuple(qpos_names + qvel_names), tuple(qpos_units + qvel_units)),
+            truth=SignalGroup(tuple(n for p in self.perturbations for n in p.names),
+                              tuple(u for p in self.perturbations for u in p.units)),
         )
         self.qpos0 = np.array(m.qpos0 if qpos0 is None else qpos0, dtype=float)
         self.qvel0 = np.zeros(m.nv) if qvel0 is None else np.array(qvel0, dtype=float)
         if self.qpos0.shape != (m.nq,) or self.qvel0.shape != (m.nv,):
             raise ModelError(f"{self.source}: qpos0 needs {m.nq} values and qvel0 {m.nv}")
-        self.generalized_force = generalized_force
-        self.environment = environment
+        self._clear_qfrc = self._w_qfrc is None and any(p.adds_force for p in self.perturbations)
         self._forces = self._w_qfrc is not None or self._w_xfrc is not None or \
-            generalized_force is not None or environment is not None
+            bool(self.perturbations)
         self._rk4 = m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
         self._period = (float("nan"), 0)  # (Ts, substeps) of the last advance
         self._warn_ids = [int(getattr(mujoco.mjtWarning, w)) for w in _WARNINGS]
@@ -259,7 +284,7 @@ class MujocoPlant(Plant):
         return float(self.model.body_mass[self.body_id(name)])
 
     # ------------------------------------------------------------------------------- plant
-    def reset(self, seed: int | None = None) -> np.ndarray:
+    def reset(self) -> np.ndarray:
         m, d = self.model, self.data
         mujoco.mj_resetData(m, d)
         d.qpos[:] = self.qpos0
@@ -306,7 +331,8 @@ class MujocoPlant(Plant):
             self._raise_warning()
 
     def _apply_forces(self, w: Disturbance, t: float) -> None:
-        """``qfrc_applied`` = map of w(t) + generalized_force; ``xfrc_applied`` = map of w(t)."""
+        """``qfrc_applied`` = map of w(t) + the perturbations' forces; ``xfrc_applied`` = map
+        of w(t)."""
         d = self.data
         if self._w_qfrc is not None or self._w_xfrc is not None:
             wt = w(t)
@@ -314,14 +340,18 @@ class MujocoPlant(Plant):
                 d.qfrc_applied[:] = self._w_qfrc @ wt
             if self._w_xfrc is not None:
                 d.xfrc_applied[:] = (self._w_xfrc @ wt).reshape(-1, 6)
-        if self.environment is not None:
-            self.environment(self.model, d, t)
-        if self.generalized_force is not None:
-            f = self.generalized_force(self.model, d, t)
-            if self._w_qfrc is None:
-                d.qfrc_applied[:] = f
-            else:
-                d.qfrc_applied[:] += f
+        if self._clear_qfrc:
+            d.qfrc_applied[:] = 0.0
+        for p in self.perturbations:
+            p.apply(self.model, d, t)
+
+    def truth(self, t: np.ndarray, X: np.ndarray, U: np.ndarray,
+              W: np.ndarray) -> dict[str, np.ndarray]:
+        nq = self.model.nq
+        out: dict[str, np.ndarray] = {}
+        for p in self.perturbations:
+            out.update(p.truth(t, X[:, :nq], X[:, nq:]))
+        return out
 
     def _raise_warning(self) -> None:
         numbers = self.data.warning.number

@@ -58,7 +58,7 @@ class OdePlant(Plant):
         self._u = np.zeros(len(spec.u))
         self._period = (float("nan"), 0)  # (Ts, substeps) of the last advance
 
-    def reset(self, seed: int | None = None) -> np.ndarray:
+    def reset(self) -> np.ndarray:
         self._x = self.x0.copy()
         self._t = 0.0
         self._u = np.zeros(len(self.spec.u))

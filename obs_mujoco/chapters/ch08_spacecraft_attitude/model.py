@@ -14,8 +14,12 @@ from math import sqrt
 import numpy as np
 from numba import njit
 
-from ..errors import ModelError
-from .space_env import Environment, attitude_matrix, cross, field_inertial, orbit, torques
+from ...errors import ModelError
+from ...rotations import cross
+from .environment import Environment, attitude_matrix, field_inertial, orbit, torques
+
+#: the four environmental torques, in the order the plant's diagnostics report them
+DISTURBANCES = ("T_gg", "T_aero", "T_solar", "T_mag")
 
 
 @dataclass(frozen=True)

@@ -1,11 +1,4 @@
-"""Chapter 10 (RECONSTRUCTED: the source has only the chapter's headings; the spec rebuilds it
-from the standard literature): lateral vehicle dynamics as an LPV bicycle model, a steering
-actuator fault and a yaw-rate sensor fault estimated by an LPV unknown input observer.
-
-``ch10.book``: 40 s, v_x(t) = 20 + 4 sin(2 pi t / 40), open-loop steering, f_a = 0.01 rad on
-[10, 30) s, f_s = 0.02 rad/s from 20 s, accelerometer and gyro noise. The UIO (and a Luenberger
-baseline at 20 m/s) run as monitors beside the open-loop steering profile.
-"""
+"""Claims ledger of chapter 10, a reconstruction (see README.md beside this file)."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -13,97 +6,15 @@ from typing import Any
 
 import numpy as np
 
-from controllers.detector import ThresholdDetector
-from controllers.luenberger import LuenbergerObserver
-from controllers.lpv_uio import LPVUnknownInputObserver
-from controllers.open_loop import OpenLoopGains, OpenLoopProfile
-from ..claims import Claim, Outcome, declare, describe
-from ..figures import plot_overlay
-from ..metrics import detection_delay, false_alarms, rms
-from ..models.ch10_vehicle import (CBAR, Bicycle, VehicleModel, VehicleParams, Ebar, SpeedProfile,
-                                   steering, vertices, zero_dynamics)
-from ..plants import OdePlant, PlantSpec, SignalGroup
-from ..run import Run
-from ..errors import ScenarioError
-from ..scenario import ControllerDef, Scenario, ScenarioDef, Setting, Setup, register
-from ..signals import Actuators, AdditiveBias, Constant, GaussianNoise, Sensors
-from ..synthesis import decay_rate_state_feedback, design_lpv_uio
+from ...claims import Claim, Outcome, declare, describe
+from ...figures import plot_overlay
+from ...metrics import detection_delay, false_alarms, rms
+from ...run import Run
+from ...scenario import Scenario
+from ...synthesis import design_lpv_uio
+from .model import CBAR, Ebar, vertices, zero_dynamics
+from .scenarios import RECONSTRUCTED_NOTE, T_FA, T_FA_END, T_FS, nominal
 
-RECONSTRUCTED_NOTE = "reconstruction: the source has only the chapter's headings"
-ZETA0 = (0.3, 0.02, 0.0, 0.0)
-T_FA, T_FA_END, T_FS = 10.0, 30.0, 20.0
-
-SETTINGS = (
-    Setting("alpha", 0.5, "decay rate of the UIO error (1/s)", minimum=0.0),
-    Setting("v_min", 15.0, "lower speed of the polytope (m/s)", minimum=0.0, exclusive=True),
-    Setting("v_max", 25.0, "upper speed of the polytope (m/s)", minimum=0.0, exclusive=True),
-    Setting("v_mean", 20.0, "mean longitudinal speed (m/s)", minimum=0.0, exclusive=True),
-    Setting("v_amp", 4.0, "amplitude of the speed sinusoid, period 40 s (m/s)", minimum=0.0),
-    Setting("dt", 1e-3, "sample period = plant RK4 step (s)", minimum=0.0, exclusive=True),
-    Setting("fa", 0.01, "steering actuator fault on [10, 30) s (rad)"),
-    Setting("fs", 0.02, "yaw-rate sensor fault from 20 s (rad/s)"),
-    Setting("noise", True, "accelerometer (0.05 m/s^2) and gyro (0.001 rad/s) noise"),
-    Setting("stiffness_scale", 1.0, "plant cornering stiffnesses / nominal (robustness: 0.9)",
-            minimum=0.0, exclusive=True),
-    Setting("tau_e", 0.1, "low-pass time constant of the fault estimates (s)", minimum=0.0),
-    Setting("h_a", 2.5e-3, "detection threshold on the steering fault (rad)", minimum=0.0),
-    Setting("h_s", 5e-3, "detection threshold on the gyro fault (rad/s)", minimum=0.0),
-)
-
-
-def nominal(s: dict[str, Any]) -> VehicleModel:
-    return VehicleModel(VehicleParams(v_min=float(s["v_min"]), v_max=float(s["v_max"])))
-
-
-def build(s: dict[str, Any]) -> Setup:
-    model = nominal(s)
-    p_plant = model.p.scaled_stiffness(float(s["stiffness_scale"]))
-    speed = SpeedProfile(float(s["v_mean"]), float(s["v_amp"]))
-    lo, hi = speed.mean - speed.amplitude, speed.mean + speed.amplitude
-    if lo < model.p.v_min or hi > model.p.v_max:
-        raise ScenarioError(f"speed profile [{lo:g}, {hi:g}] m/s (v_mean, v_amp) leaves the "
-                            f"polytope [{model.p.v_min:g}, {model.p.v_max:g}] m/s (v_min, v_max)")
-    bike = Bicycle(p_plant, speed)
-    dt = float(s["dt"])
-    spec = PlantSpec(u=SignalGroup.of(("delta",), "rad"), w=SignalGroup.of((), ""),
-                     y=SignalGroup(("a_y", "r", "v_x"), ("m/s^2", "rad/s", "m/s")),
-                     state=SignalGroup(("v_y", "r"), ("m/s", "rad/s")))
-    plant = OdePlant(spec, bike.rhs, bike.output, np.zeros(2), dt)
-    fa = AdditiveBias(0, T_FA, float(s["fa"]), T_FA_END)
-    fs = AdditiveBias(1, T_FS, float(s["fs"]))
-    noise = None
-    if s["noise"]:
-        rng = np.random.default_rng(int(s["seed"]))
-        noise = GaussianNoise(np.array([0.05, 0.001]), rng, channels=(0, 1))
-    design = design_lpv_uio(model.vertex_matrices(), Ebar(model.p), CBAR, float(s["alpha"]))
-    h = np.array([s["h_a"], s["h_s"]], dtype=float)
-    uio = LPVUnknownInputObserver(design, model, dt, np.array(ZETA0), float(s["tau_e"]),
-                                  ThresholdDetector(h, 2.0))
-    v0 = 20.0
-    A0, C0 = model.A(v0), model.C(v0)
-    L, _ = decay_rate_state_feedback(A0.T, C0.T, 2.0)    # observer gain by duality
-    luen = LuenbergerObserver(A0, model.B, C0, model.D, -L.T, dt,
-                              ThresholdDetector(np.array([5 * 0.05, 5e-3]), 2.0))
-    return Setup(plant=plant, reference=Constant(("delta_ref",), (0.0,)),
-                 reference_names=("delta_ref",), Ts=dt, horizon=40.0,
-                 context={"design": design}, sensors=Sensors(noise, [fs]),
-                 actuators=Actuators(faults=[fa]), monitors=[uio, luen],
-                 annotations={"f_a": fa.value_at, "f_s": fs.value_at, "v_x": speed},
-                 # an observer chapter: the estimates "track" the truth (metrics = estimation)
-                 tracking=[("signals/uio.vy_hat", "state/v_y"), ("signals/uio.r_hat", "state/r"),
-                           ("signals/uio.fa_lp", "signals/truth.f_a"),
-                           ("signals/uio.fs_lp", "signals/truth.f_s")],
-                 state_bound=1e3)
-
-
-CONTROLLERS = (ControllerDef("open_loop", "open-loop steering delta(t) = 0.02 sin(2 pi 0.2 t)",
-                             OpenLoopGains, lambda ctx, g: OpenLoopProfile(
-                                 lambda t: np.array([steering(t)]))),)
-register(ScenarioDef("ch10.book", f"ch10 ({RECONSTRUCTED_NOTE}): LPV UIO fault estimation",
-                     "ch10", SETTINGS, build, CONTROLLERS, "open_loop"))
-
-
-# ------------------------------------------------------------------------------ measurements
 def state_errors(run: Run, monitor: str = "uio") -> np.ndarray:
     return np.column_stack([run["state/v_y"] - run[f"signals/{monitor}.vy_hat"],
                             run["state/r"] - run[f"signals/{monitor}.r_hat"]])

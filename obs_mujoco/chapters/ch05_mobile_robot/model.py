@@ -9,6 +9,8 @@ from math import cos, exp, pi, sin, sqrt
 
 import numpy as np
 
+from ...unicycle import from_chained, to_chained
+
 W1, W2 = 0.3 * pi, 0.2 * sqrt(2.0)
 
 
@@ -34,19 +36,6 @@ def reference_inputs(t: float) -> tuple[np.ndarray, np.ndarray]:
     """u1d = 1 - e^-t, u2d = 1 - e^-3t: rows value, first, second derivative."""
     e1, e3 = exp(-t), exp(-3 * t)
     return np.array([1 - e1, e1, -e1]), np.array([1 - e3, 3 * e3, -9 * e3])
-
-
-def to_chained(x: float, y: float, theta: float, w1: float, w2: float) -> np.ndarray:
-    """(5.31c): x1 = theta, x2 = x cos + y sin, x3 = x sin - y cos, u1 = w2, u2 = w1 - x3 w2."""
-    c, s = cos(theta), sin(theta)
-    x3 = x * s - y * c
-    return np.array([theta, x * c + y * s, x3, w2, w1 - x3 * w2])
-
-
-def from_chained(x1: float, x2: float, x3: float) -> tuple[float, float, float]:
-    """Inverse of (5.31c): pose (x, y, theta)."""
-    c, s = cos(x1), sin(x1)
-    return x2 * c + x3 * s, x2 * s - x3 * c, x1
 
 
 def printed_chained(x: float, y: float, theta: float, w1: float, w2: float) -> np.ndarray:

@@ -14,6 +14,8 @@ from math import acos, cos, pi, sin, sqrt
 import numpy as np
 from numba import njit
 
+from ...rotations import cross
+
 MU = 3.986004418e14          # m^3/s^2
 R_E = 6378.137e3             # m (shadow)
 OMEGA_E = 7.2921150e-5       # rad/s
@@ -77,12 +79,6 @@ class Environment:
         }
         out["S"] = sum(out.values())
         return out
-
-
-@njit(cache=True)
-def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                     a[0] * b[1] - a[1] * b[0]])
 
 
 @njit(cache=True)
@@ -157,5 +153,5 @@ def error_angle(q4: np.ndarray) -> np.ndarray:
     return 2 * np.arccos(np.clip(np.abs(q4), 0.0, 1.0))
 
 
-__all__ = ["Environment", "attitude_matrix", "cross", "error_angle", "field_inertial", "orbit",
+__all__ = ["Environment", "attitude_matrix", "error_angle", "field_inertial", "orbit",
            "sunlit", "torques", "acos"]

@@ -1,0 +1,1 @@
+"""Chapter package ch05_mobile_robot (see README.md beside this file)."""

@@ -1,0 +1,164 @@
+"""Claims ledger of chapter 5 (see README.md beside this file): the book benchmark B1 as printed,
+its f = 0 variant, and the design on the MuJoCo robot."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ...claims import Claim, Outcome, declare, describe
+from ...figures import plot_overlay, save_figure
+from ...run import Run
+from ...scenario import Scenario
+
+B1, B0 = Scenario("ch05.b1", "tsmc"), Scenario("ch05.b0", "tsmc")
+B1F = Scenario("ch05.b1", "tsmc", (("mode", "filter"), ("obs", "sat")))
+
+
+def window_max(run: Run, name: str, t0: float, t1: float) -> float:
+    inside = (run.t >= t0) & (run.t <= t1)
+    return float(np.max(np.abs(run[f"signals/{name}"][inside])))
+
+
+def at(run: Run, name: str, t: float) -> float:
+    return float(run[f"signals/{name}"][int(np.argmin(np.abs(run.t - t)))])
+
+
+def zero_dynamics_gain(t: np.ndarray) -> np.ndarray:
+    """c(t) = u1d + 2 (1 - x1d^2) of x3e' = -c x3e + d on sigma1 = 0 (spec G22), x1d(0) = 0."""
+    x1d = t - 1 + np.exp(-t)
+    return (1 - np.exp(-t)) + 2 * (1 - x1d ** 2)
+
+
+def _figure(runs: dict[str, Run], path: Path) -> Path:
+    paths = ["signals/x1e", "signals/x2e", "signals/x3e", "signals/s", "signals/sigma1",
+             "signals/sigma2", "signals/sigma3", "y/u1", "y/u2"]
+    return plot_overlay(runs, paths, path, "ch05: layout of Figs 5.2-5.4",
+                        {"y/u1": "signals/u1d", "y/u2": "signals/u2d"})
+
+
+def _zero_dynamics_figure(runs: dict[str, Run], path: Path) -> Path:
+    import matplotlib.pyplot as plt
+    fig, (a, b) = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
+    t = np.linspace(0, 4, 401)
+    a.plot(t, zero_dynamics_gain(t), label="c(t) = u1d + 2(1 - x1d^2), f as printed")
+    a.plot(t, 1 - np.exp(-t), label="c(t) = u1d, f = 0")
+    a.axhline(0, color="k", lw=0.6)
+    a.set_ylabel("zero-dynamics gain")
+    a.legend(fontsize=7)
+    for key, run in runs.items():
+        b.semilogy(run.t, np.abs(run["signals/x3e"]) + 1e-12, label=f"|x3e| {key}")
+    b.set_ylabel("|x3e|")
+    b.set_xlabel("t [s]")
+    b.legend(fontsize=7)
+    fig.suptitle("ch05: on sigma1 = 0, x3e' = -c(t) x3e + d; c < 0 after 2.07 s (spec G22)")
+    return save_figure(fig, path)
+
+
+def check_x1e(runs: dict[str, Run]) -> Outcome:
+    m = window_max(runs["B1"], "x1e", 1.2, 3.8)
+    return Outcome(f"max |x1e| on [1.2, 3.8] s = {m:.1e}", m < 1e-3)
+
+
+def check_x2e_x3e(runs: dict[str, Run]) -> Outcome:
+    run = runs["B1"]
+    return Outcome(f"x3e(3 s) = {at(run, 'x3e', 3.0):.1f}; |state| > 1e6 at t = "
+                   f"{run.diverged_at} s", run.diverged_at is None and abs(at(run, "x3e", 3.9)) < 0.1)
+
+
+def check_surfaces(runs: dict[str, Run]) -> Outcome:
+    run = runs["B1"]
+    vals = {k: window_max(run, k, 1.8, 2.4) for k in ("s", "sigma1", "sigma2", "sigma3")}
+    return Outcome("max on [1.8, 2.4] s: " + ", ".join(f"|{k}| {v:.1e}" for k, v in vals.items()),
+                   max(vals.values()) < 1e-2)
+
+
+def check_u1(runs: dict[str, Run]) -> Outcome:
+    run = runs["B1"]
+    late = run.t >= 1.2
+    gap = float(np.max(np.abs(run["y/u1"][late] - run["signals/u1d"][late])))
+    return Outcome(f"u1 from {run['y/u1'][0]:.0f}, min {run['y/u1'].min():.2f}; |u1 - u1d| "
+                   f"after 1.2 s < {gap:.1e}", gap < 1e-3)
+
+
+def check_u2(runs: dict[str, Run]) -> Outcome:
+    run = runs["B1"]
+    late = (run.t >= 1.5) & (run.t <= 3.8)
+    gap = float(np.max(np.abs(run["y/u2"][late] - run["signals/u2d"][late])))
+    return Outcome(f"max |u2 - u2d| on [1.5, 3.8] s = {gap:.2g}", gap < 0.1)
+
+
+def check_f0(runs: dict[str, Run]) -> Outcome:
+    run = runs["B0"]
+    x3e = at(run, "x3e", 4.0)
+    return Outcome(f"f = 0: no blow-up, x2e + x3e = {at(run, 'x2e', 4.0) + x3e:.1e}, "
+                   f"x3e(4 s) = {x3e:.3f} (bounded, not 0)", run.diverged_at is None and
+                   0 < x3e < 1)
+
+
+def check_filter(runs: dict[str, Run]) -> Outcome:
+    run = runs["B1F"]
+    inside = (run.t >= 0.5) & (run.t <= 2.5)
+    err = float(np.max(np.abs(run["signals/d_F"] - run["signals/truth.d"])[inside]))
+    return Outcome(f"filter mode: max |d_F - d| on [0.5, 2.5] s = {err:.3f}", err < 0.15)
+
+
+describe("ch05", "B1: the benchmark as printed (5.29)-(5.32), oracle mode (true d, d', d'', s', "
+         "the assumption of Theorem 2's proof), sgn observer, book form, RK4 at 1e-4 s with "
+         "the controller sampled at the same step. The published convergence of x2e and x3e "
+         "cannot be reproduced by any correct simulation: see the zero-dynamics figure (row "
+         "5.2-BC) and spec G22.")
+for claim in (
+    Claim("5.2-A", "Fig 5.2(A): x1e converges quickly to 0", "converges", (("B1", B1),),
+          check_x1e, _figure),
+    Claim("5.2-BC", "Fig 5.2(B, C): x2e and x3e converge to 0", "converge", (("B1", B1),
+                                                                              ("B0", B0)),
+          check_x2e_x3e, _zero_dynamics_figure,
+          note="sigma1 = x2e + x3e leaves one uncontrolled direction: on sigma1 = 0, "
+               "x3e' = -c(t) x3e + d with c(t) = u1d + 2(1 - x1d^2), which turns negative at "
+               "2.07 s, so x3e grows like e^12 and the state blows up before 4 s. Even with f = 0 "
+               "(c = u1d > 0) x3e settles near d/u1d, not 0: if all three errors were 0 the third "
+               "error equation would give d = 0."),
+    Claim("5.3", "Fig 5.3: s, sigma1, sigma2, sigma3 reach 0 in finite time", "finite time",
+          (("B1", B1),), check_surfaces, _figure,
+          note="They stay at 0 until the zero dynamics drive the state away (after ~2.5 s)."),
+    Claim("5.4-A", "Fig 5.4(A): u1 starts at 2 and joins u1d", "joins", (("B1", B1),), check_u1,
+          _figure),
+    Claim("5.4-B", "Fig 5.4(B): u2 joins u2d", "joins", (("B1", B1),), check_u2, _figure,
+          note="It does until about 2 s, then follows the diverging x2e."),
+    Claim("B0", "f = 0 variant (not in the book): bounded, x2e = -x3e, x3e of order d/u1d", None,
+          (("B0", B0),), check_f0, _figure, reconstructed=True),
+    Claim("DOB", "the finite-time DOB, filtered, recovers d (filter mode, sat observer)", None,
+          (("B1F", B1F),), check_filter, reconstructed=True),
+):
+    declare("ch05", claim)
+
+
+M1, IDEAL = Scenario("ch05.m1", "tsmc"), Scenario("ch05.ideal", "tsmc")
+
+
+def check_robot(runs: dict[str, Run]) -> Outcome:
+    run = runs["M1"]
+    late = run.t >= 2.0
+    e = {k: float(np.max(np.abs(run[f"signals/{k}"][late]))) for k in ("x1e", "x2e", "x3e")}
+    return Outcome(f"on [2, 10] s: |x1e| {e['x1e']:.1e} rad, |x2e| {e['x2e']:.3f} m, |x3e| "
+                   f"{e['x3e']:.3f} m; peak |tau| {float(np.max(np.abs(run.stack('u', ['tau_R', 'tau_L'])))):.2f} N m",
+                   e["x1e"] < 1e-3 and max(e["x2e"], e["x3e"]) < 0.15)
+
+
+def check_robot_vs_ideal(runs: dict[str, Run]) -> Outcome:
+    gaps = {k: float(np.max(np.abs(runs["M1"][f"signals/{k}"] - runs["ideal"][f"signals/{k}"])))
+            for k in ("x1e", "x2e", "x3e")}
+    return Outcome("max |MuJoCo - ideal plant|: " + ", ".join(f"{k} {v:.3f}" for k, v in
+                                                             gaps.items()), max(gaps.values()) < 0.05)
+
+
+for claim in (
+    Claim("M1", "(not in the book) the design on a MuJoCo robot whose ground drifts sideways: "
+          "x1e -> 0, x2e and x3e bounded", None, (("M1", M1),), check_robot, reconstructed=True,
+          note="d is a physical lateral drift of the deck; f = 0 (the book's f has no physical "
+               "meaning for a robot, spec 9.5)."),
+    Claim("M1-ideal", "(not in the book) MuJoCo against the ideal chained plant, same controller",
+          None, (("M1", M1), ("ideal", IDEAL)), check_robot_vs_ideal, reconstructed=True),
+):
+    declare("ch05", claim)

@@ -1,0 +1,81 @@
+"""Chapter 5 in MuJoCo: the differential-drive robot of ``assets/mjcf/ch05_diffdrive.xml`` and its
+reduced (rolling, no-slip) dynamics from Pinocchio (spec 9.3):
+
+    v = S eta,  eta = (phi_R', phi_L'),  M_red = S^T M(q) S,  h_red = S^T nle(q, S eta)
+
+with the constant S of the body-frame free-flyer velocity (v_x = r/2 (phi_R' + phi_L'),
+omega_z = r/b (phi_R' - phi_L')).
+"""
+from __future__ import annotations
+
+from math import cos, sin
+from typing import Callable
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+
+from ...nominal import NominalModel
+from ...plants import Perturbation
+from ...rotations import yaw
+
+ROBOT, SCENE = "ch05_diffdrive.xml", "ch05_diffdrive_scene.xml"
+WHEEL_RADIUS, TRACK = 0.05, 0.24
+
+
+def selection(r: float = WHEEL_RADIUS, b: float = TRACK) -> np.ndarray:
+    """S (8 x 2): free-flyer (v, omega in the body frame), then wheel_R, wheel_L."""
+    S = np.zeros((8, 2))
+    S[0] = [r / 2, r / 2]
+    S[5] = [r / b, -r / b]
+    S[6, 0] = S[7, 1] = 1.0
+    return S
+
+
+class ReducedDiffDrive:
+    """M_red, h_red of the robot (Pinocchio from the robot MJCF)."""
+
+    r, b = WHEEL_RADIUS, TRACK
+
+    def __init__(self, nominal: NominalModel | None = None) -> None:
+        self.nominal = nominal or NominalModel.from_mjcf(ROBOT)
+        self.S = selection(self.r, self.b)
+        self.q = pin.neutral(self.nominal.model)   # level chassis: M_red does not depend on pose
+        self.M_red = self.S.T @ self.nominal.M(self.q) @ self.S
+
+    def h_red(self, eta: np.ndarray) -> np.ndarray:
+        return self.S.T @ self.nominal.bias(self.q, self.S @ eta)
+
+    def torques(self, eta_dot: np.ndarray, eta: np.ndarray) -> np.ndarray:
+        """tau = M_red eta' + h_red(eta)."""
+        return self.M_red @ eta_dot + self.h_red(eta)
+
+    def wheel_rates(self, v: float, omega: float) -> np.ndarray:
+        """eta from forward speed and yaw rate."""
+        return np.array([(v + self.b / 2 * omega) / self.r, (v - self.b / 2 * omega) / self.r])
+
+
+class DriftingDeck(Perturbation):
+    """The deck under the robot moves sideways to the robot's heading theta with the speed
+    v_lat = -d_M(t): its two velocity actuators get (-v_lat sin theta, v_lat cos theta) before
+    every physics step, so that the ground drift is the chapter's disturbance d of (5.1).
+    Ground truth ``d`` = d_M(t)."""
+
+    names, units, adds_force = ("d",), ("m/s",), False
+
+    def __init__(self, d_M: Callable[[float], float]) -> None:
+        self.d_M = d_M
+
+    def bind(self, model: mujoco.MjModel) -> None:
+        root = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "root")
+        self._quat = slice(int(model.jnt_qposadr[root]) + 3, int(model.jnt_qposadr[root]) + 7)
+        self._vx, self._vy = (mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, n)
+                              for n in ("deck_vx", "deck_vy"))
+
+    def apply(self, model: mujoco.MjModel, data: mujoco.MjData, t: float) -> None:
+        heading = yaw(data.qpos[self._quat])
+        v_lat = -self.d_M(t)
+        data.ctrl[self._vx], data.ctrl[self._vy] = -v_lat * sin(heading), v_lat * cos(heading)
+
+    def truth(self, t: np.ndarray, qpos: np.ndarray, qvel: np.ndarray) -> dict[str, np.ndarray]:
+        return {"d": np.array([self.d_M(tk) for tk in t])}

@@ -1,0 +1,1 @@
+"""Chapter package ch07_manipulator (see README.md beside this file)."""

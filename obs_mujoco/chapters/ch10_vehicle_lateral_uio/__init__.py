@@ -1,0 +1,1 @@
+"""Chapter package ch10_vehicle_lateral_uio (see README.md beside this file)."""

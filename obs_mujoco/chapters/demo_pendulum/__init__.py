@@ -1,0 +1,1 @@
+"""Chapter package demo_pendulum (see README.md beside this file)."""

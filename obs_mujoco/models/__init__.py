@@ -1,1 +1,0 @@
-"""Book models of the chapters (formula dynamics, perturbations, MJCF generators)."""

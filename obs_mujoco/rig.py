@@ -1,0 +1,85 @@
+"""What a scenario builds: a :class:`Rig` (all that acts on the plant), the controller's typed
+context and monitors (its wiring), and a :class:`View` (how a run is shown)."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable, Protocol
+
+import numpy as np
+
+from controllers.base import Controller, Observer
+from .errors import ScenarioError
+from .plants.base import Disturbance, Plant
+from .signals import Actuators, Sensors, Zero
+
+
+class Reference(Protocol):
+    """A reference: ``names`` and ``r(t)`` of shape (order + 1, n) (row k: k-th derivative)."""
+
+    names: tuple[str, ...]
+
+    def __call__(self, t: float) -> np.ndarray: ...
+
+
+@dataclass
+class Rig:
+    """Everything that acts on the plant during a run.
+
+    ``truth`` holds ground truth the scenario knows as functions of time (a fault schedule, a
+    disturbance the plant takes through a channel), recorded as ``signals/truth.<name>`` and
+    never shown to the controller."""
+
+    plant: Plant
+    Ts: float
+    horizon: float
+    reference: Reference
+    disturbance: Disturbance | None = None
+    sensors: Sensors = field(default_factory=Sensors)
+    actuators: Actuators = field(default_factory=Actuators)
+    state_bound: float = math.inf
+    truth: dict[str, Callable[[float], Any]] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.Ts) and self.Ts > 0):
+            raise ScenarioError(f"control period Ts must be > 0, got {self.Ts}")
+        if not (math.isfinite(self.horizon) and self.horizon > 0):
+            raise ScenarioError(f"horizon must be > 0, got {self.horizon}")
+        if self.disturbance is None:
+            self.disturbance = Zero(self.plant.spec.w.names)
+
+    def random_elements(self) -> list[Any]:
+        """Every element that draws random numbers (each gets its own child of the run's
+        ``SeedSequence``, in this order)."""
+        return [x for x in (self.sensors.noise,) if x is not None]
+
+
+@dataclass
+class View:
+    """How a run is shown (figures, recording, metrics); nothing here acts on the run.
+
+    ``tracking``: (measured, reference) array pairs the metrics and figures treat as tracking;
+    ``derived``: signals computed from a finished run (added to ``signals/``);
+    ``scene``: a 3-D view for a plant that is not MuJoCo, (MJCF file, run -> qpos (T, nq));
+    ``paths``: name -> (x array, y array), planar paths drawn in the 3-D scene;
+    ``ghost``: qpos coordinate -> run array, a translucent reference pose;
+    ``panels``: extra arrays the ``compare`` figure shows besides tracking and inputs."""
+
+    tracking: list[tuple[str, str]] = field(default_factory=list)
+    derived: Callable[[Any], dict[str, np.ndarray]] | None = None
+    scene: tuple[str, Callable[[Any], np.ndarray]] | None = None
+    paths: dict[str, tuple[str, str]] = field(default_factory=dict)
+    ghost: dict[str, str] = field(default_factory=dict)
+    panels: tuple[str, ...] = ()
+
+
+@dataclass
+class Setup:
+    """A built scenario: the rig, the context handed to controller factories (a chapter's typed
+    dataclass), the monitors beside the loop, the view and, once built, the controller."""
+
+    rig: Rig
+    context: Any
+    view: View = field(default_factory=View)
+    monitors: list[Observer] = field(default_factory=list)
+    controller: Controller | None = None

@@ -1,1 +1,0 @@
-"""One module per chapter registering its named scenarios (imported by the registry)."""
