@@ -3,7 +3,7 @@ wall time per control step over one mj_step + crba + nonLinearEffects on the sam
 measured in the same run. The note gives the 12 s wall time."""
 from obs_mujoco import Scenario
 from obs_mujoco.bench import bare_robot_step, timed_run
-from obs_mujoco.models.ch06_flexible_arm import ArmParams, mjcf_file
+from obs_mujoco.chapters.ch06_flexible_arm.model import ArmParams, mjcf_file
 
 NAME, TARGET, UNIT = "flexible_arm_ratio", 3.0, "ch06.s3 step / (mj_step + crba + nle)"
 

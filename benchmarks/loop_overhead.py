@@ -3,7 +3,7 @@ control step over the bare work it cannot avoid, measured in the same run: one m
 pinocchio.crba and one pinocchio.nonLinearEffects on the same model."""
 from obs_mujoco import Scenario
 from obs_mujoco.bench import bare_robot_step, closed_loop_step
-from obs_mujoco.models.ch07_arm import mjcf_file
+from obs_mujoco.chapters.ch07_manipulator.model import mjcf_file
 
 NAME, TARGET, UNIT = "loop_overhead", 3.0, "closed-loop step / (mj_step + crba + nle)"
 SCENARIO = Scenario.make("ch07.mujoco", settings={"preset": "P2"})  # 12 s

@@ -6,8 +6,8 @@ import numpy as np
 
 from obs_mujoco import Scenario
 from obs_mujoco.bench import best_time, timed_run
-from obs_mujoco.models.ch08_spacecraft import Inertia, plant_params, rhs
-from obs_mujoco.models.space_env import Environment
+from obs_mujoco.chapters.ch08_spacecraft_attitude.model import Inertia, plant_params, rhs
+from obs_mujoco.chapters.ch08_spacecraft_attitude.environment import Environment
 
 NAME, TARGET, UNIT = "ode_step_ratio", 2.0, "ch08.s2 step / minimal RK4 step of the same rhs"
 SCENARIO = Scenario.make("ch08.s2")

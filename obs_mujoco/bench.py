@@ -60,17 +60,17 @@ def closed_loop_step(scenario, record: bool) -> float:  # type: ignore[no-untype
     scenario (parsing the MJCF, once per run) is outside the timed part."""
     import tempfile
 
-    from .loop import simulate
     from .recording import write_rrd
+    from .runner import run_scenario
 
     best = float("inf")
     with tempfile.TemporaryDirectory() as tmp:
         for _ in range(3):
             setup = scenario.build()
             t0 = time.perf_counter()
-            run = simulate(scenario, setup=setup)
+            run = run_scenario(scenario, setup=setup)
             if record:
-                write_rrd(run, Path(tmp) / "run.rrd", setup.plant, setup.ghost)
+                write_rrd(run, Path(tmp) / "run.rrd", setup.rig.plant, setup.view.ghost)
             best = min(best, (time.perf_counter() - t0) / (len(run.t) - 1))
     return best
 
@@ -98,10 +98,10 @@ def bare_robot_step(mjcf: str | Path, steps: int = 4000) -> float:
 def timed_run(scenario, warm_up):  # type: ignore[no-untyped-def]
     """Wall time of one whole run and its time per control step, after ``warm_up`` (a short
     run that compiles the numba kernels or loads them from the cache)."""
-    from .loop import simulate
+    from .runner import run_scenario
 
-    simulate(warm_up)
+    run_scenario(warm_up)
     t0 = time.perf_counter()
-    run = simulate(scenario)
+    run = run_scenario(scenario)
     wall = time.perf_counter() - t0
     return wall, wall / (len(run.t) - 1)

@@ -16,8 +16,8 @@ from typing import Any, Callable, Sequence
 
 import pandas as pd
 
-from .loop import simulate
 from .metrics import run_metrics
+from .runner import run_scenario
 from .scenario import Scenario
 
 
@@ -41,7 +41,7 @@ def point_key(sc: Scenario) -> str:
 
 def evaluate_point(sc: Scenario) -> dict[str, Any]:
     """Simulate one point (divergence is a result, not an error) and flatten its metrics."""
-    run = simulate(sc, raise_on_divergence=False)
+    run = run_scenario(sc, raise_on_divergence=False)
     row: dict[str, Any] = {"key": point_key(sc), "scenario": sc.name,
                            "controller": sc.controller, "diverged_at": run.diverged_at}
     row.update({f"setting.{k}": v for k, v in sc.settings().items()})

@@ -168,7 +168,7 @@ def compare(scenario: str = typer.Argument(..., help="scenario name"),
         _out.print(extra)
     first = next(iter(runs.values()))
     paths = [m for m, _ in first.meta["tracking"]] + [f"u/{u}" for u in first.arrays["u"]] + \
-        [p for p in defn.compare_paths if all(p.partition("/")[2] in r.arrays.get(
+        [p for p in first.meta.get("panels", []) if all(p.partition("/")[2] in r.arrays.get(
             p.partition("/")[0], {}) for r in runs.values())]
     fig = plot_overlay(runs, paths, out_dir / "compare.png", f"{scenario}: controllers",
                        dict(first.meta["tracking"]))

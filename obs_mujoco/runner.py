@@ -40,7 +40,8 @@ def run_scenario(scenario: Scenario, *, setup: Setup | None = None,
     except SimulationDiverged as exc:
         run, failure = exc.run, exc
     run.meta.update(scenario=scenario.name, controller=scenario.controller, settings=settings,
-                    tracking=setup.view.tracking, versions=dict(package_versions()))
+                    tracking=setup.view.tracking, panels=list(setup.view.panels),
+                    versions=dict(package_versions()))
     if setup.view.derived is not None and len(run.t):
         run.arrays["signals"].update(setup.view.derived(run))
     run.meta["metrics"] = run_metrics(run)

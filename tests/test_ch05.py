@@ -11,15 +11,15 @@ from functools import lru_cache
 import numpy as np
 import pytest
 
-from obs_mujoco import Run, Scenario, simulate
+from obs_mujoco import Run, Scenario, run_scenario
 from obs_mujoco.claims import evaluate
-from obs_mujoco.models.ch05_chained import printed_chained, to_chained
-from obs_mujoco.scenarios.ch05 import at, window_max, zero_dynamics_gain
+from obs_mujoco.chapters.ch05_mobile_robot.model import printed_chained, to_chained
+from obs_mujoco.chapters.ch05_mobile_robot.claims import at, window_max, zero_dynamics_gain
 
 
 @lru_cache(maxsize=None)
 def _run(name: str, items: tuple) -> Run:
-    return simulate(Scenario.make(name, settings=dict(items)), raise_on_divergence=False)
+    return run_scenario(Scenario.make(name, settings=dict(items)), raise_on_divergence=False)
 
 
 def run(name: str, **s) -> Run:
@@ -144,7 +144,7 @@ def test_claims_ledger(tmp_path):
 # ------------------------------------------------------------------------------ MuJoCo robot
 import mujoco  # noqa: E402
 
-from obs_mujoco.models.ch05_diffdrive import SCENE, ReducedDiffDrive, selection, yaw  # noqa: E402
+from obs_mujoco.chapters.ch05_mobile_robot.robot_model import SCENE, ReducedDiffDrive, selection, yaw  # noqa: E402
 from obs_mujoco.plants import load_model  # noqa: E402
 from obs_mujoco.recording import rrd_contents  # noqa: E402
 
@@ -155,7 +155,7 @@ def robot(name="ch05.m1", controller=None, **s) -> Run:
 
 @lru_cache(maxsize=None)
 def _robot(name, controller, items) -> Run:
-    return simulate(Scenario.make(name, controller, dict(items)), raise_on_divergence=False)
+    return run_scenario(Scenario.make(name, controller, dict(items)), raise_on_divergence=False)
 
 
 def test_M1_a_reduced_dynamics():

@@ -4,21 +4,21 @@ from functools import lru_cache
 import numpy as np
 import pytest
 
-from obs_mujoco import Run, Scenario, simulate
+from obs_mujoco import Run, Scenario, run_scenario
 from obs_mujoco.claims import evaluate
-from obs_mujoco.models.ch06_flexible_arm import (COMMITTED, ArmParams, closed_form_N1,
+from obs_mujoco.chapters.ch06_flexible_arm.model import (COMMITTED, ArmParams, closed_form_N1,
                                                  mjcf_file, mjcf_text)
 from obs_mujoco.nominal import NominalModel, cross_check
 from obs_mujoco.plants import ASSETS, load_model
 from obs_mujoco.recording import rrd_contents
-from obs_mujoco.scenarios.ch06 import figures_of_merit, tip_deflections
+from obs_mujoco.chapters.ch06_flexible_arm.scenarios import figures_of_merit, tip_deflections
 
 P2, P2H, P1 = ArmParams(), ArmParams(payload=0.3), ArmParams(N=1)
 
 
 @lru_cache(maxsize=None)
 def _run(name: str, controller, items: tuple) -> Run:
-    return simulate(Scenario.make(name, controller, dict(items)), raise_on_divergence=False)
+    return run_scenario(Scenario.make(name, controller, dict(items)), raise_on_divergence=False)
 
 
 def run(name: str, controller=None, **s) -> Run:

@@ -5,13 +5,13 @@ import mujoco
 import numpy as np
 import pytest
 
-from obs_mujoco import Run, Scenario, simulate
+from obs_mujoco import Run, Scenario, run_scenario
 from obs_mujoco.claims import NOT_REPRODUCED, RECONSTRUCTED, REPRODUCED, claims_of, evaluate
-from obs_mujoco.models.ch07_arm import (COMMITTED, Arm3Formula, Arm3Params, mjcf_file, mjcf_text)
+from obs_mujoco.chapters.ch07_manipulator.model import (COMMITTED, Arm3Formula, Arm3Params, mjcf_file, mjcf_text)
 from obs_mujoco.nominal import NominalModel, cross_check
 from obs_mujoco.plants import ASSETS, load_model
 from obs_mujoco.recording import rrd_contents
-from obs_mujoco.scenarios.ch07 import errors, gamma_at, max_abs_after
+from obs_mujoco.chapters.ch07_manipulator.claims import errors, gamma_at, max_abs_after
 
 Q0 = np.array([-0.1, -0.3, 0.2])
 OFF = {"friction": False, "tau1": False, "dB": False, "dn": False}
@@ -19,7 +19,7 @@ OFF = {"friction": False, "tau1": False, "dB": False, "dn": False}
 
 @lru_cache(maxsize=None)
 def _run(name: str, items: tuple) -> Run:
-    return simulate(Scenario.make(name, settings=dict(items)))
+    return run_scenario(Scenario.make(name, settings=dict(items)))
 
 
 def book(**s) -> Run:

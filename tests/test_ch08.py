@@ -8,14 +8,16 @@ import pytest
 
 from controllers.magnetic_smc import MagneticSMC, MagneticSMCGains, observer_estimate, \
     observer_update
-from obs_mujoco import Run, Scenario, simulate
+from obs_mujoco import Run, Scenario, run_scenario
 from obs_mujoco.claims import evaluate
 from obs_mujoco.errors import ModelError
-from obs_mujoco.models.ch08_spacecraft import Inertia
-from obs_mujoco.models.space_env import (Environment, attitude_matrix, field_inertial, orbit,
-                                         torques)
-from obs_mujoco.scenarios.ch08 import (PERIOD, Q0, W0, DISTURBANCES, attitude_error_deg,
-                                       comparison, envelope, window)
+from obs_mujoco.chapters.ch08_spacecraft_attitude.model import Inertia
+from obs_mujoco.chapters.ch08_spacecraft_attitude.environment import (
+    Environment, attitude_matrix, field_inertial, orbit, torques)
+from obs_mujoco.chapters.ch08_spacecraft_attitude.measures import (PERIOD, attitude_error_deg,
+                                                                  comparison, envelope, window)
+from obs_mujoco.chapters.ch08_spacecraft_attitude.model import DISTURBANCES
+from obs_mujoco.chapters.ch08_spacecraft_attitude.scenarios import Q0, W0
 
 INERTIA, ENV = Inertia(), Environment()
 BOUNDS = ENV.bounds(INERTIA.Jmax, INERTIA.Jmin, INERTIA.L2)
@@ -24,7 +26,7 @@ q0 = Q0 / np.linalg.norm(Q0)
 
 @lru_cache(maxsize=None)
 def run(name: str, **settings) -> Run:
-    return simulate(Scenario.make(name, settings=settings))
+    return run_scenario(Scenario.make(name, settings=settings))
 
 
 def test_1_inertia_bounds():
@@ -150,7 +152,7 @@ def test_disturbances_stay_within_their_bounds_and_t_unc_within_its_envelope():
 
 
 def test_compiled_plant_matches_a_python_rk4_of_the_same_equations():
-    from obs_mujoco.models.ch08_spacecraft import plant_params, rhs
+    from obs_mujoco.chapters.ch08_spacecraft_attitude.model import plant_params, rhs
     from obs_mujoco.plants.rk4 import rk4_stepper
     p = plant_params(INERTIA.J_true(), ENV)
     x = np.concatenate([q0, W0])
@@ -188,15 +190,15 @@ def test_full_horizon_checks_10_to_19():
 @pytest.mark.slow
 def test_22_ideal_case_converges():
     for name, ctrl in (("ch08.v2", "baseline"), ("ch08.v2", "dob")):
-        r = simulate(Scenario.make(name, ctrl))
+        r = run_scenario(Scenario.make(name, ctrl))
         assert attitude_error_deg(r)[-1] < 0.5
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("variant", ["ch08.v3", "ch08.v4"])
 def test_23_conclusions_are_robust(variant):
-    base = simulate(Scenario.make(variant, "baseline"))
-    dob = simulate(Scenario.make(variant, "dob"))
+    base = run_scenario(Scenario.make(variant, "baseline"))
+    dob = run_scenario(Scenario.make(variant, "dob"))
     c = comparison(base, dob, 1.0, 3.0)
     assert c["q_gap"] < 5e-3 and c["effort_ratio"] >= 30 and c["reach_ratio"] >= 1e3
     assert c["chatter_ratio"] >= 100 and c["estimation_error"] < 5e-7
@@ -216,7 +218,7 @@ def mujoco_free_body(q: np.ndarray, w: np.ndarray, duration: float,
     body axes applied through xfrc_applied in world axes, refreshed every step."""
     import mujoco
     from obs_mujoco.plants import load_model
-    from obs_mujoco.scenarios.ch08 import MJCF
+    from obs_mujoco.chapters.ch08_spacecraft_attitude.scenarios import MJCF
     m = load_model(MJCF)
     d = mujoco.MjData(m)
     d.qpos[3:7] = [q[3], q[0], q[1], q[2]]
@@ -234,7 +236,7 @@ def mujoco_free_body(q: np.ndarray, w: np.ndarray, duration: float,
 
 def test_mujoco_free_body_matches_the_ode_plant_when_torque_free():
     from dataclasses import replace
-    from obs_mujoco.models.ch08_spacecraft import plant_params, rhs
+    from obs_mujoco.chapters.ch08_spacecraft_attitude.model import plant_params, rhs
     from obs_mujoco.plants.rk4 import rk4_stepper
     quiet = replace(ENV, rho=0.0, A_sol=0.0, m_res=(0.0, 0.0, 0.0), gravity_gradient=False)
     w0 = 20 * W0

@@ -5,12 +5,14 @@ from functools import lru_cache
 import numpy as np
 import pytest
 
-from obs_mujoco import Run, Scenario, SynthesisInfeasible, simulate
+from obs_mujoco import Run, Scenario, SynthesisInfeasible, run_scenario
 from obs_mujoco.claims import RECONSTRUCTED, evaluate
-from obs_mujoco.models.ch10_vehicle import (CBAR, VehicleModel, VehicleParams, Bbar, Ebar,
-                                           vertices, zero_dynamics)
-from obs_mujoco.scenarios.ch10 import (T_FA, T_FA_END, T_FS, detection, settle_time,
-                                       state_errors, window_mean)
+from obs_mujoco.chapters.ch10_vehicle_lateral_uio.claims import (detection, settle_time,
+                                                                 state_errors, window_mean)
+from obs_mujoco.chapters.ch10_vehicle_lateral_uio.model import (CBAR, VehicleModel,
+                                                                VehicleParams, Bbar, Ebar,
+                                                                vertices, zero_dynamics)
+from obs_mujoco.chapters.ch10_vehicle_lateral_uio.scenarios import T_FA, T_FA_END, T_FS
 from obs_mujoco.synthesis import decoupling, design_lpv_uio
 
 P = VehicleParams()
@@ -18,7 +20,7 @@ P = VehicleParams()
 
 @lru_cache(maxsize=None)
 def run(**settings) -> Run:
-    return simulate(Scenario.make("ch10.book", settings=settings))
+    return run_scenario(Scenario.make("ch10.book", settings=settings))
 
 
 def design(v_min=15.0, v_max=25.0, alpha=0.5):
@@ -111,10 +113,12 @@ def test_9_robustness_variant_degrades():
     assert rms(state_errors(robust)[robust.t > 2]) > 10 * rms(state_errors(nominal)[nominal.t > 2])
 
 
-def test_noise_is_the_reference_draw_of_the_spec():
-    """One draw per sample from default_rng(0): the first rows of standard_normal((N+1, 2))."""
+def test_noise_is_one_draw_per_sample_from_the_runs_spawned_seed():
+    """The run's SeedSequence(seed) spawns one child to the sensor noise (its only random
+    element): one draw per sample, the rows of standard_normal((N+1, 2)) of that child."""
     clean, noisy = run(noise=False, duration=0.01), run(duration=0.01)
-    ref = np.random.default_rng(0).standard_normal((11, 2)) * [0.05, 0.001]
+    child = np.random.SeedSequence(0).spawn(1)[0]
+    ref = np.random.default_rng(child).standard_normal((11, 2)) * [0.05, 0.001]
     np.testing.assert_allclose(noisy["y/a_y"] - clean["y/a_y"], ref[:, 0], atol=1e-15)
     np.testing.assert_allclose(noisy["y/r"] - clean["y/r"], ref[:, 1], atol=1e-15)
 

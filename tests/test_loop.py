@@ -3,7 +3,7 @@ import pickle
 import numpy as np
 import pytest
 
-from obs_mujoco import Run, Scenario, SimulationDiverged, simulate
+from obs_mujoco import Run, Scenario, SimulationDiverged, run_scenario
 from obs_mujoco.errors import ScenarioError
 from obs_mujoco.outputs import run_to_dir
 from obs_mujoco.plants import Plant
@@ -16,9 +16,9 @@ def arrays_equal(a: Run, b: Run) -> bool:
 
 def test_fixed_seed_is_bitwise_deterministic_and_seeds_differ():
     sc = Scenario.make("demo.pendulum.mujoco", settings={"noise_std": 1e-3, "duration": 1.0})
-    a, b = simulate(sc), simulate(sc)
+    a, b = run_scenario(sc), run_scenario(sc)
     assert arrays_equal(a, b)
-    c = simulate(sc.with_settings(seed=1))
+    c = run_scenario(sc.with_settings(seed=1))
     assert not np.array_equal(a["u/tau1"], c["u/tau1"])
 
 
@@ -26,11 +26,11 @@ def test_pickled_scenario_gives_the_same_run():
     sc = Scenario.make("demo.pendulum.ode", "pd_gravity", {"push": 2.0, "duration": 1.5})
     back = pickle.loads(pickle.dumps(sc))
     assert back == sc and back.settings()["push"] == 2.0
-    assert arrays_equal(simulate(sc), simulate(back))
+    assert arrays_equal(run_scenario(sc), run_scenario(back))
 
 
 def test_arrays_are_preallocated_on_the_sample_grid():
-    run = simulate(Scenario.make("demo.pendulum.ode", settings={"duration": 0.5}))
+    run = run_scenario(Scenario.make("demo.pendulum.ode", settings={"duration": 0.5}))
     assert run.t.shape == (51,) and run.t[-1] == pytest.approx(0.5)
     assert run["signals/e"].shape == (51, 2)
     assert set(run.arrays) == {"state", "y", "u", "r", "w", "signals"}
@@ -39,8 +39,8 @@ def test_arrays_are_preallocated_on_the_sample_grid():
 def test_disturbance_is_recorded_and_acts_on_both_plants():
     sc = {"push": 5.0, "duration": 1.3}
     for name in ("demo.pendulum.mujoco", "demo.pendulum.ode"):
-        quiet = simulate(Scenario.make(name, settings={"duration": 1.3}))
-        pushed = simulate(Scenario.make(name, settings=sc))
+        quiet = run_scenario(Scenario.make(name, settings={"duration": 1.3}))
+        pushed = run_scenario(Scenario.make(name, settings=sc))
         on = (pushed.t >= 1.0) & (pushed.t < 1.1)
         assert np.all(pushed["w/tau_d1"][on] == 5.0) and np.all(pushed["w/tau_d1"][~on] == 0)
         assert np.max(np.abs(pushed["signals/e"] - quiet["signals/e"])) > 1e-3
@@ -49,23 +49,23 @@ def test_disturbance_is_recorded_and_acts_on_both_plants():
 def test_controller_never_sees_the_hidden_state(monkeypatch):
     """Replace what the plant reports as ground truth by garbage: the inputs must not change."""
     sc = Scenario.make("demo.pendulum.mujoco", settings={"duration": 1.0})
-    clean = simulate(sc)
+    clean = run_scenario(sc)
     rng = np.random.default_rng(0)
-    monkeypatch.setattr(type(sc.build().plant), "state",
+    monkeypatch.setattr(type(sc.build().rig.plant), "state",
                         property(lambda self: rng.uniform(-5, 5, 4)))
-    garbled = simulate(sc)
+    garbled = run_scenario(sc)
     assert np.array_equal(clean["u/tau1"], garbled["u/tau1"])
     assert not np.array_equal(clean["state/q1"], garbled["state/q1"])
     setup = sc.build()
     assert not any(isinstance(v, Plant) for v in vars(setup.controller).values())
-    assert not any(isinstance(v, Plant) for v in setup.context.values())
+    assert not any(isinstance(v, Plant) for v in vars(setup.context).values())
 
 
 def test_divergence_stops_with_time_and_state_and_keeps_the_partial_run(tmp_path):
     sc = Scenario.make("demo.pendulum.ode", "pd_gravity",
                        {"kp": 2000.0, "kd": 40.0, "state_bound": 50.0})
     with pytest.raises(SimulationDiverged, match=r"diverged at t=[\d.]+ s .*bound 50.*q1=") as e:
-        simulate(sc)
+        run_scenario(sc)
     partial = e.value.run
     assert 0 < len(partial.t) < 501 and partial.diverged_at == pytest.approx(e.value.time)
     saved = run_to_dir(sc, tmp_path, record=True)
@@ -87,11 +87,11 @@ def test_invalid_settings_are_rejected_with_names():
         Scenario.make("demo.pendulum.ode", settings={"Ts": "fast"})
     from obs_mujoco.errors import ModelError
     with pytest.raises(ModelError, match="physics_dt=0.003 does not divide the control period"):
-        simulate(Scenario.make("demo.pendulum.mujoco", settings={"physics_dt": 0.003}))
+        run_scenario(Scenario.make("demo.pendulum.mujoco", settings={"physics_dt": 0.003}))
 
 
 def test_run_saves_and_loads(tmp_path):
-    run = simulate(Scenario.make("demo.pendulum.ode", settings={"duration": 0.3}))
+    run = run_scenario(Scenario.make("demo.pendulum.ode", settings={"duration": 0.3}))
     run.save(tmp_path)
     back = Run.load(tmp_path)
     assert arrays_equal(run, back)

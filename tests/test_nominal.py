@@ -4,7 +4,7 @@ import pytest
 from obs_mujoco.errors import ModelError
 from obs_mujoco.nominal import Mismatch, NominalModel, cross_check
 from obs_mujoco.plants import load_model
-from obs_mujoco.scenarios.demo import MJCF, DoublePendulum
+from obs_mujoco.chapters.demo_pendulum.model import MJCF, DoublePendulum
 
 
 def test_pinocchio_matches_mujoco_at_random_states():

@@ -1,14 +1,14 @@
 import numpy as np
 
-from obs_mujoco import Scenario, simulate
+from obs_mujoco import Scenario, run_scenario
 from obs_mujoco.recording import rrd_contents, write_rrd
 
 
 def test_rrd_has_the_scene_and_every_series(tmp_path):
     sc = Scenario.make("demo.pendulum.mujoco", settings={"duration": 0.5})
     setup = sc.build()
-    run = simulate(sc, setup=setup)
-    path = write_rrd(run, tmp_path / "run.rrd", setup.plant, setup.ghost, name=sc.name)
+    run = run_scenario(sc, setup=setup)
+    path = write_rrd(run, tmp_path / "run.rrd", setup.rig.plant, setup.view.ghost, name=sc.name)
     assert not list(tmp_path.glob(".*partial"))
     rows = rrd_contents(path)
     n = len(run.t)
@@ -28,7 +28,7 @@ def test_rrd_has_the_scene_and_every_series(tmp_path):
 def test_ode_runs_record_time_series_only(tmp_path):
     sc = Scenario.make("demo.pendulum.ode", settings={"duration": 0.2})
     setup = sc.build()
-    run = simulate(sc, setup=setup)
-    rows = rrd_contents(write_rrd(run, tmp_path / "ode.rrd", setup.plant))
+    run = run_scenario(sc, setup=setup)
+    rows = rrd_contents(write_rrd(run, tmp_path / "ode.rrd", setup.rig.plant))
     assert not any(k.startswith("world") for k in rows)
     assert rows["plots/u/tau1"] == 21

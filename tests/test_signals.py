@@ -53,7 +53,7 @@ def test_loss_of_effectiveness_factor_is_checked():
 
 
 def test_sensor_noise_is_seeded_and_drift_grows():
-    make = lambda: Sensors(GaussianNoise(np.full(2, 0.1), np.random.default_rng(7)),
+    make = lambda: Sensors(GaussianNoise(np.full(2, 0.1), rng=np.random.default_rng(7)),
                            [SensorDrift(1, 1.0, 0.5)])
     a, b = make(), make()
     ya = [a(t, np.zeros(2)) for t in (0.0, 2.0)]
