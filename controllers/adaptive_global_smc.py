@@ -5,13 +5,13 @@ Errors e = q - qd, ė = q̇ - q̇d, r = ė + λe, z = r - r(0) e^{-βt}.
 
 * scalar presets (P1 ``printed`` as printed, P4 ``scalar_reaching``): s = G z (7.6),
   switching vector k s G^T + Γ̂ sgn(s G^T) (7.10);
-* per-joint presets (P2 ``perjoint``, P3 ``perjoint_reaching``; reconstructions of the spec):
+* per-joint presets (P2 ``perjoint``, P3 ``perjoint_reaching``; this project's reconstructions, README#g4):
   s = G∘z, switching vector k G∘s + Γ̂ sgn(G∘s);
 * P3 and P4 use r(0) := 0 (no global term; a reaching phase).
 
 Control (7.11), with f0 = -B0^{-1} n0:  u = n0(q, q̇) - B0(q) (-q̈d + λė + β r(0) e^{-βt} + w).
 
-Adaptation (7.9) read with the norm the extraction lost (spec G2): dΓ̂/dt = κ ‖x‖, x = s G^T or
+Adaptation (7.9) read with the norm the extraction lost (chapters/ch07_manipulator/README.md#g2): dΓ̂/dt = κ ‖x‖, x = s G^T or
 G∘s; ``law`` = norm2 (default) / norm1 / abs (κ|s|, or κ‖s‖₂ for the per-joint presets).
 Integrated by forward Euler at the control period: Γ̂_{k+1} = Γ̂_k + Ts κ ‖x_k‖; u_k uses Γ̂_k.
 ``sgn_eps`` > 0 replaces sgn(x) by the boundary layer x / (|x| + ε) (not in the book).

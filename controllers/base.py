@@ -47,9 +47,12 @@ class Observer(ABC):
     """An estimator updated from the measurement ``y_k`` and the input ``u_k`` held over the
     coming period ``[t_k, t_k + Ts)``; it outputs named estimates only, never inputs.
 
-    The same object serves inside an observer-based controller (:class:`ObserverBased`) and
-    beside the loop as a monitor (estimation and detection only, its signals recorded as
-    ``signals/<name>.<estimate>``)."""
+    At sample k, :meth:`estimates` gives the estimates of the state at t_k from the data up to
+    k - 1 (what a control law can use before u_k exists); :meth:`update` then takes y_k and u_k
+    and advances to k + 1; :meth:`signals` afterwards reports the values of sample k (those
+    estimates, and residuals or alarms that y_k gives). The same object serves inside an
+    observer-based controller (:class:`ObserverBased`) and beside the loop as a monitor, its
+    signals recorded as ``signals/<name>.<signal>``."""
 
     name: str = "observer"
     #: measurement names it reads, in the order of the ``y`` it is given
@@ -63,13 +66,17 @@ class Observer(ABC):
         """Initialise from the first measurement."""
 
     @abstractmethod
+    def estimates(self) -> Signals:
+        """The estimates at the coming sample, before its :meth:`update`."""
+
+    @abstractmethod
     def update(self, t: float, y: np.ndarray, u: np.ndarray) -> None:
         """Take the sample ``y`` at ``t`` and the input ``u`` held after it; advance to the
         next sample."""
 
     @abstractmethod
     def signals(self) -> Signals:
-        """Estimates (and residuals, alarms) at the last sample, before its update."""
+        """The values of the sample last updated: its estimates, residuals, alarms."""
 
 
 #: a control law on top of an observer: ``u = law(t, y, r, estimates)``
@@ -78,8 +85,8 @@ Law = Callable[[float, np.ndarray, np.ndarray, Signals], np.ndarray]
 
 class ObserverBased(Controller):
     """An observer composed with a control law: at every sample the law reads the observer's
-    estimates of the current sample (from ``y_0..y_{k-1}`` and ``u_0..u_{k-1}``), then the
-    observer takes ``y_k`` and the input just computed. The controller reads the union of the
+    :meth:`~Observer.estimates` of the current sample (from ``y_0..y_{k-1}`` and
+    ``u_0..u_{k-1}``) and ``y_k``, then the observer takes ``y_k`` and the input just computed. The controller reads the union of the
     law's and the observer's measurements (``law_reads`` first)."""
 
     def __init__(self, observer: Observer, law: Law, law_reads: tuple[str, ...],
@@ -102,14 +109,12 @@ class ObserverBased(Controller):
         self.observer.reset(t0, y0[self._obs_y])
 
     def __call__(self, t: float, y: np.ndarray, r: np.ndarray) -> np.ndarray:
-        estimates = self.observer.signals()
-        u = np.asarray(self.law(t, y[self._law_y], r, estimates), dtype=float)
+        u = np.asarray(self.law(t, y[self._law_y], r, self.observer.estimates()), dtype=float)
         self.observer.update(t, y[self._obs_y], u[self._obs_u])
-        self._estimates = estimates
         return u
 
     def signals(self) -> Signals:
-        return {f"{self.observer.name}.{k}": v for k, v in self._estimates.items()}
+        return {f"{self.observer.name}.{k}": v for k, v in self.observer.signals().items()}
 
 
 class JointErrorTracking(Controller):

@@ -1,5 +1,5 @@
 """Chapter 5 on the MuJoCo robot: the chained-form controller (or a baseline giving desired
-velocities) turned into wheel torques through the Pinocchio reduced dynamics (spec 9.4).
+velocities) turned into wheel torques through the Pinocchio reduced dynamics (chapters/ch05_mobile_robot/README.md).
 
 Measured: chassis position and quaternion (world), wheel encoder rates. Odometry gives
 v = r (phi_R' + phi_L')/2 and omega = r (phi_R' - phi_L')/b (relative to the ground the wheels

@@ -58,6 +58,11 @@ class LPVUnknownInputObserver(Observer):
              delta: float) -> np.ndarray:
         return F @ zeta + self._TB * delta + K @ z
 
+    def estimates(self) -> dict[str, float]:
+        """x̂ = ζ + H z of the coming sample (its z is already known)."""
+        X = self.zeta + self.design.H @ self.z
+        return {"vy_hat": X[0], "r_hat": X[1]}
+
     def update(self, t: float, y: np.ndarray, u: np.ndarray) -> None:
         m, d = self.model, self.design
         vx = float(y[2])

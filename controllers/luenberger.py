@@ -33,6 +33,9 @@ class LuenbergerObserver(Observer):
         self.u_prev = 0.0
         self._out: dict[str, float] = {}
 
+    def estimates(self) -> dict[str, float]:
+        return {"vy_hat": self.x[0], "r_hat": self.x[1]}
+
     def update(self, t: float, y: np.ndarray, u: np.ndarray) -> None:
         res = y - self.C @ self.x - self.D * self.u_prev
         alarm = self.detector(t, res)

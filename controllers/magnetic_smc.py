@@ -1,7 +1,7 @@
 """Chapter 8: magnetic sliding-mode attitude control, baseline ([6]) and disturbance-observer
 based (this chapter), one class with a ``dob`` flag.
 
-Per sample t_k (spec 4.5), with measured q, q4, ω and body field B:
+Per sample t_k (chapters/ch08_spacecraft_attitude/README.md), with measured q, q4, ω and body field B:
     C_B = I - B Bᵀ/|B|², D_B = B Bᵀ/|B|²                                       (8.21), (8.27)
     T̂ = z + ke Jn ω_f                                                          (O-2)
     s = ω + kq q + n kq kintq ∫q + ∫Jn⁻¹ D_B u                                  (8.25)
@@ -31,7 +31,7 @@ _G = ("kq", "kintq", "ks", "ke", "n", "Ts", "tau0", "t_tau", "t_switch", "dob", 
 
 @dataclass(frozen=True)
 class MagneticSMCGains:
-    """Table 8.1 (kq as printed; 2.5e-3 matches the table's s(t0), spec Gaps #1)."""
+    """Table 8.1 (kq as printed; 2.5e-3 matches the table's s(t0), chapter 8 README#g1)."""
 
     kq: float = field(default=3.5e-3, metadata={"doc": "Kq (1/s)", "minimum": 0.0})
     kintq: float = field(default=0.75, metadata={"doc": "Kintq", "minimum": 0.0})

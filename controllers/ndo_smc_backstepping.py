@@ -5,13 +5,13 @@ observer of Yang-Li-Yu for the kinematic (unmatched) disturbance theta' = omega 
     p' = -n p - n (n theta + omega_theta),  dhat = p + n theta                         (6.26)
     e1 = theta - theta_d,  e2 = omega_theta - theta_d',  s = e2 + k e1 + dhat           (6.27)-(6.28)
     tau_s = Hbar_r + D_r omega_theta + Bbar_r (theta_d'' - k e2 - k dhat - rho tanh(s))  (6.29)
-Fast subsystem: backstepping about the quasi-steady deflection (6.16), corrected (spec 4.2):
+Fast subsystem: backstepping about the quasi-steady deflection (6.16), corrected (chapters/ch06_flexible_arm/README.md#g18):
     delta_bar = K_f^-1 (-Mbar_fr a_s - Hbar_f),  z1 = delta - delta_bar
     w = Hbar22 K_f z1 - (R1 R2 [+1, law "exact"] / eps) z1 - ((R1 + R2) / sqrt(eps)) omega_delta
     tau_f = (Hbar21^T W Hbar21)^-1 Hbar21^T W w, W = Hbar22^-1 (least squares in the kinetic
-    energy metric, spec G19; the plain inverse when square), or pinv(Hbar21) w.
+    energy metric, README#g19; the plain inverse when square), or pinv(Hbar21) w.
 Everything nominal is evaluated at the rigid configuration (delta = 0, omega_delta = 0) from the
-Pinocchio model; eps = 1 / lambda_min(Hbar22 K_f) at theta = 0 (spec G11) unless given.
+Pinocchio model; eps = 1 / lambda_min(Hbar22 K_f) at theta = 0 (README#g11) unless given.
 The NDO is discretised exactly for its input held over the control period.
 """
 from __future__ import annotations
@@ -38,14 +38,14 @@ class CompositeGains:
     eps: float = field(default=0.0, metadata={"doc": "time-scale eps (0: auto by eps_rule)",
                                               "minimum": 0.0})
     eps_rule: str = field(default="modal", metadata={
-        "doc": "auto eps: modal = 1/lambda_min(Hbar22 K_f) (spec), joint = 1/min k_ij (literal)",
+        "doc": "auto eps: modal = 1/lambda_min(Hbar22 K_f), joint = 1/min k_ij (literal)",
         "choices": ("modal", "joint")})
     fast: bool = field(default=True, metadata={"doc": "fast (backstepping) part on"})
     fast_law: str = field(default="book", metadata={"doc": "book (6.61) or exact (+e1f)",
                                                     "choices": ("book", "exact")})
     fast_inverse: str = field(default="energy_lsq", metadata={
         "doc": "inverse of the non-square Hbar21", "choices": ("energy_lsq", "pinv")})
-    quasi_steady: bool = field(default=True, metadata={"doc": "use delta_bar (off: ablation G13)"})
+    quasi_steady: bool = field(default=True, metadata={"doc": "use delta_bar (off: ablation, README#g13)"})
 
 
 @njit(cache=True)
@@ -130,7 +130,7 @@ class CompositeFlexibleControl(Controller):
 
     def auto_eps(self, rule: str) -> float:
         """eps = 1/K_m: the smallest modal stiffness lambda_min(Hbar22 K_f) at theta = 0
-        (spec 2.6), or the smallest joint stiffness (the literal reading, G11)."""
+        or the smallest joint stiffness (the literal reading, README#g11)."""
         if rule == "joint":
             return 1.0 / float(np.min(self.K_f))
         H = np.linalg.inv(self.nominal.M(np.zeros(self.nominal.nv)))

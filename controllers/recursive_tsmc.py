@@ -1,5 +1,5 @@
 """Chapter 5: finite-time disturbance observer (5.10)-(5.12) and recursive terminal sliding mode
-control (5.5), (5.17)-(5.22) of the chained-form system, with the spec's resolutions:
+control (5.5), (5.17)-(5.22) of the chained-form system, with the resolutions of chapters/ch05_mobile_robot/README.md:
 fractional powers inside the differentiated surfaces replaced by the smooth odd
 phi_a(x) = x (x^2 + eps^2)^((a-1)/2) (5.Er); the disturbance information (d, d', d'', s') either
 the true values (``oracle``, the assumption of Theorem 2's proof) or a third-order filter of the
@@ -130,7 +130,7 @@ class RecursiveTSMC(Controller):
         sw = sgn(s) if g.obs == "sign" else max(-1.0, min(1.0, s / 0.01))
         zdot = x2 * u1 - g.beta * sw - g.k * s - abs(f) * sw - g.eps_obs * sig(s, P0)
         d_hat = -g.k * s - g.beta * sw - g.eps_obs * sig(s, P0) - abs(f) * sw - f
-        # disturbance information (spec 4.6)
+        # disturbance information (README#g10)
         if g.mode == "oracle":
             d = self.oracle(t)
             D0, D1, D2 = d
@@ -146,7 +146,7 @@ class RecursiveTSMC(Controller):
                 S_dot = d_hat - self.dF[0]
             else:
                 D0 = D1 = D2 = S_dot = 0.0
-        # recursive surfaces (spec 4.5 steps 5-9)
+        # recursive surfaces (5.17)-(5.21), README#g9
         x2e, x3e = x2 - xd[1], x3 - xd[2]
         x2e1, x2e2 = u2 - u2d[0], v2 - u2d[1]
         if g.form == "book":

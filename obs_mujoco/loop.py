@@ -198,6 +198,9 @@ def _assemble(rig: Rig, ctrl: Controller, monitors: Sequence[Observer], t: np.nd
     units["signals"] = dict(ctrl.signal_units)
     for m, cols in zip(monitors, rec.monitors):
         for name, a in cols.upto(done).items():
+            if f"{m.name}.{name}" in arrays["signals"]:
+                raise ModelError(f"monitor '{m.name}' records signal '{m.name}.{name}', which "
+                                 f"the controller records too: rename the monitor")
             arrays["signals"][f"{m.name}.{name}"] = a
             if name in m.signal_units:
                 units["signals"][f"{m.name}.{name}"] = m.signal_units[name]

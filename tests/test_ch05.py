@@ -1,10 +1,10 @@
-"""Chapter 5 acceptance checks of ``ch05-mobile-robot.md``: transformation (A1, A2), the book
-benchmark B1 (oracle and filter mode) and the f = 0 variant B0.
+"""Chapter 5 acceptance checks (obs_mujoco/chapters/ch05_mobile_robot/README.md#checks):
+transformation (A1, A2), the book benchmark B1 (oracle and filter mode) and the f = 0 variant B0.
 
-The testbed's controller is sampled at the RK4 step (the spec's prototype integrated it inside
-the right-hand side). At h = 1e-4 this leaves a sampled-data residual of sigma3 that grows with
+The testbed's controller is sampled at the RK4 step (a continuous controller integrated inside
+the right-hand side would not be). At h = 1e-4 this leaves a sampled-data residual of sigma3 that grows with
 the unstable zero dynamics: 6.4e-3 at 2.4 s but 1.26e-2 at 2.5 s; it halves with h (5.3e-3 at
-h = 5e-5). B1-d is therefore checked on [1.4, 2.4] s at 1e-4 and on the spec's [1.4, 2.5] s at
+h = 5e-5). B1-d is therefore checked on [1.4, 2.4] s at 1e-4 and on the full window [1.4, 2.5] s at
 5e-5 (slow)."""
 from functools import lru_cache
 

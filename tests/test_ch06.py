@@ -1,4 +1,5 @@
-"""Chapter 6 acceptance checks 1-17 of ``ch06-flexible-arm.md`` (lumped-link reconstruction)."""
+"""Chapter 6 acceptance checks 1-17 (obs_mujoco/chapters/ch06_flexible_arm/README.md#checks;
+lumped-link reconstruction)."""
 from functools import lru_cache
 
 import numpy as np

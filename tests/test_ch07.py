@@ -1,4 +1,4 @@
-"""Chapter 7 acceptance checks 1-18 of ``ch07-manipulator.md`` (the numbers are the spec's)."""
+"""Chapter 7 acceptance checks 1-18 (obs_mujoco/chapters/ch07_manipulator/README.md#checks)."""
 from functools import lru_cache
 
 import mujoco
@@ -219,7 +219,7 @@ def test_true_lumped_perturbation_is_recorded_and_small_with_gears():
     run = book(preset="P2")
     D = run["signals/truth.D"]
     assert D.shape == (len(run.t), 3)
-    assert 0.05 < np.max(np.abs(D)) < 0.45    # spec G9: |D_i| < 0.45 rad/s^2 for kr = 100
+    assert 0.05 < np.max(np.abs(D)) < 0.45    # README#g9: |D_i| < 0.45 rad/s^2 for kr = 100
     assert np.max(np.abs(book(preset="P2", duration=0.5, **OFF)["signals/truth.D"])) < 1e-9
 
 

@@ -1,4 +1,5 @@
-"""Chapter 8 acceptance checks of ``ch08-spacecraft-attitude.md``: 1-9 (unit level), the short
+"""Chapter 8 acceptance checks (obs_mujoco/chapters/ch08_spacecraft_attitude/README.md#checks):
+1-9 (unit level), the short
 CI variant (0.6 T) of 10-19 by default, the full 3 T checks 10-23 as slow tests."""
 from functools import lru_cache
 from math import sqrt
@@ -49,7 +50,7 @@ def test_2_orbit():
 
 def test_3_initial_sliding_vector():
     np.testing.assert_allclose(W0 + 3.5e-3 * q0[:3], [1.3033e-3, 3.6970e-3, 1.0472e-3], atol=1e-7)
-    # Table 8.1's s(t0) row (in 1e-3 1/s) matches kq = 2.5e-3 (spec Gaps #1)
+    # Table 8.1's s(t0) row (in 1e-3 1/s) matches kq = 2.5e-3 (README#g1)
     np.testing.assert_allclose((W0 + 2.5e-3 * q0[:3]) * 1e3, [1.18, 2.99, 1.05], atol=6e-3)
 
 
@@ -211,7 +212,7 @@ def test_claims_ledger(tmp_path):
                       "8.16": "reproduced", "8.12": "not reproduced"}
 
 
-# ------------------------------------------------------------------- MuJoCo cross-check (spec 9)
+# ------------------------------------------------------------------- MuJoCo cross-check of the free body
 def mujoco_free_body(q: np.ndarray, w: np.ndarray, duration: float,
                      torque_body: np.ndarray | None = None) -> np.ndarray:
     """Final (q1, q2, q3, q4) of the spacecraft MJCF stepped by MuJoCo (RK4, 0.01 s), torque in
@@ -250,7 +251,7 @@ def test_mujoco_free_body_matches_the_ode_plant_when_torque_free():
 
 def test_mujoco_free_body_with_a_constant_body_torque():
     """Euler's equations and the kinematics (8.8) by RK4 against MuJoCo: the torque is held in
-    world axes over each 0.01 s step there, an O(h |omega|) difference (spec 9: 1e-5)."""
+    world axes over each 0.01 s step there, an O(h |omega|) difference (tolerance 1e-5)."""
     J, Jinv = INERTIA.J_true(), np.linalg.inv(INERTIA.J_true())
     T = np.array([3e-6, -2e-6, 1e-6])
 

@@ -1,4 +1,5 @@
-"""Chapter 10 (reconstructed) acceptance checks 1-9 of ``ch10-vehicle-lateral-uio.md``."""
+"""Chapter 10 (reconstructed) acceptance checks 1-9
+(obs_mujoco/chapters/ch10_vehicle_lateral_uio/README.md#checks)."""
 from dataclasses import replace
 from functools import lru_cache
 

@@ -1,4 +1,4 @@
-<!-- Chapter 5: differential-drive robot (spec 9.2). Chassis frame origin = axle midpoint at
+<!-- Chapter 5: differential-drive robot (obs_mujoco/chapters/ch05_mobile_robot/README.md). Chassis frame origin = axle midpoint at
      wheel-centre height; x forward, y left, z up. Wheels collide as spheres (a cylinder gives two
      contact points whose scrub torque blocks yaw); the casters are frictionless with contact
      priority and sit 0.5 mm above the ground. Robot only, so that Pinocchio can parse it; the

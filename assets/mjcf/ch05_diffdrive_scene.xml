@@ -1,6 +1,6 @@
 <!-- Chapter 5 scene: the robot on a deck that translates in the plane (two slide joints driven
      by stiff velocity actuators), so that a lateral drift of the ground is the chapter's
-     disturbance d (spec 9.5). -->
+     disturbance d (obs_mujoco/chapters/ch05_mobile_robot/README.md). -->
 <mujoco model="ddr_scene">
   <include file="ch05_diffdrive.xml"/>
   <worldbody>

@@ -1,5 +1,5 @@
 <!-- Chapter 8: the microsatellite as one free body for the 3-D view and the MuJoCo cross-check
-     (spec 9): no gravity, RK4, full inertia J_true = Jn + dJ (the spec's [R] realisation,
+     no gravity, RK4, full inertia J_true = Jn + dJ (the reconstructed realisation [R],
      ordered Ixx Iyy Izz Ixy Ixz Iyz) about the body origin. Geoms are visual only (mass 0). -->
 <mujoco model="ch08_spacecraft">
   <option timestep="0.01" gravity="0 0 0" integrator="RK4"/>

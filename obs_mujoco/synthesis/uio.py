@@ -1,4 +1,4 @@
-"""Unknown input observer for polytopic LPV systems (Chen-Patton form, spec ch10 (R10.10)-(R10.17)).
+"""Unknown input observer for polytopic LPV systems (Chen-Patton form, (R10.10)-(R10.17) of chapters/ch10_vehicle_lateral_uio/README.md).
 
     zeta' = F(rho) zeta + T B u + K(rho) y,   x_hat = zeta + H y
     H = E (C E)^+,  T = I - H C,  F_i = T A_i - K1_i C,  K_i = K1_i + F_i H

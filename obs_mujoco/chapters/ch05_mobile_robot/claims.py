@@ -25,7 +25,7 @@ def at(run: Run, name: str, t: float) -> float:
 
 
 def zero_dynamics_gain(t: np.ndarray) -> np.ndarray:
-    """c(t) = u1d + 2 (1 - x1d^2) of x3e' = -c x3e + d on sigma1 = 0 (spec G22), x1d(0) = 0."""
+    """c(t) = u1d + 2 (1 - x1d^2) of x3e' = -c x3e + d on sigma1 = 0 (README#g22), x1d(0) = 0."""
     x1d = t - 1 + np.exp(-t)
     return (1 - np.exp(-t)) + 2 * (1 - x1d ** 2)
 
@@ -51,7 +51,7 @@ def _zero_dynamics_figure(runs: dict[str, Run], path: Path) -> Path:
     b.set_ylabel("|x3e|")
     b.set_xlabel("t [s]")
     b.legend(fontsize=7)
-    fig.suptitle("ch05: on sigma1 = 0, x3e' = -c(t) x3e + d; c < 0 after 2.07 s (spec G22)")
+    fig.suptitle("ch05: on sigma1 = 0, x3e' = -c(t) x3e + d; c < 0 after 2.07 s (README#g22)")
     return save_figure(fig, path)
 
 
@@ -107,7 +107,7 @@ describe("ch05", "B1: the benchmark as printed (5.29)-(5.32), oracle mode (true 
          "the assumption of Theorem 2's proof), sgn observer, book form, RK4 at 1e-4 s with "
          "the controller sampled at the same step. The published convergence of x2e and x3e "
          "cannot be reproduced by any correct simulation: see the zero-dynamics figure (row "
-         "5.2-BC) and spec G22.")
+         "5.2-BC) and README#g22.")
 for claim in (
     Claim("5.2-A", "Fig 5.2(A): x1e converges quickly to 0", "converges", (("B1", B1),),
           check_x1e, _figure),
@@ -157,7 +157,7 @@ for claim in (
     Claim("M1", "(not in the book) the design on a MuJoCo robot whose ground drifts sideways: "
           "x1e -> 0, x2e and x3e bounded", None, (("M1", M1),), check_robot, reconstructed=True,
           note="d is a physical lateral drift of the deck; f = 0 (the book's f has no physical "
-               "meaning for a robot, spec 9.5)."),
+               "meaning for a robot, README#g25)."),
     Claim("M1-ideal", "(not in the book) MuJoCo against the ideal chained plant, same controller",
           None, (("M1", M1), ("ideal", IDEAL)), check_robot_vs_ideal, reconstructed=True),
 ):

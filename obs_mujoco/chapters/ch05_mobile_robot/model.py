@@ -1,5 +1,5 @@
 """Chapter 5: three-state chained-form system with a drift and a disturbance (5.1), the book's
-benchmark (5.29)-(5.32), and the unicycle <-> chained-form map (corrected (5.31), spec 2.3).
+benchmark (5.29)-(5.32), and the unicycle <-> chained-form map (corrected (5.31), README#g19).
 
     x1' = u1,  x2' = u2,  x3' = x2 u1 + f(x) + d(t),   u1' = v1,  u2' = v2   (5.1), (5.3)
 """
@@ -15,7 +15,7 @@ W1, W2 = 0.3 * pi, 0.2 * sqrt(2.0)
 
 
 def disturbance(t: float) -> tuple[float, float, float]:
-    """d, d', d'' of (5.30): d = cos(0.3 pi t) - 2 cos(0.2 sqrt(2) t + 3) (G17: the root sign)."""
+    """d, d', d'' of (5.30): d = cos(0.3 pi t) - 2 cos(0.2 sqrt(2) t + 3) (README#g17: the root sign)."""
     return (cos(W1 * t) - 2 * cos(W2 * t + 3),
             -W1 * sin(W1 * t) + 2 * W2 * sin(W2 * t + 3),
             -W1 ** 2 * cos(W1 * t) + 2 * W2 ** 2 * cos(W2 * t + 3))
@@ -39,7 +39,7 @@ def reference_inputs(t: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 def printed_chained(x: float, y: float, theta: float, w1: float, w2: float) -> np.ndarray:
-    """(5.31) as printed: consistent only with a heading measured from the y axis (G19)."""
+    """(5.31) as printed: consistent only with a heading measured from the y axis (README#g19)."""
     c, s = cos(theta), sin(theta)
     return np.array([theta, y * c - x * s, y * s + x * c, w2, w1 - (x * c + y * s) * w2])
 

@@ -1,5 +1,5 @@
 """Chapter 5 in MuJoCo: the differential-drive robot of ``assets/mjcf/ch05_diffdrive.xml`` and its
-reduced (rolling, no-slip) dynamics from Pinocchio (spec 9.3):
+reduced (rolling, no-slip) dynamics from Pinocchio (README.md):
 
     v = S eta,  eta = (phi_R', phi_L'),  M_red = S^T M(q) S,  h_red = S^T nle(q, S eta)
 

@@ -84,17 +84,17 @@ def check_payload(runs: dict[str, Run]) -> Outcome:
                    all(v > 1 for v in grow.values()))
 
 
-LUMPED = ("The plant is the spec's lumped-link reconstruction (the book gives no mode shapes, "
-          "G1): in it the soft link 2 (Ks2 = 2.5 N m/rad plus the payload) deflects about 4x "
+LUMPED = ("The plant is this project's lumped-link reconstruction (the book gives no mode "
+          "shapes, README#g1): in it the soft link 2 (Ks2 = 2.5 N m/rad plus the payload) deflects about 4x "
           "more than link 1, the reverse of the book's figures.")
-describe("ch06", "Book ODE plant = lumped-link reconstruction of the assumed-modes model (spec "
-         "2.2), N = 2, RK4 at 2e-4 s with the controller sampled at the same step; reference "
-         "(6.63) read as B (G21). Fig 6.17 contradicts Fig 6.16 and the text (G23) and is not "
+describe("ch06", "Book ODE plant = lumped-link reconstruction of the assumed-modes model "
+         "(README#g1), N = 2, RK4 at 2e-4 s with the controller sampled at the same step; reference "
+         "(6.63) read as B (README#g21). Fig 6.17 contradicts Fig 6.16 and the text (README#g23) and is not "
          "checked.")
 _S1, _BOTH = (("S1", S1),), (("S1", S1), ("S2", S2))
 for claim in (
     Claim("6.4-text", "text: tracking within 0.1 s", "0.1 s", _S1, check_tracking_text, _figure,
-          note="Table 6.4 itself gives a few tenths of a second (G23)."),
+          note="Table 6.4 itself gives a few tenths of a second (README#g23)."),
     Claim("6.4-T6.4", "Fig 6.4 / Table 6.4: tracking in a few tenths of a second, link 1 faster",
           "a few tenths of a second", _S1, check_tracking_table, _figure),
     Claim("NDO", "the NDO estimates the unmatched disturbance (6.64)", None, _S1, check_ndo,

@@ -1,5 +1,5 @@
 """Chapter 6: two-link flexible manipulator (Quanser 2-DOF serial flexible link, Table 6.3) as a
-**lumped-link model** (a reconstruction: the book gives no mode-shape data, spec G1). Each link is
+**lumped-link model** (a reconstruction: the book gives no mode-shape data, README#g1). Each link is
 N rigid segments joined by passive spring-damper hinges; hub joints theta_i carry the reflected
 motor inertia Jeq_i (armature) and damping Beq_i; a welded payload sits at the tip of link 2.
 Horizontal plane, no gravity. Coordinates in chain order (MuJoCo qpos = Pinocchio q):
@@ -19,7 +19,8 @@ from ...plants.mujoco_plant import generated_mjcf
 
 @dataclass(frozen=True)
 class ArmParams:
-    """Table 6.3 plus the spec's assumptions (hub bodies, payload inertia, structural damping)."""
+    """Table 6.3 plus this project's assumptions (hub bodies, payload inertia, structural damping:
+    README#g2, #g10)."""
 
     m1: float = 0.15268
     m2: float = 0.0535
@@ -38,7 +39,7 @@ class ArmParams:
     hub_mass: float = 1e-3
     hub_inertia: float = 1e-7
     payload_inertia: float = 1e-6
-    beta: float = 1e-3          # structural damping c = beta k (assumption, G10)
+    beta: float = 1e-3          # structural damping c = beta k (assumption, README#g10)
 
     def __post_init__(self) -> None:
         if self.N < 1:
@@ -90,7 +91,7 @@ class ArmParams:
 
 
 def mjcf_text(p: ArmParams) -> str:
-    """The spec's MJCF (Sec. 9): hub1 -> link1 segments -> hub2 -> link2 segments -> payload."""
+    """The lumped-link MJCF: hub1 -> link1 segments -> hub2 -> link2 segments -> payload."""
     def f(x: float) -> str:
         return f"{x:.10g}"
     k1, k2 = p.springs(p.Ks1), p.springs(p.Ks2)
@@ -170,7 +171,7 @@ COMMITTED = {(2, 0.145): "tlfm_lumped_N2_payload0145.xml", (2, 0.3): "tlfm_lumpe
 
 
 def mjcf_file(p: ArmParams) -> object:
-    """The committed asset for the spec's four instances, else a cached generated file."""
+    """The committed asset for the four committed instances, else a cached generated file."""
     default = ArmParams(N=p.N, payload=p.payload)
     key = (p.N, p.payload) if p == default else None
     return generated_mjcf(f"tlfm_lumped_N{p.N}", mjcf_text(p), COMMITTED.get(key))
@@ -178,7 +179,7 @@ def mjcf_file(p: ArmParams) -> object:
 
 # ------------------------------------------------------------------------------- closed form
 def closed_form_N1(p: ArmParams, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """M(q), h(q, ω) of the N = 1 model (spec 2.2), with the MJCF's small assumed bodies
+    """M(q), h(q, ω) of the N = 1 model, with the MJCF's small assumed bodies
     included: hub 2 (1 g, 1e-7 kg m^2) at the end of link 1, hub 1 (1e-7) and the payload's own
     inertia (1e-6), so that it matches Pinocchio to rounding."""
     A = p.Jarm1 + (p.m2 + p.payload + p.hub_mass) * p.L1 ** 2 + p.hub_inertia
@@ -204,7 +205,7 @@ def tip_deflection(p: ArmParams, alphas: np.ndarray, L: float) -> tuple[np.ndarr
 
 
 def reference(t: float) -> np.ndarray:
-    """(6.63), reading B (spec G21): theta_d1 = pi/4 - 7/6 e^{-1.5t} + 7/19 e^{-2t},
+    """(6.63), reading B (README#g21): theta_d1 = pi/4 - 7/6 e^{-1.5t} + 7/19 e^{-2t},
     theta_d2 = pi/6 - 7/5 e^{-1.5t} + 7/11 e^{-2t}; rows value, first, second derivative."""
     e15, e2 = exp(-1.5 * t), exp(-2 * t)
     a1, a2, b1, b2 = 7 / 6, 7 / 5, 7 / 19, 7 / 11

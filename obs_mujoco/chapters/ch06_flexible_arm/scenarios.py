@@ -162,7 +162,7 @@ COMPARISON = ("composite", "composite:fast=false", "rigid_ct", "joint_pd")
 
 
 def tip_deflections(run: Run, p: ArmParams) -> np.ndarray:
-    """psi_1, psi_2 (rad) at every sample (spec 2.5)."""
+    """psi_1, psi_2 (rad) at every sample: the angle of the link tip in its hub frame."""
     names = p.joint_names()
     out = np.zeros((len(run.t), 2))
     for i, L in enumerate((p.L1, p.L2)):

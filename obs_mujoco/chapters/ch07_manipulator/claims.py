@@ -98,16 +98,16 @@ def check_gain_reaching(runs: dict[str, Run]) -> Outcome:
 
 DRIFT = ("With G a row vector s is a scalar: only s = G z is fed back and the two other "
          "directions of z integrate the lumped perturbation D with no restoring term, so the "
-         "joints wander although s stays at 0 (spec G4). P2 and P3 are the per-joint "
+         "joints wander although s stays at 0 (README#g4). P2 and P3 are the per-joint "
          "reconstructions.")
 GAIN = ("The final gain of the book is most likely the reaching-phase integral of |s|: the "
         "global P1/P2 start on the manifold and adapt little; the reaching P3 lands near the "
-        "book's value (spec G12).")
+        "book's value (README#g12).")
 TORQUE = ("With kr = 100 (assumed; the book gives no gear ratio) the inverse-dynamics torques "
           "alone exceed Fig 7.3's u2 and u3 axes, and pure sgn adds a switching band of "
-          "+/- Γ̂ times the row sums of B0 (spec G9, G12).")
+          "+/- Γ̂ times the row sums of B0 (README#g9, #g12).")
 describe("ch07", "Book ODE plant, consistent model, kr = 100 (assumed: the book gives no gear "
-         "ratio), h = 1e-3 s. P1 is the law as printed; P2 and P3 are the spec's per-joint "
+         "ratio), h = 1e-3 s. P1 is the law as printed; P2 and P3 are this project's per-joint "
          "reconstructions (status `reconstructed`).")
 for claim in (
     Claim("7.2-P1", "Fig 7.2: the joints track the references and the tracking errors converge "
@@ -124,7 +124,7 @@ for claim in (
     Claim("7.4-P1", "Fig 7.4: s starts near its lower bound (ticks down to -4) and converges",
           "min s near -4", (("P1", P1),), check_s_range, _layout,
           note="The global design gives s(0) = 0 exactly; a curve from about -3.69 = G r(0) "
-               "means the book's run had no global term (spec Fig 7.4, G12)."),
+               "means the book's run had no global term (README#g12)."),
     Claim("7.4-P3", "Fig 7.4 with the reaching reconstruction P3 (s(0) = G∘r(0))",
           "min s near -4", (("P3", P3),), check_s_range_reaching, _layout, reconstructed=True),
     Claim("7.5-P1", "Fig 7.5 / text: the adaptive gain ends just under 2 (P1)", "just under 2",

@@ -1,14 +1,14 @@
 """Chapter 7: the planar 3R arm with geared motors in a vertical plane (book Section 4).
 
 Formula models of B(q), C(q, q̇), g(q):
-* ``consistent`` - the physically consistent model (spec (b)): (7.17)-(7.22) with c1 -> c2 and
+* ``consistent`` - the physically consistent model (README#g6-g8): (7.17)-(7.22) with c1 -> c2 and
   l3^3 -> l3^2, C from the Christoffel symbols, (7.32)-(7.34) with I1, I2 read as l1, l2;
   ``rotor_cross=False`` drops the kr*Im rotor/link couplings (what MuJoCo's armature gives);
-* ``printed`` - (7.17)-(7.34) coded literally, typos included (spec (a)), with l1, l2 in (7.32);
+* ``printed`` - (7.17)-(7.34) coded literally, typos included, with l1, l2 in (7.32);
 * ``printed_literal_I`` - as ``printed`` but (7.32) with the glyphs I1 = Il1, I2 = Il2.
 
 Perturbations: τ1(t), ΔB(q), Δn(q, q̇) and friction fd q̇ + fs sgn(q̇) (Section 4). The MJCF
-generator writes the spec's ``ch07_planar3r.xml`` for any gear ratio.
+generator writes ``ch07_planar3r.xml`` for any gear ratio.
 """
 from __future__ import annotations
 
@@ -28,7 +28,7 @@ MODELS = ("consistent", "printed", "printed_literal_I")
 
 @dataclass(frozen=True)
 class Arm3Params:
-    """Parameter table of the spec (kr is *assumed*: 100 by default, 1 the alternative)."""
+    """Section 4's parameters (kr is *assumed*: 100 by default, 1 the alternative, README#g9)."""
 
     a1: float = 1.0
     a2: float = 1.0
@@ -76,7 +76,7 @@ class Arm3Formula:
         self.D = p.ml3 * p.a1 * p.l3
         self.E = p.ml3 * p.a2 * p.l3
         x = 1.0 if rotor_cross else 0.0
-        # constant parts of the consistent B (spec (b))
+        # constant parts of the consistent B (README#g6-g8)
         self._b11 = (p.Il1 + p.ml1 * p.l1 ** 2 + kr ** 2 * I[0] + p.Il2 + p.mm2 * p.a1 ** 2 + I[1]
                      + p.ml2 * (p.a1 ** 2 + p.l2 ** 2) + p.Il3 + I[2]
                      + p.mm3 * (p.a1 ** 2 + p.a2 ** 2) + p.ml3 * (p.a1 ** 2 + p.a2 ** 2 + p.l3 ** 2))
@@ -95,7 +95,7 @@ class Arm3Formula:
 
     # ------------------------------------------------------------------------------- inertia
     def M(self, q: np.ndarray) -> np.ndarray:
-        """B(q): spec (b) for ``consistent``, (7.17)-(7.22) literally for the printed models."""
+        """B(q): corrected (README#g6) for ``consistent``, (7.17)-(7.22) literally for the printed models."""
         q1, q2, q3 = float(q[0]), float(q[1]), float(q[2])
         c2, c3, c23 = cos(q2), cos(q3), cos(q2 + q3)
         A, D, E = self.A, self.D, self.E
@@ -257,7 +257,7 @@ class MujocoModelError(Perturbation):
 
 # ----------------------------------------------------------------------------------- MJCF
 def mjcf_text(p: Arm3Params) -> str:
-    """The spec's ``ch07_planar3r.xml`` for the parameters ``p``: rotors as fixed bodies,
+    """The MJCF ``ch07_planar3r.xml`` for the parameters ``p``: rotors as fixed bodies,
     armature kr^2 Im, damping fd, frictionloss fs, gravity -y, torque motors, exact sensors."""
     def f(x: float) -> str:
         return f"{x:.10g}"

@@ -76,7 +76,7 @@ def check_estimation(runs: dict[str, Run]) -> Outcome:
 
 
 describe("ch08", "Book figures are missing from the source (captions only); the orbit, field, "
-         "Sun, disturbance torques and the true inertia are reconstructed [R] (spec 2.7). "
+         "Sun, disturbance torques and the true inertia are reconstructed [R] (README#g2-g5). "
          "Runs: S1 (baseline) and S2 (DOB from 0.5 T) over 3 T, Ts = 0.1 s, RK4.")
 for claim in (
     Claim("8.6", "Fig 8.6 / text: the baseline needs nearly 50 A m^2", "nearly 50 A m^2",
@@ -91,6 +91,6 @@ for claim in (
           "1e-9 N m", PAIR, check_estimation, _estimation_figure,
           note="With the reconstructed disturbances (residual dipole turning at about 2n) the "
                "filter lag alone gives about 1e-7 N m; the book's disturbances were probably "
-               "smaller or slower (spec Gaps #9). The estimate still tracks within a few %."),
+               "smaller or slower (README#g9). The estimate still tracks within a few %."),
 ):
     declare("ch08", claim)

@@ -1,4 +1,4 @@
-"""Low-Earth-orbit environment for attitude chapters (spec ch08 2.7-2.8, all **reconstructed**
+"""Low-Earth-orbit environment for attitude chapters (chapter 8's README.md#g2-g4, all **reconstructed**
 [R] except the orbital period): circular Kepler orbit, tilted-dipole geomagnetic field from the
 IGRF-13 (2020.0) degree-1 coefficients rotating with the Earth, a fixed Sun with a cylindrical
 shadow, and the gravity-gradient, aerodynamic, solar-pressure and residual-dipole torques.
@@ -20,8 +20,8 @@ MU = 3.986004418e14          # m^3/s^2
 R_E = 6378.137e3             # m (shadow)
 OMEGA_E = 7.2921150e-5       # rad/s
 IGRF_A = 6371.2e3            # m
-G10, G11, H11 = -29404.8e-9, -1450.9e-9, 4652.5e-9   # T
-M_EARTH = IGRF_A ** 3 * np.array([G11, H11, G10])    # dipole in Earth-fixed axes, T m^3
+IGRF_G10, IGRF_G11, IGRF_H11 = -29404.8e-9, -1450.9e-9, 4652.5e-9   # T
+M_EARTH = IGRF_A ** 3 * np.array([IGRF_G11, IGRF_H11, IGRF_G10])    # dipole in Earth-fixed axes, T m^3
 P_SUN = 4.56e-6              # N/m^2
 
 ENV = {name: i for i, name in enumerate((
@@ -31,7 +31,7 @@ ENV = {name: i for i, name in enumerate((
 
 @dataclass(frozen=True)
 class Environment:
-    """[R] values of the spec's parameter table (T = 5939 s is the book's)."""
+    """[R] values of the reconstruction (README#g2-g4) (T = 5939 s is the book's)."""
 
     period: float = 5939.0
     inclination_deg: float = 87.0
@@ -68,7 +68,7 @@ class Environment:
                          *self.m_res, 1.0 if self.gravity_gradient else 0.0])
 
     def bounds(self, Jmax: float, Jmin: float, L2: float) -> dict[str, float]:
-        """Infinity-norm bounds of the four torques (spec 2.8, fixed formulas) and their sum S."""
+        """Infinity-norm bounds of the four torques (fixed formulas, README#g4) and their sum S."""
         b_max = 2 * np.linalg.norm(M_EARTH) / self.r_o ** 3
         out = {
             "gg": (3 * MU / (2 * self.r_o ** 3)) * (Jmax - Jmin + 2 * L2) * self.gravity_gradient,

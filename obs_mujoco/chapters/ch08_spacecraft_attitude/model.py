@@ -1,9 +1,9 @@
-"""Chapter 8: rigid microsatellite with three magnetorquers (spec ch08 2.1-2.6).
+"""Chapter 8: rigid microsatellite with three magnetorquers (README.md beside this file).
 
     J ω' + ω × (J ω) = T_d + M_c × B    (8.1), (8.7)
     q' = ½ (q4 ω + q × ω),  q4' = -½ qᵀω   (8.8), scalar-last quaternion of B relative to N
 
-The plant uses the true inertia J = Jn + ΔJ (realisation [R] of spec 2.4); the controller only Jn.
+The plant uses the true inertia J = Jn + ΔJ (a reconstructed realisation [R], README#g5); the controller only Jn.
 Compiled with numba: ``rhs`` is integrated by :func:`obs_mujoco.plants.rk4.rk4_steps`.
 """
 from __future__ import annotations

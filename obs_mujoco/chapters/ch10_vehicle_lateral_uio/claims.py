@@ -121,7 +121,7 @@ def check_baseline(runs: dict[str, Run]) -> Outcome:
 
 describe("ch10", "**This chapter is a reconstruction.** The source has only its section headings: "
          "the model, parameters, observer, LMIs and scenario were rebuilt from the standard "
-         "literature (spec ch10). Every claim below is about that reconstruction, never a "
+         "literature (README.md). Every claim below is about that reconstruction, never a "
          "comparison with the book, hence the status `reconstructed`.")
 for claim in (
     Claim("R10-LMI", "UIO LMIs feasible on [15, 25] m/s with decay rate 0.5, one common "

@@ -2,7 +2,7 @@
 of the lateral dynamics scheduled by the longitudinal speed, its polytopic LPV form and the
 augmented model in which the filtered outputs turn the gyro fault into an actuator fault.
 
-Equation labels (R10.x) are the spec's, not the book's.
+Equation labels (R10.x) are this project's (README.md beside this file), not the book's.
 """
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ import numpy as np
 
 @dataclass(frozen=True)
 class VehicleParams:
-    """Mid-size passenger car (all values reconstructed, spec 2.4)."""
+    """Mid-size passenger car (all values reconstructed, README#g1)."""
 
     m: float = 1500.0
     Iz: float = 2500.0
@@ -65,7 +65,7 @@ def Df(p: VehicleParams) -> np.ndarray:
 
 
 def vertices(p: VehicleParams) -> list[tuple[float, float]]:
-    """(rho_1, rho_2) = (1/v_x, v_x) at the four corners of the box, in the spec's order."""
+    """(rho_1, rho_2) = (1/v_x, v_x) at the four corners of the box, in a fixed order."""
     lo, hi = p.v_min, p.v_max
     return [(1 / hi, lo), (1 / hi, hi), (1 / lo, lo), (1 / lo, hi)]
 
@@ -111,7 +111,7 @@ def zero_dynamics(p: VehicleParams, rho1: float, rho2: float) -> np.ndarray:
 # -------------------------------------------------------------------------------- scenario
 @dataclass(frozen=True)
 class SpeedProfile:
-    """v_x(t) = mean + amplitude sin(2 pi t / period) m/s (spec 7: 20 + 4 sin(2 pi t / 40))."""
+    """v_x(t) = mean + amplitude sin(2 pi t / period) m/s (the scenario: 20 + 4 sin(2 pi t / 40))."""
 
     mean: float = 20.0
     amplitude: float = 4.0
@@ -122,7 +122,7 @@ class SpeedProfile:
 
 
 def steering(t: float) -> float:
-    """delta(t) = 0.02 sin(2 pi 0.2 t) rad (spec 7)."""
+    """delta(t) = 0.02 sin(2 pi 0.2 t) rad (the scenario's steering)."""
     return 0.02 * sin(2 * pi * 0.2 * t)
 
 
