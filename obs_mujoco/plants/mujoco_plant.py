@@ -170,43 +170,11 @@ class MujocoPlant(Plant):
                                                                    for i in range(m.nu)]
         self._act_ids = np.array([self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, a, "actuator")
                                   for a in act_names], dtype=int)
-        sens_names = list(sensors) if sensors is not None else [m.sensor(i).name
-                                                                for i in range(m.nsensor)]
-        y_names, y_idx, y_units = [], [], []
-        for s in sens_names:
-            sid = self._id(mujoco.mjtObj.mjOBJ_SENSOR, s, "sensor")
-            adr, dim = m.sensor_adr[sid], m.sensor_dim[sid]
-            y_names += [s] if dim == 1 else [f"{s}_{i}" for i in range(dim)]
-            y_idx += list(range(adr, adr + dim))
-            y_units += [_sensor_unit(m, sid)] * dim
+        y_names, y_idx, y_units = self._sensor_layout(sensors)
         self._y_idx = np.array(y_idx, dtype=int)
         self._y_slice = _as_slice(self._y_idx)
         self._u_slice = _as_slice(self._act_ids)
-        # w enters through two constant maps: qfrc_applied = Wq w, xfrc_applied = Wx w
-        Wq = np.zeros((m.nv, len(disturbances)))
-        Wx = np.zeros((m.nbody * 6, len(disturbances)))
-        Wp = np.zeros((m.nq, len(disturbances)))
-        for i, ch in enumerate(disturbances):
-            kind, _, rest = ch.target.partition(":")
-            if kind == "qfrc":
-                jid = self._id(mujoco.mjtObj.mjOBJ_JOINT, rest, "joint")
-                Wq[int(m.jnt_dofadr[jid]), i] = 1.0
-            elif kind == "xfrc":
-                body, _, comp = rest.partition(":")
-                if comp not in _XFRC:
-                    raise ModelError(f"disturbance '{ch.name}': component '{comp}' not in "
-                                     f"{', '.join(_XFRC)}")
-                bid = self._id(mujoco.mjtObj.mjOBJ_BODY, body, "body")
-                Wx[bid * 6 + _XFRC[comp], i] = 1.0
-            elif kind == "qpos":
-                jid = self._id(mujoco.mjtObj.mjOBJ_JOINT, rest, "joint")
-                if int(m.jnt_type[jid]) not in (int(mujoco.mjtJoint.mjJNT_HINGE),
-                                                int(mujoco.mjtJoint.mjJNT_SLIDE)):
-                    raise ModelError(f"disturbance '{ch.name}': qpos: needs a hinge or slide")
-                Wp[int(m.jnt_qposadr[jid]), i] = 1.0
-            else:
-                raise ModelError(f"disturbance '{ch.name}': target '{ch.target}' must start "
-                                 f"with qfrc:, xfrc: or qpos:")
+        Wq, Wx, Wp = self._disturbance_maps(disturbances)
         self._w_qfrc = Wq if Wq.any() else None
         self._w_xfrc = Wx if Wx.any() else None
         self._w_qpos = Wp if Wp.any() else None
@@ -238,6 +206,53 @@ class MujocoPlant(Plant):
         if self._warn_slice.stop - self._warn_slice.start != len(self._warn_ids):
             raise ModelError("MuJoCo's bad-state warnings are no longer contiguous")
         self.reset()
+
+    def _sensor_layout(self, sensors: Sequence[str] | None
+                       ) -> tuple[list[str], list[int], list[str]]:
+        """Names (``<sensor>_<i>`` per component of a vector sensor), sensordata addresses and
+        SI units of the measured signals."""
+        m = self.model
+        names = list(sensors) if sensors is not None else [m.sensor(i).name
+                                                           for i in range(m.nsensor)]
+        y_names, y_idx, y_units = [], [], []
+        for s in names:
+            sid = self._id(mujoco.mjtObj.mjOBJ_SENSOR, s, "sensor")
+            adr, dim = m.sensor_adr[sid], m.sensor_dim[sid]
+            y_names += [s] if dim == 1 else [f"{s}_{i}" for i in range(dim)]
+            y_idx += list(range(adr, adr + dim))
+            y_units += [_sensor_unit(m, sid)] * dim
+        return y_names, y_idx, y_units
+
+    def _disturbance_maps(self, disturbances: Sequence[ForceChannel]
+                          ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The constant maps of w: qfrc_applied = Wq w, xfrc_applied = Wx w, and the kinematic
+        qpos += Wp w dt."""
+        m = self.model
+        Wq = np.zeros((m.nv, len(disturbances)))
+        Wx = np.zeros((m.nbody * 6, len(disturbances)))
+        Wp = np.zeros((m.nq, len(disturbances)))
+        for i, ch in enumerate(disturbances):
+            kind, _, rest = ch.target.partition(":")
+            if kind == "qfrc":
+                jid = self._id(mujoco.mjtObj.mjOBJ_JOINT, rest, "joint")
+                Wq[int(m.jnt_dofadr[jid]), i] = 1.0
+            elif kind == "xfrc":
+                body, _, comp = rest.partition(":")
+                if comp not in _XFRC:
+                    raise ModelError(f"disturbance '{ch.name}': component '{comp}' not in "
+                                     f"{', '.join(_XFRC)}")
+                bid = self._id(mujoco.mjtObj.mjOBJ_BODY, body, "body")
+                Wx[bid * 6 + _XFRC[comp], i] = 1.0
+            elif kind == "qpos":
+                jid = self._id(mujoco.mjtObj.mjOBJ_JOINT, rest, "joint")
+                if int(m.jnt_type[jid]) not in (int(mujoco.mjtJoint.mjJNT_HINGE),
+                                                int(mujoco.mjtJoint.mjJNT_SLIDE)):
+                    raise ModelError(f"disturbance '{ch.name}': qpos: needs a hinge or slide")
+                Wp[int(m.jnt_qposadr[jid]), i] = 1.0
+            else:
+                raise ModelError(f"disturbance '{ch.name}': target '{ch.target}' must start "
+                                 f"with qfrc:, xfrc: or qpos:")
+        return Wq, Wx, Wp
 
     # -------------------------------------------------------------------------------- names
     def _id(self, obj: mujoco.mjtObj, name: str, what: str) -> int:
