@@ -29,6 +29,9 @@ class Controller(ABC):
     commands: tuple[str, ...] = ()
     #: SI units of the entries of :meth:`signals`
     signal_units: dict[str, str] = {}
+    #: the record of the synthesis that produced the gains (certificate, learning history),
+    #: saved in run.json
+    synthesis: dict | None = None
 
     @abstractmethod
     def reset(self, t0: float, y0: np.ndarray, r0: np.ndarray) -> None:

@@ -60,10 +60,12 @@ class _Record:
     monitors: list[_Columns] = field(default_factory=list)
 
 
-def seed_random_elements(rig: Rig, seed: int | np.random.SeedSequence) -> np.random.SeedSequence:
-    """One ``SeedSequence`` for the run, one spawned child per random element of the rig."""
+def seed_random_elements(rig: Rig, seed: int | np.random.SeedSequence,
+                         others: Sequence[object] = ()) -> np.random.SeedSequence:
+    """One ``SeedSequence`` for the run, one spawned child per random element: the rig's, then
+    the controller and monitors that draw random numbers (e.g. a random initial estimate)."""
     root = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(int(seed))
-    elements = rig.random_elements()
+    elements = rig.random_elements() + [x for x in others if hasattr(x, "reseed")]
     for element, child in zip(elements, root.spawn(len(elements))):
         element.reseed(child)
     return root
@@ -79,7 +81,7 @@ def simulate(rig: Rig, controller: Controller, *, seed: int | np.random.SeedSequ
     spec = rig.plant.spec
     wire, order = wire_controller(controller, spec)
     mwires = [wire_observer(m, spec) for m in monitors]
-    root = seed_random_elements(rig, seed)
+    root = seed_random_elements(rig, seed, (controller, *monitors))
     n = int(round(rig.horizon / rig.Ts)) + 1
     t = np.arange(n) * rig.Ts
     w0 = np.asarray(rig.disturbance(0.0))

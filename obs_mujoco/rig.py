@@ -49,9 +49,10 @@ class Rig:
             self.disturbance = Zero(self.plant.spec.w.names)
 
     def random_elements(self) -> list[Any]:
-        """Every element that draws random numbers (each gets its own child of the run's
-        ``SeedSequence``, in this order)."""
-        return [x for x in (self.sensors.noise,) if x is not None]
+        """Every element of the rig that draws random numbers (sensor noise, a random
+        disturbance, a plant with random initial conditions), in this order."""
+        return [x for x in (self.sensors.noise, self.disturbance, self.plant)
+                if hasattr(x, "reseed")]
 
 
 @dataclass

@@ -42,6 +42,8 @@ def run_scenario(scenario: Scenario, *, setup: Setup | None = None,
     run.meta.update(scenario=scenario.name, controller=scenario.controller, settings=settings,
                     tracking=setup.view.tracking, panels=list(setup.view.panels),
                     versions=dict(package_versions()))
+    if setup.controller.synthesis is not None:
+        run.meta["synthesis"] = setup.controller.synthesis
     if setup.view.derived is not None and len(run.t):
         run.arrays["signals"].update(setup.view.derived(run))
     run.meta["metrics"] = run_metrics(run)

@@ -150,6 +150,35 @@ class GaussianNoise:
             y[list(self.channels)] += noise
 
 
+@dataclass
+class SampledNoise:
+    """Discrete white Gaussian noise on the named channels, one draw per sample k = t / Ts and
+    held over the sample (a process noise w(k) of a discrete-time plant): every evaluation at the
+    same sample gives the same value. Draws are made in sample order from the generator the run's
+    seed gives it (:meth:`reseed`)."""
+
+    names: tuple[str, ...]
+    std: tuple[float, ...]
+    Ts: float
+    rng: np.random.Generator | None = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        self._std = _vector("std", self.std, len(self.names))
+        self._draws: list[np.ndarray] = []
+
+    def reseed(self, seed: np.random.SeedSequence) -> None:
+        self.rng, self._draws = np.random.default_rng(seed), []
+
+    def __call__(self, t: float) -> np.ndarray:
+        if self.rng is None:
+            raise ScenarioError("SampledNoise has no generator: the run's seed was not spawned "
+                                "to it (reseed)")
+        k = int(round(t / self.Ts))
+        while len(self._draws) <= k:
+            self._draws.append(self.rng.standard_normal(len(self.names)) * self._std)
+        return self._draws[k]
+
+
 # --------------------------------------------------------------------------------------- faults
 @dataclass(frozen=True)
 class AdditiveBias:

@@ -10,6 +10,7 @@ import importlib
 #: chapter id -> package name under ``obs_mujoco.chapters``
 CHAPTERS = {
     "demo": "demo_pendulum",
+    "ch03": "ch03_dg_graphical_games",
     "ch05": "ch05_mobile_robot",
     "ch06": "ch06_flexible_arm",
     "ch07": "ch07_manipulator",
