@@ -16,6 +16,9 @@ from .runner import run_scenario
 from .scenario import Scenario, registry
 
 REPRODUCED, NOT_REPRODUCED, RECONSTRUCTED = "reproduced", "not reproduced", "reconstructed"
+#: a value the project tuned a reconstructed parameter to produce: never counts as reproduced
+CALIBRATED = "calibrated"
+STATUSES = (REPRODUCED, CALIBRATED, RECONSTRUCTED, NOT_REPRODUCED)
 
 
 @dataclass(frozen=True)
@@ -31,7 +34,8 @@ class Claim:
     """One statement of the book (or of this project's reconstruction) checked on runs.
 
     ``runs`` maps a key to the scenario whose run the check reads; ``reconstructed`` marks a
-    claim about a design the project had to rebuild (it is never called reproduced).
+    claim about a design the project had to rebuild, ``calibrated`` a value a reconstructed
+    parameter was tuned to produce (neither is ever called reproduced).
     """
 
     id: str
@@ -42,10 +46,13 @@ class Claim:
     figure: Callable[[dict[str, Run], Path], Path] | None = None
     reconstructed: bool = False
     note: str = ""  # why it does or does not reproduce (printed under the table)
+    calibrated: bool = False
 
     def status(self, outcome: Outcome) -> str:
         if not outcome.holds:
             return NOT_REPRODUCED
+        if self.calibrated:
+            return CALIBRATED
         return RECONSTRUCTED if self.reconstructed else REPRODUCED
 
 
@@ -112,8 +119,7 @@ def _cell(text: str | None) -> str:
 def write_report(chapter: str, results: list[ClaimResult], out_dir: str | Path) -> Path:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    counts = {s: sum(r.status == s for r in results)
-              for s in (REPRODUCED, RECONSTRUCTED, NOT_REPRODUCED)}
+    counts = {s: sum(r.status == s for r in results) for s in STATUSES}
     lines = [f"# Chapter {chapter}: claims ledger", ""]
     if chapter in _PREAMBLE:
         lines += [_PREAMBLE[chapter], ""]

@@ -52,7 +52,7 @@ def plot_run(run: Run, path: str | Path, title: str = "") -> Path:
         a = next(ax)
         a.plot(run.t, np.asarray(run.arrays["signals"][name]).reshape(len(run.t), -1), lw=0.8)
         a.set_ylabel(_label(run, "signals", name), fontsize=8)
-    axes[-1, 0].set_xlabel("t [s]")
+    axes[-1, 0].set_xlabel(f"t [{run.meta.get('time_unit', 's')}]")
     if run.diverged_at is not None:
         for a in axes[:, 0]:
             a.axvline(run.diverged_at, color="r", lw=0.8)
@@ -77,6 +77,6 @@ def plot_overlay(runs: dict[str, Run], paths: list[str], path: str | Path,
                 a.plot(run.t, cols[:, i], lw=0.8, label=name)
         a.set_ylabel(p, fontsize=8)
         a.legend(fontsize=7, loc="upper right")
-    axes[-1, 0].set_xlabel("t [s]")
+    axes[-1, 0].set_xlabel(f"t [{first.meta.get('time_unit', 's')}]")
     fig.suptitle(title)
     return save_figure(fig, path)

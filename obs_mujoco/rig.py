@@ -64,7 +64,9 @@ class View:
     ``scene``: a 3-D view for a plant that is not MuJoCo, (MJCF file, run -> qpos (T, nq));
     ``paths``: name -> (x array, y array), planar paths drawn in the 3-D scene;
     ``ghost``: qpos coordinate -> run array, a translucent reference pose;
-    ``panels``: extra arrays the ``compare`` figure shows besides tracking and inputs."""
+    ``panels``: extra arrays the ``compare`` figure shows besides tracking and inputs;
+    ``time_unit``: the unit of the run's time axis (s unless the book's model is in other units,
+    e.g. days)."""
 
     tracking: list[tuple[str, str]] = field(default_factory=list)
     derived: Callable[[Any], dict[str, np.ndarray]] | None = None
@@ -72,6 +74,7 @@ class View:
     paths: dict[str, tuple[str, str]] = field(default_factory=dict)
     ghost: dict[str, str] = field(default_factory=dict)
     panels: tuple[str, ...] = ()
+    time_unit: str = "s"
 
 
 @dataclass

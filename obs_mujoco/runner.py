@@ -41,6 +41,7 @@ def run_scenario(scenario: Scenario, *, setup: Setup | None = None,
         run, failure = exc.run, exc
     run.meta.update(scenario=scenario.name, controller=scenario.controller, settings=settings,
                     tracking=setup.view.tracking, panels=list(setup.view.panels),
+                    time_unit=setup.view.time_unit,
                     versions=dict(package_versions()))
     if setup.controller.synthesis is not None:
         run.meta["synthesis"] = setup.controller.synthesis

@@ -208,7 +208,7 @@ def test_23_conclusions_are_robust(variant):
 def test_claims_ledger(tmp_path):
     """Runs S1 and S2 over the full 3 T (about 5 s each once compiled)."""
     status = {r.claim.id: r.status for r in evaluate("ch08", tmp_path)}
-    assert status == {"8.6": "reproduced", "8.15": "reproduced", "8.18": "reproduced",
+    assert status == {"8.6": "calibrated", "8.15": "reproduced", "8.18": "reproduced",
                       "8.16": "reproduced", "8.12": "not reproduced"}
 
 

@@ -11,6 +11,7 @@ import importlib
 CHAPTERS = {
     "demo": "demo_pendulum",
     "ch03": "ch03_dg_graphical_games",
+    "ch04": "ch04_anaerobic_digestion",
     "ch05": "ch05_mobile_robot",
     "ch06": "ch06_flexible_arm",
     "ch07": "ch07_manipulator",

@@ -1,17 +1,20 @@
-"""ODE plant: ``x' = f(t, x, u, w(t))``, ``y = h(t, x, u)``, fixed-step classical RK4."""
+"""ODE plant: ``x' = f(t, x, u, w(t))``, ``y = h(t, x, u)``, fixed-step classical RK4 or a stiff
+adaptive solver of scipy between samples."""
 from __future__ import annotations
 
 from typing import Callable
 
 import numpy as np
+from scipy.integrate import solve_ivp
 
-from ..errors import ModelError
+from ..errors import ModelError, SimulationDiverged
 from .base import Disturbance, Plant, PlantSpec, check_period
 from .rk4 import rk4_stepper
 
 Rhs = Callable[[float, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 Output = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
 Truth = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], dict[str, np.ndarray]]
+STIFF = ("LSODA", "BDF", "Radau")
 
 
 class CompiledRhs:
@@ -35,17 +38,25 @@ class OdePlant(Plant):
     after each step back onto its manifold (e.g. quaternion renormalisation); ``truth``
     (optional) gives ground-truth diagnostics of a finished run, ``f(t, X, U, W)`` on the arrays
     of sample times, states, held inputs and disturbances.
+
+    ``method="rk4"`` (default) steps RK4 ``Ts / step`` times per period; a stiff method (LSODA,
+    BDF, Radau) integrates each period with scipy's ``solve_ivp`` (tolerances ``rtol``,
+    ``atol``; ``step`` is then the largest internal step), the input held.
     """
 
     def __init__(self, spec: PlantSpec, rhs: Rhs, output: Output, x0: np.ndarray,
                  step: float, project: Callable[[np.ndarray], np.ndarray] | None = None,
-                 truth: Truth | None = None) -> None:
+                 truth: Truth | None = None, method: str = "rk4", rtol: float = 1e-8,
+                 atol: float = 1e-10) -> None:
         x0 = np.asarray(x0, dtype=float)
         if x0.shape != (len(spec.state),):
             raise ModelError(f"x0 has shape {x0.shape}, state {spec.state.names} needs "
                              f"({len(spec.state)},)")
-        if not (np.isfinite(step) and step > 0):
+        if not step > 0:
             raise ModelError(f"integration step must be > 0, got {step}")
+        if method != "rk4" and method not in STIFF:
+            raise ModelError(f"ODE method '{method}' is not one of rk4, {', '.join(STIFF)}")
+        self.method, self.rtol, self.atol = method, rtol, atol
         self.spec = spec
         self.rhs = rhs
         self.output = output
@@ -66,6 +77,9 @@ class OdePlant(Plant):
 
     def advance(self, u: np.ndarray, w: Disturbance, Ts: float) -> None:
         u = self.check_input(u)
+        if self.method != "rk4":
+            self._advance_stiff(u, w, Ts)
+            return
         if Ts != self._period[0]:
             self._period = (Ts, check_period(Ts, self.step, "integration step"))
         n = self._period[1]
@@ -88,6 +102,19 @@ class OdePlant(Plant):
             if self.project is not None:
                 x = self.project(x)
         self._x = x
+        self._t = t0 + Ts
+        self._u = u
+
+    def _advance_stiff(self, u: np.ndarray, w: Disturbance, Ts: float) -> None:
+        """One period with the stiff solver, u held; a failed solve is a divergence."""
+        f, t0 = self.rhs, self._t
+        sol = solve_ivp(lambda t, x: f(t, x, u, w(t)), (t0, t0 + Ts), self._x,
+                        method=self.method, rtol=self.rtol, atol=self.atol,
+                        max_step=self.step if np.isfinite(self.step) else np.inf)
+        if not sol.success:
+            raise SimulationDiverged(t0, self._x, list(self.spec.state.names),
+                                     f"{self.method} failed: {sol.message}")
+        self._x = sol.y[:, -1].copy()
         self._t = t0 + Ts
         self._u = u
 

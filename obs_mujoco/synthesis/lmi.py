@@ -26,12 +26,13 @@ class Certificate:
     extra: dict[str, Any] = field(default_factory=dict)
 
 
-def solve(problem: cp.Problem, name: str) -> tuple[str, str]:
-    """Solve with each of :data:`SOLVERS` until one returns an optimal status.
+def solve(problem: cp.Problem, name: str,
+          solvers: tuple[str, ...] = SOLVERS) -> tuple[str, str]:
+    """Solve with each of ``solvers`` until one returns an optimal status.
 
     Returns (solver, status); raises :class:`SynthesisInfeasible` with the last status."""
     status, used = "not solved", None
-    for solver in SOLVERS:
+    for solver in solvers:
         used = solver
         try:
             problem.solve(solver=solver)
@@ -44,6 +45,18 @@ def solve(problem: cp.Problem, name: str) -> tuple[str, str]:
         if status in (cp.INFEASIBLE, cp.UNBOUNDED):
             break  # a clean infeasibility certificate: another solver will not change it
     raise SynthesisInfeasible(name, status, used)
+
+
+def verify(name: str, solver: str, status: str, matrices: list[np.ndarray],
+           tol: float) -> float:
+    """The largest eigenvalue of the constraint matrices ``M ⪯ 0`` evaluated at the solver's
+    numbers; a solver's "optimal" whose point violates them by more than ``tol`` is rejected
+    (:class:`SynthesisInfeasible` naming the status and the violation)."""
+    worst = max(float(np.linalg.eigvalsh((M + M.T) / 2).max()) for M in matrices)
+    if not worst <= tol:
+        raise SynthesisInfeasible(name, f"{status} but the LMI is violated at the returned point "
+                                        f"(max eigenvalue {worst:.3g} > {tol:g})", solver)
+    return worst
 
 
 def sym(X: cp.Expression) -> cp.Expression:

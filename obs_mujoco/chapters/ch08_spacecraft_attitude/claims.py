@@ -80,7 +80,9 @@ describe("ch08", "Book figures are missing from the source (captions only); the 
          "Runs: S1 (baseline) and S2 (DOB from 0.5 T) over 3 T, Ts = 0.1 s, RK4.")
 for claim in (
     Claim("8.6", "Fig 8.6 / text: the baseline needs nearly 50 A m^2", "nearly 50 A m^2",
-          (("base", S1),), check_peak_dipole, _figure),
+          (("base", S1),), check_peak_dipole, _figure, calibrated=True,
+          note="The reconstructed residual dipole was sized so that this peak comes out near "
+               "the book's value (README#g4): a calibration, not an independent reproduction."),
     Claim("8.15", "Figs 8.15-8.16: the DOB run has the same attitude response as the baseline",
           "same response", PAIR, check_same_response, _figure),
     Claim("8.18", "Fig 8.18: control effort and reaching control incomparably lower with the DOB",

@@ -1,0 +1,325 @@
+"""Claims ledger of chapter 4 (see README.md beside this file). The model is rebuilt
+(README#g1-g3): rows about the figures are measured on it; the CO2 fractions are what its fitted
+gas and feed parameters were chosen to give (``calibrated``)."""
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from ...claims import Claim, Outcome, declare, describe
+from ...errors import SynthesisInfeasible
+from ...figures import save_figure
+from ...run import Run
+from ...scenario import Scenario
+from ...synthesis import dmvt
+from .model import AM2, BOX_OBS, BOX_SF, C_OUT, K0_BOOK_SIM, L0_BOOK, L1_BOOK, RHO_MAX, RHO_MIN
+from .scenarios import BETA, MU_DESIGN, dmvt_model, theorem1, theorem2
+
+S1, S1U = Scenario("ch04.s1"), Scenario("ch04.s1u")
+S2, S3 = Scenario("ch04.s2"), Scenario("ch04.s3")
+P = AM2()
+#: the book figures' axis ranges (Figs 4.1-4.6, 4.8, 4.9) of S1
+AXES_S1 = {"state/x1": (1.6, 3.0), "state/x2": (0.35, 0.75), "state/x3": (4.0, 18.0),
+           "state/x4": (0.8, 1.8), "state/x5": (60.0, 280.0), "state/x6": (60.0, 280.0),
+           "u/u1": (0.495, 0.525), "u/u2": (0.034, 0.044)}
+BOOK_MU = {"S1": 0.5, "S2": 0.43, "S3": 0.48}
+
+
+def _days(run: Run) -> np.ndarray:
+    return run.t
+
+
+def check_quality(runs: dict[str, Run]) -> Outcome:
+    q, q0 = runs["S1"]["signals/truth.quality"][-1], runs["S1u"]["signals/truth.quality"][-1]
+    return Outcome(f"CO2 fraction at 50 d: {100 * q:.2f} % controlled, {100 * q0:.2f} % "
+                   f"uncontrolled", abs(q - 0.205) <= 0.002 and abs(q0 - 0.30) <= 0.003)
+
+
+def axis_excess(run: Run) -> dict[str, float]:
+    """How far each signal leaves its book axis, as a fraction of the axis span (0: inside),
+    from the first sample inside the axis on (the book's own x4(0), x6(0), u1(0), u2(0) lie
+    outside their axes)."""
+    out = {}
+    for path, (lo, hi) in AXES_S1.items():
+        x = run[path]
+        inside = np.nonzero((x >= lo) & (x <= hi))[0]
+        x = x[inside[0]:] if len(inside) else x
+        out[path] = max(lo - x.min(), x.max() - hi, 0.0) / (hi - lo)
+    return out
+
+
+def check_axes(runs: dict[str, Run]) -> Outcome:
+    ex = axis_excess(runs["S1"])
+    worst = max(ex, key=ex.get)
+    return Outcome(f"largest excursion beyond a book axis: {worst} by {100 * ex[worst]:.1f} % of "
+                   f"the span; peaks x1 {runs['S1']['state/x1'].max():.2f} g/L, x3 "
+                   f"{runs['S1']['state/x3'].max():.1f} mmol/L", max(ex.values()) <= 0.05)
+
+
+def check_observer(runs: dict[str, Run]) -> Outcome:
+    run = runs["S2"]
+    X = run.stack("state", [f"x{i}" for i in range(1, 7)])
+    rel = np.max(np.abs(X - run["signals/obs.x_hat"]) / np.abs(X), axis=1)
+    below = run.t[np.nonzero(rel >= 0.01)[0][-1] + 1]
+    track = np.max(np.abs(X - run.stack("r", [f"x{i}d" for i in range(1, 7)])) /
+                   run.stack("r", [f"x{i}d" for i in range(1, 7)]), axis=1)
+    return Outcome(f"relative estimation error < 1 % from {below:.1f} d; relative tracking error "
+                   f"{track[run.t >= 25].max():.4f} after 25 d", below <= 15 and
+                   track[run.t >= 25].max() <= 0.01)
+
+
+def check_effort(runs: dict[str, Run]) -> Outcome:
+    a, b = runs["S2"], runs["S3"]
+    pk = {k: (r["u/u1"][0], r["state/x1"].max(), r["state/x3"].max()) for k, r in runs.items()}
+    return Outcome(f"u1(0), max x1, max x3: parallel {pk['S2'][0]:.3f}, {pk['S2'][1]:.2f}, "
+                   f"{pk['S2'][2]:.1f}; simultaneous {pk['S3'][0]:.3f}, {pk['S3'][1]:.2f}, "
+                   f"{pk['S3'][2]:.1f}", all(y > x for x, y in zip(pk["S2"], pk["S3"]))
+                   and b["u/u1"][0] > a["u/u1"][0])
+
+
+def check_domain(runs: dict[str, Run]) -> Outcome:
+    rho = {k: r["u/u1"] + r["u/u2"] for k, r in runs.items()}
+    lo, hi = min(r.min() for r in rho.values()), max(r.max() for r in rho.values())
+    return Outcome(f"D = u1 + u2 within [{lo:.3f}, {hi:.3f}] 1/day in S1, S2, S3 (design range "
+                   f"[{RHO_MIN}, {RHO_MAX}])", RHO_MIN <= lo and hi <= RHO_MAX)
+
+
+@lru_cache(maxsize=1)
+def mu_attempts() -> dict[float, str]:
+    """Theorem 1 on the tracking box at the book's levels and larger ones: the outcome of each."""
+    lo, hi = P.phi_bounds(BOX_SF)
+    out = {}
+    for mu in (0.43, 0.5, 1e3, 1e5, MU_DESIGN):
+        try:
+            dmvt.state_feedback(dmvt_model(P), lo, hi, (RHO_MIN, RHO_MAX), mu)
+            out[mu] = "verified"
+        except SynthesisInfeasible as exc:
+            out[mu] = exc.status
+    return out
+
+
+def check_mu(runs: dict[str, Run]) -> Outcome:
+    tried = mu_attempts()
+    text = "; ".join(f"mu = {mu:g}: {status}" for mu, status in tried.items())
+    return Outcome(text, tried[0.5] == "verified")
+
+
+def check_observer_lmi(runs: dict[str, Run]) -> Outcome:
+    (L0, L1), cert = theorem2(P)
+    phi_hi = P.phi_bounds(BOX_OBS)[1]
+    book = max(np.linalg.eigvals(P.A1 * rho - (L0_BOOK + rho * L1_BOOK) @ C_OUT).real.max()
+               for rho in (RHO_MIN, RHO_MAX))
+    return Outcome(f"observer LMI at beta = {BETA}: {cert.solver} {cert.status}, verified; "
+                   f"slowest vertex error mode {cert.eigenvalues.real.max():.3f} 1/day over the "
+                   f"box (phi in [0, {phi_hi.max():.2f}]); the printed L0, L1 give "
+                   f"{book:.3f} at phi = 0", cert.eigenvalues.real.max() < 0 and book < 0)
+
+
+@lru_cache(maxsize=1)
+def theorem3() -> tuple[tuple[np.ndarray, np.ndarray, np.ndarray], dmvt.Certificate] | str:
+    """Theorem 3 at eps = 10 (the book's value) and mu = 1e6, or the solver's status."""
+    lo, hi = P.phi_bounds(BOX_SF)
+    try:
+        return dmvt.simultaneous(dmvt_model(P), lo, hi, P.phi_bounds(BOX_OBS)[1],
+                                 (RHO_MIN, RHO_MAX), MU_DESIGN, 10.0)
+    except SynthesisInfeasible as exc:
+        return exc.status
+
+
+def check_simultaneous(runs: dict[str, Run]) -> Outcome:
+    result = theorem3()
+    if isinstance(result, str):
+        return Outcome(f"Theorem 3 (eps = 10): {result}", False)
+    (K, L0, L1), cert = result
+    gap = float(np.max(np.abs(K - K0_BOOK_SIM)))
+    return Outcome(f"Theorem 3 (eps = 10): {cert.status}, verified, K(1,4) = {K[0, 3]:.4f} "
+                   f"(printed {K0_BOOK_SIM[0, 3]}), max |K - K0_printed| = {gap:.3f}; L0 = 0 to "
+                   f"{np.abs(L0).max():.0e}, max |L1| = {np.abs(L1).max():.0f}",
+                   gap <= 0.1 * np.abs(K0_BOOK_SIM).max())
+
+
+# ------------------------------------------------------------------------------ figures
+def _states_figure(runs: dict[str, Run], path: Path) -> Path:
+    run, base = runs["S1"], runs.get("S1u")
+    fig = Figure(figsize=(9, 9))
+    axes = fig.subplots(4, 2, sharex=True).ravel()
+    for a, (p, (lo, hi)) in zip(axes, AXES_S1.items()):
+        a.plot(_days(run), run[p], lw=0.9, label="controlled (book K0)")
+        if base is not None:
+            a.plot(_days(base), base[p], lw=0.8, label="uncontrolled")
+        if p.startswith("state/"):
+            a.axhline(run[f"r/{p[6:]}d"][0], color="k", ls="--", lw=0.7, label="reference")
+        a.axhspan(lo, hi, color="0.9", zorder=0, label="book axis range")
+        g, n = p.split("/")
+        a.set_ylabel(f"{n} [{run.units[g][n]}]", fontsize=8)
+        a.legend(fontsize=6)
+    for a in axes[-2:]:
+        a.set_xlabel("t [day]")
+    fig.suptitle("ch04 S1 (rebuilt model): Figs 4.1-4.6, 4.8, 4.9 with the book's axis ranges")
+    return save_figure(fig, path)
+
+
+def _quality_figure(runs: dict[str, Run], path: Path) -> Path:
+    fig = Figure(figsize=(8, 3.5))
+    a = fig.subplots()
+    for key, label in (("S1", "controlled"), ("S1u", "uncontrolled")):
+        a.plot(_days(runs[key]), 100 * runs[key]["signals/truth.quality"], label=label)
+    for v, label in ((20.5, "book: 20.5 %"), (30.0, "book: 30 %")):
+        a.axhline(v, color="k", ls=":", lw=0.8)
+        a.annotate(label, (45, v), fontsize=7, va="bottom")
+    a.set_ylim(15, 35)
+    a.set_ylabel("CO2 in the biogas [%]")
+    a.set_xlabel("t [day]")
+    a.legend(fontsize=7)
+    fig.suptitle("ch04 Fig 4.7: CO2 fraction (the t = 0 spike of 87 % is clipped)")
+    return save_figure(fig, path)
+
+
+def _observer_figure(runs: dict[str, Run], path: Path) -> Path:
+    run = runs["S2"]
+    X = run.stack("state", [f"x{i}" for i in range(1, 7)])
+    rel = np.abs(X - run["signals/obs.x_hat"]) / np.abs(X)
+    fig = Figure(figsize=(8, 4))
+    a = fig.subplots()
+    for i in range(6):
+        a.semilogy(_days(run), rel[:, i] + 1e-12, lw=0.8, label=f"x{i + 1}")
+    a.axhline(0.01, color="r", lw=0.8, label="1 %")
+    a.axvline(15, color="k", ls=":", lw=0.8, label="15 d")
+    a.set_ylabel("|x - x̂| / |x|")
+    a.set_xlabel("t [day]")
+    a.legend(fontsize=7, ncol=4)
+    fig.suptitle("ch04 S2 (parallel design, printed gains): relative estimation error")
+    return save_figure(fig, path)
+
+
+def _effort_figure(runs: dict[str, Run], path: Path) -> Path:
+    fig = Figure(figsize=(8, 6))
+    axes = fig.subplots(2, 2, sharex=True).ravel()
+    for a, p in zip(axes, ("u/u1", "u/u2", "state/x1", "state/x3")):
+        for key, label in (("S2", "parallel"), ("S3", "simultaneous")):
+            a.plot(_days(runs[key]), runs[key][p], lw=0.9, label=label)
+        g, n = p.split("/")
+        a.set_ylabel(f"{n} [{runs['S2'].units[g][n]}]", fontsize=8)
+        a.set_xlim(0, 15)
+        a.legend(fontsize=7)
+    for a in axes[-2:]:
+        a.set_xlabel("t [day]")
+    fig.suptitle("ch04 Figs 4.27-4.30: parallel against simultaneous design (first 15 days)")
+    return save_figure(fig, path)
+
+
+def _domain_figure(runs: dict[str, Run], path: Path) -> Path:
+    fig = Figure(figsize=(8, 3.5))
+    a = fig.subplots()
+    for key, run in runs.items():
+        a.plot(_days(run), run["u/u1"] + run["u/u2"], lw=0.9, label=key)
+    a.axhspan(RHO_MIN, RHO_MAX, color="0.92", zorder=0, label="design range [0.1, 0.8]")
+    a.set_ylim(0, 0.9)
+    a.set_ylabel("D = u1 + u2 [1/day]")
+    a.set_xlabel("t [day]")
+    a.legend(fontsize=7)
+    fig.suptitle("ch04: the total dilution rate stays in the LPV design range")
+    return save_figure(fig, path)
+
+
+def _mu_figure(runs: dict[str, Run], path: Path) -> Path:
+    tried = mu_attempts()
+    fig = Figure(figsize=(8, 3.2))
+    a = fig.subplots()
+    mus = list(tried)
+    ok = [1.0 if tried[m] == "verified" else 0.0 for m in mus]
+    a.semilogx(mus, ok, "o", ms=8)
+    short = {m: "verified" if v == "verified" else "rejected: LMI violated" if "violated" in v
+             else v.split()[0] for m, v in tried.items()}
+    for k, m in enumerate(mus):
+        a.annotate(f"mu = {m:g}\n{short[m]}", (m, ok[k]), textcoords="offset points",
+                   xytext=(0, 12 if ok[k] == 0 and k % 2 else -26 if ok[k] == 0 else -26),
+                   ha="center", fontsize=6)
+    for v in BOOK_MU.values():
+        a.axvline(v, color="r", lw=0.6)
+    a.annotate("book: mu = 0.43, 0.48, 0.5", (0.6, 0.5), fontsize=7, color="r")
+    a.set_ylim(-0.4, 1.3)
+    a.set_yticks([0, 1], ["no verified solution", "verified"])
+    a.set_xlabel("H-infinity level mu of Theorem 1")
+    fig.suptitle("ch04: Theorem 1 on the rebuilt model, the book's mu is not attainable")
+    return save_figure(fig, path)
+
+
+def _lmi_figure(runs: dict[str, Run], path: Path) -> Path:
+    (_, _), cert = theorem2(P)
+    K1, c1 = theorem1(P)
+    fig = Figure(figsize=(8, 3.5))
+    a, b = fig.subplots(1, 2)
+    a.plot(c1.eigenvalues.real.ravel(), c1.eigenvalues.imag.ravel(), ".", ms=3)
+    a.set_title("Theorem 1 closed loop, all vertices", fontsize=8)
+    b.plot(cert.eigenvalues.real.ravel(), cert.eigenvalues.imag.ravel(), ".", ms=3,
+           label="synthesised L")
+    b.axvline(-BETA / 2, color="r", lw=0.6, label="-beta/2")
+    b.set_title("Theorem 2 error system, all vertices", fontsize=8)
+    for ax in (a, b):
+        ax.set_xscale("symlog", linthresh=0.1)
+        ax.set_xlabel("Re [1/day]")
+        ax.set_ylabel("Im [1/day]")
+    b.legend(fontsize=7)
+    fig.suptitle("ch04: vertex eigenvalues of the verified syntheses")
+    return save_figure(fig, path)
+
+
+def _simultaneous_figure(runs: dict[str, Run], path: Path) -> Path:
+    fig = Figure(figsize=(8, 3.2))
+    a = fig.subplots()
+    idx = np.arange(6)
+    a.bar(idx - 0.2, K0_BOOK_SIM[0], 0.4, label="printed simultaneous K0, row 1")
+    result = theorem3()
+    if not isinstance(result, str):
+        a.bar(idx + 0.2, result[0][0][0], 0.4, label="Theorem 3 here, row 1")
+    a.set_xticks(idx, [f"x{i + 1}" for i in idx])
+    a.set_ylabel("gain [(1/day) per state unit]")
+    a.legend(fontsize=7)
+    fig.suptitle("ch04: simultaneous-design gain, printed against synthesised")
+    return save_figure(fig, path)
+
+
+describe("ch04", "The model section of the chapter is lost (the text starts in Theorem 1): the "
+         "AM2 two-step model and its parameters are this project's reconstruction, two of them "
+         "fitted to the book's CO2 fractions (README#g1-g3). Book gains as printed; the printed "
+         "simultaneous-design observer gains are unusable, so S3 uses the parallel observer "
+         "(README#g13). Time in days, LSODA between samples of 0.025 day.")
+for claim in (
+    Claim("4.7", "Section 5.1 / Fig 4.7: the biogas quality is enhanced from 30 % to 20.5 % of "
+          "CO2", "30 % -> 20.5 % (Section 5.1)", (("S1", S1), ("S1u", S1U)), check_quality,
+          _quality_figure, calibrated=True,
+          note="KH and Zin1 of the rebuilt model were chosen so that the reference gives 20.5 % "
+               "and the uncontrolled digester 30 % (README#g3)."),
+    Claim("4.1-4.9", "Figs 4.1-4.9: S1 trajectories and inputs within the figures' axis ranges",
+          "x1 1.6-3.0, x3 4-18, u1 0.495-0.525, u2 0.034-0.044, ... (Figs 4.1-4.9)",
+          (("S1", S1), ("S1u", S1U)), check_axes, _states_figure,
+          note="x4(0) = 0.7, x6(0) = 55, u1(0) = 0.527 and u2(0) = 0.034 are the book's own "
+               "initial values, just outside their axes; criterion: within 5 % of each span."),
+    Claim("4.10-4.17", "Figs 4.10-4.17: the observer-based tracking (parallel design) converges",
+          "estimation and tracking converge (Section 5.2.1)", (("S2", S2),), check_observer,
+          _observer_figure),
+    Claim("4.27-4.30", "Section 5.2.2: the simultaneous design needs more control effort at "
+          "first and gives higher peaks", "more effort, higher peaks (Figs 4.27-4.30)",
+          (("S2", S2), ("S3", S3)), check_effort, _effort_figure),
+    Claim("domain", "the dilution rates stay in their acceptable domain", "acceptable domain",
+          (("S1", S1), ("S2", S2), ("S3", S3)), check_domain, _domain_figure),
+    Claim("mu", "Theorems 1-3: the H-infinity levels attained", "mu = 0.5 (S1), 0.43 (S2), "
+          "0.48 (S3)", (), check_mu, _mu_figure,
+          note="The slow bacteria modes (about alpha rho_min = 0.05 1/day) make the open-loop "
+               "H-infinity norm from the scheduling mismatch to the error of order 1e7; the book's "
+               "levels would need every closed-loop mode faster than about 1.4 1/day with inputs "
+               "that do not act on X1, X2 (README#g11)."),
+    Claim("Thm2", "Theorem 2: the observer LMI is feasible for beta = 0.06 and the error "
+          "converges", "beta = 0.06", (), check_observer_lmi, _lmi_figure),
+    Claim("sim-gains", "Section 5.2.2: the simultaneous design's printed gains", "K0(1,4) = "
+          "0.1989; L0, L1 entries up to 8e4", (), check_simultaneous, _simultaneous_figure,
+          note="No reading of the printed simultaneous L0, L1 gives a stable estimation error "
+               "with this model (README#g13). Theorem 3 here is feasible and verified, with "
+               "L(rho) = rho L1 (L0 = 0, L1 of the size of the printed parallel L1) and a K close "
+               "to Theorem 1's, not the printed simultaneous one."),
+):
+    declare("ch04", claim)
