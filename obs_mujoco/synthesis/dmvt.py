@@ -19,7 +19,7 @@ import cvxpy as cp
 import numpy as np
 
 from ..errors import SynthesisInfeasible
-from .lmi import SOLVERS, Certificate, solve, verify
+from .lmi import Certificate, solve, verify
 
 TOL = 1e-7
 
@@ -60,7 +60,7 @@ def _diag(v: list) -> cp.Expression:
 
 def state_feedback(model: DMVTModel, phi_lo: np.ndarray, phi_hi: np.ndarray,
                    rhos: tuple[float, ...], mu: float, p_min: float = 1e-4,
-                   solvers: tuple[str, ...] = SOLVERS,
+                   solvers: tuple[str, ...] | None = None,
                    name: str = "Theorem 1 state feedback") -> tuple[np.ndarray, Certificate]:
     """Theorem 1 (4.28)-(4.31): u = -K x̃ with dV/dt + |x̃|² - μ |ω|² ≤ 0, V = x̃' P⁻¹ x̃, at a
     fixed level μ, minimising |Y0|_F (the book's "minimise μ" has no well-posed optimum).
@@ -97,7 +97,7 @@ def state_feedback(model: DMVTModel, phi_lo: np.ndarray, phi_hi: np.ndarray,
 
 
 def observer(model: DMVTModel, phi_hi: np.ndarray, rhos: tuple[float, ...], beta: float,
-             solvers: tuple[str, ...] = SOLVERS,
+             solvers: tuple[str, ...] | None = None,
              name: str = "Theorem 2 observer") -> tuple[tuple[np.ndarray, np.ndarray], Certificate]:
     """The observer LMI (4.43)-(4.47) with K_i ≡ 0 and φ ∈ [0, φ̄]: e' = (A(ρ) - L(ρ) C +
     Σ φ_ij G_i h_ij) e decays at rate β/2 in V = e' Q e.
@@ -135,7 +135,7 @@ def observer(model: DMVTModel, phi_hi: np.ndarray, rhos: tuple[float, ...], beta
 
 def simultaneous(model: DMVTModel, phi_lo: np.ndarray, phi_hi: np.ndarray,
                  phi_obs_hi: np.ndarray, rhos: tuple[float, ...], mu: float, eps: float,
-                 solvers: tuple[str, ...] = SOLVERS, name: str = "Theorem 3 simultaneous"
+                 solvers: tuple[str, ...] | None = None, name: str = "Theorem 3 simultaneous"
                  ) -> tuple[tuple[np.ndarray, np.ndarray, np.ndarray], Certificate]:
     """Theorem 3 (4.54)-(4.57): controller and observer gains from one LMI on ζ = [x̃; e] with
     V = x̃' P⁻¹ x̃ + e' Q e, ε the Young multiplier of the B K e cross term, at every (ρ, ρ̄)

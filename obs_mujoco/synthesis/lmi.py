@@ -27,12 +27,11 @@ class Certificate:
 
 
 def solve(problem: cp.Problem, name: str,
-          solvers: tuple[str, ...] = SOLVERS) -> tuple[str, str]:
-    """Solve with each of ``solvers`` until one returns an optimal status.
-
-    Returns (solver, status); raises :class:`SynthesisInfeasible` with the last status."""
+          solvers: tuple[str, ...] | None = None) -> tuple[str, str]:
+    """Solve with each of ``solvers`` (default :data:`SOLVERS`) until one returns an optimal
+    status. Returns (solver, status); raises :class:`SynthesisInfeasible` with the last status."""
     status, used = "not solved", None
-    for solver in solvers:
+    for solver in solvers or SOLVERS:
         used = solver
         try:
             problem.solve(solver=solver)

@@ -113,7 +113,7 @@ class AM2:
 
     @property
     def G(self) -> np.ndarray:
-        """Columns G1, G2 of the two nonlinearities gamma_i(H_i x) = mu_i(theta_1) theta_2."""
+        """Columns G_1, G_2 of the two nonlinearities gamma_i(H_i x) = mu_i(theta_1) theta_2."""
         return np.array([[-self.k1, 1, self.k2, 0, self.k4, 0],
                          [0, 0, -self.k3, 1, self.k5, 0]], dtype=float).T
 
