@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import hashlib
 import os
-import tempfile
+import re
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from pathlib import Path
@@ -14,6 +14,7 @@ import numpy as np
 
 from ..errors import ModelError, SimulationDiverged
 from .base import Disturbance, Plant, PlantSpec, SignalGroup, check_period
+from .validation import MIN_TIMESTEP, check_compiled, check_text
 
 ASSETS = Path(__file__).resolve().parents[2] / "assets" / "mjcf"
 # ``qfrc`` for a joint's generalized force, ``xfrc`` for a body wrench in world axes.
@@ -62,15 +63,27 @@ def _as_slice(idx: np.ndarray) -> slice | np.ndarray:
     return idx
 
 
+def cache_dir() -> Path:
+    """The per-user cache of generated models (``$XDG_CACHE_HOME/obs_mujoco/mjcf``)."""
+    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    return base / "obs_mujoco" / "mjcf"
+
+
+def sha256(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
 def generated_mjcf(stem: str, text: str, committed: str | None = None) -> Path:
     """The file holding a generated MJCF ``text``: the committed asset ``committed`` (which the
-    tests keep equal to the generator's output) or a file in a cache folder named by the text's
-    hash, so that MuJoCo and Pinocchio read the same file."""
+    tests keep equal to the generator's output), or a file of the per-user cache named by the
+    text's SHA-256, verified on every call (a file whose content no longer has that hash, e.g.
+    edited by hand, is rewritten from the generator), so that MuJoCo and Pinocchio read the
+    generator's model."""
     if committed is not None:
         return ASSETS / committed
-    digest = hashlib.sha256(text.encode()).hexdigest()[:12]
-    path = Path(tempfile.gettempdir()) / "obs_mujoco_mjcf" / f"{stem}_{digest}.xml"
-    if not path.is_file():
+    digest = sha256(text.encode())
+    path = cache_dir() / f"{stem}_{digest[:16]}.xml"
+    if not (path.is_file() and sha256(path.read_bytes()) == digest):
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(f".{path.name}.{os.getpid()}.partial")
         tmp.write_text(text)
@@ -79,17 +92,34 @@ def generated_mjcf(stem: str, text: str, committed: str | None = None) -> Path:
 
 
 def load_model(source: str | Path, xml: str | None = None) -> mujoco.MjModel:
-    """Load an MJCF model from a file (or from ``xml`` text), naming the file on error."""
+    """Load and validate an MJCF model from a file (or from ``xml`` text), naming the file and
+    the element at fault (:mod:`obs_mujoco.plants.validation`)."""
     if xml is not None:
+        check_text(xml, f"MJCF generated for {source}")
         try:
-            return mujoco.MjModel.from_xml_string(xml)
+            m = mujoco.MjModel.from_xml_string(xml)
         except ValueError as exc:
             raise ModelError(f"malformed MJCF generated for {source}: {exc}") from None
+        check_compiled(m, f"MJCF generated for {source}")
+        return m
     path = mjcf_path(source)
+    check_text(path.read_text(), f"MJCF file {path}", path.parent)
     try:
-        return mujoco.MjModel.from_xml_path(str(path))
+        m = mujoco.MjModel.from_xml_path(str(path))
     except ValueError as exc:
         raise ModelError(f"malformed MJCF file {path}: {exc}") from None
+    check_compiled(m, f"MJCF file {path}")
+    return m
+
+
+def model_files(source: str | Path) -> dict[str, str]:
+    """The MJCF file of ``source`` and the files it includes, each with its SHA-256."""
+    path = mjcf_path(source)
+    out = {str(path): sha256(path.read_bytes())}
+    for inc in re.findall(r'<include\s+file="([^"]+)"', path.read_text()):
+        if (path.parent / inc).is_file():
+            out.update(model_files(path.parent / inc))
+    return out
 
 
 @dataclass(frozen=True)
@@ -157,11 +187,14 @@ class MujocoPlant(Plant):
                  perturbations: Sequence[Perturbation] = ()) -> None:
         self.source = str(source)
         self.model = load_model(source, xml)
+        self.model_files = {} if xml is not None else model_files(source)
         m = self.model
         if physics_dt is not None:
-            if not (np.isfinite(physics_dt) and physics_dt > 0):
-                raise ModelError(f"physics_dt must be > 0, got {physics_dt}")
+            if not (np.isfinite(physics_dt) and physics_dt >= MIN_TIMESTEP):
+                raise ModelError(f"physics_dt must be >= {MIN_TIMESTEP:g} s, got {physics_dt}")
             m.opt.timestep = physics_dt
+        # a bad state must stop the run where it happened, not be reset by MuJoCo
+        m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
         self.data = mujoco.MjData(m)
         # views into the data, made once (each attribute access builds a new array wrapper)
         self._qpos, self._qvel = self.data.qpos, self.data.qvel
