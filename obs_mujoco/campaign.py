@@ -2,8 +2,12 @@
 
 Each point of the campaign is a :class:`Scenario` (plain data, so it ships to any worker). The
 points run on a Dask ``LocalCluster`` by default or on the scheduler at ``scheduler``; each
-finished point is written at once as one Parquet part ``results/<key>.parquet``, so an interrupted
-campaign resumes where it stopped and loses nothing. ``load_results`` reads the whole table.
+finished point is written at once as one Parquet part ``results/<key>.parquet`` and read back
+(an unreadable part is recomputed on resume), so an interrupted campaign resumes where it
+stopped and loses nothing. A point that fails (an infeasible synthesis, an invalid rate) is a
+row with its status and message; every part has one schema (floats stay floats, NaN for a
+missing value), so ``pd.read_parquet(DIR / "results")`` reads the whole table. A campaign
+folder is bound to its specification (``campaign.json``): a different one is refused.
 """
 from __future__ import annotations
 
@@ -16,9 +20,12 @@ from typing import Any, Callable, Sequence
 
 import pandas as pd
 
+from .errors import ObsMujocoError, OutputError, ScenarioError
 from .metrics import run_metrics
-from .runner import run_scenario
+from .runner import package_versions, run_scenario
 from .scenario import Scenario
+
+SCHEDULER_TIMEOUT = 10.0   # s
 
 
 def points(name: str, controller: str | None, grid: dict[str, Sequence[Any]],
@@ -39,27 +46,93 @@ def point_key(sc: Scenario) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
+def _float(v: Any) -> float:
+    return float("nan") if v is None else float(v)
+
+
 def evaluate_point(sc: Scenario) -> dict[str, Any]:
-    """Simulate one point (divergence is a result, not an error) and flatten its metrics."""
-    run = run_scenario(sc, raise_on_divergence=False)
-    row: dict[str, Any] = {"key": point_key(sc), "scenario": sc.name,
-                           "controller": sc.controller, "diverged_at": run.diverged_at}
+    """Simulate one point (divergence is a result, not an error) and flatten its metrics; a
+    point that cannot run is a row with status ``error`` and the message."""
+    row: dict[str, Any] = {"key": point_key(sc), "scenario": sc.name, "controller": sc.controller,
+                           "status": "done", "message": "", "diverged_at": float("nan")}
     row.update({f"setting.{k}": v for k, v in sc.settings().items()})
+    try:
+        run = run_scenario(sc, raise_on_divergence=False)
+    except ObsMujocoError as exc:
+        return row | {"status": "error", "message": str(exc)}
+    if run.diverged_at is not None:
+        row.update(status="diverged", message=run.meta.get("divergence", ""),
+                   diverged_at=_float(run.diverged_at))
     for group, values in run_metrics(run).items():
         for metric, v in values.items():
-            row[f"{group}.{metric}"] = v
+            row[f"{group}.{metric}"] = _float(v)
     return row
 
 
 def _write_part(results: Path, row: dict[str, Any]) -> None:
+    """Write one row as a Parquet part and read it back before it counts as done."""
     tmp = results / f".{row['key']}.partial"
     pd.DataFrame([row]).to_parquet(tmp, index=False)
+    back = pd.read_parquet(tmp)
+    if len(back) != 1 or back["key"].iloc[0] != row["key"]:
+        raise OutputError(f"{tmp}: the part read back is not the row written")
     os.replace(tmp, results / f"{row['key']}.parquet")
 
 
+def _readable(path: Path) -> bool:
+    try:
+        return len(pd.read_parquet(path)) == 1
+    except Exception:  # noqa: BLE001 - any damage means: recompute
+        return False
+
+
 def done_keys(out_dir: str | Path) -> set[str]:
+    """Points whose part reads back; damaged or empty parts are removed (recomputed)."""
     results = Path(out_dir) / "results"
-    return {p.stem for p in results.glob("*.parquet")} if results.is_dir() else set()
+    out = set()
+    for p in sorted(results.glob("*.parquet")) if results.is_dir() else ():
+        if _readable(p):
+            out.add(p.stem)
+        else:
+            p.unlink()
+    return out
+
+
+def bind(out_dir: Path, spec: dict[str, Any]) -> None:
+    """Bind the folder to the campaign's specification, or refuse a different one."""
+    path = out_dir / "campaign.json"
+    if path.is_file():
+        old = json.loads(path.read_text())
+        diff = [k for k in sorted(set(old) | set(spec)) if old.get(k) != spec.get(k)]
+        if diff:
+            shown = "; ".join(f"{k}: {old.get(k)!r} here, {spec.get(k)!r} asked" for k in diff)
+            raise ScenarioError(f"{out_dir} holds another campaign ({shown}); choose another "
+                                f"--out")
+        return
+    out_dir.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(spec, indent=2, default=str))
+
+
+def specification(todo: list[Scenario]) -> dict[str, Any]:
+    """What a campaign folder is bound to: its points and the package versions."""
+    return {"points": sorted(point_key(sc) for sc in todo),
+            "scenarios": sorted({sc.name for sc in todo}),
+            "controllers": sorted({str(sc.controller) for sc in todo}),
+            "versions": dict(package_versions())}
+
+
+def unify(results: Path) -> None:
+    """Give every part the union of the parts' columns (a failed point has no metrics: they
+    become NaN), so that the folder reads as one table."""
+    parts = {p: pd.read_parquet(p) for p in sorted(results.glob("*.parquet"))}
+    columns = list(dict.fromkeys(c for df in parts.values() for c in df.columns))
+    for p, df in parts.items():
+        missing = [c for c in columns if c not in df.columns]
+        if missing:
+            df = df.assign(**{c: float("nan") for c in missing})[columns]
+            tmp = p.with_name(f".{p.name}.partial")
+            df.to_parquet(tmp, index=False)
+            os.replace(tmp, p)
 
 
 def load_results(out_dir: str | Path) -> pd.DataFrame:
@@ -67,7 +140,7 @@ def load_results(out_dir: str | Path) -> pd.DataFrame:
     parts = sorted(results.glob("*.parquet")) if results.is_dir() else []
     if not parts:
         return pd.DataFrame()
-    return pd.concat([pd.read_parquet(p) for p in parts], ignore_index=True)
+    return pd.read_parquet(results)
 
 
 def run_campaign(todo: list[Scenario], out_dir: str | Path, scheduler: str | None = None,
@@ -76,15 +149,24 @@ def run_campaign(todo: list[Scenario], out_dir: str | Path, scheduler: str | Non
     """Run the points not yet in ``out_dir/results`` and return the whole table."""
     from distributed import Client, LocalCluster, as_completed
 
-    results = Path(out_dir) / "results"
+    if not todo:
+        raise ScenarioError("a campaign needs at least one point (--seeds must be >= 1)")
+    out = Path(out_dir)
+    bind(out, specification(todo))
+    results = out / "results"
     results.mkdir(parents=True, exist_ok=True)
-    finished = done_keys(out_dir)
+    finished = done_keys(out)
     pending = [sc for sc in todo if point_key(sc) not in finished]
     if pending:
         cluster = None if scheduler else LocalCluster(n_workers=workers, threads_per_worker=1,
                                                       processes=True, dashboard_address=None)
         try:
-            with Client(scheduler or cluster) as client:
+            try:
+                client = Client(scheduler or cluster, timeout=SCHEDULER_TIMEOUT)
+            except (OSError, TimeoutError) as exc:
+                raise ScenarioError(f"no Dask scheduler answers at {scheduler} within "
+                                    f"{SCHEDULER_TIMEOUT:g} s ({exc})") from None
+            with client:
                 futures = [client.submit(evaluate_point, sc, pure=False) for sc in pending]
                 for i, fut in enumerate(as_completed(futures), 1):
                     _write_part(results, fut.result())
@@ -93,4 +175,5 @@ def run_campaign(todo: list[Scenario], out_dir: str | Path, scheduler: str | Non
         finally:
             if cluster is not None:
                 cluster.close()
+    unify(results)
     return load_results(out_dir)

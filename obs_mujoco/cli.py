@@ -1,13 +1,17 @@
 """The ``obs-mujoco`` command line (typer + rich).
 
-Exit codes: 0 success, 1 a run diverged (its partial run is saved), 2 bad input (unknown
-scenario, controller, setting or value; the valid names are listed).
+Exit codes: 0 success; 1 a run diverged (its partial run is saved); 2 bad input (unknown
+scenario, controller, setting or value, an invalid model, an infeasible synthesis; the valid
+names are listed); 3 an I/O failure (the path is named; nothing half-written is left); 4 an
+internal error (a bug: the traceback is printed with ``--debug``). Errors are one line.
 """
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 from typing import Optional
 
+import click
 import typer
 from rich.console import Console
 from rich.markup import escape
@@ -16,7 +20,7 @@ from rich.table import Table
 from typer.core import TyperGroup
 
 from .claims import chapters, evaluate, write_report
-from .errors import ObsMujocoError, ScenarioError
+from .errors import ObsMujocoError, OutputError, ScenarioError
 from .figures import plot_overlay
 from .metrics import run_metrics
 from .outputs import run_to_dir
@@ -41,9 +45,16 @@ app = typer.Typer(cls=_Group, add_completion=False, no_args_is_help=True,
                   help="Observer-based controllers of the book on ODE and MuJoCo plants.")
 
 
-def _fail(exc: ObsMujocoError, code: int = 2) -> None:
+def exit_code(exc: BaseException) -> int:
+    """The documented exit code of an error."""
+    if isinstance(exc, (OutputError, OSError)):
+        return 3
+    return 2 if isinstance(exc, ObsMujocoError) else 4
+
+
+def _fail(exc: ObsMujocoError) -> None:
     console.print(f"[red]error:[/red] {escape(str(exc))}", soft_wrap=True)
-    raise typer.Exit(code)
+    raise typer.Exit(exit_code(exc))
 
 
 def _parse_sets(sets: list[str]) -> dict[str, str]:
@@ -204,8 +215,9 @@ def reproduce(chapter: str = typer.Argument(..., help="chapter (e.g. ch07) or al
 def campaign(scenario: str = typer.Argument(..., help="scenario name"),
              controller: Optional[str] = typer.Option(None, help="controller name"),
              grid: list[str] = typer.Option([], "--grid", help="key=v1,v2,... (repeatable)"),
-             seeds: int = typer.Option(1, help="number of seeds per grid point (0..N-1)"),
+             seeds: int = typer.Option(1, help="number of seeds per grid point (0..N-1), >= 1"),
              set_: list[str] = typer.Option([], "--set", help="key=value fixed setting"),
+             duration: Optional[float] = typer.Option(None, help="horizon in s of every point"),
              out: Optional[Path] = typer.Option(None, help="campaign directory"),
              scheduler: Optional[str] = typer.Option(None, help="Dask scheduler address "
                                                      "(default: a local cluster)"),
@@ -213,13 +225,18 @@ def campaign(scenario: str = typer.Argument(..., help="scenario name"),
     """A sweep / Monte Carlo on Dask; results go to DIR/results/*.parquet and resume."""
     from .campaign import points, run_campaign
     try:
+        if seeds < 1:
+            raise ScenarioError(f"--seeds must be >= 1, got {seeds}")
         axes = {}
         for item in grid:
             key, eq, values = item.partition("=")
             if not eq or not values:
                 raise ScenarioError(f"--grid expects key=v1,v2,..., got '{item}'")
             axes[key.strip()] = [v.strip() for v in values.split(",")]
-        todo = points(scenario, controller, axes, range(seeds), _parse_sets(set_))
+        fixed = _parse_sets(set_)
+        if duration is not None:
+            fixed["duration"] = str(duration)
+        todo = points(scenario, controller, axes, range(seeds), fixed)
         out_dir = out or Path("runs") / f"campaign-{scenario}"
         with _progress() as prog:
             task = prog.add_task(f"campaign {scenario}", total=len(todo))
@@ -228,7 +245,9 @@ def campaign(scenario: str = typer.Argument(..., help="scenario name"),
     except ObsMujocoError as exc:
         _fail(exc)
     table.to_csv(out_dir / "results.csv", index=False)
-    console.print(f"{len(table)} points in {out_dir}/results (summary: results.csv)")
+    failed = int((table["status"] != "done").sum()) if "status" in table else 0
+    console.print(f"{len(table)} points in {out_dir}/results ({failed} not done; summary: "
+                  f"results.csv)")
 
 
 @app.command()
@@ -252,7 +271,29 @@ def bench(out: Path = typer.Option(Path("bench.json"), help="where to write the 
 
 
 def main() -> None:
-    app()
+    """Run the command line; ``--debug`` (anywhere) shows the traceback of an unexpected error."""
+    debug = "--debug" in sys.argv
+    if debug:
+        sys.argv.remove("--debug")
+    try:
+        code = app(standalone_mode=False)
+    except click.ClickException as exc:     # usage errors: bad option, missing argument
+        exc.show()
+        code = 2
+    except (click.exceptions.Abort, KeyboardInterrupt):
+        console.print("interrupted; no run folder was changed")
+        code = 130
+    except Exception as exc:  # noqa: BLE001 - the one place that turns errors into exit codes
+        if debug:
+            raise
+        what = exc.filename if isinstance(exc, OSError) and exc.filename else ""
+        kind = "I/O error" if isinstance(exc, OSError) else "internal error"
+        console.print(f"[red]{kind}:[/red] {escape(str(what) + ': ' if what else '')}"
+                      f"{escape(str(exc) or type(exc).__name__)}"
+                      f"{'' if isinstance(exc, OSError) else ' (run with --debug for the traceback)'}",
+                      soft_wrap=True)
+        code = exit_code(exc)
+    sys.exit(code if isinstance(code, int) else 0)
 
 
 if __name__ == "__main__":

@@ -24,6 +24,10 @@ class ScenarioError(ObsMujocoError):
         self.valid = list(valid or [])
 
 
+class OutputError(ObsMujocoError):
+    """A run, report or campaign cannot be written (or read back): names the path."""
+
+
 class SynthesisInfeasible(ObsMujocoError):
     """A synthesis (LMI, Riccati) has no solution; carries the solver status."""
 

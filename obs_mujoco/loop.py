@@ -18,6 +18,7 @@ carrying that partial run.
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
 
@@ -30,6 +31,24 @@ from .run import Run
 from .wiring import Wire, wire_controller, wire_observer
 
 Progress = Callable[[float], None]
+#: the largest run the loop allocates (bytes of the per-sample arrays); override with the
+#: environment variable OBS_MUJOCO_MAX_RUN_BYTES
+MAX_RUN_BYTES = 4 * 2 ** 30
+
+
+def preflight(rig: Rig, r0: np.ndarray) -> int:
+    """The number of samples of the run, refused with a clear estimate when their arrays would
+    exceed :data:`MAX_RUN_BYTES`."""
+    spec = rig.plant.spec
+    n = int(round(rig.horizon / rig.Ts)) + 1
+    columns = len(spec.state) + len(spec.y) + 2 * len(spec.u) + len(spec.w) + r0.size
+    estimate = 3.0 * 8 * n * max(columns, 1)   # the groups, the controller's signals, copies
+    limit = float(os.environ.get("OBS_MUJOCO_MAX_RUN_BYTES", MAX_RUN_BYTES))
+    if estimate > limit:
+        raise ScenarioError(f"horizon {rig.horizon:g} s at a control period of {rig.Ts:g} s is "
+                            f"{n:.3g} samples, about {estimate / 2 ** 30:.3g} GiB of arrays; the "
+                            f"limit is {limit / 2 ** 30:.3g} GiB: shorten --duration")
+    return n
 
 
 class _Columns:
@@ -81,14 +100,14 @@ def simulate(rig: Rig, controller: Controller, *, seed: int | np.random.SeedSequ
     spec = rig.plant.spec
     wire, order = wire_controller(controller, spec)
     mwires = [wire_observer(m, spec) for m in monitors]
+    r0 = np.asarray(rig.reference(0.0), dtype=float)
+    n = preflight(rig, r0)
     root = seed_random_elements(rig, seed, (controller, *monitors))
-    n = int(round(rig.horizon / rig.Ts)) + 1
     t = np.arange(n) * rig.Ts
     w0 = np.asarray(rig.disturbance(0.0))
     if w0.shape != (len(spec.w),):
         raise ScenarioError(f"disturbance gives shape {w0.shape}, the plant's w channels "
                             f"({', '.join(spec.w.names) or 'none'}) need ({len(spec.w)},)")
-    r0 = np.asarray(rig.reference(0.0), dtype=float)
     rec = _Record(*(np.zeros((n, len(g))) for g in (spec.state, spec.y, spec.u, spec.w)),
                   R=np.zeros((n,) + r0.shape),
                   applied=np.zeros((n, len(spec.u))) if rig.actuators.active else None)

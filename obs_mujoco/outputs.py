@@ -1,27 +1,100 @@
-"""One run written to its directory: run.npz, run.json (with metrics), run.rrd and a PNG."""
+"""One run written to its directory: run.npz, run.json (with metrics), run.rrd and a PNG.
+
+A run folder holds one whole run or none. Everything is written into a fresh sibling folder
+unique to the process (``.<name>.partial-<pid>-<token>``), the recording is read back and its
+sample counts checked, and the folder is then swapped in by renames: a reader sees the old run or
+the new run, never a mix. A second writer of the same folder fails at once (an exclusive lock on
+``.<name>.lock`` beside it); folders left by a killed writer are removed by the next one.
+"""
 from __future__ import annotations
 
+import fcntl
+import os
+import shutil
+import uuid
+from contextlib import contextmanager
 from pathlib import Path
+from typing import Iterator
 
+from .errors import OutputError
 from .figures import plot_run
 from .loop import Progress
-from .recording import write_rrd
+from .recording import rrd_contents, write_rrd
 from .run import Run
 from .runner import run_scenario
 from .scenario import Scenario
+
+
+def check_output(out: Path) -> None:
+    """The folder can be written: not a file, its parent a writable folder (created if
+    missing)."""
+    if out.exists() and not out.is_dir():
+        raise OutputError(f"--out {out} is a file, not a folder")
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"cannot create {out.parent}: {exc.strerror}") from None
+    if not os.access(out.parent, os.W_OK | os.X_OK):
+        raise OutputError(f"cannot write into {out.parent} (permission denied)")
+
+
+@contextmanager
+def exclusive(out: Path) -> Iterator[None]:
+    """Hold the lock of ``out``; fail at once if another process holds it."""
+    lock = out.parent / f".{out.name}.lock"
+    with open(lock, "a") as fh:
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise OutputError(f"another run is writing {out} now; wait for it or choose "
+                              f"another --out") from None
+        for stale in out.parent.glob(f".{out.name}.partial-*"):
+            shutil.rmtree(stale, ignore_errors=True)
+        for stale in out.parent.glob(f".{out.name}.old-*"):
+            shutil.rmtree(stale, ignore_errors=True)
+        yield
+
+
+def verify_recording(path: Path, run: Run) -> None:
+    """Read the .rrd back: every series must hold one row per sample."""
+    rows = rrd_contents(path)
+    bad = {e: n for e, n in rows.items() if e.startswith("plots/") and n != len(run.t)}
+    if not rows or bad:
+        raise OutputError(f"{path}: the recording read back is incomplete "
+                          f"({len(rows)} entities, rows {dict(list(bad.items())[:3])})")
+
+
+def swap_in(tmp: Path, out: Path) -> None:
+    """Replace ``out`` by ``tmp`` with two renames (the old folder is removed afterwards)."""
+    old = out.parent / f".{out.name}.old-{os.getpid()}-{uuid.uuid4().hex[:8]}"
+    if out.exists():
+        os.rename(out, old)
+    os.rename(tmp, out)
+    shutil.rmtree(old, ignore_errors=True)
 
 
 def run_to_dir(scenario: Scenario, out_dir: str | Path, record: bool = True,
                progress: Progress | None = None) -> Run:
     """Simulate and write everything, also (and especially) when the run diverges: the arrays
     up to the divergence are saved and ``run.json`` names its time and state."""
-    out = Path(out_dir)
+    out = Path(out_dir).absolute()
+    check_output(out)
     setup = scenario.build()
-    run = run_scenario(scenario, setup=setup, raise_on_divergence=False, progress=progress)
-    run.save(out)
-    if record:
-        v = setup.view
-        write_rrd(run, out / "run.rrd", setup.rig.plant, v.ghost, name=scenario.name,
-                  paths=v.paths, scene=v.scene)
-    plot_run(run, out / "run.png")
+    with exclusive(out):
+        run = run_scenario(scenario, setup=setup, raise_on_divergence=False, progress=progress)
+        tmp = out.parent / f".{out.name}.partial-{os.getpid()}-{uuid.uuid4().hex[:8]}"
+        try:
+            tmp.mkdir()
+            run.save(tmp)
+            if record:
+                v = setup.view
+                write_rrd(run, tmp / "run.rrd", setup.rig.plant, v.ghost, name=scenario.name,
+                          paths=v.paths, scene=v.scene)
+                verify_recording(tmp / "run.rrd", run)
+            plot_run(run, tmp / "run.png")
+            swap_in(tmp, out)
+        except OSError as exc:
+            raise OutputError(f"writing {out}: {exc.strerror or exc}") from None
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
     return run

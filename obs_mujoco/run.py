@@ -3,13 +3,14 @@ from __future__ import annotations
 
 import json
 import os
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .errors import ObsMujocoError
+from .errors import ObsMujocoError, OutputError
 
 GROUPS = ("state", "y", "u", "r", "w", "signals")
 
@@ -70,15 +71,21 @@ class Run:
         for f in ("run.npz", "run.json"):
             if not (out / f).is_file():
                 raise ObsMujocoError(f"no {f} in {out}")
-        header = json.loads((out / "run.json").read_text())
+        try:
+            header = json.loads((out / "run.json").read_text())
+        except (OSError, ValueError) as exc:
+            raise OutputError(f"{out / 'run.json'}: unreadable run header ({exc})") from None
         units = header.pop("units", {})
         arrays: dict[str, dict[str, np.ndarray]] = {g: {} for g in GROUPS}
-        with np.load(out / "run.npz") as npz:
-            t = npz["t"]
-            for key in npz.files:
-                if key != "t":
-                    g, _, n = key.partition("/")
-                    arrays.setdefault(g, {})[n] = npz[key]
+        try:
+            with np.load(out / "run.npz") as npz:
+                t = npz["t"]
+                for key in npz.files:
+                    if key != "t":
+                        g, _, n = key.partition("/")
+                        arrays.setdefault(g, {})[n] = npz[key]
+        except (OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError) as exc:
+            raise OutputError(f"{out / 'run.npz'}: damaged run file ({exc})") from None
         return cls(t, arrays, units, header)
 
 

@@ -26,6 +26,15 @@ def package_versions() -> dict[str, str]:
     return out
 
 
+def model_files(setup: Setup) -> dict[str, str]:
+    """Every model file the run read (the plant's MJCF, the nominal models' of the controller
+    context) with its SHA-256."""
+    out = dict(getattr(setup.rig.plant, "model_files", {}))
+    for value in vars(setup.context).values() if hasattr(setup.context, "__dict__") else ():
+        out.update(getattr(value, "model_files", {}))
+    return out
+
+
 def run_scenario(scenario: Scenario, *, setup: Setup | None = None,
                  raise_on_divergence: bool = True, progress: Progress | None = None) -> Run:
     """Simulate ``scenario`` (or its ``setup``, already built: the caller keeps the plant, e.g.
@@ -43,6 +52,7 @@ def run_scenario(scenario: Scenario, *, setup: Setup | None = None,
                     tracking=setup.view.tracking, panels=list(setup.view.panels),
                     time_unit=setup.view.time_unit,
                     versions=dict(package_versions()))
+    run.meta["models"] = model_files(setup)
     if setup.controller.synthesis is not None:
         run.meta["synthesis"] = setup.controller.synthesis
     if setup.view.derived is not None and len(run.t):

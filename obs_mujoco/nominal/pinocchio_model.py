@@ -13,7 +13,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import ModelError
-from ..plants.mujoco_plant import load_model, mjcf_path
+from ..plants.mujoco_plant import load_model, mjcf_path, model_files
 
 
 @dataclass(frozen=True)
@@ -48,6 +48,7 @@ class NominalModel:
     """
 
     def __init__(self, model: pin.Model, source: str) -> None:
+        self.model_files: dict[str, str] = {}
         self.model = model
         self.data = model.createData()
         self.source = source
@@ -65,9 +66,13 @@ class NominalModel:
         except Exception as exc:  # the C++ parser raises plain RuntimeError
             raise ModelError(f"Pinocchio could not parse MJCF file {path}: {exc}") from None
         model.gravity.linear = np.array(mj.opt.gravity, dtype=float)
+        from .cross_check import consistency   # the check needs the class; imported here
+        consistency(mj, cls(model, str(path)))
         if mismatch is not None and not mismatch.is_identity:
             _apply_mismatch(model, mj, mismatch, path)
-        return cls(model, str(path))
+        nominal = cls(model, str(path))
+        nominal.model_files = model_files(path)
+        return nominal
 
     @property
     def nv(self) -> int:

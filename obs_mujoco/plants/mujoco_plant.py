@@ -20,6 +20,14 @@ ASSETS = Path(__file__).resolve().parents[2] / "assets" / "mjcf"
 # ``qfrc`` for a joint's generalized force, ``xfrc`` for a body wrench in world axes.
 _XFRC = {"fx": 0, "fy": 1, "fz": 2, "tx": 3, "ty": 4, "tz": 5}
 _WARNINGS = ("mjWARN_BADQACC", "mjWARN_BADQVEL", "mjWARN_BADQPOS", "mjWARN_BADCTRL")
+#: MuJoCo's last warning messages: its default handler writes MUJOCO_LOG.TXT into the working
+#: folder; the plants route them here and into the divergence report instead
+WARNING_LOG: list[str] = []
+
+
+def _on_warning(message: str) -> None:
+    WARNING_LOG.append(message)
+    del WARNING_LOG[:-20]
 
 
 class Perturbation(ABC):
@@ -195,6 +203,7 @@ class MujocoPlant(Plant):
             m.opt.timestep = physics_dt
         # a bad state must stop the run where it happened, not be reset by MuJoCo
         m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
+        mujoco.set_mju_user_warning(_on_warning)
         self.data = mujoco.MjData(m)
         # views into the data, made once (each attribute access builds a new array wrapper)
         self._qpos, self._qvel = self.data.qpos, self.data.qvel
@@ -405,8 +414,9 @@ class MujocoPlant(Plant):
         numbers = self.data.warning.number
         for k, w in enumerate(self._warn_ids):
             if numbers[w] != self._warn_counts[k]:
+                said = f": {WARNING_LOG[-1].strip()}" if WARNING_LOG else ""
                 raise SimulationDiverged(self.data.time, self.state, list(self.spec.state.names),
-                                         f"MuJoCo warning {_WARNINGS[k]} in {self.source}")
+                                         f"MuJoCo warning {_WARNINGS[k]} in {self.source}{said}")
 
     def measure(self) -> np.ndarray:
         return self._sensordata[self._y_slice].copy()

@@ -10,6 +10,7 @@ from scipy.integrate import solve_ivp
 from ..errors import ModelError, SimulationDiverged
 from .base import Disturbance, Plant, PlantSpec, check_period
 from .rk4 import rk4_stepper
+from .validation import MIN_TIMESTEP
 
 Rhs = Callable[[float, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 Output = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
@@ -52,8 +53,8 @@ class OdePlant(Plant):
         if x0.shape != (len(spec.state),):
             raise ModelError(f"x0 has shape {x0.shape}, state {spec.state.names} needs "
                              f"({len(spec.state)},)")
-        if not step > 0:
-            raise ModelError(f"integration step must be > 0, got {step}")
+        if not step >= MIN_TIMESTEP:
+            raise ModelError(f"integration step must be >= {MIN_TIMESTEP:g} s, got {step}")
         if method != "rk4" and method not in STIFF:
             raise ModelError(f"ODE method '{method}' is not one of rk4, {', '.join(STIFF)}")
         self.method, self.rtol, self.atol = method, rtol, atol
