@@ -24,7 +24,9 @@ def save_figure(fig: plt.Figure, path: str | Path) -> Path:
     return path
 
 
-def _label(run: Run, group: str, name: str) -> str:
+def axis_label(run: Run, path: str) -> str:
+    """``name [unit]`` of a run array ``group/name`` (the name alone when it has no unit)."""
+    group, _, name = path.partition("/")
     unit = run.units.get(group, {}).get(name)
     return f"{name} [{unit}]" if unit else name
 
@@ -41,7 +43,7 @@ def plot_run(run: Run, path: str | Path, title: str = "") -> Path:
         a = next(ax)
         a.plot(run.t, run[measured], label=measured)
         a.plot(run.t, run[ref], "--", label=ref)
-        a.set_ylabel(_label(run, *measured.split("/", 1)), fontsize=8)
+        a.set_ylabel(axis_label(run, measured), fontsize=8)
         a.legend(fontsize=7, loc="upper right")
     a = next(ax)
     for name, u in run.arrays["u"].items():
@@ -51,7 +53,7 @@ def plot_run(run: Run, path: str | Path, title: str = "") -> Path:
     for name in signals:
         a = next(ax)
         a.plot(run.t, np.asarray(run.arrays["signals"][name]).reshape(len(run.t), -1), lw=0.8)
-        a.set_ylabel(_label(run, "signals", name), fontsize=8)
+        a.set_ylabel(axis_label(run, f"signals/{name}"), fontsize=8)
     axes[-1, 0].set_xlabel(f"t [{run.meta.get('time_unit', 's')}]")
     if run.diverged_at is not None:
         for a in axes[:, 0]:

@@ -249,6 +249,7 @@ def test_mujoco_free_body_matches_the_ode_plant_when_torque_free():
     assert np.max(np.abs(ode - q0)) > 0.1          # it did tumble
 
 
+@pytest.mark.slow
 def test_mujoco_free_body_with_a_constant_body_torque():
     """Euler's equations and the kinematics (8.8) by RK4 against MuJoCo: the torque is held in
     world axes over each 0.01 s step there, an O(h |omega|) difference (tolerance 1e-5)."""

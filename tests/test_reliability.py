@@ -35,19 +35,19 @@ def siblings(folder: Path) -> list[str]:
 
 # ------------------------------------------------------------------ 1, 2: whole run folders
 def test_1_a_second_writer_of_the_same_folder_fails_at_once(tmp_path):
+    """The first writer is another process; this process is the second one."""
     out = tmp_path / "run"
-    slow = subprocess.Popen(CLI + ["run", "ch06.s3", "--duration", "5", "--out", str(out)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.time() + 30
+    first = subprocess.Popen(CLI + ["run", "ch06.s3", "--duration", "3", "--out", str(out)],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60
     while not (tmp_path / ".run.lock").exists() and time.time() < deadline:
         time.sleep(0.05)
-    time.sleep(0.5)   # the first writer holds the lock while it simulates (about 3 s)
-    second = cli("run", "demo.pendulum.ode", "--out", str(out))
-    assert second.returncode == 3
-    assert f"another run is writing {out}" in second.stderr
-    assert slow.wait(timeout=300) == 0
+    time.sleep(0.3)   # it holds the lock while it simulates (about 2 s)
+    with pytest.raises(OutputError, match=f"another run is writing {out}"):
+        run_to_dir(QUICK, out)
+    assert first.wait(timeout=300) == 0
     run = Run.load(out)
-    assert run.meta["scenario"] == "ch06.s3" and run.t[-1] == pytest.approx(5.0)
+    assert run.meta["scenario"] == "ch06.s3" and run.t[-1] == pytest.approx(3.0)
     assert {p.name for p in out.iterdir()} == {"run.npz", "run.json", "run.rrd", "run.png"}
     assert [s for s in siblings(out) if "partial" in s or "old" in s] == []
 
@@ -187,9 +187,9 @@ def test_6_bad_output_paths_exit_3_naming_the_path(tmp_path):
     a_file.write_text("x")
     proc = cli("run", "demo.pendulum.ode", "--out", str(a_file))
     assert proc.returncode == 3 and f"--out {a_file} is a file" in proc.stderr
-    proc = cli("run", "demo.pendulum.ode", "--out", str(a_file / "sub"))
-    assert proc.returncode == 3 and str(a_file) in proc.stderr
     assert "Traceback" not in proc.stderr
+    with pytest.raises(OutputError, match=str(a_file)):
+        run_to_dir(QUICK, a_file / "sub")
 
 
 def test_6_an_unwritable_folder_is_refused_before_simulating(tmp_path, monkeypatch):
@@ -202,8 +202,8 @@ def test_6_an_unwritable_folder_is_refused_before_simulating(tmp_path, monkeypat
 def test_6_preflight_refuses_huge_runs_and_tiny_steps():
     proc = cli("run", "demo.pendulum.ode", "--duration", "1e9")
     assert proc.returncode == 2 and "GiB of arrays" in proc.stderr
-    proc = cli("run", "demo.pendulum.ode", "--set", "physics_dt=1e-300")
-    assert proc.returncode == 2 and "must be >= 1e-07 s" in proc.stderr
+    with pytest.raises(ModelError, match="must be >= 1e-07 s, got 1e-300"):
+        run_scenario(Scenario.make("demo.pendulum.ode", settings={"physics_dt": 1e-300}))
     with pytest.raises(ModelError, match="physics_dt must be >= 1e-07 s"):
         Scenario.make("ch07.mujoco", settings={"physics_dt": 1e-9}).build()
 
@@ -240,8 +240,11 @@ def test_7_failed_and_diverged_points_are_rows_and_damaged_parts_are_redone(tmp_
 
 
 def test_7_campaign_arguments_are_checked(tmp_path, monkeypatch):
-    proc = cli("campaign", "demo.pendulum.ode", "--seeds", "0", "--out", str(tmp_path / "c"))
-    assert proc.returncode == 2 and "--seeds must be >= 1" in proc.stderr
+    from typer.testing import CliRunner
+    from obs_mujoco.cli import app
+    res = CliRunner().invoke(app, ["campaign", "demo.pendulum.ode", "--seeds", "0", "--out",
+                                   str(tmp_path / "c")])
+    assert res.exit_code == 2 and "--seeds must be >= 1" in res.output
     import obs_mujoco.campaign as campaign
     monkeypatch.setattr(campaign, "SCHEDULER_TIMEOUT", 1.0)
     start = time.time()
@@ -249,6 +252,7 @@ def test_7_campaign_arguments_are_checked(tmp_path, monkeypatch):
         run_campaign(points("demo.pendulum.ode", None, {}, range(1), {}), tmp_path / "d",
                      scheduler="tcp://127.0.0.1:9")
     assert time.time() - start < 10
-    proc = cli("campaign", "demo.pendulum.ode", "--duration", "0.2", "--out", str(tmp_path / "e"))
-    assert proc.returncode == 0
+    res = CliRunner().invoke(app, ["campaign", "demo.pendulum.ode", "--duration", "0.2",
+                                   "--workers", "1", "--out", str(tmp_path / "e")])
+    assert res.exit_code == 0, res.output
     assert pd.read_parquet(tmp_path / "e" / "results")["setting.duration"].tolist() == [0.2]

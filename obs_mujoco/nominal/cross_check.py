@@ -123,6 +123,6 @@ def consistency(mj: mujoco.MjModel, nominal: NominalModel, states: int = 3,
         worst = max(worst, float(np.max(np.abs(T.T @ nominal.M(q) @ T - M))))
     if worst > tol * max(1.0, float(np.abs(M).max())):
         raise ModelError(f"{nominal.source}: Pinocchio's mass matrix differs from MuJoCo's by "
-                         f"{worst:.3g} (joint conventions or a model the parsers read "
+                         f"{worst:.3g} (joint frames or a model the parsers read "
                          f"differently)")
     return worst

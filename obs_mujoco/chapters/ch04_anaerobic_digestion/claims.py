@@ -11,7 +11,7 @@ from matplotlib.figure import Figure
 
 from ...claims import Claim, Outcome, declare, describe
 from ...errors import SynthesisInfeasible
-from ...figures import save_figure
+from ...figures import axis_label, save_figure
 from ...run import Run
 from ...scenario import Scenario
 from ...synthesis import dmvt
@@ -153,8 +153,7 @@ def _states_figure(runs: dict[str, Run], path: Path) -> Path:
         if p.startswith("state/"):
             a.axhline(run[f"r/{p[6:]}d"][0], color="k", ls="--", lw=0.7, label="reference")
         a.axhspan(lo, hi, color="0.9", zorder=0, label="book axis range")
-        g, n = p.split("/")
-        a.set_ylabel(f"{n} [{run.units[g][n]}]", fontsize=8)
+        a.set_ylabel(axis_label(run, p), fontsize=8)
         a.legend(fontsize=6)
     for a in axes[-2:]:
         a.set_xlabel("t [day]")
@@ -201,8 +200,7 @@ def _effort_figure(runs: dict[str, Run], path: Path) -> Path:
     for a, p in zip(axes, ("u/u1", "u/u2", "state/x1", "state/x3")):
         for key, label in (("S2", "parallel"), ("S3", "simultaneous")):
             a.plot(_days(runs[key]), runs[key][p], lw=0.9, label=label)
-        g, n = p.split("/")
-        a.set_ylabel(f"{n} [{runs['S2'].units[g][n]}]", fontsize=8)
+        a.set_ylabel(axis_label(runs["S2"], p), fontsize=8)
         a.set_xlim(0, 15)
         a.legend(fontsize=7)
     for a in axes[-2:]:
