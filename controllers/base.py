@@ -93,7 +93,8 @@ class ObserverBased(Controller):
     law's and the observer's measurements (``law_reads`` first)."""
 
     def __init__(self, observer: Observer, law: Law, law_reads: tuple[str, ...],
-                 commands: tuple[str, ...], law_units: dict[str, str] | None = None) -> None:
+                 commands: tuple[str, ...], law_units: dict[str, str] | None = None,
+                 law_signals: Callable[[], Signals] | None = None) -> None:
         if set(observer.reads_u) - set(commands):
             raise ValueError(f"observer '{observer.name}' reads inputs "
                              f"{sorted(set(observer.reads_u) - set(commands))} the law does "
@@ -106,7 +107,7 @@ class ObserverBased(Controller):
         self._obs_u = np.array([self.commands.index(n) for n in observer.reads_u], dtype=int)
         self.signal_units = {f"{observer.name}.{k}": v for k, v in
                              observer.signal_units.items()} | dict(law_units or {})
-        self._law_signals: Signals = {}
+        self._law_signals = law_signals
 
     def reset(self, t0: float, y0: np.ndarray, r0: np.ndarray) -> None:
         self.observer.reset(t0, y0[self._obs_y])
@@ -117,7 +118,8 @@ class ObserverBased(Controller):
         return u
 
     def signals(self) -> Signals:
-        return {f"{self.observer.name}.{k}": v for k, v in self.observer.signals().items()}
+        out = {f"{self.observer.name}.{k}": v for k, v in self.observer.signals().items()}
+        return out | (self._law_signals() if self._law_signals is not None else {})
 
 
 class JointErrorTracking(Controller):

@@ -1,0 +1,1 @@
+"""Chapter package ch02_wind_turbine (see README.md beside this file)."""
