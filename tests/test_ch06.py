@@ -137,6 +137,7 @@ def test_4_to_10_mujoco_matches_the_ode():
     assert tracking_time(mj, 1) == pytest.approx(tracking_time(ode, 1), rel=0.02)
 
 
+@pytest.mark.slow
 def test_11_heavier_payload():
     light, heavy = run("ch06.s1"), run("ch06.s2")
     check_4_to_9(heavy, P2H, scale=2.0, link2_time=0.9)
@@ -151,6 +152,7 @@ def test_12_one_spring_per_link():
     check_9(r)
 
 
+@pytest.mark.slow
 def test_13_fast_control_matters():
     on, off = run("ch06.s3", duration=6.0), run("ch06.a-fast-off")
     a, b = figures_of_merit(on), figures_of_merit(off)

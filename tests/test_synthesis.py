@@ -29,3 +29,22 @@ def test_scs_is_the_fallback(monkeypatch):
     monkeypatch.setattr(lmi, "SOLVERS", ("NO_SUCH_SOLVER", "SCS"))
     K, cert = decay_rate_state_feedback(np.array([[1.0]]), np.array([[1.0]]), 1.0)
     assert cert.solver == "SCS" and 1.0 + K[0, 0] < -1.0
+
+
+def test_ts_pdc_with_a_decay_rate_and_a_measurable_premise_observer():
+    """The TS builders beyond Table 2.1: a PDC design whose region has a decay rate alpha > 0
+    keeps every pole left of -alpha; a measurable-premise observer with the attenuation (2.38)
+    returns its gamma and poles in its region (checked independently of the solver)."""
+    from obs_mujoco.synthesis.ts_lmi import Region, neighbour_pairs, observer_design, pdc_design
+    A = [np.array([[0.0, 1.0], [-1.0, -0.2]]), np.array([[0.0, 1.0], [-2.0, -0.1]])]
+    B = [np.array([[0.0], [1.0]])] * 2
+    D = [np.array([[0.0], [1.0]])] * 2
+    region = Region(0.5, 3.0, 0.7)
+    d = pdc_design(A, B, D, region, neighbour_pairs(2, None), [])
+    poles = np.concatenate([np.linalg.eigvals(A[i] - B[i] @ d.gains[j]) for i in range(2)
+                            for j in range(2)])
+    assert poles.real.max() <= -0.5 + 1e-6 and d.gamma > 0
+    C = np.array([[1.0, 0.0]])
+    o = observer_design(A, C, region, None, D=D)
+    err = np.concatenate([np.linalg.eigvals(A[i] - o.gains[i] @ C) for i in range(2)])
+    assert region.contains(err) and o.gamma is not None and o.gamma > 0

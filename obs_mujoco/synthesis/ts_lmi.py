@@ -7,8 +7,9 @@ The LMI region S(α, r, θ) is the half-plane Re λ < -α, the disk |λ| < r and
 * :func:`pdc_design`: PDC state feedback u = -Σ h_j K_j x in X-form (X = P⁻¹, M_j = K_j X): on the
   ``region_pairs`` the attenuation (2.30) with the disk and cone of (2.27) (the mixed (2.31)), on the
   ``stable_pairs`` the stability (2.26) with α = 0; minimises Γ = γ².
-* :func:`observer_design`: TS observer gains in P-form (N_j = P L_j) with an unmeasurable premise:
-  the ISS margin (2.43) on every (i, j) pair, and the region (2.37) for j = i.
+* :func:`observer_design`: TS observer gains in P-form (N_j = P L_j): with an unmeasurable premise
+  the ISS margin (2.43) on every (i, j) pair and the region (2.37) for j = i; with a measurable one
+  the region (2.36)-(2.37) for every rule, optionally with the error attenuation (2.38).
 * both follow the gain optimisation of Section 3.4 (reconstructed, README#g15 of chapter 2): a
   second solve at the attained Γ (within 1 %) minimising Σ |M_j|² (or Σ |N_j|²), normalised by
   its value at the first solution; the gains are verified a posteriori (every pole in its region)
@@ -103,7 +104,7 @@ def pdc_design(A: list[np.ndarray], B: list[np.ndarray], D: list[np.ndarray], re
         cons.append(neg_def(cp.bmat([[G + G.T, D[i], X], [D[i].T, -Gam * np.eye(md),
                                                           np.zeros((md, n))],
                                      [X, np.zeros((n, md)), -np.eye(n)]])))
-        cons += region_lmis(G, X, region, decay=False)
+        cons += region_lmis(G, X, region, decay=region.alpha > 0)   # (2.27) with α, else (2.31)
     for i, j in stable_pairs:
         cons.append(neg_def(A[i] @ X - B[i] @ M[j] + (A[i] @ X - B[i] @ M[j]).T))
     solver, status = solve(cp.Problem(cp.Minimize(Gam), cons), name)
@@ -133,25 +134,38 @@ def _stable(A, B, K, pairs) -> bool:  # noqa: ANN001
     return bool(_control_poles(A, B, K, pairs).real.max() < 0) if pairs else True
 
 
-def observer_design(A: list[np.ndarray], C: np.ndarray, region: Region, eps: float,
-                    Q: np.ndarray, name: str = "TS observer",
-                    solvers: tuple[str, ...] | None = None) -> TSDesign:
-    """The ISS margin (2.43) on every (i, j) pair and the region (2.37) for j = i; x̂' = ... +
-    L_j (y - C x̂). Q is normalised to Q / (eps² λmax(Q)) (the LMIs are homogeneous in (P, N, Q),
-    so the gains do not depend on its scale)."""
+def observer_design(A: list[np.ndarray], C: np.ndarray, region: Region, eps: float | None,
+                    Q: np.ndarray | None = None, name: str = "TS observer",
+                    solvers: tuple[str, ...] | None = None,
+                    D: list[np.ndarray] | None = None) -> TSDesign:
+    """x̂' = Σ h_j(ẑ) (A_j x̂ + ... + L_j (y - C x̂)). Unmeasurable premise (``eps`` given): the
+    ISS margin (2.43) on every (i, j) pair and the region (2.37) for j = i, Q normalised to
+    Q / (eps² λmax(Q)) (the LMIs are homogeneous in (P, N, Q), so the gains do not depend on its
+    scale). Measurable premise (``eps=None``): the region (2.36)-(2.37) for every rule and, with
+    disturbance matrices ``D``, the attenuation (2.38) [[He(P A_i - N_i C) + I, P D_i], [*, -Γ I]]
+    ≺ 0 with Γ = γ² minimised."""
     n, p, N = A[0].shape[0], C.shape[0], len(A)
-    Qn = Q / (eps ** 2 * np.linalg.eigvalsh(Q).max()) if eps > 0 else Q
     P = cp.Variable((n, n), symmetric=True)
     Nj = [cp.Variable((n, p)) for _ in A]
-    cons = [P >> 1e-9 * np.eye(n)]
+    cons, Gam = [P >> 1e-9 * np.eye(n)], cp.Variable(nonneg=True)
+    if eps is not None:
+        Qn = Q / (eps ** 2 * np.linalg.eigvalsh(Q).max()) if eps > 0 else Q
+        for i in range(N):
+            for j in range(N):
+                G = P @ A[j] - Nj[j] @ C
+                cons.append(neg_def(cp.bmat([[G + G.T + eps ** 2 * Qn, P @ (A[i] - A[j])],
+                                             [(A[i] - A[j]).T @ P, -Qn]])))
     for i in range(N):
-        for j in range(N):
-            G = P @ A[j] - Nj[j] @ C
-            cons.append(neg_def(cp.bmat([[G + G.T + eps ** 2 * Qn, P @ (A[i] - A[j])],
-                                         [(A[i] - A[j]).T @ P, -Qn]])))
-    for i in range(N):
-        cons += region_lmis(P @ A[i] - Nj[i] @ C, P, region, decay=True)
-    solver, status = solve(cp.Problem(cp.Minimize(0), cons), name, solvers)
+        G = P @ A[i] - Nj[i] @ C
+        cons += region_lmis(G, P, region, decay=True)
+        if D is not None:
+            md = D[i].shape[1]
+            cons.append(neg_def(cp.bmat([[G + G.T + np.eye(n), P @ D[i]],
+                                         [(P @ D[i]).T, -Gam * np.eye(md)]])))
+    objective = cp.Minimize(Gam if D is not None else 0)
+    solver, status = solve(cp.Problem(objective, cons), name, solvers)
+    if D is not None:
+        cons.append(Gam <= 1.01 * Gam.value)
     first = [np.linalg.solve(P.value, N_.value) for N_ in Nj]
     first_poles = np.concatenate([np.linalg.eigvals(A[i] - first[i] @ C) for i in range(N)])
     if not region.contains(first_poles):
@@ -166,4 +180,5 @@ def observer_design(A: list[np.ndarray], C: np.ndarray, region: Region, eps: flo
         ok = False
     if not ok:
         L, poles = first, first_poles
-    return TSDesign(L, None, poles, solver, status, ok, first, first_poles)
+    gamma = float(np.sqrt(Gam.value)) if D is not None else None
+    return TSDesign(L, gamma, poles, solver, status, ok, first, first_poles)

@@ -138,21 +138,24 @@ def check_literal(runs: dict[str, Run]) -> Outcome:
 
 
 # ------------------------------------------------------------------------------ figures
-def _gamma_figure(runs: dict[str, Run], path: Path) -> Path:
-    fig = Figure(figsize=(8, 3.5))
-    axes = fig.subplots(1, 2)
-    for a, loop, title in zip(axes, ("ts_v", "ts_i"), ("TS-v", "TS-I")):
+def _gamma_figure(loop: str, title: str):  # noqa: ANN202
+    def draw(runs: dict[str, Run], path: Path) -> Path:
+        fig = Figure(figsize=(6, 3.5))
+        a = fig.subplots()
         x = np.arange(3)
-        a.bar(x - 0.2, [design.BOOK_GAMMA[loop][d] for d in design.DESIGNS], 0.4,
-              label="book, Table 2.1")
-        a.bar(x + 0.2, [design.control(loop, d)["gamma"] for d in design.DESIGNS], 0.4,
-              label="this project")
-        a.set_xticks(x, design.DESIGNS)
+        book = [design.BOOK_GAMMA[loop][d] for d in design.DESIGNS]
+        got = [design.control(loop, d)["gamma"] for d in design.DESIGNS]
+        a.bar(x - 0.2, book, 0.4, label="book, Table 2.1")
+        a.bar(x + 0.2, got, 0.4, label="this project")
+        for k, (b, g) in enumerate(zip(book, got)):
+            a.annotate(f"{100 * (g / b - 1):+.1f} %", (k + 0.2, g), ha="center", va="bottom",
+                       fontsize=7)
+        a.set_xticks(x, [f"{d} (r = {design.RADIUS[d]})" for d in design.DESIGNS])
         a.set_ylabel("attained gamma")
-        a.set_title(title, fontsize=9)
         a.legend(fontsize=7)
-    fig.suptitle("ch02 Table 2.1: attained attenuation, book against measured")
-    return save_figure(fig, path)
+        fig.suptitle(f"ch02 Table 2.1: attained attenuation of {title}, book against measured")
+        return save_figure(fig, path)
+    return draw
 
 
 def _eps_figure(runs: dict[str, Run], path: Path) -> Path:
@@ -257,10 +260,10 @@ describe("ch02", "The turbine model section is lost (README#g1): the plant is th
          "observer uses the corrected wind model (README#g2).")
 for claim in (
     Claim("T2.1-TSv", "Table 2.1: attained gamma of TS-v", "0.0505 / 0.0403 / 0.0335 "
-          "(slow / nominal / fast)", (), check_gamma("ts_v"), _gamma_figure, calibrated=True,
+          "(slow / nominal / fast)", (), check_gamma("ts_v"), _gamma_figure("ts_v", "TS-v"), calibrated=True,
           note="The operating-point grid was chosen to reproduce Table 2.1 (README#g7)."),
     Claim("T2.1-TSI", "Table 2.1: attained gamma of TS-I", "0.1405 / 0.0907 / 0.0651 "
-          "(slow / nominal / fast)", (), check_gamma("ts_i"), _gamma_figure, calibrated=True,
+          "(slow / nominal / fast)", (), check_gamma("ts_i"), _gamma_figure("ts_i", "TS-I"), calibrated=True,
           note="Same grid as TS-v (README#g7)."),
     Claim("eps", "Section 4.4.2: the observer LMI (2.43) with the ISS margin eps of about 42",
           "eps = 42", (), check_eps, _eps_figure,

@@ -90,6 +90,18 @@ def sync_errors(run: Run) -> dict[str, np.ndarray]:
             for i in UNITS}
 
 
+def sync_metrics(run: Run, band: float = 0.05) -> dict[str, float]:
+    """The time (ms) from which the largest unit-to-leader error stays below ``band`` pu (NaN if
+    it never does), and that error's RMS over the second half of the run."""
+    worst = np.max([run[f"signals/sync_{i}"] for i in UNITS], axis=0)
+    above = np.nonzero(worst >= band)[0]
+    t_sync = float("nan") if len(above) and above[-1] == len(worst) - 1 else \
+        float(1e3 * run.t[above[-1] + 1]) if len(above) else 0.0
+    half = run.t >= run.t[-1] / 2
+    return {"sync_time_ms": t_sync, "late_rms_max_error_pu": float(np.sqrt(np.mean(
+        worst[half] ** 2)))}
+
+
 def build_network(s: dict[str, Any]) -> Setup:
     n, noise = NET, bool(s["noise"])
     plant = DiscretePlant(spec(UNITS), lambda k, x, u, w: n.step(x.reshape(n.N, 2), u, w).ravel(),
@@ -147,4 +159,4 @@ for _name, _doc, _defaults in (
         ("ch03.t5", "T5: 600 samples, learned gains, filters and noise", ()),
         ("ch03.t6", "T6: T5 without noise", (("noise", False),))):
     register(ScenarioDef(_name, f"ch03 {_doc}", "ch03", NETWORK, build_network, CONTROLLERS, "pi",
-                         ("pi", "initial"), _defaults))
+                         ("pi", "initial"), _defaults, sync_metrics))
