@@ -109,6 +109,11 @@ class ObserverBased(Controller):
                              observer.signal_units.items()} | dict(law_units or {})
         self._law_signals = law_signals
 
+    def reseed(self, seed: np.random.SeedSequence) -> None:
+        """Hand the run's seed to an observer that draws random numbers (its initial estimate)."""
+        if hasattr(self.observer, "reseed"):
+            self.observer.reseed(seed)
+
     def reset(self, t0: float, y0: np.ndarray, r0: np.ndarray) -> None:
         self.observer.reset(t0, y0[self._obs_y])
 

@@ -117,3 +117,20 @@ def test_a_monitor_may_not_overwrite_a_controller_signal():
                          lambda t, y, r, est: np.array([-3.0 * est["x_hat"]]), (), ("u",))
     with pytest.raises(ModelError, match="luen.x_hat"):
         simulate(rig(1.0, 1.0), ctrl, monitors=[ZohLuenberger(1.0, 0.5, 0.0)])
+
+
+def test_an_observer_based_controller_hands_the_seed_to_its_observer():
+    """A Kalman filter whose initial estimate is drawn from the run's seed, inside an
+    observer-based controller: the same seed gives the same draw, another seed another."""
+    from controllers.kalman import KalmanFilter
+    Ad, Bd = exp(-TS), 1 - exp(-TS)
+
+    def run_with(seed: int) -> float:
+        kf = KalmanFilter("kf", np.array([[Ad]]), np.array([[Bd]]), np.zeros(1), np.eye(1),
+                          np.array([[1e-6]]), np.array([[1e-4]]), np.zeros(1), np.eye(1),
+                          ("y",), ("u",), init_std=0.5)
+        ctrl = ObserverBased(kf, lambda t, y, r, est: np.zeros(1), (), ("u",))
+        run = simulate(rig(-1.0, 0.3), ctrl, seed=seed)
+        return float(run["signals/kf.x_hat"][0][0])
+
+    assert run_with(1) == run_with(1) != run_with(2)
