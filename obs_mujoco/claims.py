@@ -92,9 +92,15 @@ def claims_of(chapter: str) -> list[Claim]:
     return list(_LEDGER[chapter])
 
 
+def _run(sc: Scenario) -> Run:
+    return run_scenario(sc, raise_on_divergence=False)
+
+
 def evaluate(chapter: str, out_dir: str | Path,
-             on_run: Callable[[str, int, int], None] | None = None) -> list[ClaimResult]:
-    """Run what the chapter's claims need (each distinct scenario once) and check them."""
+             on_run: Callable[[str, int, int], None] | None = None,
+             run: Callable[[Scenario], Run] = _run) -> list[ClaimResult]:
+    """Run what the chapter's claims need (each distinct scenario once, by ``run``: a caller
+    may pass one that reuses runs it already has) and check them."""
     out = Path(out_dir)
     claims = claims_of(chapter)
     needed = list(dict.fromkeys(sc for c in claims for _, sc in c.runs))
@@ -102,7 +108,7 @@ def evaluate(chapter: str, out_dir: str | Path,
     for i, sc in enumerate(needed):
         if on_run is not None:
             on_run(f"{sc.name} {dict(sc.overrides)}", i, len(needed))
-        cache[sc] = run_scenario(sc, raise_on_divergence=False)
+        cache[sc] = run(sc)
     results = []
     for c in claims:
         runs = {key: cache[sc] for key, sc in c.runs}

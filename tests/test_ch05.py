@@ -12,14 +12,15 @@ import numpy as np
 import pytest
 
 from obs_mujoco import Run, Scenario, run_scenario
+from shared import shared_run
 from obs_mujoco.claims import evaluate
-from obs_mujoco.chapters.ch05_mobile_robot.model import printed_chained, to_chained
+from obs_mujoco.chapters.ch05_mobile_robot.model import printed_chained
+from obs_mujoco.unicycle import to_chained
 from obs_mujoco.chapters.ch05_mobile_robot.claims import at, window_max, zero_dynamics_gain
 
 
-@lru_cache(maxsize=None)
 def _run(name: str, items: tuple) -> Run:
-    return run_scenario(Scenario.make(name, settings=dict(items)), raise_on_divergence=False)
+    return shared_run(Scenario.make(name, settings=dict(items)))
 
 
 def run(name: str, **s) -> Run:
@@ -134,7 +135,7 @@ def test_exact_form_runs_and_keeps_the_defect():
 
 
 def test_claims_ledger(tmp_path):
-    status = {r.claim.id: r.status for r in evaluate("ch05", tmp_path)}
+    status = {r.claim.id: r.status for r in evaluate("ch05", tmp_path, run=shared_run)}
     assert status == {"5.2-A": "reproduced", "5.2-BC": "not reproduced", "5.3": "reproduced",
                       "5.4-A": "reproduced", "5.4-B": "not reproduced", "B0": "reconstructed",
                       "DOB": "reconstructed", "M1": "reconstructed", "M1-ideal": "reconstructed"}

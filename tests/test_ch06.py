@@ -1,11 +1,11 @@
 """Chapter 6 acceptance checks 1-17 (obs_mujoco/chapters/ch06_flexible_arm/README.md#checks;
 lumped-link reconstruction)."""
-from functools import lru_cache
 
 import numpy as np
 import pytest
 
-from obs_mujoco import Run, Scenario, run_scenario
+from obs_mujoco import Run, Scenario
+from shared import shared_run
 from obs_mujoco.claims import evaluate
 from obs_mujoco.chapters.ch06_flexible_arm.model import (COMMITTED, ArmParams, closed_form_N1,
                                                  mjcf_file, mjcf_text)
@@ -17,9 +17,8 @@ from obs_mujoco.chapters.ch06_flexible_arm.scenarios import figures_of_merit, ti
 P2, P2H, P1 = ArmParams(), ArmParams(payload=0.3), ArmParams(N=1)
 
 
-@lru_cache(maxsize=None)
 def _run(name: str, controller, items: tuple) -> Run:
-    return run_scenario(Scenario.make(name, controller, dict(items)), raise_on_divergence=False)
+    return shared_run(Scenario.make(name, controller, dict(items)))
 
 
 def run(name: str, controller=None, **s) -> Run:
@@ -208,7 +207,7 @@ def test_recording_shows_the_arm_bending(tmp_path):
 
 
 def test_claims_ledger_matches_the_measurements(tmp_path):
-    results = {r.claim.id: r for r in evaluate("ch06", tmp_path)}
+    results = {r.claim.id: r for r in evaluate("ch06", tmp_path, run=shared_run)}
     assert {k: r.status for k, r in results.items()} == {
         "6.4-text": "not reproduced", "6.4-T6.4": "reproduced", "NDO": "reproduced",
         "6.7": "not reproduced", "6.10": "reproduced", "6.8": "not reproduced",

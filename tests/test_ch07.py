@@ -1,11 +1,11 @@
 """Chapter 7 acceptance checks 1-18 (obs_mujoco/chapters/ch07_manipulator/README.md#checks)."""
-from functools import lru_cache
 
 import mujoco
 import numpy as np
 import pytest
 
-from obs_mujoco import Run, Scenario, run_scenario
+from obs_mujoco import Run, Scenario
+from shared import shared_run
 from obs_mujoco.claims import NOT_REPRODUCED, RECONSTRUCTED, REPRODUCED, claims_of, evaluate
 from obs_mujoco.chapters.ch07_manipulator.model import (COMMITTED, Arm3Formula, Arm3Params, mjcf_file, mjcf_text)
 from obs_mujoco.nominal import NominalModel, cross_check
@@ -17,9 +17,8 @@ Q0 = np.array([-0.1, -0.3, 0.2])
 OFF = {"friction": False, "tau1": False, "dB": False, "dn": False}
 
 
-@lru_cache(maxsize=None)
 def _run(name: str, items: tuple) -> Run:
-    return run_scenario(Scenario.make(name, settings=dict(items)))
+    return shared_run(Scenario.make(name, settings=dict(items)))
 
 
 def book(**s) -> Run:
@@ -277,7 +276,7 @@ EXPECTED = {"7.2-P1": NOT_REPRODUCED, "7.2-P2": RECONSTRUCTED, "7.3": NOT_REPROD
 
 
 def test_claims_ledger_statuses_match_the_measurements(tmp_path):
-    results = {r.claim.id: r for r in evaluate("ch07", tmp_path)}
+    results = {r.claim.id: r for r in evaluate("ch07", tmp_path, run=shared_run)}
     assert {k: r.status for k, r in results.items()} == EXPECTED
     # the ledger reads the same numbers the checks above measure
     assert f"{gamma_at(book(preset='P3'), 12.0):.3f}" in results["7.5-P3"].outcome.measured

@@ -1,7 +1,6 @@
 """Chapter 8 acceptance checks (obs_mujoco/chapters/ch08_spacecraft_attitude/README.md#checks):
 1-9 (unit level), the short
 CI variant (0.6 T) of 10-19 by default, the full 3 T checks 10-23 as slow tests."""
-from functools import lru_cache
 from math import sqrt
 
 import numpy as np
@@ -10,6 +9,7 @@ import pytest
 from controllers.magnetic_smc import MagneticSMC, MagneticSMCGains, observer_estimate, \
     observer_update
 from obs_mujoco import Run, Scenario, run_scenario
+from shared import shared_run
 from obs_mujoco.claims import evaluate
 from obs_mujoco.errors import ModelError
 from obs_mujoco.chapters.ch08_spacecraft_attitude.model import Inertia
@@ -25,9 +25,8 @@ BOUNDS = ENV.bounds(INERTIA.Jmax, INERTIA.Jmin, INERTIA.L2)
 q0 = Q0 / np.linalg.norm(Q0)
 
 
-@lru_cache(maxsize=None)
 def run(name: str, **settings) -> Run:
-    return run_scenario(Scenario.make(name, settings=settings))
+    return shared_run(Scenario.make(name, settings=settings))
 
 
 def test_1_inertia_bounds():
@@ -207,7 +206,7 @@ def test_23_conclusions_are_robust(variant):
 
 def test_claims_ledger(tmp_path):
     """Runs S1 and S2 over the full 3 T (about 5 s each once compiled)."""
-    status = {r.claim.id: r.status for r in evaluate("ch08", tmp_path)}
+    status = {r.claim.id: r.status for r in evaluate("ch08", tmp_path, run=shared_run)}
     assert status == {"8.6": "calibrated", "8.15": "reproduced", "8.18": "reproduced",
                       "8.16": "reproduced", "8.12": "not reproduced"}
 

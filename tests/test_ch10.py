@@ -1,12 +1,12 @@
 """Chapter 10 (reconstructed) acceptance checks 1-9
 (obs_mujoco/chapters/ch10_vehicle_lateral_uio/README.md#checks)."""
 from dataclasses import replace
-from functools import lru_cache
 
 import numpy as np
 import pytest
 
-from obs_mujoco import Run, Scenario, SynthesisInfeasible, run_scenario
+from obs_mujoco import Run, Scenario, SynthesisInfeasible
+from shared import shared_run
 from obs_mujoco.claims import RECONSTRUCTED, evaluate
 from obs_mujoco.chapters.ch10_vehicle_lateral_uio.claims import (detection, settle_time,
                                                                  state_errors, window_mean)
@@ -19,9 +19,8 @@ from obs_mujoco.synthesis import decoupling, design_lpv_uio
 P = VehicleParams()
 
 
-@lru_cache(maxsize=None)
 def run(**settings) -> Run:
-    return run_scenario(Scenario.make("ch10.book", settings=settings))
+    return shared_run(Scenario.make("ch10.book", settings=settings))
 
 
 def design(v_min=15.0, v_max=25.0, alpha=0.5):
@@ -125,7 +124,7 @@ def test_noise_is_one_draw_per_sample_from_the_runs_spawned_seed():
 
 
 def test_claims_are_all_marked_reconstructed(tmp_path):
-    results = evaluate("ch10", tmp_path)
+    results = evaluate("ch10", tmp_path, run=shared_run)
     assert {r.claim.id for r in results} == {"R10-LMI", "R10-states", "R10-faults", "R10-detect",
                                              "R10-robust", "R10-baseline"}
     assert all(r.status == RECONSTRUCTED for r in results)

@@ -18,7 +18,7 @@ from obs_mujoco.errors import ModelError, OutputError, ScenarioError
 from obs_mujoco.nominal import NominalModel
 from obs_mujoco.nominal.cross_check import consistency
 from obs_mujoco.outputs import run_to_dir
-from obs_mujoco.plants import MujocoPlant, load_model
+from obs_mujoco.plants import load_model
 from obs_mujoco.plants.mujoco_plant import sha256
 
 CLI = [sys.executable, "-m", "obs_mujoco.cli"]

@@ -1,5 +1,6 @@
 """Chapter 5: three-state chained-form system with a drift and a disturbance (5.1), the book's
-benchmark (5.29)-(5.32), and the unicycle <-> chained-form map (corrected (5.31), README#g19).
+benchmark (5.29)-(5.32) and the printed unicycle map (5.31); the corrected map (5.31c) is
+``obs_mujoco.unicycle`` (README#g19).
 
     x1' = u1,  x2' = u2,  x3' = x2 u1 + f(x) + d(t),   u1' = v1,  u2' = v2   (5.1), (5.3)
 """
@@ -8,8 +9,6 @@ from __future__ import annotations
 from math import cos, exp, pi, sin, sqrt
 
 import numpy as np
-
-from ...unicycle import from_chained, to_chained
 
 W1, W2 = 0.3 * pi, 0.2 * sqrt(2.0)
 
