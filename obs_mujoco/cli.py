@@ -25,6 +25,7 @@ from .figures import plot_overlay
 from .metrics import run_metrics
 from .outputs import run_to_dir
 from .scenario import Scenario, get, registry
+from .summary import run_summary, show
 
 DEFAULT_SCENARIO = "ch07.mujoco"
 console = Console(stderr=True)
@@ -99,7 +100,8 @@ def run(scenario: str = typer.Argument(DEFAULT_SCENARIO, help="scenario name (ob
         out: Optional[Path] = typer.Option(None, help="output directory (runs/<scenario>)"),
         no_record: bool = typer.Option(False, "--no-record", help="skip the .rrd recording"),
         json_: bool = typer.Option(False, "--json", help="print run.json to stdout")) -> None:
-    """Run one scenario and write run.npz, run.json, run.rrd and run.png."""
+    """Run one scenario and write run.npz, run.json, run.rrd and run.png; print a summary.
+    ``obs-mujoco show SCENARIO`` lists every setting, controller, signal and claim."""
     try:
         sc = _make(scenario, controller, set_, duration)
         out_dir = out or Path("runs") / sc.name
@@ -111,12 +113,17 @@ def run(scenario: str = typer.Argument(DEFAULT_SCENARIO, help="scenario name (ob
         _fail(exc)
     if json_:
         print((out_dir / "run.json").read_text())
+    shown = console if json_ else _out      # with --json stdout holds the JSON alone
+    shown.print(run_summary(r, sc, out_dir))
+    if sc.definition.note:
+        shown.print(sc.definition.note)
     if r.diverged_at is not None:
         console.print(f"[red]diverged:[/red] {escape(r.meta['divergence'])}; partial run in "
                       f"{out_dir}", soft_wrap=True)
         raise typer.Exit(1)
     console.print(f"wrote {out_dir}/ (run.npz, run.json, run.png"
-                  f"{'' if no_record else ', run.rrd'})")
+                  f"{'' if no_record else ', run.rrd'}); open the recording with "
+                  f"rerun {out_dir}/run.rrd")
 
 
 def _controller_spec(spec: str) -> tuple[str, dict[str, str]]:
@@ -268,6 +275,18 @@ def bench(out: Path = typer.Option(Path("bench.json"), help="where to write the 
         table.add_row(name, value, target, meets, f["unit"], f.get("note", ""))
     _out.print(table)
     console.print(f"wrote {out}")
+
+
+@app.command("show")
+def show_cmd(scenario: str = typer.Argument(DEFAULT_SCENARIO, help="scenario name")) -> None:
+    """Every setting of a scenario (default, bounds, meaning), its controllers and their gains,
+    its signals with units and its chapter's claims."""
+    try:
+        tables = show(scenario)
+    except ObsMujocoError as exc:
+        _fail(exc)
+    for table in tables:
+        _out.print(table)
 
 
 def main() -> None:

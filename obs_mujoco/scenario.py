@@ -112,6 +112,8 @@ class ScenarioDef:
     defaults: tuple[tuple[str, Value], ...] = ()
     #: the chapter's own figures of merit of a run (shown by ``compare``, saved in run.json)
     metrics: Callable[[Any], dict[str, float]] | None = None
+    #: a line ``run`` prints under its summary (e.g. where the book's printed law is)
+    note: str = ""
 
     def controller(self, name: str | None) -> ControllerDef:
         name = name or self.default_controller

@@ -1,5 +1,6 @@
 """The run contract of ``obs-mujoco`` (other tools read these names)."""
 import json
+import re
 
 import numpy as np
 from typer.testing import CliRunner
@@ -90,3 +91,30 @@ def test_reproduce_writes_a_report_with_every_claim(tmp_path):
     assert (tmp_path / "demo" / "D1.png").is_file()
     res = invoke("reproduce", "ch99", "--out", str(tmp_path))
     assert res.exit_code == 2 and "valid: " in res.output and "demo, all" in res.output
+
+
+def test_run_prints_a_summary_and_where_the_printed_law_is(tmp_path):
+    from typer.testing import CliRunner
+    from obs_mujoco.cli import app
+    res = CliRunner().invoke(app, ["run", "--duration", "2", "--no-record", "--out",
+                                   str(tmp_path / "r")], terminal_width=200)
+    assert res.exit_code == 0, res.output
+    out = " ".join(re.sub("[│┌┐└┘─┬┴├┤┼]", " ", res.output).split())
+    assert "preset=P2" in out and "horizon run 2 s (2001 samples" in out
+    assert "y/q1 - r/q1d RMS" in out and "over the second half (t >= 1 s)" in out
+    assert "peak |u/u1|" in out and "N*m" in out and "diverged no" in out
+    assert "run.npz" in out and "kB" in out
+    assert "--set preset=P1" in out and "does not track" in out
+
+
+def test_show_lists_settings_controllers_signals_and_claims():
+    from typer.testing import CliRunner
+    from obs_mujoco.cli import app
+    res = CliRunner().invoke(app, ["show", "ch04.s1"], terminal_width=200)
+    assert res.exit_code == 0, res.output
+    for text in ("observer_gains", "book | theorem2", "controller state_feedback (default)",
+                 "x5 [mmol/L]", "qc [mmol/(L*day)]", "the biogas quality is enhanced",
+                 "u = [u1d, 0]"):
+        assert text in res.output, text
+    bad = CliRunner().invoke(app, ["show", "ch99.x"])
+    assert bad.exit_code == 2 and "unknown scenario 'ch99.x'" in bad.output

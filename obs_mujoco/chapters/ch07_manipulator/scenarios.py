@@ -125,5 +125,9 @@ CONTROLLERS = (
 COMPARISON = ("agsmc:preset=P1", "agsmc:preset=P2", "agsmc:preset=P3", "smc", "computed_torque")
 register(ScenarioDef("ch07.book", "ch07: 3-DOF arm, book ODE plant, adaptive global SMC", "ch07",
                      BOOK_SETTINGS, build_book, CONTROLLERS, "agsmc", COMPARISON))
-register(ScenarioDef("ch07.mujoco", "ch07: 3-DOF arm in MuJoCo, Pinocchio nominal model", "ch07",
-                     MUJOCO_SETTINGS, build_mujoco, CONTROLLERS, "agsmc", COMPARISON))
+PRINTED_LAW = ("The book's printed law is --set preset=P1: it does not track (max |e| about "
+               "0.14 rad on [4, 12] s here; chapters/ch07_manipulator/README.md#g4). The default "
+               "P2 is this project's per-joint reconstruction.")
+register(ScenarioDef("ch07.mujoco", "ch07: 3-DOF arm in MuJoCo, Pinocchio nominal model (P2 by "
+                     "default)", "ch07", MUJOCO_SETTINGS, build_mujoco, CONTROLLERS, "agsmc",
+                     COMPARISON, (("preset", "P2"),), note=PRINTED_LAW))

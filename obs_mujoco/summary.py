@@ -1,0 +1,95 @@
+"""What the command line prints about a run and about a scenario: the run summary after
+``obs-mujoco run`` and the description of ``obs-mujoco show SCENARIO``."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from rich.markup import escape
+from rich.table import Table
+
+from .run import Run
+from .scenario import Scenario, Setting, get
+
+
+def _size(path: Path) -> str:
+    n = path.stat().st_size
+    return f"{n / 2 ** 20:.1f} MB" if n >= 2 ** 20 else f"{n / 2 ** 10:.0f} kB"
+
+
+def run_summary(run: Run, scenario: Scenario, out_dir: Path) -> Table:
+    """Scenario, controller and its settings, the horizon run, the tracking errors over the
+    second half of the run (after the transient), the peak inputs, divergence and the files."""
+    defn, unit = scenario.definition, run.meta.get("time_unit", "s")
+    cdef = defn.controller(scenario.controller)
+    values = scenario.settings()
+    gains = ", ".join(f"{s.name}={values[s.name]}" for s in cdef.settings) or "-"
+    table = Table("", "", title=f"{scenario.name}", show_header=False)
+    add = lambda *cells: table.add_row(*map(escape, cells))  # noqa: E731
+    add("scenario", defn.doc)
+    add("controller", f"{cdef.name}: {cdef.doc} ({gains})")
+    changed = ", ".join(f"{k}={v}" for k, v in scenario.overrides) or "none"
+    add("settings changed", changed)
+    t = run.t
+    add("horizon run", f"{t[-1]:g} {unit} ({len(t)} samples every "
+                                 f"{run.meta.get('Ts', 0):g} {unit})")
+    late = t >= t[-1] / 2
+    for measured, ref in run.meta.get("tracking", []):
+        e = np.abs(run[measured] - run[ref])[late]
+        u = run.units.get(measured.partition("/")[0], {}).get(measured.partition("/")[2], "")
+        add(f"{measured} - {ref}", f"RMS {np.sqrt(np.mean(e ** 2)):.3g}, max "
+                                             f"{e.max():.3g} {u} over the second half "
+                                             f"(t >= {t[-1] / 2:g} {unit})")
+    for name, u in run.arrays["u"].items():
+        add(f"peak |u/{name}|", f"{np.abs(u).max():.4g} {run.units['u'].get(name, '')}")
+    add("diverged", "no" if run.diverged_at is None else
+        f"at t = {run.diverged_at:g} {unit}: {run.meta.get('divergence', '')}")
+    files = sorted(out_dir.iterdir()) if out_dir.is_dir() else []
+    add("files", f"{out_dir}/: " + ", ".join(f"{p.name} {_size(p)}" for p in files))
+    return table
+
+
+def _bounds(s: Setting) -> str:
+    if s.choices:
+        return " | ".join(map(str, s.choices))
+    if s.minimum is not None:
+        return f"{'>' if s.exclusive else '>='} {s.minimum:g}"
+    return ""
+
+
+def settings_table(title: str, settings: tuple[Setting, ...]) -> Table:
+    table = Table("setting", "default", "choices / bounds", "meaning (unit)", title=escape(title))
+    for s in settings:
+        table.add_row(*map(escape, (s.name, str(s.default), _bounds(s), s.doc)))
+    if not settings:
+        table.add_row("-", "-", "-", "no tunable gains (the scenario's own)")
+    return table
+
+
+def show(name: str) -> list[Table]:
+    """Every setting, the controllers and their gains, the signals with units, the claims."""
+    from .claims import claims_of
+    defn = get(name)
+    all_default = defn.all_settings(None)
+    out = [settings_table(f"{name}: {defn.doc}",
+                          tuple(all_default[s.name] for s in defn.settings) +
+                          tuple(all_default[k] for k in ("seed", "duration")))]
+    for c in defn.controllers:
+        values = defn.all_settings(c.name)
+        mark = " (default)" if c.name == defn.default_controller else ""
+        out.append(settings_table(f"controller {c.name}{mark}: {c.doc}",
+                                  tuple(values[s.name] for s in c.settings)))
+    spec = Scenario(name).build().rig.plant.spec
+    signals = Table("group", "signals [unit]", title=f"{name}: signals")
+    for group in ("u", "w", "y", "state", "truth"):
+        grp = getattr(spec, group)
+        if len(grp):
+            signals.add_row(group, escape(", ".join(f"{n} [{u}]" for n, u in zip(grp.names,
+                                                                                 grp.units))))
+    out.append(signals)
+    claims = Table("claim", "what the book states", title=f"chapter {defn.chapter}: claims "
+                   f"(obs-mujoco reproduce {defn.chapter})")
+    for c in claims_of(defn.chapter):
+        claims.add_row(escape(c.id), escape(c.text))
+    out.append(claims)
+    return out
