@@ -28,9 +28,10 @@ def cache_dir() -> Path:
 
 
 def _plain(x: Any) -> Any:
+    if isinstance(x, np.ndarray) and np.iscomplexobj(x):
+        return {"real": x.real.tolist(), "imag": x.imag.tolist()}
     if isinstance(x, np.ndarray):
-        return {"array": x.tolist(), "dtype": str(x.dtype)} if np.iscomplexobj(x) is False \
-            else {"real": x.real.tolist(), "imag": x.imag.tolist()}
+        return {"array": x.tolist(), "dtype": str(x.dtype)}
     if isinstance(x, (list, tuple)):
         return [_plain(v) for v in x]
     if isinstance(x, dict):

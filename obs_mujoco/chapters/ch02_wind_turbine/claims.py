@@ -211,8 +211,10 @@ def _response_figure(keys: tuple[str, ...], title: str, panels: tuple[str, ...])
             for k in keys:
                 run = runs[k]
                 if p == "wind":
-                    a.plot(run.t, run["w/v"], "k--", lw=0.8, label="true wind") if k == keys[0] \
-                        else None
+                    if k == keys[0]:
+                        a.plot(run.t, run["w/v"], "k--", lw=0.8, label="true wind")
+                        a.axvline(STEP_UP + 10, color="r", lw=0.6,
+                                  label="book: converged about 10 s after the step")
                     if "obs.v_hat" in run.arrays["signals"]:
                         a.plot(run.t, run["signals/obs.v_hat"], lw=0.9,
                                label=f"estimate, {labels.get(k, k)}")

@@ -28,10 +28,6 @@ AXES_S1 = {"state/x1": (1.6, 3.0), "state/x2": (0.35, 0.75), "state/x3": (4.0, 1
 BOOK_MU = {"S1": 0.5, "S2": 0.43, "S3": 0.48}
 
 
-def _days(run: Run) -> np.ndarray:
-    return run.t
-
-
 def check_quality(runs: dict[str, Run]) -> Outcome:
     q, q0 = runs["S1"]["signals/truth.quality"][-1], runs["S1u"]["signals/truth.quality"][-1]
     return Outcome(f"CO2 fraction at 50 d: {100 * q:.2f} % controlled, {100 * q0:.2f} % "
@@ -147,9 +143,9 @@ def _states_figure(runs: dict[str, Run], path: Path) -> Path:
     fig = Figure(figsize=(9, 9))
     axes = fig.subplots(4, 2, sharex=True).ravel()
     for a, (p, (lo, hi)) in zip(axes, AXES_S1.items()):
-        a.plot(_days(run), run[p], lw=0.9, label="controlled (book K0)")
+        a.plot(run.t, run[p], lw=0.9, label="controlled (book K0)")
         if base is not None:
-            a.plot(_days(base), base[p], lw=0.8, label="uncontrolled")
+            a.plot(base.t, base[p], lw=0.8, label="uncontrolled")
         if p.startswith("state/"):
             a.axhline(run[f"r/{p[6:]}d"][0], color="k", ls="--", lw=0.7, label="reference")
         a.axhspan(lo, hi, color="0.9", zorder=0, label="book axis range")
@@ -165,7 +161,7 @@ def _quality_figure(runs: dict[str, Run], path: Path) -> Path:
     fig = Figure(figsize=(8, 3.5))
     a = fig.subplots()
     for key, label in (("S1", "controlled"), ("S1u", "uncontrolled")):
-        a.plot(_days(runs[key]), 100 * runs[key]["signals/truth.quality"], label=label)
+        a.plot(runs[key].t, 100 * runs[key]["signals/truth.quality"], label=label)
     for v, label in ((20.5, "book: 20.5 %"), (30.0, "book: 30 %")):
         a.axhline(v, color="k", ls=":", lw=0.8)
         a.annotate(label, (45, v), fontsize=7, va="bottom")
@@ -184,7 +180,7 @@ def _observer_figure(runs: dict[str, Run], path: Path) -> Path:
     fig = Figure(figsize=(8, 4))
     a = fig.subplots()
     for i in range(6):
-        a.semilogy(_days(run), rel[:, i] + 1e-12, lw=0.8, label=f"x{i + 1}")
+        a.semilogy(run.t, rel[:, i] + 1e-12, lw=0.8, label=f"x{i + 1}")
     a.axhline(0.01, color="r", lw=0.8, label="1 %")
     a.axvline(15, color="k", ls=":", lw=0.8, label="15 d")
     a.set_ylabel("|x - x̂| / |x|")
@@ -199,7 +195,7 @@ def _effort_figure(runs: dict[str, Run], path: Path) -> Path:
     axes = fig.subplots(2, 2, sharex=True).ravel()
     for a, p in zip(axes, ("u/u1", "u/u2", "state/x1", "state/x3")):
         for key, label in (("S2", "parallel"), ("S3", "simultaneous")):
-            a.plot(_days(runs[key]), runs[key][p], lw=0.9, label=label)
+            a.plot(runs[key].t, runs[key][p], lw=0.9, label=label)
         a.set_ylabel(axis_label(runs["S2"], p), fontsize=8)
         a.set_xlim(0, 15)
         a.legend(fontsize=7)
@@ -213,7 +209,7 @@ def _domain_figure(runs: dict[str, Run], path: Path) -> Path:
     fig = Figure(figsize=(8, 3.5))
     a = fig.subplots()
     for key, run in runs.items():
-        a.plot(_days(run), run["u/u1"] + run["u/u2"], lw=0.9, label=key)
+        a.plot(run.t, run["u/u1"] + run["u/u2"], lw=0.9, label=key)
     a.axhspan(RHO_MIN, RHO_MAX, color="0.92", zorder=0, label="design range [0.1, 0.8]")
     a.set_ylim(0, 0.9)
     a.set_ylabel("D = u1 + u2 [1/day]")
