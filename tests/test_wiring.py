@@ -4,7 +4,7 @@ import pytest
 
 from controllers.base import Controller, Observer
 from obs_mujoco import Scenario, ScenarioError, run_scenario, registry, simulate
-from obs_mujoco.errors import ModelError
+from obs_mujoco.errors import ModelError, SynthesisInfeasible
 from obs_mujoco.plants import OdePlant, PlantSpec, SignalGroup
 from obs_mujoco.rig import Rig
 from obs_mujoco.signals import Constant
@@ -97,7 +97,10 @@ def test_an_observer_reading_a_missing_input_is_refused():
 def test_every_registered_controller_and_monitor_resolves_against_its_plant(name):
     defn = registry()[name]
     for cdef in defn.controllers[:1] if name.startswith("ch06.a-") else defn.controllers:
-        setup = Scenario(name, cdef.name).build()
+        try:
+            setup = Scenario(name, cdef.name).build()
+        except SynthesisInfeasible:   # e.g. ch01's Theorem 1 at its defaults: tested there
+            continue
         spec = setup.rig.plant.spec
         wire, _ = wire_controller(setup.controller, spec)
         assert set(setup.controller.commands) == set(spec.u.names)

@@ -10,6 +10,7 @@ import importlib
 #: chapter id -> package name under ``obs_mujoco.chapters``
 CHAPTERS = {
     "demo": "demo_pendulum",
+    "ch01": "ch01_power_system",
     "ch02": "ch02_wind_turbine",
     "ch03": "ch03_dg_graphical_games",
     "ch04": "ch04_anaerobic_digestion",

@@ -1,0 +1,483 @@
+"""Claims ledger of chapter 1 (see README.md beside this file). The source stops after Theorem 1:
+the example, the power system, its data and every result are lost, so the rows on them are about
+this project's reconstruction (``reconstructed``); Theorem 1 itself is checked as printed and
+does not reproduce (README#g9-g11)."""
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from ...claims import Claim, Outcome, declare, describe
+from ...figures import axis_label, save_figure
+from ...metrics import settling_time
+from ...run import Run
+from ...scenario import Scenario
+from ...synthesis import polynomial as poly
+from .design import ALPHA_PS, BETA_PS, LocalGains, globalise, power_local, two_state
+from .model import STATE_NAMES, random_deviations, taylor_relative_error, two_state_system
+from .scenarios import POWER
+
+SCALAR = poly.PolySystem((np.array([[-1.0]]), np.zeros((1, 1)), np.array([[-1.0]])),
+                         np.eye(1), np.eye(1))
+S2D = Scenario("ch01.s2d", "two_step")
+S2D_OPEN = Scenario.make("ch01.s2d", "open_loop", {"x1_0": 0.3, "x2_0": 0.0})
+PS = {c: Scenario("ch01.ps", c) for c in ("sf_poly", "obs_lin", "obs_poly")}
+PS["open_loop"] = Scenario.make("ch01.ps", "open_loop", {"duration": 15.0})
+LARGE = {(s, c): Scenario.make("ch01.ps-large", c, {"s": s})
+         for s in (0.8, 1.0) for c in ("sf_lin", "sf_poly", "obs_lin", "obs_poly")}
+EQUILIBRIUM = np.array([1.3213, 0.1533])   # the unstable example's nonzero equilibrium
+BAND = 0.01                                 # rad, |Δδ| settling band
+THEOREM1 = ("Theorem 1 (1.43): if the LMI holds, Z = 0 of the augmented system is globally "
+            "asymptotically stabilizable with K = μk^-1 K_δ, L = μl^-1 L_δ")
+
+
+# ------------------------------------------------------------------ Theorem 1 as printed
+@lru_cache(maxsize=None)
+def margins(system: str) -> dict[tuple[bool, str], poly.MarginResult]:
+    """(slack, gains) -> Theorem 1's margin on the scalar plant or the two-state example."""
+    sys = {"scalar": SCALAR, "stable": two_state_system(-1.0),
+           "unstable": two_state_system(1.5)}[system]
+    return {(slack, gains): poly.theorem1(sys, slack=slack, gains=gains)
+            for slack in (False, True) for gains in (("free", "zero") if system != "scalar"
+                                                     else ("free",))}
+
+
+def largest_gain(r: poly.MarginResult) -> float:
+    return max(float(np.abs(r.values[f"{k}{i}"]).max()) for k in "KL" for i in (1, 2, 3))
+
+
+def check_scalar(runs: dict[str, Run]) -> Outcome:
+    m = margins("scalar")
+    return Outcome(f"x' = -x - x³ (globally stable): (1.43) t* = {m[(False, 'free')].margin:.3f} "
+                   f"(> 0: infeasible); with the Gram slack (not in the book) t* = "
+                   f"{m[(True, 'free')].margin:.3f}", m[(False, "free")].margin < 0)
+
+
+def check_gains(runs: dict[str, Run]) -> Outcome:
+    m = margins("stable")
+    gap = max(abs(m[(s, "free")].margin - m[(s, "zero")].margin) for s in (False, True))
+    g = largest_gain(m[(True, "free")])
+    return Outcome(f"two-state example, a = -1: t* = {m[(False, 'free')].margin:.3f} (faithful), "
+                   f"{m[(True, 'free')].margin:.3f} (slack); free gains against K = L = 0 differ "
+                   f"by {gap:.1e}; the solver's gains max |K_k|, |L_k| = {g:.1e}",
+                   g > 1e-6 and gap > 1e-4)
+
+
+def check_unstable(runs: dict[str, Run]) -> Outcome:
+    m = margins("unstable")
+    return Outcome(f"two-state example, a = 1.5: t* = {m[(False, 'free')].margin:.2f} "
+                   f"(faithful), {m[(True, 'free')].margin:.2f} (slack): no gains at all",
+                   min(r.margin for r in m.values()) < 0)
+
+
+@lru_cache(maxsize=1)
+def gram_draws(n: int = 3, seed: int = 1) -> np.ndarray:
+    """The quartic Gram diagonal of the decentralised power-system loop at the squares z_j²,
+    for ``n`` random block-diagonal P and random decentralised gains (rows: draws)."""
+    rng = np.random.default_rng(seed)
+    template, _ = power_local(POWER)
+    out = []
+    for _ in range(n):
+        blocks = [rng.normal(size=(3, 3)) for _ in range(4)]
+        P = np.zeros((12, 12))
+        for i, b in enumerate(blocks):
+            P[3 * i:3 * i + 3, 3 * i:3 * i + 3] = b @ b.T + np.eye(3)
+        local = tuple(LocalGains(tuple(rng.normal(size=k.shape) for k in g.K),
+                                 tuple(rng.normal(size=l.shape) for l in g.L)) for g in template)
+        AA = poly.augmented(POWER.polynomial, globalise(local), POWER.decentralized_model)
+        out.append(poly.gram_diagonal(AA, P))
+    return np.array(out)
+
+
+Z_NAMES = STATE_NAMES + tuple(f"eps_{n[2:]}" for n in STATE_NAMES)
+ZERO_SQUARES = (7, 8, 10, 11)     # ε_Δω1, ε_ΔE'1, ε_Δω2, ε_ΔE'2
+
+
+def check_power_lmi(runs: dict[str, Run]) -> Outcome:
+    d = gram_draws()
+    zero = [Z_NAMES[j] for j in range(12) if np.all(d[:, j] == 0.0)]
+    return Outcome(f"quartic Gram diagonal exactly 0 at the squares of {', '.join(zero)} in "
+                   f"{len(d)} random draws of P and decentralised gains (so (1.30) and (1.43) "
+                   f"are infeasible); the 714 x 714 LMI itself is not solved (size)",
+                   not zero)
+
+
+# ------------------------------------------------------------------ the two-state example
+@lru_cache(maxsize=1)
+def certificates() -> dict[str, float]:
+    """The two-step loop's analysis margins: split (1/2, 1/2) with and without slack, (1, 1)
+    with slack."""
+    gains, _ = two_state(1.5)
+    AA = poly.augmented(two_state_system(1.5), gains)
+    return {"half+slack": poly.analysis(AA).margin,
+            "half": poly.analysis(AA, slack=False).margin,
+            "book split+slack": poly.analysis(AA, split=(1.0, 1.0)).margin}
+
+
+def sampled_rate(n: int = 100_000, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """(||Z||, V'(Z) / ||Z||²) at n random Z, ||Z|| log-uniform on [1e-2, 1e2], with the
+    certificate's P."""
+    gains, _ = two_state(1.5)
+    AA = poly.augmented(two_state_system(1.5), gains)
+    P = poly.analysis(AA).values["P"]
+    rng = np.random.default_rng(seed)
+    d = rng.normal(size=(n, 4))
+    r = 10 ** rng.uniform(-2, 2, n)
+    Z = d / np.linalg.norm(d, axis=1, keepdims=True) * r[:, None]
+    return r, poly.lyapunov_rate(AA, P, Z) / r ** 2
+
+
+def check_certificate(runs: dict[str, Run]) -> Outcome:
+    c = certificates()
+    _, ratio = sampled_rate()
+    return Outcome(f"t* = {c['half+slack']:.3f} (split 1/2 + slack), {c['half']:.3f} (no slack), "
+                   f"{c['book split+slack']:.3f} (split 1, 1 + slack); sampled V'/||Z||² <= "
+                   f"{ratio.max():.3g} on 1e5 points", c["half+slack"] <= -0.5 and c["half"] > 0
+                   and c["book split+slack"] > 0 and ratio.max() < 0)
+
+
+def _norm(run: Run, names: tuple[str, ...]) -> np.ndarray:
+    return np.linalg.norm(run.stack("state", list(names)), axis=1)
+
+
+def check_two_state(runs: dict[str, Run]) -> Outcome:
+    run, ol = runs["loop"], runs["open"]
+    nx = _norm(run, ("x1", "x2"))
+    t_in = settling_time(run.t, nx, 1e-2)
+    eps5 = float(np.interp(5.0, run.t, run["signals/eps_norm"]))
+    end = ol.stack("state", ["x1", "x2"])[-1]
+    return Outcome(f"||x|| < 1e-2 from {t_in:.2f} s, ||x(10)|| = {nx[-1]:.1e}, ||ε(5)|| = "
+                   f"{eps5:.1e}, min x2 = {run['state/x2'].min():.2f}, max |u| = "
+                   f"{np.abs(run['u/u']).max():.1f}; open loop from (0.3, 0) ends at "
+                   f"({end[0]:.4f}, {end[1]:.4f})",
+                   t_in is not None and t_in <= 3.5 and nx[-1] < 1e-6 and eps5 < 1e-6
+                   and np.abs(end - EQUILIBRIUM).max() < 1e-3)
+
+
+# ------------------------------------------------------------------ the power system
+def check_model(runs: dict[str, Run]) -> Outcome:
+    op, A1 = POWER.operating_point, POWER.polynomial.A[0]
+    eig = np.linalg.eigvals(A1)
+    pairs = eig[eig.imag > 0]
+    zeta = -pairs.real / np.abs(pairs)
+    err = np.median(taylor_relative_error(POWER, random_deviations(2000)))
+    return Outcome(f"δ0 = {np.degrees(op['delta0'][0]):.1f}°, {np.degrees(op['delta0'][1]):.1f}°; "
+                   f"Ef0 = {op['Ef0'][0]:.3f}, {op['Ef0'][1]:.3f} pu; modes "
+                   f"{', '.join(f'{f:.2f} Hz (ζ {z:.3f})' for f, z in zip(pairs.imag / 2 / np.pi, zeta))}"
+                   f", Re(eig) in [{eig.real.min():.2f}, {eig.real.max():.2f}] 1/s; median "
+                   f"relative error of the cubic model {err:.1e}",
+                   len(pairs) == 2 and zeta.max() < 0.07 and eig.real.max() < -0.15
+                   and eig.real.min() > -0.5 and err < 1e-4)
+
+
+@lru_cache(maxsize=1)
+def power_spectra() -> dict[str, np.ndarray]:
+    local, _ = power_local(POWER)
+    sys = POWER.polynomial
+    G = globalise(local)
+    AA = poly.augmented(sys, G, POWER.decentralized_model)
+    return {"A1 - B K1": np.linalg.eigvals(sys.A[0] - sys.B @ G.K[0]),
+            "A1^D - L1 C": np.linalg.eigvals(POWER.decentralized_model[0] - G.L[0] @ sys.C),
+            "augmented linear part": np.linalg.eigvals(AA[0])}
+
+
+def check_design(runs: dict[str, Run]) -> Outcome:
+    s = {k: float(v.real.max()) for k, v in power_spectra().items()}
+    return Outcome("max Re(eig): " + ", ".join(f"{k} {v:.3f}" for k, v in s.items()) + " 1/s",
+                   s["A1 - B K1"] <= -ALPHA_PS and s["A1^D - L1 C"] <= -BETA_PS + 1e-4
+                   and s["augmented linear part"] < -0.5)
+
+
+def _settle(run: Run) -> tuple[float | None, float | None]:
+    return tuple(settling_time(run.t, run[f"state/d_delta{i}"], BAND) for i in (1, 2))
+
+
+def _fmt(t: float | None) -> str:
+    return "never" if t is None else f"{t:.1f} s"
+
+
+def check_simulation(runs: dict[str, Run]) -> Outcome:
+    ol, sf = runs["open_loop"], runs["sf_poly"]
+    parts, ok = [], True
+    t_ol = _settle(ol)
+    ok &= t_ol[0] is not None and t_ol[0] > 10 and 2.5 <= np.abs(ol["state/d_omega1"]).max() <= 2.8
+    parts.append(f"open loop |Δδ| < {BAND} rad from {_fmt(t_ol[0])} / {_fmt(t_ol[1])}")
+    t_sf = _settle(sf)
+    ok &= all(t is not None and t <= 3.5 for t in t_sf)
+    parts.append(f"SF-poly {_fmt(t_sf[0])} / {_fmt(t_sf[1])}")
+    for key in ("obs_lin", "obs_poly"):
+        run = runs[key]
+        t = _settle(run)
+        eps = settling_time(run.t, run["signals/eps_norm"], 0.02)
+        umax = max(np.abs(run["u/u1"]).max(), np.abs(run["u/u2"]).max())
+        xend = np.abs(run.stack("state", list(STATE_NAMES))[-1]).max()
+        ok &= (all(s is not None and s <= 5 for s in t) and eps is not None and eps <= 6
+               and umax < 6 and xend < 1e-3)
+        parts.append(f"{key} {_fmt(t[0])} / {_fmt(t[1])}, ||ε|| < 0.02 from {_fmt(eps)}, "
+                     f"max |u| {umax:.2f} pu, ||X(10)||∞ {xend:.1e}")
+    return Outcome("; ".join(parts), bool(ok))
+
+
+def _final(run: Run) -> float:
+    """||X(end)||∞ (inf for a run stopped by the divergence bound)."""
+    if run.diverged_at is not None:
+        return np.inf
+    return float(np.abs(run.stack("state", list(STATE_NAMES))[-1]).max())
+
+
+def check_large(runs: dict[str, Run]) -> Outcome:
+    f = {k: _final(r) for k, r in runs.items()}
+    text = "; ".join(f"{k}: ||X(15)||∞ = {v:.1e}" for k, v in f.items())
+    ok = (f["0.8 obs_lin"] < 1e-3 and f["0.8 obs_poly"] < 1e-3 and f["0.8 sf_lin"] > 1
+          and f["1.0 obs_lin"] < 1e-3 and f["1.0 obs_poly"] > 1)
+    return Outcome(text, ok)
+
+
+# ------------------------------------------------------------------ figures
+def _margins_figure(system: str, title: str):  # noqa: ANN202
+    def draw(runs: dict[str, Run], path: Path) -> Path:
+        m = margins(system)
+        fig = Figure(figsize=(7, 3.4))
+        a = fig.subplots()
+        labels = [f"{'Gram slack' if s else 'as printed'}\n{g} gains" for s, g in m]
+        values = [r.margin for r in m.values()]
+        bars = a.bar(range(len(values)), values, color=["tab:red" if v >= 0 else "tab:green"
+                                                        for v in values])
+        a.bar_label(bars, [f"t* = {v:.3f}" for v in values], fontsize=7)
+        a.axhline(0, color="k", lw=0.8, label="feasibility threshold t* = 0")
+        a.set_xticks(range(len(values)), labels, fontsize=7)
+        a.set_ylabel("LMI margin t* (< 0: feasible)")
+        a.legend(fontsize=7)
+        fig.suptitle(title, fontsize=9)
+        return save_figure(fig, path)
+    return draw
+
+
+def _gains_figure(runs: dict[str, Run], path: Path) -> Path:
+    m = margins("stable")
+    fig = Figure(figsize=(8, 3.4))
+    a, b = fig.subplots(1, 2)
+    for s, label in ((False, "as printed"), (True, "Gram slack")):
+        r = m[(s, "free")]
+        a.bar([f"{label}\n{k}{i}" for k in "KL" for i in (1, 2, 3)],
+              [float(np.abs(r.values[f"{k}{i}"]).max()) + 1e-16 for k in "KL" for i in (1, 2, 3)],
+              label=label, alpha=0.7)
+    a.set_yscale("log")
+    a.axhline(1e-6, color="r", lw=0.8, label="1e-6")
+    a.tick_params(axis="x", labelsize=5, rotation=90)
+    a.set_ylabel("max |entry| of the returned gain\n(exact 0 drawn at 1e-16)", fontsize=8)
+    a.legend(fontsize=6)
+    gaps = [abs(m[(s, "free")].margin - m[(s, "zero")].margin) + 1e-16 for s in (False, True)]
+    b.bar(["as printed", "Gram slack"], gaps, color="tab:gray", label="|t*(free) - t*(K=L=0)|")
+    b.set_yscale("log")
+    b.axhline(1e-4, color="r", lw=0.8, label="1e-4")
+    b.set_ylabel("margin difference")
+    b.legend(fontsize=6)
+    fig.suptitle("ch01 Theorem 1 on the stable two-state example: the gains are irrelevant",
+                 fontsize=9)
+    return save_figure(fig, path)
+
+
+def _gram_figure(runs: dict[str, Run], path: Path) -> Path:
+    d = gram_draws()
+    fig = Figure(figsize=(8, 3.6))
+    a = fig.subplots()
+    for k, row in enumerate(d):
+        a.plot(range(12), np.abs(row) + 1e-18, "o", ms=5, alpha=0.7, label=f"draw {k + 1}")
+    a.set_yscale("log")
+    a.set_ylim(1e-19, None)
+    a.axhline(1e-17, color="r", lw=0.8, label="exactly 0 (drawn at 1e-18)")
+    a.set_xticks(range(12), [f"{n}²" for n in Z_NAMES], rotation=60, fontsize=7)
+    a.set_ylabel("|diagonal of the quartic Gram block|")
+    a.legend(fontsize=7)
+    fig.suptitle("ch01 power system: zeros on the quartic Gram diagonal make (1.43) infeasible",
+                 fontsize=9)
+    return save_figure(fig, path)
+
+
+def _certificate_figure(runs: dict[str, Run], path: Path) -> Path:
+    r, ratio = sampled_rate(20_000)
+    run = runs["loop"]
+    fig = Figure(figsize=(9, 3.6))
+    a, b = fig.subplots(1, 2)
+    a.semilogx(r, ratio, ".", ms=1, alpha=0.4, label="V'(Z) / ||Z||², random Z")
+    a.axhline(0, color="r", lw=0.8, label="0")
+    a.set_xlabel("||Z||")
+    a.set_ylabel("V' / ||Z||² [1/s]")
+    a.legend(fontsize=7)
+    b.semilogy(run.t, run["signals/V"], label="V(Z(t)) along the S-2D run")
+    b.set_xlabel("t [s]")
+    b.set_ylabel("V = Z^T P Z")
+    b.legend(fontsize=7)
+    c = certificates()
+    fig.suptitle(f"ch01 two-step certificate: t* = {c['half+slack']:.2f} (split 1/2 + slack), "
+                 f"{c['half']:.2f} without slack", fontsize=9)
+    return save_figure(fig, path)
+
+
+def _two_state_figure(runs: dict[str, Run], path: Path) -> Path:
+    run, ol = runs["loop"], runs["open"]
+    x_hat = run["signals/obs.x_hat"]
+    fig = Figure(figsize=(9, 6))
+    a, b, c = fig.subplots(3, 1, sharex=True)
+    for i, n in enumerate(("x1", "x2")):
+        line, = a.plot(run.t, run[f"state/{n}"], label=n)
+        a.plot(run.t, x_hat[:, i], "--", color=line.get_color(), label=f"{n} estimate")
+    a.set_ylabel("state")
+    a.legend(fontsize=7, ncol=4)
+    b.semilogy(run.t, np.linalg.norm(run.stack("state", ["x1", "x2"]), axis=1) + 1e-16,
+               label="||x||")
+    b.semilogy(run.t, run["signals/eps_norm"] + 1e-16, label="||ε||")
+    b.axhline(1e-2, color="k", ls=":", lw=0.8, label="1e-2")
+    b.axvline(3.5, color="r", lw=0.8, label="3.5 s")
+    b.set_ylabel("norm")
+    b.legend(fontsize=7, ncol=4)
+    for n in ("x1", "x2"):
+        c.plot(ol.t, ol[f"state/{n}"], label=f"open loop {n} from (0.3, 0)")
+    for v in EQUILIBRIUM:
+        c.axhline(v, color="k", ls=":", lw=0.8)
+    c.set_ylabel("state")
+    c.set_xlabel("t [s]")
+    c.legend(fontsize=7)
+    fig.suptitle("ch01 two-state example, a = 1.5: two-step observer-based loop (solid x, dashed "
+                 "x̂) and the open loop settling on (1.3213, 0.1533)", fontsize=9)
+    return save_figure(fig, path)
+
+
+def _model_figure(runs: dict[str, Run], path: Path) -> Path:
+    eig = np.linalg.eigvals(POWER.polynomial.A[0])
+    err = taylor_relative_error(POWER, random_deviations(2000))
+    fig = Figure(figsize=(9, 3.6))
+    a, b = fig.subplots(1, 2)
+    a.plot(eig.real, eig.imag / (2 * np.pi), "x", ms=8, label="eig(A1)")
+    a.axvspan(-0.5, -0.15, color="0.9", label="Re in [-0.5, -0.15]")
+    a.set_xlabel("Re [1/s]")
+    a.set_ylabel("Im / 2π [Hz]")
+    a.legend(fontsize=7)
+    b.hist(np.log10(err), bins=40, label="2000 random deviations")
+    b.axvline(-4, color="r", lw=0.8, label="median bound 1e-4")
+    b.set_xlabel("log10 ||f_poly - f|| / ||f||")
+    b.set_ylabel("count")
+    b.legend(fontsize=7)
+    fig.suptitle("ch01 rebuilt three-machine model: linearisation and cubic Taylor model",
+                 fontsize=9)
+    return save_figure(fig, path)
+
+
+def _design_figure(runs: dict[str, Run], path: Path) -> Path:
+    fig = Figure(figsize=(8, 3.8))
+    a = fig.subplots()
+    for (k, v), m in zip(power_spectra().items(), "os^"):
+        a.plot(v.real, v.imag, m, ms=6, fillstyle="none", label=k)
+    a.axvline(-ALPHA_PS, color="tab:blue", ls=":", lw=0.8, label=f"-α = {-ALPHA_PS}")
+    a.axvline(-BETA_PS, color="tab:orange", ls=":", lw=0.8, label=f"-β = {-BETA_PS}")
+    a.set_xscale("symlog", linthresh=1)
+    a.set_xlabel("Re [1/s]")
+    a.set_ylabel("Im [1/s]")
+    a.legend(fontsize=7)
+    fig.suptitle("ch01 decentralised two-step design: closed-loop spectra", fontsize=9)
+    return save_figure(fig, path)
+
+
+def _simulation_figure(runs: dict[str, Run], path: Path) -> Path:
+    fig = Figure(figsize=(10, 9))
+    axes = fig.subplots(4, 2, sharex=True)
+    for col, i in enumerate((1, 2)):
+        for row, n in enumerate((f"d_delta{i}", f"d_omega{i}", f"d_Eq{i}", f"u{i}")):
+            a = axes[row, col]
+            p = f"u/{n}" if n.startswith("u") else f"state/{n}"
+            for key, run in runs.items():
+                a.plot(run.t, run[p], lw=0.8, label=key)
+            if row == 0:
+                a.axhspan(-BAND, BAND, color="0.85", label=f"±{BAND} rad")
+            a.set_ylabel(axis_label(runs["obs_poly"], p), fontsize=8)
+            a.legend(fontsize=6, ncol=2)
+        axes[0, col].set_title(f"machine {i}", fontsize=8)
+        axes[-1, col].set_xlabel("t [s]")
+        axes[-1, col].set_xlim(0, 15)
+    fig.suptitle("ch01 three-machine system (rebuilt) from kicks (0.4, -0.3) rad", fontsize=9)
+    return save_figure(fig, path)
+
+
+def _large_figure(runs: dict[str, Run], path: Path) -> Path:
+    fig = Figure(figsize=(9, 4))
+    axes = fig.subplots(1, 2, sharey=True)
+    for a, s in zip(axes, ("0.8", "1.0")):
+        for key, run in runs.items():
+            if key.startswith(s):
+                X = run.stack("state", list(STATE_NAMES))
+                a.semilogy(run.t, np.abs(X).max(axis=1) + 1e-16, lw=0.8, label=key[4:])
+        a.axhline(1e-3, color="k", ls=":", lw=0.8, label="1e-3")
+        a.set_title(f"s = {s}", fontsize=8)
+        a.set_xlabel("t [s]")
+        a.legend(fontsize=7)
+    axes[0].set_ylabel("||X||∞ [mixed units]")
+    fig.suptitle("ch01 large kicks s (1, 0, 0, -0.75, 0, 0): the polynomial terms give no "
+                 "global benefit", fontsize=9)
+    return save_figure(fig, path)
+
+
+describe("ch01", "The source stops right after Theorem 1 (Section 2.3): the illustrative example, "
+         "the interconnected theory, the three-machine power system with its data and every "
+         "figure and table are lost. The example, the power-system model (a classical "
+         "flux-decay benchmark as recalled, operating point chosen here) and the two-step "
+         "design are this project's reconstruction (README#g1); rows about them are "
+         "`reconstructed`. Theorem 1's LMI (1.43) is implemented as printed and checked.")
+for claim in (
+    Claim("1.43-scalar", THEOREM1 + "; checked on x' = -x - x³", "(1.43) < 0 sufficient for "
+          "GAS (Theorem 1)", (), check_scalar,
+          _margins_figure("scalar", "ch01 Theorem 1 on x' = -x - x³: the fixed quartic Gram "
+                          "block makes (1.43) infeasible"),
+          note="The quartic block of (1.43) is a fixed Gram matrix; for this trivially stable "
+               "plant its (xε, ε²) minor is indefinite for every P (README#g10)."),
+    Claim("1.43-gains", THEOREM1 + "; the gains it returns", "K = μk^-1 K_δ, L = μl^-1 L_δ "
+          "from (1.43)", (), check_gains, _gains_figure,
+          note="Young's inequality adds only positive semidefinite terms: (1.43) implies the "
+               "same condition with K = L = 0, and the solver returns zero gains (README#g9)."),
+    Claim("1.43-unstable", THEOREM1 + "; on an open-loop unstable plant", "stabilizing gains "
+          "from (1.43)", (), check_unstable,
+          _margins_figure("unstable", "ch01 Theorem 1 on the unstable two-state example "
+                          "(a = 1.5): infeasible with or without slack")),
+    Claim("1.43-power", "Section 3-4 (lost): decentralised observer-based control of the power "
+          "system from the LMI", "\"globally asymptotically stabilizable\" (Theorem 1)", (),
+          check_power_lmi, _gram_figure,
+          note="Δω enters no nonlinear term and is not measured (nor is ΔE'), so the quartic "
+               "Gram diagonal at those error squares is 0 for any P and any gains (README#g11). "
+               "The full 714 x 714 LMI is not solved: CLARABEL fails on it (chordal "
+               "decomposition panic, or about 520 GB without it); the structural check "
+               "replaces it."),
+    Claim("2d-certificate", "this project's two-step design on the two-state example (a = 1.5) "
+          "is certified", None, (("loop", S2D),), check_certificate, _certificate_figure,
+          reconstructed=True,
+          note="Certificate of this project (Gram slack, exact split 1/2), not in the book "
+               "(README#two-step)."),
+    Claim("2d-loop", "the two-state example's observer-based loop converges; its open loop "
+          "settles on a nonzero equilibrium", None, (("loop", S2D), ("open", S2D_OPEN)),
+          check_two_state, _two_state_figure, reconstructed=True,
+          note="Criterion: ||x|| < 1e-2 from 3.5 s, ||x(10)|| < 1e-6, ||ε(5)|| < 1e-6; open loop "
+               "within 1e-3 of (1.3213, 0.1533)."),
+    Claim("ps-model", "Section 4.1-4.2 (lost): the three-machine model and its polynomial "
+          "model", None, (), check_model, _model_figure, reconstructed=True,
+          note="Substitute data (README#g1): lightly damped electromechanical modes (ζ < 0.07), "
+               "every mode in Re [-0.5, -0.15]; cubic model error median < 1e-4 at deviations "
+               "(0.05 rad, 0.25 rad/s, 0.01 pu)."),
+    Claim("ps-design", "the decentralised two-step gains (α = 0.5, β = 2)", None, (),
+          check_design, _design_figure, reconstructed=True),
+    Claim("ps-sim", "Preface: \"Simulation studies on three machine power systems demonstrate "
+          "the potential performances of the design approach\"", "no number survives",
+          tuple(PS.items()), check_simulation, _simulation_figure, reconstructed=True,
+          note="Criterion: open loop still outside 0.01 rad after 10 s with max |Δω1| in "
+               "2.5-2.8 rad/s; SF-poly inside from 3.5 s; both observer-based loops inside from "
+               "5 s, ||ε|| < 0.02 from 6 s, max |u| < 6 pu, ||X(10)||∞ < 1e-3."),
+    Claim("ps-large", "Section 4 discussion (lost): large kicks, polynomial against linear "
+          "terms", None, tuple((f"{s} {c}", sc) for (s, c), sc in LARGE.items()),
+          check_large, _large_figure, reconstructed=True,
+          note="Criterion: at s = 0.8 both observer-based loops end with ||X(15)||∞ < 1e-3 and "
+               "linear state feedback loses synchronism (> 1); at s = 1.0 obs_lin converges and "
+               "obs_poly does not: the cancelling cubic terms of the truncated model hurt far "
+               "from the operating point."),
+):
+    declare("ch01", claim)
