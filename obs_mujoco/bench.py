@@ -2,7 +2,8 @@
 
 Each script in ``benchmarks/`` defines ``NAME``, ``TARGET``, ``UNIT`` and ``measure() -> float``;
 :func:`run_all` imports them, measures, and writes ``bench.json`` mapping every name to
-``{"value", "target", "unit", "meets"}`` (``value`` null with a ``note`` when a figure needs a
+``{"value", "target", "unit", "meets"}`` (a figure whose script sets ``HIGHER_IS_BETTER`` meets
+its target from above, every other from below) (``value`` null with a ``note`` when a figure needs a
 chapter that is not there yet).
 """
 from __future__ import annotations
@@ -15,7 +16,8 @@ from pathlib import Path
 from typing import Callable
 
 BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
-ORDER = ("loop_overhead", "recording_cost", "ode_step_ratio", "flexible_arm_ratio", "scaling")
+ORDER = ("loop_overhead", "recording_cost", "ode_step_ratio", "flexible_arm_ratio", "scaling",
+         "campaign_speedup")
 
 
 def best_time(fn: Callable[[], object], repeat: int = 3) -> float:
@@ -47,8 +49,11 @@ def run_all(out: Path, on_figure: Callable[[str], None] | None = None) -> dict[s
                              "note": "no benchmark script yet"}
             continue
         value, note = mod.measure()
+        higher = getattr(mod, "HIGHER_IS_BETTER", False)
+        meets = None if value is None else (value >= mod.TARGET if higher else
+                                            value <= mod.TARGET)
         figures[name] = {"value": value, "target": mod.TARGET, "unit": mod.UNIT,
-                         "meets": None if value is None else value <= mod.TARGET, "note": note}
+                         "meets": meets, "higher_is_better": higher, "note": note}
     result = {"machine": f"{platform.machine()}, {platform.processor() or 'cpu'}, "
                          f"Python {platform.python_version()}", **figures}
     out.write_text(json.dumps(result, indent=2))

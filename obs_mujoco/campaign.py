@@ -15,6 +15,7 @@ import hashlib
 import itertools
 import json
 import os
+import time
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
@@ -23,21 +24,28 @@ import pandas as pd
 from .errors import ObsMujocoError, OutputError, ScenarioError
 from .metrics import run_metrics
 from .runner import package_versions, run_scenario
+from .run import Run
 from .scenario import Scenario
 
 SCHEDULER_TIMEOUT = 10.0   # s
 
 
-def points(name: str, controller: str | None, grid: dict[str, Sequence[Any]],
+def points(name: str, controller: str | None, varied: Sequence[dict[str, Any]],
            seeds: Sequence[int], fixed: dict[str, Any] | None = None) -> list[Scenario]:
-    """Every combination of the grid values and seeds, validated up front."""
-    keys = list(grid)
+    """Each varied combination (see :func:`obs_mujoco.variation.combinations`) with each seed
+    and the fixed settings, validated up front (a bad name or value raises
+    :class:`ScenarioError` before anything runs)."""
     out = []
-    for values in itertools.product(*(grid[k] for k in keys)):
+    for combo in varied or [{}]:
         for seed in seeds:
-            settings = dict(fixed or {}, **dict(zip(keys, values)), seed=seed)
-            out.append(Scenario.make(name, controller, settings))
+            out.append(Scenario.make(name, controller, dict(fixed or {}, **combo, seed=seed)))
     return out
+
+
+def grid(**axes: Sequence[Any]) -> list[dict[str, Any]]:
+    """The Cartesian product of setting values, for :func:`points`."""
+    keys = list(axes)
+    return [dict(zip(keys, values)) for values in itertools.product(*axes.values())]
 
 
 def point_key(sc: Scenario) -> str:
@@ -56,17 +64,44 @@ def evaluate_point(sc: Scenario) -> dict[str, Any]:
     row: dict[str, Any] = {"key": point_key(sc), "scenario": sc.name, "controller": sc.controller,
                            "status": "done", "message": "", "diverged_at": float("nan")}
     row.update({f"setting.{k}": v for k, v in sc.settings().items()})
+    row.update({f"version.{k}": v for k, v in package_versions().items()})
+    start = time.perf_counter()
     try:
         run = run_scenario(sc, raise_on_divergence=False)
     except ObsMujocoError as exc:
-        return row | {"status": "error", "message": str(exc)}
+        return row | {"status": "error", "message": str(exc),
+                      "wall_time": time.perf_counter() - start}
+    row["wall_time"] = time.perf_counter() - start
     if run.diverged_at is not None:
         row.update(status="diverged", message=run.meta.get("divergence", ""),
                    diverged_at=_float(run.diverged_at))
-    for group, values in run_metrics(run).items():
+    metrics = run_metrics(run)
+    for group, values in metrics.items():
         for metric, v in values.items():
             row[f"{group}.{metric}"] = _float(v)
+    row["units"] = json.dumps(metric_units(run, metrics))
     return row
+
+
+def metric_units(run: Run, metrics: dict[str, dict[str, Any]]) -> dict[str, str]:
+    """The unit of each metric column: tracking metrics in the tracked signal's unit (IAE in
+    unit*s, ISE unit^2*s, ITAE unit*s^2, settling time s), input metrics in the input's unit
+    ("mixed" when the inputs differ)."""
+    out = {}
+    inputs = set(run.units.get("u", {}).values())
+    u_in = inputs.pop() if len(inputs) == 1 else "mixed"
+    per = {"iae": "{u}*s", "ise": "({u})^2*s", "itae": "{u}*s^2", "rms": "{u}", "max": "{u}",
+           "final": "{u}", "settling_time": "s", "energy": "({u})^2*s", "peak": "{u}",
+           "total_variation": "{u}"}
+    for group, values in metrics.items():
+        if group == "input":
+            unit = u_in
+        else:
+            g, _, name = group.partition("/")
+            unit = run.units.get(g, {}).get(name, "")
+        for metric in values:
+            out[f"{group}.{metric}"] = per.get(metric, "{u}").format(u=unit) if unit else ""
+    return out
 
 
 def _write_part(results: Path, row: dict[str, Any]) -> None:
@@ -113,9 +148,10 @@ def bind(out_dir: Path, spec: dict[str, Any]) -> None:
     path.write_text(json.dumps(spec, indent=2, default=str))
 
 
-def specification(todo: list[Scenario]) -> dict[str, Any]:
-    """What a campaign folder is bound to: its points and the package versions."""
-    return {"points": sorted(point_key(sc) for sc in todo),
+def specification(todo: list[Scenario], varied: Sequence[str] = ()) -> dict[str, Any]:
+    """What a campaign folder is bound to: its points, the settings it varies and the package
+    versions."""
+    return {"points": sorted(point_key(sc) for sc in todo), "varied": list(varied),
             "scenarios": sorted({sc.name for sc in todo}),
             "controllers": sorted({str(sc.controller) for sc in todo}),
             "versions": dict(package_versions())}
@@ -140,19 +176,27 @@ def load_results(out_dir: str | Path) -> pd.DataFrame:
     parts = sorted(results.glob("*.parquet")) if results.is_dir() else []
     if not parts:
         return pd.DataFrame()
-    return pd.read_parquet(results)
+    table = pd.read_parquet(results)
+    spec = Path(out_dir) / "campaign.json"
+    varied = json.loads(spec.read_text()).get("varied", []) if spec.is_file() else []
+    order = [f"setting.{v}" for v in varied] + ["setting.seed"]
+    order += [c for c in table.columns if c.startswith("setting.") and c not in order]
+    order = [c for c in order if c in table]
+    return table.sort_values(order, kind="stable").reset_index(drop=True)
 
 
 def run_campaign(todo: list[Scenario], out_dir: str | Path, scheduler: str | None = None,
-                 workers: int = 2,
-                 on_done: Callable[[int, int], None] | None = None) -> pd.DataFrame:
-    """Run the points not yet in ``out_dir/results`` and return the whole table."""
+                 workers: int = 2, on_done: Callable[[dict[str, Any], int], None] | None = None,
+                 varied: Sequence[str] = ()) -> pd.DataFrame:
+    """Run the points not yet in ``out_dir/results`` and return the whole table;
+    ``on_done(row, pending)`` after each point written. ``varied`` names the settings the
+    campaign varies (for its report)."""
     from distributed import Client, LocalCluster, as_completed
 
     if not todo:
         raise ScenarioError("a campaign needs at least one point (--seeds must be >= 1)")
     out = Path(out_dir)
-    bind(out, specification(todo))
+    bind(out, specification(todo, varied))
     results = out / "results"
     results.mkdir(parents=True, exist_ok=True)
     finished = done_keys(out)
@@ -168,10 +212,11 @@ def run_campaign(todo: list[Scenario], out_dir: str | Path, scheduler: str | Non
                                     f"{SCHEDULER_TIMEOUT:g} s ({exc})") from None
             with client:
                 futures = [client.submit(evaluate_point, sc, pure=False) for sc in pending]
-                for i, fut in enumerate(as_completed(futures), 1):
-                    _write_part(results, fut.result())
+                for fut in as_completed(futures):
+                    row = fut.result()
+                    _write_part(results, row)
                     if on_done is not None:
-                        on_done(i, len(pending))
+                        on_done(row, len(pending))
         finally:
             if cluster is not None:
                 cluster.close()

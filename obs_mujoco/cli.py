@@ -221,40 +221,77 @@ def reproduce(chapter: str = typer.Argument(..., help="chapter (e.g. ch07) or al
 @app.command()
 def campaign(scenario: str = typer.Argument(..., help="scenario name"),
              controller: Optional[str] = typer.Option(None, help="controller name"),
-             grid: list[str] = typer.Option([], "--grid", help="key=v1,v2,... (repeatable)"),
-             seeds: int = typer.Option(1, help="number of seeds per grid point (0..N-1), >= 1"),
+             vary: list[str] = typer.Option([], "--vary", help="name=start:stop:num | "
+                                            "name=v1,v2 | name~normal(mu,sd) | "
+                                            "name~uniform(a,b) (repeatable)"),
+             samples: int = typer.Option(0, help="number of joint random draws (with ~)"),
+             seeds: int = typer.Option(1, help="number of run seeds per point (0..N-1), >= 1"),
+             seed: int = typer.Option(0, help="seed of the random draws"),
              set_: list[str] = typer.Option([], "--set", help="key=value fixed setting"),
              duration: Optional[float] = typer.Option(None, help="horizon in s of every point"),
              out: Optional[Path] = typer.Option(None, help="campaign directory"),
-             scheduler: Optional[str] = typer.Option(None, help="Dask scheduler address "
-                                                     "(default: a local cluster)"),
-             workers: int = typer.Option(2, help="local cluster workers")) -> None:
-    """A sweep / Monte Carlo on Dask; results go to DIR/results/*.parquet and resume."""
+             workers: int = typer.Option(2, help="local cluster: process workers, one "
+                                         "thread each"),
+             scheduler: Optional[str] = typer.Option(None, help="address of a running Dask "
+                                                     "scheduler (instead of a local "
+                                                     "cluster)")) -> None:
+    """A sweep / Monte Carlo on Dask: DIR/results/*.parquet (resumable), then report.md."""
     from .campaign import points, run_campaign
+    from .campaign_report import write_report as campaign_report
+    from .variation import combinations, parse
     try:
         if seeds < 1:
             raise ScenarioError(f"--seeds must be >= 1, got {seeds}")
-        axes = {}
-        for item in grid:
-            key, eq, values = item.partition("=")
-            if not eq or not values:
-                raise ScenarioError(f"--grid expects key=v1,v2,..., got '{item}'")
-            axes[key.strip()] = [v.strip() for v in values.split(",")]
+        specs = [parse(v) for v in vary]
         fixed = _parse_sets(set_)
         if duration is not None:
             fixed["duration"] = str(duration)
-        todo = points(scenario, controller, axes, range(seeds), fixed)
+        todo = points(scenario, controller, combinations(specs, samples, seed), range(seeds),
+                      fixed)
         out_dir = out or Path("runs") / f"campaign-{scenario}"
+        tally = {"done": 0, "diverged": 0, "error": 0}
         with _progress() as prog:
             task = prog.add_task(f"campaign {scenario}", total=len(todo))
-            table = run_campaign(todo, out_dir, scheduler, workers,
-                                 on_done=lambda i, n: prog.update(task, completed=i))
+
+            def step(row: dict, pending: int) -> None:
+                tally[row["status"]] += 1
+                prog.update(task, total=pending, completed=sum(tally.values()),
+                            description=f"campaign {scenario}: {tally['done']} done, "
+                                        f"{tally['diverged']} diverged, {tally['error']} failed")
+            table = run_campaign(todo, out_dir, scheduler, workers, on_done=step,
+                                 varied=[s.name for s in specs])
+        report = campaign_report(out_dir)
     except ObsMujocoError as exc:
         _fail(exc)
-    table.to_csv(out_dir / "results.csv", index=False)
-    failed = int((table["status"] != "done").sum()) if "status" in table else 0
-    console.print(f"{len(table)} points in {out_dir}/results ({failed} not done; summary: "
-                  f"results.csv)")
+    _print_head(table, [s.name for s in specs])
+    counts = table["status"].value_counts()
+    console.print(f"{len(table)} points in {out_dir}/results ({counts.get('done', 0)} done, "
+                  f"{counts.get('diverged', 0)} diverged, {counts.get('error', 0)} failed); "
+                  f"report: {report}")
+
+
+def _print_head(table, varied: list[str], rows: int = 10) -> None:  # noqa: ANN001
+    """The first rows of a campaign's table: varied settings, seed, status, key metrics."""
+    from .campaign_report import metric_columns
+    cols = [f"setting.{v}" for v in varied] + ["setting.seed", "status"] + \
+        metric_columns(table)[:4]
+    cols = [c for c in cols if c in table]
+    t = Table(*[c.removeprefix("setting.") for c in cols],
+              title=f"first {min(rows, len(table))} of {len(table)} points")
+    for _, r in table.head(rows).iterrows():
+        t.add_row(*[f"{r[c]:.4g}" if isinstance(r[c], float) else str(r[c]) for c in cols])
+    _out.print(t)
+
+
+@app.command("campaign-report")
+def campaign_report_cmd(folder: Path = typer.Argument(..., help="campaign directory")) -> None:
+    """Write report.md and its figures for a campaign folder."""
+    from .campaign_report import write_report as campaign_report
+    try:
+        path = campaign_report(folder)
+    except ObsMujocoError as exc:
+        _fail(exc)
+    console.print(f"wrote {path}")
 
 
 @app.command()
@@ -270,7 +307,8 @@ def bench(out: Path = typer.Option(Path("bench.json"), help="where to write the 
         if name == "machine":
             continue
         value = "-" if f["value"] is None else f"{f['value']:.2f}"
-        target = "-" if f["target"] is None else f"<= {f['target']:g}"
+        target = "-" if f["target"] is None else \
+            f"{'>=' if f.get('higher_is_better') else '<='} {f['target']:g}"
         meets = {True: "[green]yes[/green]", False: "[red]no[/red]", None: "-"}[f.get("meets")]
         table.add_row(name, value, target, meets, f["unit"], f.get("note", ""))
     _out.print(table)

@@ -13,7 +13,7 @@ import pandas as pd
 import pytest
 
 from obs_mujoco import Run, Scenario, run_scenario
-from obs_mujoco.campaign import points, run_campaign
+from obs_mujoco.campaign import grid, points, run_campaign
 from obs_mujoco.errors import ModelError, OutputError, ScenarioError
 from obs_mujoco.nominal import NominalModel
 from obs_mujoco.nominal.cross_check import consistency
@@ -218,16 +218,16 @@ def test_6_a_damaged_run_file_is_named(tmp_path):
 
 # ------------------------------------------------------------------ 7: campaigns
 def test_7_a_campaign_folder_is_bound_to_its_specification(tmp_path):
-    todo = points("demo.pendulum.ode", None, {"Ts": [0.01]}, range(1), {"duration": 0.2})
+    todo = points("demo.pendulum.ode", None, grid(Ts=[0.01]), range(1), {"duration": 0.2})
     run_campaign(todo, tmp_path)
-    other = points("demo.pendulum.ode", None, {"Ts": [0.02]}, range(1), {"duration": 0.2})
+    other = points("demo.pendulum.ode", None, grid(Ts=[0.02]), range(1), {"duration": 0.2})
     with pytest.raises(ScenarioError, match="holds another campaign"):
         run_campaign(other, tmp_path)
 
 
 def test_7_failed_and_diverged_points_are_rows_and_damaged_parts_are_redone(tmp_path):
-    grid = {"Ts": [0.01, 0.0015], "push": [0.0, 1e12]}   # 0.0015 s: not a multiple of 1 ms
-    todo = points("demo.pendulum.mujoco", None, grid, range(1), {"duration": 1.2})
+    varied = grid(Ts=[0.01, 0.0015], push=[0.0, 1e12])   # 0.0015 s: not a multiple of 1 ms
+    todo = points("demo.pendulum.mujoco", None, varied, range(1), {"duration": 1.2})
     table = run_campaign(todo, tmp_path)
     assert sorted(table["status"]) == ["diverged", "done", "error", "error"]
     assert table.loc[table.status == "error", "message"].str.contains("does not divide").all()
@@ -249,10 +249,17 @@ def test_7_campaign_arguments_are_checked(tmp_path, monkeypatch):
     monkeypatch.setattr(campaign, "SCHEDULER_TIMEOUT", 1.0)
     start = time.time()
     with pytest.raises(ScenarioError, match="no Dask scheduler answers at tcp://127.0.0.1:9"):
-        run_campaign(points("demo.pendulum.ode", None, {}, range(1), {}), tmp_path / "d",
+        run_campaign(points("demo.pendulum.ode", None, [], range(1), {}), tmp_path / "d",
                      scheduler="tcp://127.0.0.1:9")
     assert time.time() - start < 10
     res = CliRunner().invoke(app, ["campaign", "demo.pendulum.ode", "--duration", "0.2",
                                    "--workers", "1", "--out", str(tmp_path / "e")])
     assert res.exit_code == 0, res.output
     assert pd.read_parquet(tmp_path / "e" / "results")["setting.duration"].tolist() == [0.2]
+    assert (tmp_path / "e" / "report.md").is_file() and "first 1 of 1 points" in res.output
+    res = CliRunner().invoke(app, ["campaign", "demo.pendulum.ode", "--vary", "mass_scale=1:2",
+                                   "--out", str(tmp_path / "f")])
+    assert res.exit_code == 2 and "start:stop:num" in res.output
+    assert not (tmp_path / "f").exists()
+    res = CliRunner().invoke(app, ["campaign-report", str(tmp_path / "nothing")])
+    assert res.exit_code == 3 and "not a campaign folder" in res.output

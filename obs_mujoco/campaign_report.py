@@ -1,0 +1,162 @@
+"""The report of a campaign folder: ``report.md`` with the quantiles of each metric, the
+outcome (done / diverged / error) rate per value of each varied setting, and one figure per
+varied setting (each metric against it: a box per value for a few values, a scatter for draws).
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from matplotlib.figure import Figure
+
+from .errors import OutputError
+from .figures import save_figure
+
+QUANTILES = (0.05, 0.25, 0.5, 0.75, 0.95)
+OUTCOMES = ("done", "diverged", "error")
+MAX_BOXES = 12      # more distinct values than this: a scatter plot
+_TRACKING = (".rms", ".max", ".settling_time")
+_INPUT = ("input.peak", "input.energy")
+
+
+def metric_columns(table: pd.DataFrame) -> list[str]:
+    """The figures of merit a report shows: tracking RMS, max and settling time per tracked
+    signal, peak and energy of the input, and the scenario's own metrics."""
+    return [c for c in table.columns
+            if (c.endswith(_TRACKING) and not c.startswith(("setting.", "version.")))
+            or c in _INPUT or c.startswith("scenario.")]
+
+
+def quantile_table(table: pd.DataFrame, metrics: list[str]) -> pd.DataFrame:
+    """Quantiles of each metric over the points that ran to the end."""
+    done = table[table["status"] == "done"]
+    rows = {m: [float(done[m].quantile(q)) if done[m].notna().any() else np.nan
+                for q in QUANTILES] + [int(done[m].notna().sum())] for m in metrics}
+    return pd.DataFrame.from_dict(rows, orient="index",
+                                  columns=[f"q{int(100 * q)}" for q in QUANTILES] + ["n"])
+
+
+def _groups(values: pd.Series) -> pd.Series:
+    """The value of a setting, or its quantile bin when it takes many values (draws)."""
+    if values.nunique() <= MAX_BOXES:
+        return values
+    return pd.qcut(values.astype(float), 5, duplicates="drop").astype(str)
+
+
+def outcome_rates(table: pd.DataFrame, setting: str) -> pd.DataFrame:
+    """Fraction of points done / diverged / error per value (or bin) of a setting."""
+    g = _groups(table[f"setting.{setting}"])
+    counts = pd.crosstab(g, table["status"]).reindex(columns=OUTCOMES, fill_value=0)
+    return counts.div(counts.sum(axis=1), axis=0)
+
+
+def _figure(table: pd.DataFrame, setting: str, metrics: list[str], path: Path) -> Path:
+    done = table[table["status"] == "done"]
+    units = units_of(table)
+    col = f"setting.{setting}"
+    n = len(metrics) + 1
+    cols = min(3, n)
+    rows = -(-n // cols)
+    fig = Figure(figsize=(4 * cols, 3 * rows))
+    axes = np.atleast_1d(fig.subplots(rows, cols)).ravel()
+    boxes = table[col].nunique() <= MAX_BOXES
+    for a, m in zip(axes, metrics):
+        if boxes:
+            values = sorted(table[col].unique())
+            data = [done.loc[done[col] == v, m].dropna().to_numpy() for v in values]
+            a.boxplot(data, tick_labels=[f"{v:g}" if isinstance(v, float) else str(v)
+                                         for v in values])
+        else:
+            a.plot(done[col], done[m], ".", ms=4, label="done")
+            a.legend(fontsize=7)
+        a.set_title(m, fontsize=8)
+        a.set_ylabel(f"[{units[m]}]" if units.get(m) else "", fontsize=7)
+        a.set_xlabel(setting)
+        a.tick_params(labelsize=7)
+    rates = outcome_rates(table, setting)
+    ax = axes[len(metrics)]
+    bottom = np.zeros(len(rates))
+    for outcome, color in zip(OUTCOMES, ("tab:green", "tab:orange", "tab:red")):
+        ax.bar(range(len(rates)), rates[outcome], bottom=bottom, color=color, label=outcome)
+        bottom += rates[outcome].to_numpy()
+    ax.set_xticks(range(len(rates)), [str(i) for i in rates.index], fontsize=6, rotation=30)
+    ax.set_ylabel("fraction of points")
+    ax.set_title("outcome per value", fontsize=8)
+    ax.set_xlabel(setting)
+    ax.legend(fontsize=7)
+    for a in axes[n:]:
+        a.set_visible(False)
+    fig.suptitle(f"campaign: metrics against {setting} ({len(done)} of {len(table)} points done)",
+                 fontsize=9)
+    return save_figure(fig, path)
+
+
+def _cell(v: object) -> str:
+    return f"{v:.4g}" if isinstance(v, float) else str(v)
+
+
+def units_of(table: pd.DataFrame) -> dict[str, str]:
+    """The metric units the points recorded (the first point that has them)."""
+    for text in table.get("units", pd.Series(dtype=str)).dropna():
+        if text:
+            return json.loads(text)
+    return {}
+
+
+def _markdown(df: pd.DataFrame) -> str:
+    head = "| " + " | ".join([df.index.name or ""] + [str(c) for c in df.columns]) + " |"
+    rule = "|" + "---|" * (len(df.columns) + 1)
+    lines = [head, rule]
+    for idx, row in df.iterrows():
+        cells = [_cell(v) for v in [idx, *row]]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def _with_units(q: pd.DataFrame, units: dict[str, str]) -> pd.DataFrame:
+    q.index = [f"{m} [{units[m]}]" if units.get(m) else m for m in q.index]
+    q.index.name = "metric"
+    return q
+
+
+def write_report(out_dir: str | Path) -> Path:
+    """``report.md`` and one PNG per varied setting in the campaign folder."""
+    from .campaign import load_results
+
+    out = Path(out_dir)
+    spec_path = out / "campaign.json"
+    if not spec_path.is_file():
+        raise OutputError(f"{out} is not a campaign folder (no campaign.json)")
+    spec = json.loads(spec_path.read_text())
+    table = load_results(out)
+    if table.empty:
+        raise OutputError(f"{out}/results holds no finished point")
+    metrics = metric_columns(table)
+    counts = table["status"].value_counts().reindex(OUTCOMES, fill_value=0)
+    lines = [f"# Campaign {', '.join(spec.get('scenarios', []))} "
+             f"({', '.join(spec.get('controllers', []))})", "",
+             f"{len(table)} points: {counts['done']} done, {counts['diverged']} diverged, "
+             f"{counts['error']} failed. Varied: {', '.join(spec.get('varied', [])) or 'seed'}. "
+             f"Read the whole table with `pandas.read_parquet('{out}/results')`.", "",
+             "## Quantiles of the metrics (points done)", "",
+             _markdown(_with_units(quantile_table(table, metrics), units_of(table))), ""]
+    for setting in spec.get("varied", []):
+        if f"setting.{setting}" not in table:
+            continue
+        fig = _figure(table, setting, metrics, out / f"report_{setting}.png")
+        rates = outcome_rates(table, setting)
+        rates.index.name = setting
+        lines += [f"## Against {setting}", "", f"![{setting}]({fig.name})", "",
+                  "Outcome rate per value:", "", _markdown(rates), ""]
+    failed = table[table["status"] != "done"]
+    if len(failed):
+        lines += ["## Points not done", "", "| key | status | diverged at | message |",
+                  "|---|---|---|---|"]
+        for _, r in failed.iterrows():
+            lines.append(f"| {r['key']} | {r['status']} | {r['diverged_at']:.4g} | "
+                         f"{str(r['message'])[:120].replace('|', '/')} |")
+    path = out / "report.md"
+    path.write_text("\n".join(lines) + "\n")
+    return path

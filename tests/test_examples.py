@@ -1,0 +1,38 @@
+"""The examples under examples/ are the README's, and they run as written."""
+import shlex
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+from obs_mujoco.cli import app
+
+ROOT = Path(__file__).resolve().parents[1]
+CAMPAIGNS = sorted((ROOT / "examples").glob("campaign_*.sh"))
+
+
+def _command(script: Path) -> str:
+    return next(line for line in script.read_text().splitlines()
+                if line.startswith("obs-mujoco "))
+
+
+def test_campaign_examples_are_the_readme_commands() -> None:
+    readme = (ROOT / "README.md").read_text()
+    assert {p.stem.split("_")[1] for p in CAMPAIGNS} == {"ch05", "ch06", "ch07"}
+    for script in CAMPAIGNS:
+        assert _command(script) in readme, script.name
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("script", CAMPAIGNS, ids=lambda p: p.stem)
+def test_campaign_example_runs_and_writes_its_report(script: Path, tmp_path, monkeypatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    args = shlex.split(_command(script))[1:]
+    res = CliRunner().invoke(app, args)
+    assert res.exit_code == 0, res.output
+    out = tmp_path / args[args.index("--out") + 1]
+    table = pd.read_parquet(out / "results")
+    assert (table["status"] == "done").all() and len(table) >= 3
+    report = (out / "report.md").read_text()
+    assert "## Quantiles" in report and len(list(out.glob("report_*.png"))) >= 1
