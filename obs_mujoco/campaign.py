@@ -75,7 +75,7 @@ def evaluate_point(sc: Scenario) -> dict[str, Any]:
     if run.diverged_at is not None:
         row.update(status="diverged", message=run.meta.get("divergence", ""),
                    diverged_at=_float(run.diverged_at))
-    metrics = run_metrics(run)
+    metrics = run.meta.get("metrics") or run_metrics(run)   # with the scenario's own group
     for group, values in metrics.items():
         for metric, v in values.items():
             row[f"{group}.{metric}"] = _float(v)

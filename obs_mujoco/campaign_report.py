@@ -105,7 +105,8 @@ def units_of(table: pd.DataFrame) -> dict[str, str]:
     return {}
 
 
-def _markdown(df: pd.DataFrame) -> str:
+def markdown_table(df: pd.DataFrame) -> str:
+    """A DataFrame as a Markdown table (index first, floats to 4 significant digits)."""
     head = "| " + " | ".join([df.index.name or ""] + [str(c) for c in df.columns]) + " |"
     rule = "|" + "---|" * (len(df.columns) + 1)
     lines = [head, rule]
@@ -141,7 +142,7 @@ def write_report(out_dir: str | Path) -> Path:
              f"{counts['error']} failed. Varied: {', '.join(spec.get('varied', [])) or 'seed'}. "
              f"Read the whole table with `pandas.read_parquet('{out}/results')`.", "",
              "## Quantiles of the metrics (points done)", "",
-             _markdown(_with_units(quantile_table(table, metrics), units_of(table))), ""]
+             markdown_table(_with_units(quantile_table(table, metrics), units_of(table))), ""]
     for setting in spec.get("varied", []):
         if f"setting.{setting}" not in table:
             continue
@@ -149,7 +150,7 @@ def write_report(out_dir: str | Path) -> Path:
         rates = outcome_rates(table, setting)
         rates.index.name = setting
         lines += [f"## Against {setting}", "", f"![{setting}]({fig.name})", "",
-                  "Outcome rate per value:", "", _markdown(rates), ""]
+                  "Outcome rate per value:", "", markdown_table(rates), ""]
     failed = table[table["status"] != "done"]
     if len(failed):
         lines += ["## Points not done", "", "| key | status | diverged at | message |",

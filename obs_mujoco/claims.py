@@ -6,6 +6,7 @@ A claim that fails is reported as ``not reproduced``; nothing is hidden.
 """
 from __future__ import annotations
 
+from contextvars import ContextVar
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
@@ -65,6 +66,13 @@ class ClaimResult:
 
 
 _LEDGER: dict[str, list[Claim]] = {}
+#: the folder of the report being evaluated (a claim that runs a campaign writes it there)
+_OUTPUT: ContextVar[Path | None] = ContextVar("claims_output", default=None)
+
+
+def output_dir() -> Path | None:
+    """The report folder of the evaluation in progress (None outside :func:`evaluate`)."""
+    return _OUTPUT.get()
 _PREAMBLE: dict[str, str] = {}
 
 
@@ -102,6 +110,15 @@ def evaluate(chapter: str, out_dir: str | Path,
     """Run what the chapter's claims need (each distinct scenario once, by ``run``: a caller
     may pass one that reuses runs it already has) and check them."""
     out = Path(out_dir)
+    token = _OUTPUT.set(out)
+    try:
+        return _evaluate(chapter, out, on_run, run)
+    finally:
+        _OUTPUT.reset(token)
+
+
+def _evaluate(chapter: str, out: Path, on_run: Callable[[str, int, int], None] | None,
+              run: Callable[[Scenario], Run]) -> list[ClaimResult]:
     claims = claims_of(chapter)
     needed = list(dict.fromkeys(sc for c in claims for _, sc in c.runs))
     cache: dict[Scenario, Run] = {}

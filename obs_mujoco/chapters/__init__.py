@@ -18,6 +18,7 @@ CHAPTERS = {
     "ch06": "ch06_flexible_arm",
     "ch07": "ch07_manipulator",
     "ch08": "ch08_spacecraft_attitude",
+    "ch09": "ch09_mars_rendezvous_fdi",
     "ch10": "ch10_vehicle_lateral_uio",
 }
 

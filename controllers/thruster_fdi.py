@@ -1,0 +1,112 @@
+"""Chapter 9's fault diagnosis monitors, on the observer interface: the bank of unknown input
+observers (9.51) and the substitute detector (Kalman innovations + GLR). Both read the IMU rates
+and the commanded ON times, filtered by the first-order Padé model of the delay (9.34)-(9.36)
+exactly discretised at the sample time.
+
+    UIO j:  z+ = Φ_j z + Γ_j [u_d; y],  x̂ = z - L2_j y,  e_y,j = y - C x̂  (z(0) from x̂(0) = [y(0); 0])
+    GLR:    ν_w = W (y - C x),  x+ = A_d x + B_u u_d + K ν;  s_k = Σ ν_w,
+            g_k = max_{1 <= m <= M_w} ||s_k - s_{k-m}||² / (2 m)
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .base import Observer
+
+
+class PadeFilter:
+    """x_d+ = a x_d + b u, u_d = c x_d + d u per channel, started at steady state."""
+
+    def __init__(self, a: float, b: float, c: float, d: float) -> None:
+        self.a, self.b, self.c, self.d = a, b, c, d
+
+    def reset(self, u0: np.ndarray) -> None:
+        self.x = self.b / (1 - self.a) * np.asarray(u0, float)
+
+    def __call__(self, u: np.ndarray) -> np.ndarray:
+        """u_d of this sample, then the state advances."""
+        ud = self.c * self.x + self.d * u
+        self.x = self.a * self.x + self.b * u
+        return ud
+
+
+class UIOBank(Observer):
+    """``members``: (name, Φ, Γ, L2) per UIO. Signals ``e_<name>`` (3) and ``norm_<name>``."""
+
+    name = "uio"
+
+    def __init__(self, members: list[tuple[str, np.ndarray, np.ndarray, np.ndarray]],
+                 pade: PadeFilter, rate_names: tuple[str, ...], u_names: tuple[str, ...]) -> None:
+        self.members, self.pade = members, pade
+        self.reads, self.reads_u = tuple(rate_names), tuple(u_names)
+        self.signal_units = {f"{k}_{m[0]}": "rad/s" for m in members for k in ("e", "norm")}
+        self.n = members[0][1].shape[0]
+
+    def reset(self, t0: float, y0: np.ndarray) -> None:
+        x0 = np.zeros(self.n)
+        x0[:3] = y0
+        self.z = [x0 + L2 @ y0 for _, _, _, L2 in self.members]
+        self._started, self._out = False, {}
+
+    def estimates(self) -> dict[str, np.ndarray]:
+        return {}
+
+    def update(self, t: float, y: np.ndarray, u: np.ndarray) -> None:
+        if not self._started:
+            self.pade.reset(u)
+            self._started = True
+        ud = self.pade(u)
+        inputs = np.concatenate([ud, y])
+        out = {}
+        for i, (name, Phi, Gamma, L2) in enumerate(self.members):
+            e = y - (self.z[i][:3] - L2[:3] @ y)
+            out[f"e_{name}"], out[f"norm_{name}"] = e, float(np.linalg.norm(e))
+            self.z[i] = Phi @ self.z[i] + Gamma @ inputs
+        self._out = out
+
+    def signals(self) -> dict[str, np.ndarray | float]:
+        return self._out
+
+
+class InnovationGLR(Observer):
+    """Signals ``glr`` (the statistic g_k) and ``innovation`` (whitened, 3)."""
+
+    name = "detector"
+    signal_units = {"glr": "1", "innovation": "1"}
+
+    def __init__(self, Ad: np.ndarray, Bu: np.ndarray, C: np.ndarray, K: np.ndarray,
+                 W: np.ndarray, pade: PadeFilter, window: int, rate_names: tuple[str, ...],
+                 u_names: tuple[str, ...]) -> None:
+        self.Ad, self.Bu, self.C, self.K, self.W = Ad, Bu, C, K, W
+        self.pade, self.window = pade, window
+        self.reads, self.reads_u = tuple(rate_names), tuple(u_names)
+
+    def reset(self, t0: float, y0: np.ndarray) -> None:
+        self.x = np.zeros(self.Ad.shape[0])
+        self.x[:3] = y0
+        self.sums = np.zeros((self.window + 1, 3))      # s_{k-M_w} .. s_k, a ring
+        self.k, self._started, self._out = 0, False, {}
+        self.m = np.arange(1, self.window + 1)
+
+    def estimates(self) -> dict[str, np.ndarray]:
+        return {}
+
+    def update(self, t: float, y: np.ndarray, u: np.ndarray) -> None:
+        if not self._started:
+            self.pade.reset(u)
+            self._started = True
+        ud = self.pade(u)
+        nu = y - self.C @ self.x
+        nu_w = self.W @ nu
+        self.x = self.Ad @ self.x + self.Bu @ ud + self.K @ nu
+        k, size = self.k, self.window + 1
+        s_k = self.sums[(k - 1) % size] + nu_w if k else nu_w
+        self.sums[k % size] = s_k
+        m = self.m[self.m <= k]
+        past = self.sums[(k - m) % size]
+        g = float(np.max(np.sum((s_k - past) ** 2, axis=1) / (2 * m))) if len(m) else 0.0
+        self.k += 1
+        self._out = {"glr": g, "innovation": nu_w}
+
+    def signals(self) -> dict[str, np.ndarray | float]:
+        return self._out

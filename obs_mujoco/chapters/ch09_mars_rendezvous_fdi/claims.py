@@ -1,0 +1,379 @@
+"""Claims ledger of chapter 9 (see README.md beside this file). The source stops inside
+Section 4.2 and gives no number: the spacecraft, its thrusters, the detector and the campaign are
+this project's reconstruction, so the rows are ``reconstructed``, except the book's printed
+Theorem 2 condition and its design on the Padé-augmented model, which do not reproduce."""
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from ...claims import Claim, Outcome, declare, describe, output_dir
+from ...errors import SynthesisInfeasible
+from ...figures import save_figure
+from ...run import Run
+from ...scenario import Scenario
+from ...synthesis.uio import hinf_uio
+from .design import ALPHA, ALPHA_MAX, bank, pade_augmented, set_directions
+from .fdi import EFFECT_MIN
+from .model import SETS, Chaser, linear_model
+from .monte_carlo import MARGIN, MonteCarlo, fdi_table, run_monte_carlo
+
+P = Chaser()
+NOMINAL = Scenario("ch09.nominal")
+FAULTS = {(k, kind): Scenario.make("ch09.fault", settings={"thruster": k, "fault": kind})
+          for k, kind in ((5, "stuck_open"), (1, "stuck_open"), (7, "stuck_open"),
+                          (3, "stuck_closed"))}
+WINDOW = (30.0, 35.0)
+NO_NUMBERS = "Section 5 (lost): no number survives"
+
+
+# ------------------------------------------------------------------ geometry and synthesis
+def geometry() -> dict[str, float]:
+    M = P.thrust_matrix()
+    MT, MF = M[:3], M[3:]
+
+    def angle(a: np.ndarray, b: np.ndarray) -> float:
+        return float(np.degrees(np.arccos(a @ b / np.linalg.norm(a) / np.linalg.norm(b))))
+    out = {"MT1+MT4": float(np.abs(MT[:, 0] + MT[:, 3]).max()),
+           "MT2+MT3": float(np.abs(MT[:, 1] + MT[:, 2]).max()),
+           "S1 forces": float(np.abs(MF[:, :4] - MF[:, :1]).max())}
+    for name in ("S2", "S3", "S4", "S5"):
+        k, k2 = (i - 1 for i in SETS[name])
+        out[f"{name} force sum"] = float(np.abs(MF[:, k] + MF[:, k2]).max())
+        out[f"{name} moment angle"] = angle(MT[:, k], MT[:, k2])
+    return out
+
+
+def check_geometry(runs: dict[str, Run]) -> Outcome:
+    g = geometry()
+    exact = max(v for k, v in g.items() if "angle" not in k)
+    return Outcome(f"M_T1 + M_T4, M_T2 + M_T3, S1 force differences and pair force sums "
+                   f"{'exactly 0' if exact == 0 else f'<= {exact:.0e}'}; pair moment angles S2 {g['S2 moment angle']:.2f}°, S3 "
+                   f"{g['S3 moment angle']:.2f}°, S4 {g['S4 moment angle']:.2f}°, S5 "
+                   f"{g['S5 moment angle']:.2f}°", exact < 1e-12 and
+                   all(g[f"{s} moment angle"] < 15 for s in ("S2", "S3", "S4", "S5")))
+
+
+def check_bank(runs: dict[str, Run]) -> Outcome:
+    members = bank()
+    beta = {m.name: m.design.beta for m in members}
+    dec = max(m.design.certificate.extra["decoupling"] for m in members)
+    eig = np.concatenate([m.design.certificate.eigenvalues.real for m in members])
+    status = {m.design.certificate.status for m in members}
+    return Outcome(f"all 7 {'/'.join(sorted(status))}; beta " + ", ".join(
+        f"{k} {v:.3f}" for k, v in beta.items()) + f"; max |P E_d| {dec:.0e}; Re eig(N) in "
+        f"[{eig.min():.3f}, {eig.max():.4f}] 1/s", status == {"optimal"} and dec < 1e-10
+        and eig.min() >= -ALPHA_MAX and eig.max() <= -ALPHA and max(beta.values()) < 10
+        and max(beta, key=beta.get) == "S1")
+
+
+@lru_cache(maxsize=1)
+def theorem2_decay() -> tuple[str, float]:
+    """This project's reading of Theorem 2 (decay rate) on S2: status and slowest mode."""
+    A, _, C = linear_model(P)
+    E_d, _ = set_directions(P, "S2")
+    u = hinf_uio(A, C, E_d, None, ALPHA, ALPHA_MAX, "ch09 Theorem 2 (decay-rate reading) S2")
+    return u.certificate.status, float(u.certificate.eigenvalues.real.max())
+
+
+def check_theorem2(runs: dict[str, Run]) -> Outcome:
+    status, slowest = theorem2_decay()
+    return Outcome(f"(9.61) 'Y - alpha I > 0' with Y of 31 x 3 is undefined: not implementable "
+                   f"as printed; read as a decay rate, Theorem 2 on S2 is {status} (slowest "
+                   f"mode {slowest:.4f} 1/s)", False)
+
+
+@lru_cache(maxsize=1)
+def pade_attempt() -> str:
+    """Theorem 2 (alpha = 0, alpha_max = 20) on the 43-state Padé-augmented model (9.38)."""
+    Abar, Kbar, Cbar = pade_augmented(P)
+    G = Kbar[:, [k - 1 for k in SETS["S2"]]]
+    _, _, Vt = np.linalg.svd(Cbar @ G)
+    try:
+        hinf_uio(Abar, Cbar, G @ Vt[:1].T, None, 0.0, ALPHA_MAX, "ch09 Padé-augmented UIO S2")
+    except SynthesisInfeasible as exc:
+        return exc.status
+    return "feasible"
+
+
+def check_pade(runs: dict[str, Run]) -> Outcome:
+    status = pade_attempt()
+    return Outcome(f"43-state model (9.38), S2, Theorem 2 with alpha = 0 and the speed limit "
+                   f"alpha_max = {ALPHA_MAX:g}: {status}", status == "feasible")
+
+
+# ------------------------------------------------------------------ nominal simulations
+def window_rms(run: Run) -> dict[str, float]:
+    w = (run.t >= WINDOW[0]) & (run.t <= WINDOW[1])
+    return {n: float(np.sqrt(np.mean(run[f"signals/uio.norm_{n}"][w] ** 2))) for n in SETS}
+
+
+def check_nominal(runs: dict[str, Run]) -> Outcome:
+    run = runs["nominal"]
+    late = run.t > 10
+    worst = max(float(run[f"signals/uio.norm_{n}"][late].max()) for n in SETS)
+    return Outcome(f"fault-free, nominal truth: max ||e_y,j|| = {worst:.1e} rad/s after 10 s",
+                   worst < 1e-5)
+
+
+PAIRS = ("S2", "S3", "S4", "S5")
+
+
+def pattern(runs: dict[str, Run]) -> dict[str, float]:
+    """The ratios of the nominal isolation checks (README#checks, check 7)."""
+    j5, j1 = window_rms(runs["5 stuck_open"]), window_rms(runs["1 stuck_open"])
+    j7, j3 = window_rms(runs["7 stuck_open"]), window_rms(runs["3 stuck_closed"])
+    return {"5 open: S2 / min other": j5["S2"] / min(v for k, v in j5.items() if k != "S2"),
+            "1 open: max(S1, S14) / min pair": max(j1["S1"], j1["S14"]) / min(j1[k] for k in PAIRS),
+            "1 open: S14 / S23": j1["S14"] / j1["S23"],
+            "7 open: S4 / min other": j7["S4"] / min(v for k, v in j7.items() if k != "S4"),
+            "3 closed: S23 / S14": j3["S23"] / j3["S14"],
+            "3 closed: S23 / min pair": j3["S23"] / min(j3[k] for k in PAIRS)}
+
+
+#: the bounds of check 7; the first is met only to 0.1 by this reconstruction (README#g19)
+PATTERN_BOUNDS = {"5 open: S2 / min other": 1e-2, "1 open: max(S1, S14) / min pair": 1e-2,
+                  "1 open: S14 / S23": 0.05, "7 open: S4 / min other": 0.05,
+                  "3 closed: S23 / S14": 0.05, "3 closed: S23 / min pair": 0.01}
+
+
+def check_pattern(runs: dict[str, Run]) -> Outcome:
+    r = pattern(runs)
+    return Outcome("; ".join(f"{k} = {v:.2g} (bound {PATTERN_BOUNDS[k]:g})" for k, v in r.items()),
+                   all(r[k] < PATTERN_BOUNDS[k] for k in r))
+
+
+# ------------------------------------------------------------------ Monte Carlo
+@lru_cache(maxsize=2)
+def _monte_carlo(folder: Path) -> MonteCarlo:
+    return run_monte_carlo(folder)
+
+
+def monte_carlo() -> MonteCarlo:
+    """The study, in the report folder of ``reproduce`` (a per-user folder otherwise)."""
+    base = output_dir() or Path.home() / ".cache" / "obs_mujoco" / "campaigns"
+    return _monte_carlo(Path(base) / "monte-carlo")
+
+
+def check_false_alarms(runs: dict[str, Run]) -> Outcome:
+    mc = monte_carlo()
+    fa = int((mc.faults["scenario.false_alarm"] == 1.0).sum())
+    cal = mc.calibration["scenario.glr_max"]
+    return Outcome(f"threshold h = {mc.threshold:.0f} ({MARGIN} x the largest of "
+                   f"{len(cal)} fault-free statistics, {cal.min():.0f}-{cal.max():.0f}); "
+                   f"false alarms in {len(mc.faults)} fault runs: {fa}", fa == 0)
+
+
+COUNTS = ("runs", "effective", "detected", "detected_10s", "isolated_correctly", "false_alarms",
+          "without_effect")
+
+
+def _row(kind: str) -> dict:
+    row = fdi_table(monte_carlo().faults).loc[kind].to_dict()
+    return {k: int(v) if k in COUNTS else v for k, v in row.items()}
+
+
+def check_stuck_open(runs: dict[str, Run]) -> Outcome:
+    r = _row("stuck_open")
+    return Outcome(f"{r['detected']}/{r['effective']} detected (median delay "
+                   f"{r['delay_median_s']:.2f} s), {r['isolated_correctly']} isolated to the "
+                   f"right fine set (median {r['isolation_median_s']:.2f} s, max "
+                   f"{r['isolation_max_s']:.2f} s from the fault)",
+                   r["detected"] == r["runs"] == r["isolated_correctly"]
+                   and r["delay_median_s"] < 0.5 and r["isolation_median_s"] < 1
+                   and r["isolation_max_s"] < 3)
+
+
+def check_stuck_closed(runs: dict[str, Run]) -> Outcome:
+    r = _row("stuck_closed")
+    eff = max(r["effective"], 1)
+    return Outcome(f"{r['without_effect']} of {r['runs']} faults without effect (thruster idle); "
+                   f"of {r['effective']} effective: {r['detected_10s']} detected within 10 s "
+                   f"(median delay {r['delay_median_s']:.1f} s), {r['isolated_correctly']} of "
+                   f"{r['detected']} detected isolated correctly",
+                   r["effective"] > 0 and r["detected_10s"] >= 0.6 * eff
+                   and r["delay_median_s"] < 5
+                   and r["isolated_correctly"] >= 0.5 * max(r["detected"], 1))
+
+
+def check_loss(runs: dict[str, Run]) -> Outcome:
+    r = _row("loss")
+    return Outcome(f"{r['without_effect']} of {r['runs']} without effect; of {r['effective']} "
+                   f"effective {r['detected']} detected, {r['isolated_correctly']} isolated "
+                   f"correctly (reported only)", r["runs"] == 24)
+
+
+# ------------------------------------------------------------------ figures
+def _geometry_figure(runs: dict[str, Run], path: Path) -> Path:
+    M = P.thrust_matrix()
+    fig = Figure(figsize=(10, 4.5))
+    for i, (rows, title) in enumerate(((slice(3, 6), "force directions M_F"),
+                                       (slice(0, 3), "moment directions M_T (about the CoM)"))):
+        a = fig.add_subplot(1, 2, i + 1, projection="3d")
+        V = M[rows] / np.linalg.norm(M[rows], axis=0)
+        for k in range(12):
+            a.quiver(0, 0, 0, *V[:, k], length=1.0, normalize=False,
+                     color=f"C{k % 10}", label=f"{k + 1}")
+            a.text(*(1.08 * V[:, k]), str(k + 1), fontsize=7)
+        a.set_xlim(-1, 1)
+        a.set_ylim(-1, 1)
+        a.set_zlim(-1, 1)
+        a.set_xlabel("x")
+        a.set_ylabel("y")
+        a.set_zlabel("z")
+        a.set_title(title, fontsize=8)
+    fig.suptitle("ch09 Fig 9.4 (rebuilt geometry): normalised thruster forces and moments",
+                 fontsize=9)
+    return save_figure(fig, path)
+
+
+def _bank_figure(runs: dict[str, Run], path: Path) -> Path:
+    members = bank()
+    fig = Figure(figsize=(9, 3.6))
+    a, b = fig.subplots(1, 2)
+    a.bar([m.name for m in members], [m.design.beta for m in members])
+    a.set_ylabel("beta (H-inf bound w -> ε)")
+    for i, m in enumerate(members):
+        ev = m.design.certificate.eigenvalues.real
+        b.plot(np.full(len(ev), i), -ev, "_", ms=10)
+    b.set_yscale("log")
+    b.axhline(ALPHA, color="r", lw=0.8, label=f"decay rate {ALPHA:g}")
+    b.axhline(ALPHA_MAX, color="k", lw=0.8, label=f"speed limit {ALPHA_MAX:g}")
+    b.set_xticks(range(len(members)), [m.name for m in members])
+    b.set_ylabel("-Re eig(N) [1/s]")
+    b.legend(fontsize=7)
+    fig.suptitle("ch09 Theorem 1 bank: attenuation levels and observer modes", fontsize=9)
+    return save_figure(fig, path)
+
+
+def _status_figure(text: str, title: str):  # noqa: ANN202
+    def draw(runs: dict[str, Run], path: Path) -> Path:
+        fig = Figure(figsize=(8, 2.2))
+        a = fig.subplots()
+        a.axis("off")
+        a.text(0.02, 0.5, text(), fontsize=9, va="center", wrap=True)
+        fig.suptitle(title, fontsize=9)
+        return save_figure(fig, path)
+    return draw
+
+
+def _residual_figure(keys: tuple[str, ...], title: str):  # noqa: ANN202
+    def draw(runs: dict[str, Run], path: Path) -> Path:
+        fig = Figure(figsize=(10, 3.2 * len(keys)))
+        axes = np.atleast_1d(fig.subplots(len(keys), 1, sharex=True))
+        for a, key in zip(axes, keys):
+            run = runs[key]
+            for n in SETS:
+                a.semilogy(run.t, run[f"signals/uio.norm_{n}"] + 1e-14, lw=0.8, label=n)
+            a.axvspan(*WINDOW, color="0.9", label="J window")
+            a.set_ylabel("||e_y,j|| [rad/s]")
+            a.set_title(key, fontsize=8)
+            a.legend(fontsize=7, ncol=8)
+        axes[-1].set_xlabel("t [s]")
+        fig.suptitle(title, fontsize=9)
+        return save_figure(fig, path)
+    return draw
+
+
+def _calibration_figure(runs: dict[str, Run], path: Path) -> Path:
+    mc = monte_carlo()
+    fig = Figure(figsize=(8, 3.4))
+    a = fig.subplots()
+    cal = mc.calibration.sort_values("setting.seed")
+    a.semilogy(cal["setting.seed"], cal["scenario.glr_max"], "o", label="fault-free runs: max g")
+    a.axhline(mc.threshold, color="r", label=f"threshold h = {mc.threshold:.0f}")
+    a.set_xlabel("calibration run (seed)")
+    a.set_ylabel("GLR statistic")
+    a.legend(fontsize=7)
+    fig.suptitle("ch09 detector calibration on fault-free Monte Carlo runs", fontsize=9)
+    return save_figure(fig, path)
+
+
+def _mc_figure(kind: str, metric: str, label: str):  # noqa: ANN202
+    def draw(runs: dict[str, Run], path: Path) -> Path:
+        d = monte_carlo().faults
+        d = d[d["setting.fault"] == kind]
+        fig = Figure(figsize=(9, 3.6))
+        a = fig.subplots()
+        eff = d["scenario.effect"] >= EFFECT_MIN
+        ok = d["scenario.correct"] == 1.0
+        for mask, style, name in ((eff & ok, "o", "isolated correctly"),
+                                  (eff & ~ok & (d["scenario.detected"] == 1.0), "x",
+                                   "detected, wrong set"),
+                                  (eff & (d["scenario.detected"] != 1.0), "v", "not detected"),
+                                  (~eff, ".", "without effect")):
+            y = d.loc[mask, metric].fillna(0.0) if metric != "scenario.effect" else \
+                d.loc[mask, metric]
+            a.plot(d.loc[mask, "setting.thruster"], y, style, label=name)
+        a.set_xlabel("faulty thruster")
+        a.set_xticks(range(1, 13))
+        a.set_ylabel(label)
+        a.legend(fontsize=7)
+        fig.suptitle(f"ch09 Monte Carlo, {kind.replace('_', ' ')}: {label} per thruster",
+                     fontsize=9)
+        return save_figure(fig, path)
+    return draw
+
+
+describe("ch09", "The source stops inside Section 4.2 (Theorem 4): no spacecraft data, thruster "
+         "layout, detector settings or campaign result survive. The model parameters, the "
+         "12-thruster geometry (built to have the directional properties of (9.16)-(9.18)), the "
+         "UIO gain recovery, the substitute detector (Kalman innovations + GLR instead of the "
+         "lost H-inf/H- filter) and the Monte Carlo study are this project's; the study runs "
+         "as two campaigns (calibration, faults) whose folders and reports are under "
+         "monte-carlo/ beside this report.")
+for claim in (
+    Claim("9.4", "(9.16)-(9.18), Fig 9.4: thruster moment and force directions", "M_T1 = -M_T4, "
+          "M_T2 = -M_T3, pair moments nearly equal, S1 forces equal, pair forces opposite",
+          (), check_geometry, _geometry_figure, reconstructed=True,
+          note="The geometry is this project's, built for these properties (README#g3)."),
+    Claim("thm1", "Theorem 1: a UIO per set, decoupling its dominant direction, with an "
+          "H-infinity bound on the rest", "feasible LMIs (no number)", (), check_bank,
+          _bank_figure, reconstructed=True,
+          note="Theorem 1 as printed with this project's normalisation X >= I, decay rate "
+               "1e-3 and speed limit 20 1/s; gain recovery reconstructed (README#g4)."),
+    Claim("thm2", "Theorem 2 (9.60)-(9.61) as printed", "Y - alpha I > 0", (), check_theorem2,
+          _status_figure(lambda: check_theorem2({}).measured, "ch09 Theorem 2: (9.61) is "
+                         "dimensionally impossible"),
+          note="README#g6; the decay-rate reading is an alternative, the bank uses Theorem 1."),
+    Claim("pade", "the UIOs designed on the Padé-augmented model (9.37)-(9.38)", "(9.37) as the "
+          "design model", (), check_pade,
+          _status_figure(lambda: check_pade({}).measured, "ch09 Padé-augmented design model"),
+          note="Its Padé poles at -2/tau0 = -80 1/s are fixed modes of the error dynamics, "
+               "outside the speed limit; the bank filters the commands by the Padé model outside "
+               "the observers instead (README#pade)."),
+    Claim("nominal", "fault-free, the UIO output errors stay at numerical level", None,
+          (("nominal", NOMINAL),), check_nominal,
+          _residual_figure(("nominal",), "ch09 fault-free residuals, nominal truth"),
+          reconstructed=True),
+    Claim("isolation", "a fault leaves the UIO of its own set far below the others", None,
+          tuple((f"{k} {kind}", sc) for (k, kind), sc in FAULTS.items()), check_pattern,
+          _residual_figure(tuple(f"{k} {kind}" for k, kind in FAULTS),
+                           "ch09 residual patterns after a fault at 30 s (nominal truth)"),
+          reconstructed=True,
+          note="Bounds of this project's acceptance check 7; the S2 UIO decouples its pair's "
+               "mean moment direction, and thruster 5's own direction is 3° off it "
+               "(README#g19)."),
+    Claim("mc-false", NO_NUMBERS + "; false alarms of the detector", None, (),
+          check_false_alarms, _calibration_figure, reconstructed=True,
+          note="The threshold is calibrated on 12 separate fault-free runs (1.5 x their "
+               "maximum); the false alarms counted are those of the 72 fault runs before "
+               "their fault."),
+    Claim("mc-open", NO_NUMBERS + "; stuck-open faults", None, (), check_stuck_open,
+          _mc_figure("stuck_open", "scenario.isolation_time", "isolation time [s]"),
+          reconstructed=True,
+          note="Criterion: all detected, median delay < 0.5 s, all isolated to the right fine "
+               "set, median isolation time < 1 s, max < 3 s."),
+    Claim("mc-closed", NO_NUMBERS + "; stuck-closed faults", None, (), check_stuck_closed,
+          _mc_figure("stuck_closed", "scenario.delay", "detection delay [s]"),
+          reconstructed=True,
+          note="Criterion on effective faults: >= 60 % detected within 10 s, median delay "
+               "< 5 s, >= 50 % of the detected isolated correctly."),
+    Claim("mc-loss", NO_NUMBERS + "; 50 % loss of thrust (added by this project)", None, (),
+          check_loss, _mc_figure("loss", "scenario.effect", "fault effect (mean |Δu|)"),
+          reconstructed=True, note="Reported only; the faults are 0.1-0.3 N."),
+):
+    declare("ch09", claim)

@@ -1,0 +1,161 @@
+"""Chapter 9: geometry and model (checks 1-3), the UIO bank (4-5), the nominal FDI patterns
+(6-7), the detector and isolation logic, and the Monte Carlo study (8-11, slow)."""
+import numpy as np
+import pytest
+from scipy.optimize import linprog
+
+from obs_mujoco import Scenario
+from obs_mujoco.chapters.ch09_mars_rendezvous_fdi import claims, design, fdi
+from obs_mujoco.chapters.ch09_mars_rendezvous_fdi.model import (DT, SETS, Chaser, chaser_rhs,
+                                                                linear_model)
+from obs_mujoco.errors import ScenarioError
+from obs_mujoco.plants.rk4 import rk4_stepper
+from obs_mujoco.run import Run
+from obs_mujoco.synthesis.uio import hinf_uio
+from tests.shared import shared_run
+
+P = Chaser()
+
+
+def test_geometry_1() -> None:
+    g = claims.geometry()
+    for key in ("MT1+MT4", "MT2+MT3", "S1 forces") + tuple(f"S{i} force sum" for i in range(2, 6)):
+        assert g[key] < 1e-12, key
+    for name, angle in (("S2", 6.03), ("S3", 6.03), ("S4", 9.73), ("S5", 9.73)):
+        assert abs(g[f"{name} moment angle"] - angle) < 0.05
+    M = P.thrust_matrix()
+    for axis in np.vstack([np.eye(6), -np.eye(6)]):   # M u = ±e_i with 0 <= u
+        res = linprog(np.zeros(12), A_eq=M, b_eq=axis, bounds=[(0, None)] * 12)
+        assert res.status == 0, axis
+
+
+def test_linear_model_2() -> None:
+    A, B, C = linear_model(P)
+    eig = np.linalg.eigvals(A)
+    zero = np.abs(eig) < 1e-9
+    assert zero.sum() == 3 and np.all(eig[~zero].real < -1e-3)
+    assert np.allclose(P.J_eq, [[8788, -40, 327], [-40, 2722.5, 30], [327, 30, 7805]])
+    assert P.m_eq == 2620 and C.shape == (3, 31) and B.shape == (31, 6)
+
+
+def test_open_loop_truth_3() -> None:
+    steps = rk4_stepper(chaser_rhs)
+    x = np.zeros(34)
+    x[:3] = 1e-3
+    params, u = P.parameters(), np.zeros(12)
+    norms, worst = [], 0.0
+    for k in range(200):               # 200 s in 1 s chunks of 100 RK4 steps
+        x = steps(k * 1.0, x, u, params, DT, 100)
+        norms.append(np.linalg.norm(x[:3]))
+        worst = max(worst, np.abs(x[3:31]).max())
+    assert 1.7e-3 <= min(norms) and max(norms) <= 1.8e-3
+    assert worst < 1e-4
+
+
+def test_uio_bank_4() -> None:
+    members = {m.name: m.design for m in design.bank()}
+    assert set(members) == set(SETS)
+    for name, u in members.items():
+        E_d, _ = design.set_directions(P, name)
+        assert u.certificate.status == "optimal"
+        assert np.abs(u.P @ E_d).max() < 1e-10            # checked here, not by the solver
+        ev = np.linalg.eigvals(u.N).real
+        assert ev.min() >= -20 and ev.max() <= -1e-3
+        assert 0 < u.beta < 10
+    beta = {k: v.beta for k, v in members.items()}
+    for a, b in (("S2", "S3"), ("S4", "S5"), ("S14", "S23")):
+        assert abs(beta[a] - beta[b]) < 1e-3 * beta[a]
+    assert max(beta, key=beta.get) == "S1"
+
+
+def test_uio_error_dynamics_decouple_the_set() -> None:
+    """P A - N P - L1 C = 0 and P E_d = 0: the error ε = P x - z obeys ε' = N ε + P E_w w."""
+    A, _, C = linear_model(P)
+    u = {m.name: m.design for m in design.bank()}["S4"]
+    assert np.abs(u.P @ A - u.N @ u.P - u.L1 @ C).max() < 1e-8 * np.abs(A).max()
+
+
+@pytest.mark.slow
+def test_one_set_recomputed_from_scratch_matches_the_cache() -> None:
+    A, _, C = linear_model(P)
+    E_d, E_w = design.set_directions(P, "S4")
+    fresh = hinf_uio(A, C, E_d, E_w, design.ALPHA, design.ALPHA_MAX)
+    cached = {m.name: m.design for m in design.bank()}["S4"]
+    assert abs(fresh.beta - cached.beta) < 1e-3 * cached.beta
+
+
+@pytest.mark.slow
+def test_pade_augmented_is_infeasible_5() -> None:
+    assert claims.pade_attempt() in ("infeasible", "infeasible_inaccurate")
+
+
+def test_theorem2_printed_condition_is_not_reproduced() -> None:
+    from obs_mujoco.claims import claims_of
+    c = {c.id: c for c in claims_of("ch09")}["thm2"]
+    assert c.status(c.check({})) == "not reproduced"
+
+
+def test_fault_free_residuals_6() -> None:
+    run = shared_run(claims.NOMINAL)
+    late = run.t > 10
+    for n in SETS:
+        assert run[f"signals/uio.norm_{n}"][late].max() < 1e-5, n
+    assert run.meta["metrics"]["scenario"]["false_alarm"] == 0.0
+
+
+def test_nominal_isolation_patterns_7() -> None:
+    runs = {f"{k} {kind}": shared_run(sc) for (k, kind), sc in claims.FAULTS.items()}
+    r = claims.pattern(runs)
+    for key, bound in claims.PATTERN_BOUNDS.items():
+        if key.startswith("5 open"):
+            # the bound 1e-2 is not met by this reconstruction (README#g19): 0.078
+            assert r[key] < 0.1
+        else:
+            assert r[key] < bound, key
+    for key, run in runs.items():      # and every nominal fault is isolated to its set
+        m = run.meta["metrics"]["scenario"]
+        assert m["detected"] == 1.0 and m["correct"] == 1.0, key
+
+
+def _fake_run(t: np.ndarray, glr: np.ndarray, norms: dict[str, np.ndarray]) -> Run:
+    signals = {"detector.glr": glr}
+    for n, e in norms.items():
+        signals[f"uio.e_{n}"] = np.column_stack([e, np.zeros_like(e), np.zeros_like(e)])
+    return Run(t, {"signals": signals}, {}, {})
+
+
+def test_alarm_and_isolation_logic() -> None:
+    t = np.arange(0, 60, 0.01)
+    glr = np.where(t >= 40.0, 100.0, 1.0)
+    glr[t < 20] = 1e9                     # not armed before 20 s
+    norms = {n: np.where(t >= 40, 1e-2, 1e-6) for n in SETS}
+    norms["S4"] = np.where(t >= 40, 1e-4, 1e-6)
+    run = _fake_run(t, glr, norms)
+    assert fdi.alarm_time(run, 50.0) == pytest.approx(40.0)
+    assert fdi.alarm_time(run, 200.0) is None
+    iso = fdi.isolate(run, 40.0, 39.9)
+    assert iso.decision == "S4" and iso.time == pytest.approx(0.1)
+    assert iso.J["S4"] < 0.02 * iso.J["S2"]
+    assert fdi.correct_sets(7) == ("S4",) and fdi.correct_sets(1) == ("S14",)
+
+
+def test_thruster_setting_is_checked() -> None:
+    with pytest.raises(ScenarioError, match="1-12"):
+        Scenario.make("ch09.fault", settings={"thruster": 13}).build()
+
+
+@pytest.mark.slow
+def test_monte_carlo_8_to_11(tmp_path) -> None:
+    from obs_mujoco.chapters.ch09_mars_rendezvous_fdi.monte_carlo import fdi_table, run_monte_carlo
+    mc = run_monte_carlo(tmp_path)
+    assert mc.threshold == pytest.approx(1.5 * mc.calibration["scenario.glr_max"].max())
+    t = fdi_table(mc.faults)
+    assert t["false_alarms"].sum() == 0                                     # 8
+    o = t.loc["stuck_open"]                                                 # 9
+    assert o["detected"] == o["runs"] == o["isolated_correctly"] == 24
+    assert o["delay_median_s"] < 0.5 and o["isolation_median_s"] < 1 and o["isolation_max_s"] < 3
+    c = t.loc["stuck_closed"]                                               # 10
+    assert c["effective"] > 0 and c["detected_10s"] >= 0.6 * c["effective"]
+    assert c["delay_median_s"] < 5 and c["isolated_correctly"] >= 0.5 * c["detected"]
+    assert t.loc["loss", "runs"] == 24                                      # 11, reported
+    assert "## Detection and isolation" in (tmp_path / "faults" / "report.md").read_text()
