@@ -126,74 +126,93 @@ def simulate(rig: Rig, controller: Controller, *, seed: int | np.random.SeedSequ
     return run
 
 
+class Stepper:
+    """The loop's arithmetic for one sample at a time, shared by :func:`simulate` and the dm_env
+    environment: :meth:`start` resets the plant, actuators and monitors and gives y_0;
+    :meth:`measure` gives (y_k, r_k); :meth:`apply` records sample k with the command u_k,
+    updates the monitors and advances the plant (None, or the divergence it met)."""
+
+    def __init__(self, rig: Rig, monitors: list[tuple[Observer, Wire]], t: np.ndarray,
+                 rec: _Record) -> None:
+        self.rig, self.monitors, self.t, self.rec = rig, monitors, t, rec
+        self.n = len(t)
+        self.sensors = rig.sensors if rig.sensors.active else None
+        self.names = list(rig.plant.spec.state.names)
+        self.x = rig.plant.state
+
+    def start(self) -> np.ndarray:
+        """Reset plant, actuators and monitors; the first (sensed) measurement."""
+        rig = self.rig
+        y = rig.sensors(0.0, rig.plant.reset())
+        rig.actuators.reset()
+        for m, w in self.monitors:
+            m.reset(0.0, w.pick_y(y))
+        self.x = rig.plant.state
+        return y
+
+    def measure(self, tk: float) -> tuple[np.ndarray, np.ndarray]:
+        plant = self.rig.plant
+        y = plant.measure() if self.sensors is None else self.sensors(tk, plant.measure())
+        return y, self.rig.reference(tk)
+
+    def apply(self, k: int, tk: float, y: np.ndarray, r: np.ndarray, u: np.ndarray,
+              signals: dict) -> SimulationDiverged | None:
+        rec, rig = self.rec, self.rig
+        _put_signals(rec, k, self.n, signals, self.monitors, tk, y, u)
+        ua = rig.actuators(tk, u) if rec.applied is not None else u
+        rec.X[k] = self.x
+        rec.Y[k], rec.U[k], rec.R[k], rec.W[k] = y, u, r, rig.disturbance(tk)
+        if rec.applied is not None:
+            rec.applied[k] = ua
+        if not math.isfinite(u.sum()):
+            return SimulationDiverged(tk, rec.X[k], self.names, "controller output is not finite")
+        if k == self.n - 1:
+            return None
+        try:
+            rig.plant.advance(ua, rig.disturbance, rig.Ts)
+        except SimulationDiverged as exc:
+            return exc
+        x = self.x = rig.plant.state
+        if not np.abs(x).max() <= rig.state_bound:  # also catches NaN
+            reason = ("state is not finite" if not np.all(np.isfinite(x)) else
+                      f"|state| exceeds the bound {rig.state_bound:g}")
+            return SimulationDiverged(self.t[k + 1], x, self.names, reason)
+        return None
+
+
 def _run_loop(rig: Rig, ctrl: Controller, wire: Wire, order: np.ndarray | None,
               monitors: list[tuple[Observer, Wire]], t: np.ndarray, rec: _Record,
               progress: Progress | None) -> tuple[int, SimulationDiverged | None]:
     """The sampled-data loop; returns the number of samples completed and the failure."""
-    plant, n, Ts = rig.plant, len(t), rig.Ts
-    names = list(plant.spec.state.names)
-    sensors = rig.sensors if rig.sensors.active else None
-    reference, actuators, w_fn, bound = rig.reference, rig.actuators, rig.disturbance, rig.state_bound
-    ysel = wire.y
-    y = _start(rig, ctrl, wire, monitors)
+    step = Stepper(rig, monitors, t, rec)
+    n, ysel, reference = len(t), wire.y, rig.reference
+    y = step.start()
     r = np.asarray(reference(0.0), dtype=float)
-    X, Y, U, W, R, applied = rec.X, rec.Y, rec.U, rec.W, rec.R, rec.applied
+    ctrl.reset(0.0, wire.pick_y(y), r)
     report_every = max(1, n // 100)
     times = t.tolist()   # Python floats, cheaper per step than indexing the array
-    x = plant.state      # read once per step: after advance, for the check and the next row
     for k in range(n):
         tk = times[k]
         if k:
-            y = plant.measure() if sensors is None else sensors(tk, plant.measure())
-            r = reference(tk)
+            y, r = step.measure(tk)
         u = np.asarray(ctrl(tk, y if ysel is None else y[ysel], r), dtype=float)
         if order is not None:
             u = u[order]
-        _put_signals(rec, k, n, ctrl, monitors, tk, y, u)
-        ua = actuators(tk, u) if applied is not None else u
-        X[k] = x
-        Y[k], U[k], R[k], W[k] = y, u, r, w_fn(tk)
-        if applied is not None:
-            applied[k] = ua
+        failure = step.apply(k, tk, y, r, u, ctrl.signals())
         if progress is not None and k % report_every == 0:
             progress(k / (n - 1) if n > 1 else 1.0)
-        if not math.isfinite(u.sum()):
-            return k + 1, SimulationDiverged(tk, X[k], names, "controller output is not finite")
-        if k == n - 1:
-            break
-        try:
-            plant.advance(ua, w_fn, Ts)
-        except SimulationDiverged as exc:
-            return k + 1, exc
-        x = plant.state
-        if not np.abs(x).max() <= bound:  # also catches NaN
-            reason = ("state is not finite" if not np.all(np.isfinite(x)) else
-                      f"|state| exceeds the bound {bound:g}")
-            return k + 1, SimulationDiverged(t[k + 1], x, names, reason)
+        if failure is not None:
+            return k + 1, failure
     return n, None
 
 
-def _start(rig: Rig, ctrl: Controller, wire: Wire,
-           monitors: list[tuple[Observer, Wire]]) -> np.ndarray:
-    """Reset plant, actuators, controller and monitors; the first measurement."""
-    y_true = rig.plant.reset()
-    rig.actuators.reset()
-    y = rig.sensors(0.0, y_true)
-    r = np.asarray(rig.reference(0.0), dtype=float)
-    ctrl.reset(0.0, wire.pick_y(y), r)
-    for m, w in monitors:
-        m.reset(0.0, w.pick_y(y))
-    return y
-
-
-def _put_signals(rec: _Record, k: int, n: int, ctrl: Controller,
+def _put_signals(rec: _Record, k: int, n: int, signals: dict,
                  monitors: list[tuple[Observer, Wire]], tk: float, y: np.ndarray,
                  u: np.ndarray) -> None:
     """Controller signals of sample k, then each monitor's update and signals."""
-    s = ctrl.signals()
     if rec.signals is None:
-        rec.signals = _Columns(n, s)
-    rec.signals.put(k, s)
+        rec.signals = _Columns(n, signals)
+    rec.signals.put(k, signals)
     for i, (m, w) in enumerate(monitors):
         m.update(tk, w.pick_y(y), w.pick_u(u))
         ms = m.signals()

@@ -20,6 +20,7 @@ from .errors import OutputError
 from .figures import plot_run
 from .loop import Progress
 from .recording import rrd_contents, write_rrd
+from .rig import Setup
 from .run import Run
 from .runner import run_scenario
 from .scenario import Scenario
@@ -82,19 +83,25 @@ def run_to_dir(scenario: Scenario, out_dir: str | Path, record: bool = True,
     setup = scenario.build()
     with exclusive(out):
         run = run_scenario(scenario, setup=setup, raise_on_divergence=False, progress=progress)
-        tmp = out.parent / f".{out.name}.partial-{os.getpid()}-{uuid.uuid4().hex[:8]}"
-        try:
-            tmp.mkdir()
-            run.save(tmp)
-            if record:
-                v = setup.view
-                write_rrd(run, tmp / "run.rrd", setup.rig.plant, v.ghost, name=scenario.name,
-                          paths=v.paths, scene=v.scene)
-                verify_recording(tmp / "run.rrd", run)
-            plot_run(run, tmp / "run.png")
-            swap_in(tmp, out)
-        except OSError as exc:
-            raise OutputError(f"writing {out}: {exc.strerror or exc}") from None
-        finally:
-            shutil.rmtree(tmp, ignore_errors=True)
+        write_run(run, setup, scenario.name, out, record)
     return run
+
+
+def write_run(run: Run, setup: Setup, name: str, out: Path, record: bool = True) -> None:
+    """Write a finished run (and its recording) into ``out`` as one whole folder: everything
+    goes to a partial sibling first, is read back, and is swapped in by renames."""
+    tmp = out.parent / f".{out.name}.partial-{os.getpid()}-{uuid.uuid4().hex[:8]}"
+    try:
+        tmp.mkdir()
+        run.save(tmp)
+        if record:
+            v = setup.view
+            write_rrd(run, tmp / "run.rrd", setup.rig.plant, v.ghost, name=name,
+                      paths=v.paths, scene=v.scene)
+            verify_recording(tmp / "run.rrd", run)
+        plot_run(run, tmp / "run.png")
+        swap_in(tmp, out)
+    except OSError as exc:
+        raise OutputError(f"writing {out}: {exc.strerror or exc}") from None
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)

@@ -35,6 +35,26 @@ def model_files(setup: Setup) -> dict[str, str]:
     return out
 
 
+def complete(run: Run, scenario: Scenario, setup: Setup) -> Run:
+    """Attach to a simulated run what makes it a scenario's run: settings, view, versions, model
+    files, the synthesis record, derived signals and metrics."""
+    run.meta.update(scenario=scenario.name, controller=scenario.controller,
+                    settings=scenario.settings(),
+                    tracking=setup.view.tracking, panels=list(setup.view.panels),
+                    time_unit=setup.view.time_unit,
+                    versions=dict(package_versions()))
+    run.meta["models"] = model_files(setup)
+    if setup.controller.synthesis is not None:
+        run.meta["synthesis"] = setup.controller.synthesis
+    if setup.view.derived is not None and len(run.t):
+        run.arrays["signals"].update(setup.view.derived(run))
+    run.meta["metrics"] = run_metrics(run)
+    own = scenario.definition.metrics
+    if own is not None and len(run.t) > 1:
+        run.meta["metrics"]["scenario"] = own(run)
+    return run
+
+
 def run_scenario(scenario: Scenario, *, setup: Setup | None = None,
                  raise_on_divergence: bool = True, progress: Progress | None = None) -> Run:
     """Simulate ``scenario`` (or its ``setup``, already built: the caller keeps the plant, e.g.
@@ -48,19 +68,7 @@ def run_scenario(scenario: Scenario, *, setup: Setup | None = None,
         failure = None
     except SimulationDiverged as exc:
         run, failure = exc.run, exc
-    run.meta.update(scenario=scenario.name, controller=scenario.controller, settings=settings,
-                    tracking=setup.view.tracking, panels=list(setup.view.panels),
-                    time_unit=setup.view.time_unit,
-                    versions=dict(package_versions()))
-    run.meta["models"] = model_files(setup)
-    if setup.controller.synthesis is not None:
-        run.meta["synthesis"] = setup.controller.synthesis
-    if setup.view.derived is not None and len(run.t):
-        run.arrays["signals"].update(setup.view.derived(run))
-    run.meta["metrics"] = run_metrics(run)
-    own = scenario.definition.metrics
-    if own is not None and len(run.t) > 1:
-        run.meta["metrics"]["scenario"] = own(run)
+    complete(run, scenario, setup)
     if failure is not None and raise_on_divergence:
         raise failure
     return run

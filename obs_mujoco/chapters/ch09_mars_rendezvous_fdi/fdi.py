@@ -31,7 +31,8 @@ def alarm_time(run: Run, threshold: float) -> float | None:
 
 def max_glr(run: Run) -> float:
     """The largest statistic once armed (what the threshold is calibrated on)."""
-    return float(run["signals/detector.glr"][run.t > T_ARMED].max())
+    armed = run["signals/detector.glr"][run.t > T_ARMED]
+    return float(armed.max()) if len(armed) else float("nan")
 
 
 @dataclass(frozen=True)
@@ -68,7 +69,7 @@ def fault_effect(run: Run, thruster: int, t_fault: float) -> float:
     name = f"u{thruster}"
     window = (run.t >= t_fault) & (run.t < t_fault + WINDOW)
     applied = run.arrays["signals"].get(f"u_applied.{name}")
-    if applied is None:
+    if applied is None or not window.any():
         return 0.0
     return float(np.mean(np.abs(applied[window] - run[f"u/{name}"][window])))
 
