@@ -10,7 +10,7 @@ and ``reference`` (value and derivatives). The episode ends at the scenario's ho
 truncation, discount 1) or when the run diverges (a termination, discount 0).
 
 Reward (``reward=True``): minus the sum of squared tracking errors of the scenario's tracked
-pairs at the sample, ``-Σ (measured - reference)^2``; otherwise 0.
+pairs of measured or true states at the sample, ``-Σ (measured - reference)^2``; otherwise 0.
 
 The scenario's own controller is built and seeded with every episode (:attr:`controller`);
 :meth:`controller_action` computes its command from the current observation, so the book's
@@ -50,7 +50,8 @@ class ScenarioEnv(dm_env.Environment):
         self._n = preflight(self.rig, self._r0)
         self._t = np.arange(self._n) * self.rig.Ts
         self._tracking = [self._locator(m) + self._locator(r)
-                          for m, r in self.setup.view.tracking]
+                          for m, r in self.setup.view.tracking
+                          if reward and m.split("/")[0] in ("state", "y")]
         self._stepper: Stepper | None = None
         self._done = True
 

@@ -1,7 +1,10 @@
 """Chapter 6 acceptance checks 1-17 (obs_mujoco/chapters/ch06_flexible_arm/README.md#checks;
 lumped-link reconstruction)."""
 
+import mujoco
 import numpy as np
+
+from obs_mujoco.plants.composition import field_mismatches
 import pytest
 
 from obs_mujoco import Run, Scenario
@@ -42,7 +45,8 @@ def late_error(r: Run, t0: float = 2.0) -> np.ndarray:
 # ------------------------------------------------------------------------------------ model
 def test_generator_reproduces_the_committed_models():
     for (N, Mp), name in COMMITTED.items():
-        assert (ASSETS / name).read_text() == mjcf_text(ArmParams(N=N, payload=Mp))
+        assert not field_mismatches(mujoco.MjModel.from_xml_path(str(ASSETS / name)),
+                                    mujoco.MjModel.from_xml_string(mjcf_text(ArmParams(N=N, payload=Mp))))
     assert mjcf_file(ArmParams(payload=0.2)).read_text() == mjcf_text(ArmParams(payload=0.2))
 
 

@@ -2,6 +2,8 @@
 
 import mujoco
 import numpy as np
+
+from obs_mujoco.plants.composition import field_mismatches
 import pytest
 
 from obs_mujoco import Run, Scenario
@@ -32,7 +34,8 @@ def mujoco_run(**s) -> Run:
 # ------------------------------------------------------------------------------------ model
 def test_committed_mjcf_files_are_what_the_generator_writes():
     for kr, name in COMMITTED.items():
-        assert (ASSETS / name).read_text() == mjcf_text(Arm3Params(kr=kr))
+        assert not field_mismatches(mujoco.MjModel.from_xml_path(str(ASSETS / name)),
+                                    mujoco.MjModel.from_xml_string(mjcf_text(Arm3Params(kr=kr))))
     other = mjcf_file(30.0)
     assert other.read_text() == mjcf_text(Arm3Params(kr=30.0))
     assert load_model(other).dof_armature[0] == pytest.approx(900 * 0.01)

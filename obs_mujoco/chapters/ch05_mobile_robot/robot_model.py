@@ -17,6 +17,8 @@ import pinocchio as pin
 
 from ...nominal import NominalModel
 from ...plants import Perturbation
+from ...plants.composition import mjcf
+from ...plants.mujoco_plant import ASSETS
 from ...rotations import yaw
 
 ROBOT, SCENE = "ch05_diffdrive.xml", "ch05_diffdrive_scene.xml"
@@ -79,3 +81,25 @@ class DriftingDeck(Perturbation):
 
     def truth(self, t: np.ndarray, qpos: np.ndarray, qvel: np.ndarray) -> dict[str, np.ndarray]:
         return {"d": np.array([self.d_M(tk) for tk in t])}
+
+
+def scene_model(deck_half_size: float = 30.0, deck_mass: float = 500.0,
+                deck_kv: float = 5e4) -> "mjcf.RootElement":
+    """The robot on its drifting deck, composed: the robot-only model (the file Pinocchio
+    reads) with a deck body added, free to translate in the plane (two slide joints driven by
+    stiff velocity actuators, so that the deck's commanded velocity is the lateral drift d) and a
+    light. With the defaults it is the committed ``ch05_diffdrive_scene.xml``."""
+    scene = mjcf.from_path(str(ASSETS / ROBOT))
+    scene.model = "ddr_scene"
+    scene.worldbody.add("light", pos=[0, 0, 3], dir=[0, 0, -1])
+    deck = scene.worldbody.add("body", name="deck")
+    deck.add("joint", name="deck_x", type="slide", axis=[1, 0, 0])
+    deck.add("joint", name="deck_y", type="slide", axis=[0, 1, 0])
+    deck.add("inertial", pos=[0, 0, -0.025], mass=deck_mass, diaginertia=[1e5, 1e5, 2e5])
+    deck.add("geom", name="deck_geom", type="box", size=[deck_half_size, deck_half_size, 0.025],
+             pos=[0, 0, -0.025], friction=[1.0, 0.005, 0.0001], condim=3,
+             rgba=[0.85, 0.85, 0.8, 1])
+    for axis in ("x", "y"):
+        scene.actuator.add("velocity", name=f"deck_v{axis}", joint=f"deck_{axis}", kv=deck_kv,
+                           ctrlrange=[-5, 5])
+    return scene

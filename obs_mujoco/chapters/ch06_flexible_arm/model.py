@@ -14,6 +14,7 @@ import numpy as np
 
 from ...errors import ModelError
 from ...nominal import NominalModel
+from ...plants.composition import mjcf, planar_model, to_text
 from ...plants.mujoco_plant import generated_mjcf
 
 
@@ -90,80 +91,67 @@ class ArmParams:
         return self.beta * self.K_f
 
 
-def mjcf_text(p: ArmParams) -> str:
-    """The lumped-link MJCF: hub1 -> link1 segments -> hub2 -> link2 segments -> payload."""
-    def f(x: float) -> str:
-        return f"{x:.10g}"
-    k1, k2 = p.springs(p.Ks1), p.springs(p.Ks2)
-    lines = []
-    depth = [2]
+def _hub(parent, name: str, pos: float, joint: str, armature: float, damping: float,  # noqa: ANN001, ANN202
+         p: ArmParams):
+    """A motor hub: a hinge (armature J_eq, viscous damping B_eq) and a small cylinder."""
+    hub = parent.add("body", name=name, pos=[pos, 0, 0])
+    hub.add("joint", name=joint, armature=armature, damping=damping)
+    hub.add("inertial", pos=[0, 0, 0], mass=p.hub_mass, diaginertia=[p.hub_inertia] * 3)
+    hub.add("geom", name=name, type="cylinder", size=[0.02, 0.01], rgba=[0.3, 0.3, 0.3, 1])
+    return hub
 
-    def add(text: str) -> None:
-        lines.append("  " * depth[0] + text)
 
-    def hub(name: str, pos: float, joint: str, armature: float, damping: float) -> None:
-        add(f'<body name="{name}" pos="{f(pos)} 0 0">')
-        depth[0] += 1
-        add(f'<joint name="{joint}" armature="{f(armature)}" damping="{f(damping)}"/>')
-        add(f'<inertial pos="0 0 0" mass="{f(p.hub_mass)}" diaginertia="{f(p.hub_inertia)} '
-            f'{f(p.hub_inertia)} {f(p.hub_inertia)}"/>')
-        add(f'<geom name="{name}" type="cylinder" size="0.02 0.01" rgba="0.3 0.3 0.3 1"/>')
+def _segments(parent, link: int, m: float, L: float, Jarm: float, k: np.ndarray,  # noqa: ANN001, ANN202
+              p: ArmParams):
+    """A flexible link as N rigid segments chained by spring hinges alpha<link><j> (stiffness
+    k_j, damping beta k_j); returns the last segment."""
+    a = L / p.N
+    inertia = p.segment_inertia(m, L, Jarm)
+    body = parent
+    for j in range(1, p.N + 1):
+        body = body.add("body", name=f"link{link}_seg{j}", pos=[0.0 if j == 1 else a, 0, 0])
+        body.add("joint", name=f"alpha{link}{j}", stiffness=k[j - 1],
+                 damping=p.beta * k[j - 1], springref=0)
+        body.add("inertial", pos=[a / 2, 0, 0], mass=m / p.N,
+                 diaginertia=[0.01 * inertia, inertia, inertia])
+        body.add("geom", name=f"link{link}_seg{j}", type="capsule", fromto=[0, 0, 0, a, 0, 0],
+                 size=[0.006], mass=0, rgba=[0.75, 0.75, 0.8, 1])
+    return body
 
-    def segments(link: int, m: float, L: float, Jarm: float, k: np.ndarray) -> None:
-        a = L / p.N
-        I = p.segment_inertia(m, L, Jarm)
-        for j in range(1, p.N + 1):
-            add(f'<body name="link{link}_seg{j}" pos="{f(0.0 if j == 1 else a)} 0 0">')
-            depth[0] += 1
-            kj = k[j - 1]
-            add(f'<joint name="alpha{link}{j}" stiffness="{f(kj)}" damping="{f(p.beta * kj)}" '
-                f'springref="0"/>')
-            add(f'<inertial pos="{f(a / 2)} 0 0" mass="{f(m / p.N)}" diaginertia="{f(0.01 * I)} '
-                f'{f(I)} {f(I)}"/>')
-            add(f'<geom name="link{link}_seg{j}" type="capsule" fromto="0 0 0 {f(a)} 0 0" '
-                f'size="0.006" mass="0" rgba="0.75 0.75 0.8 1"/>')
-        return a
 
-    hub("hub1", 0.0, "theta1", p.Jeq1, p.Beq1)
-    a1 = segments(1, p.m1, p.L1, p.Jarm1, k1)
-    add(f'<site name="tip1" pos="{f(a1)} 0 0"/>')
-    hub("hub2", a1, "theta2", p.Jeq2, p.Beq2)
-    a2 = segments(2, p.m2, p.L2, p.Jarm2, k2)
-    add(f'<body name="payload" pos="{f(a2)} 0 0">')
-    depth[0] += 1
-    add(f'<inertial pos="0 0 0" mass="{f(max(p.payload, 1e-9))}" diaginertia="'
-        f'{f(p.payload_inertia)} {f(p.payload_inertia)} {f(p.payload_inertia)}"/>')
-    add('<geom name="payload" type="sphere" size="0.015" mass="0" rgba="0.8 0.3 0.2 1"/>')
-    add('<site name="tip2"/>')
-    while depth[0] > 2:
-        depth[0] -= 1
-        add("</body>")
+def mjcf_model(p: ArmParams) -> mjcf.RootElement:
+    """The lumped arm composed of parts: hub 1 -> link-1 segments -> hub 2 (at the tip of
+    link 1) -> link-2 segments -> the payload, added by name to the last segment of link 2."""
+    root = planar_model(f"tlfm_lumped_N{p.N}", 1e-4, [0, 0, 0], "RK4")
+    a1, a2 = p.L1 / p.N, p.L2 / p.N
+    hub1 = _hub(root.worldbody, "hub1", 0.0, "theta1", p.Jeq1, p.Beq1, p)
+    end1 = _segments(hub1, 1, p.m1, p.L1, p.Jarm1, p.springs(p.Ks1), p)
+    end1.add("site", name="tip1", pos=[a1, 0, 0])
+    hub2 = _hub(end1, "hub2", a1, "theta2", p.Jeq2, p.Beq2, p)
+    _segments(hub2, 2, p.m2, p.L2, p.Jarm2, p.springs(p.Ks2), p)
+    payload = root.find("body", f"link2_seg{p.N}").add("body", name="payload", pos=[a2, 0, 0])
+    payload.add("inertial", pos=[0, 0, 0], mass=max(p.payload, 1e-9),
+                diaginertia=[p.payload_inertia] * 3)
+    payload.add("geom", name="payload", type="sphere", size=[0.015], mass=0,
+                rgba=[0.8, 0.3, 0.2, 1])
+    payload.add("site", name="tip2")
+    root.actuator.add("motor", name="tau1", joint="theta1", gear=[1])
+    root.actuator.add("motor", name="tau2", joint="theta2", gear=[1])
     joints = p.joint_names()
-    sensors = "\n".join([f'    <jointpos name="{j}" joint="{j}"/>' for j in joints]
-                        + [f'    <jointvel name="{j}_dot" joint="{j}"/>' for j in joints]
-                        + ['    <framepos name="tip1_pos" objtype="site" objname="tip1"/>',
-                           '    <framepos name="tip2_pos" objtype="site" objname="tip2"/>'])
-    body = "\n".join(lines)
-    return f"""<!-- Chapter 6: two-link flexible arm, lumped links (N = {p.N} segments per link,
-     payload {f(p.payload)} kg). Generated by obs_mujoco.chapters.ch06_flexible_arm.model.mjcf_text. -->
-<mujoco model="tlfm_lumped_N{p.N}">
-  <option timestep="1e-4" gravity="0 0 0" integrator="RK4"/>
-  <default>
-    <joint type="hinge" axis="0 0 1" limited="false"/>
-    <geom contype="0" conaffinity="0"/>
-  </default>
-  <worldbody>
-{body}
-  </worldbody>
-  <actuator>
-    <motor name="tau1" joint="theta1" gear="1"/>
-    <motor name="tau2" joint="theta2" gear="1"/>
-  </actuator>
-  <sensor>
-{sensors}
-  </sensor>
-</mujoco>
-"""
+    for j in joints:
+        root.sensor.add("jointpos", name=j, joint=j)
+    for j in joints:
+        root.sensor.add("jointvel", name=f"{j}_dot", joint=j)
+    root.sensor.add("framepos", name="tip1_pos", objtype="site", objname="tip1")
+    root.sensor.add("framepos", name="tip2_pos", objtype="site", objname="tip2")
+    return root
+
+
+def mjcf_text(p: ArmParams) -> str:
+    """The MJCF text of :func:`mjcf_model`."""
+    return to_text(mjcf_model(p), f"Chapter 6: two-link flexible arm, lumped links (N = {p.N} "
+                   f"segments per link, payload {p.payload:g} kg). Generated by "
+                   f"obs_mujoco.chapters.ch06_flexible_arm.model.mjcf_model.")
 
 
 COMMITTED = {(2, 0.145): "tlfm_lumped_N2_payload0145.xml", (2, 0.3): "tlfm_lumped_N2_payload03.xml",
