@@ -29,7 +29,7 @@ from dm_env import specs
 
 from .errors import ScenarioError, SimulationDiverged
 from .loop import Stepper, _assemble, _Record, preflight, seed_random_elements
-from .outputs import check_output, exclusive, write_run
+from .outputs import save_run
 from .run import Run
 from .runner import complete
 from .scenario import Scenario
@@ -144,11 +144,8 @@ class ScenarioEnv(dm_env.Environment):
 
     def save(self, out_dir: str | Path, record: bool = True) -> Run:
         """Write the episode as a run folder (run.npz, run.json, run.png, run.rrd)."""
-        out = Path(out_dir).absolute()
-        check_output(out)
         run = self.run()
-        with exclusive(out):
-            write_run(run, self.setup, self.scenario.name, out, record)
+        save_run(run, self.setup, out_dir, record)
         return run
 
     # ------------------------------------------------------------------ helpers

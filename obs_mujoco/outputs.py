@@ -87,6 +87,16 @@ def run_to_dir(scenario: Scenario, out_dir: str | Path, record: bool = True,
     return run
 
 
+def save_run(run: Run, setup: Setup, out_dir: str | Path, record: bool = True) -> Path:
+    """Save a finished run of ``setup`` (e.g. with your own controller, or a dm_env episode) as
+    a run folder: run.npz, run.json, run.png and, with ``record``, the rerun recording."""
+    out = Path(out_dir).absolute()
+    check_output(out)
+    with exclusive(out):
+        write_run(run, setup, str(run.meta.get("scenario", out.name)), out, record)
+    return out
+
+
 def write_run(run: Run, setup: Setup, name: str, out: Path, record: bool = True) -> None:
     """Write a finished run (and its recording) into ``out`` as one whole folder: everything
     goes to a partial sibling first, is read back, and is swapped in by renames."""

@@ -45,7 +45,31 @@ class Run:
 
     @property
     def diverged_at(self) -> float | None:
+        """The time the run left its bound (None: it ran to the horizon)."""
         return self.meta.get("diverged_at")
+
+    @property
+    def metrics(self) -> dict[str, Any]:
+        """The run's metrics (tracking per pair, input, the scenario's own), as in run.json."""
+        return self.meta.get("metrics", {})
+
+    def to_dataframe(self) -> "pandas.DataFrame":  # noqa: F821
+        """Every array as a column ``group/name`` (a vector signal as ``group/name[i]``),
+        indexed by time; the units are in ``DataFrame.attrs["units"]``."""
+        import pandas as pd
+        cols: dict[str, np.ndarray] = {}
+        units: dict[str, str] = {}
+        for g, arrs in self.arrays.items():
+            for n, a in arrs.items():
+                unit = self.units.get(g, {}).get(n, "")
+                flat = a.reshape(len(a), -1)
+                names = [f"{g}/{n}"] if a.ndim == 1 else [f"{g}/{n}[{i}]"
+                                                          for i in range(flat.shape[1])]
+                for name, col in zip(names, flat.T):
+                    cols[name], units[name] = col, unit
+        df = pd.DataFrame(cols, index=pd.Index(self.t, name="t"))
+        df.attrs["units"] = units
+        return df
 
     def save(self, out_dir: str | Path) -> Path:
         """Write ``run.npz`` (``t`` and ``group/name``) and ``run.json`` atomically."""

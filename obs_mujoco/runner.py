@@ -3,8 +3,13 @@ the settings, derived signals, metrics and provenance."""
 from __future__ import annotations
 
 import importlib.metadata
+import platform
+import re
+import subprocess
 from functools import lru_cache
+from pathlib import Path
 
+from controllers.base import Controller
 from .errors import SimulationDiverged
 from .loop import Progress, simulate
 from .metrics import run_metrics
@@ -12,18 +17,49 @@ from .rig import Setup
 from .run import Run
 from .scenario import Scenario
 
-PACKAGES = ("obs-mujoco", "mujoco", "pin", "numpy", "scipy", "cvxpy", "rerun-sdk")
+SOLVERS_AND_KERNELS = ("scs",)   # used through cvxpy, not declared by obs-mujoco itself
+
+
+def _dependencies() -> list[str]:
+    """obs-mujoco and every distribution it declares (extras excluded), by name."""
+    try:
+        reqs = importlib.metadata.requires("obs-mujoco") or []
+    except importlib.metadata.PackageNotFoundError:
+        reqs = []
+    names = [re.split(r"[\s\[<>=!~;]", r, maxsplit=1)[0] for r in reqs if "extra ==" not in r]
+    return ["obs-mujoco", *names, *SOLVERS_AND_KERNELS]
 
 
 @lru_cache(maxsize=1)
 def package_versions() -> dict[str, str]:
+    """The installed version of obs-mujoco and of every dependency it declares."""
     out = {}
-    for p in PACKAGES:
+    for p in _dependencies():
         try:
             out[p] = importlib.metadata.version(p)
         except importlib.metadata.PackageNotFoundError:
             out[p] = "not installed"
     return out
+
+
+@lru_cache(maxsize=1)
+def provenance() -> dict[str, str | None]:
+    """Python, the platform and, when run from a git checkout, its commit (with ``+dirty`` when
+    the tree has changes)."""
+    root = Path(__file__).resolve().parents[1]
+    commit = None
+    try:
+        head = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True,
+                              text=True, timeout=5)
+        if head.returncode == 0:
+            dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain",
+                                    "--untracked-files=no"], capture_output=True, text=True,
+                                   timeout=5).stdout.strip()
+            commit = head.stdout.strip() + ("+dirty" if dirty else "")
+    except (OSError, subprocess.TimeoutExpired):
+        pass
+    return {"python": platform.python_version(), "platform": platform.platform(),
+            "git_commit": commit}
 
 
 def model_files(setup: Setup) -> dict[str, str]:
@@ -42,7 +78,7 @@ def complete(run: Run, scenario: Scenario, setup: Setup) -> Run:
                     settings=scenario.settings(),
                     tracking=setup.view.tracking, panels=list(setup.view.panels),
                     time_unit=setup.view.time_unit,
-                    versions=dict(package_versions()))
+                    versions=dict(package_versions()), provenance=dict(provenance()))
     run.meta["models"] = model_files(setup)
     if setup.controller.synthesis is not None:
         run.meta["synthesis"] = setup.controller.synthesis
@@ -56,11 +92,15 @@ def complete(run: Run, scenario: Scenario, setup: Setup) -> Run:
 
 
 def run_scenario(scenario: Scenario, *, setup: Setup | None = None,
-                 raise_on_divergence: bool = True, progress: Progress | None = None) -> Run:
+                 controller: Controller | None = None, raise_on_divergence: bool = True,
+                 progress: Progress | None = None) -> Run:
     """Simulate ``scenario`` (or its ``setup``, already built: the caller keeps the plant, e.g.
-    for the recording). A diverged run raises :class:`SimulationDiverged` carrying the partial
-    run, complete with its metadata, or is returned with ``raise_on_divergence=False``."""
+    for the recording) with its controller, or with ``controller`` (your own, wired by the names
+    it declares). A diverged run raises :class:`SimulationDiverged` carrying the partial run,
+    complete with its metadata, or is returned with ``raise_on_divergence=False``."""
     setup = setup or scenario.build()
+    if controller is not None:
+        setup.controller = controller
     settings = scenario.settings()
     try:
         run = simulate(setup.rig, setup.controller, seed=int(settings["seed"]),
@@ -69,6 +109,8 @@ def run_scenario(scenario: Scenario, *, setup: Setup | None = None,
     except SimulationDiverged as exc:
         run, failure = exc.run, exc
     complete(run, scenario, setup)
+    if controller is not None:
+        run.meta["controller"] = f"{type(controller).__name__} (own controller)"
     if failure is not None and raise_on_divergence:
         raise failure
     return run

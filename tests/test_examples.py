@@ -36,3 +36,25 @@ def test_campaign_example_runs_and_writes_its_report(script: Path, tmp_path, mon
     assert (table["status"] == "done").all() and len(table) >= 3
     report = (out / "report.md").read_text()
     assert "## Quantiles" in report and len(list(out.glob("report_*.png"))) >= 1
+
+
+PYTHON_EXAMPLES = sorted((ROOT / "examples").glob("*.py"))
+
+
+def test_every_python_example_is_in_the_readme() -> None:
+    readme = (ROOT / "README.md").read_text()
+    assert PYTHON_EXAMPLES and all(f"examples/{p.name}" in readme for p in PYTHON_EXAMPLES)
+
+
+@pytest.mark.parametrize("script", PYTHON_EXAMPLES, ids=lambda p: p.stem)
+def test_python_example_runs(script: Path, tmp_path, monkeypatch, capsys) -> None:
+    import runpy
+    monkeypatch.chdir(tmp_path)
+    runpy.run_path(str(script), run_name="__main__")
+    out = capsys.readouterr().out
+    assert "rad" in out or "return" in out
+    if script.stem == "own_controller":
+        assert (tmp_path / "runs/own_controller/pd/run.rrd").is_file()
+        assert (tmp_path / "runs/own_controller/compare.png").is_file()
+    if script.stem == "dm_env_agent":
+        assert (tmp_path / "runs/dm_env_episode/run.json").is_file()
