@@ -129,6 +129,7 @@ def test_B0_f_zero_is_bounded_but_not_zero():
     assert window_max(r, "s", 0.2, 4.0) > 1e-3
 
 
+@pytest.mark.slow
 def test_exact_form_runs_and_keeps_the_defect():
     r = run("ch05.b1", form="exact", duration=3.2)
     assert window_max(r, "x1e", 1.2, 3.2) < 1e-3 and at(r, "x3e", 3.0) > 10

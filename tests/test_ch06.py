@@ -149,6 +149,7 @@ def test_11_heavier_payload():
         assert b[key] > a[key], key
 
 
+@pytest.mark.slow
 def test_12_one_spring_per_link():
     r = run("ch06.s4")
     check_4_to_9(r, P1)
@@ -170,6 +171,7 @@ def test_14_vibration_check():
     assert undershoot(on) <= 0.75 * undershoot(off)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["ch06.a-eps-joint", "ch06.a-no-quasi-steady"])
 def test_15_literal_eps_and_no_quasi_steady_shape_fail(name):
     assert np.max(late_error(run(name), 3.0)) > 0.05

@@ -107,6 +107,7 @@ def test_8_raw_estimate_noise_is_the_scaled_sensor_noise():
     assert 0.8 <= np.std(r["signals/uio.fa_hat"][window]) / (0.05 * P.m / P.Cf) <= 1.3
 
 
+@pytest.mark.slow
 def test_9_robustness_variant_degrades():
     nominal, robust = run(), run(stiffness_scale=0.9)
     rms = lambda x: np.sqrt(np.mean(x ** 2))
