@@ -99,15 +99,19 @@ def run(scenario: str = typer.Argument(DEFAULT_SCENARIO, help="scenario name (ob
         duration: Optional[float] = typer.Option(None, help="horizon in s"),
         out: Optional[Path] = typer.Option(None, help="output directory (runs/<scenario>)"),
         no_record: bool = typer.Option(False, "--no-record", help="skip the .rrd recording"),
+        record_hz: float = typer.Option(0.0, "--record-hz", help="recording rate in Hz (0: "
+                                        "every sample up to 20,000 points per series)"),
         json_: bool = typer.Option(False, "--json", help="print run.json to stdout")) -> None:
     """Run one scenario and write run.npz, run.json, run.rrd and run.png; print a summary.
     ``obs-mujoco show SCENARIO`` lists every setting, controller, signal and claim."""
     try:
+        if record_hz < 0:
+            raise ScenarioError(f"--record-hz must be >= 0, got {record_hz}")
         sc = _make(scenario, controller, set_, duration)
         out_dir = out or Path("runs") / sc.name
         with _progress() as prog:
             task = prog.add_task(f"{sc.name} / {sc.controller}", total=1.0)
-            r = run_to_dir(sc, out_dir, record=not no_record,
+            r = run_to_dir(sc, out_dir, record=not no_record, record_hz=record_hz,
                            progress=lambda f: prog.update(task, completed=f))
     except ObsMujocoError as exc:
         _fail(exc)
@@ -163,18 +167,25 @@ def compare(scenario: str = typer.Argument(..., help="scenario name"),
                                          progress=lambda f, t=task: prog.update(t, completed=f))
     except ObsMujocoError as exc:
         _fail(exc)
-    table = Table("controller", "tracked", "IAE", "RMS", "max |e|", "final |e|", "energy",
-                  "peak |u|", "TV(u)", "diverged at", title=f"{scenario}")
+    first = next(iter(runs.values()))
+    t0 = first.meta.get("metrics_window", [0.0])[0]
+    table = Table("controller", "tracked", f"IAE (t >= {t0:g})", "RMS", "max |e|", "final |e|",
+                  "settling", "energy", "peak |u|", "TV(u)", "diverged at",
+                  title=f"{scenario}: tracking over t >= {t0:g} {first.meta.get('time_unit', 's')}"
+                        f" (settling: whole run), inputs once per controller")
     for n, r in runs.items():
-        m = run_metrics(r)
+        m = r.metrics or run_metrics(r)
         inp = m.get("input", {})
-        for key, v in m.items():
-            if key == "input":
-                continue
-            table.add_row(n, key, f"{v['iae']:.3g}", f"{v['rms']:.3g}", f"{v['max']:.3g}",
-                          f"{v['final']:.3g}", f"{inp.get('energy', 0):.3g}",
-                          f"{inp.get('peak', 0):.3g}", f"{inp.get('total_variation', 0):.3g}",
-                          "-" if r.diverged_at is None else f"{r.diverged_at:.4g} s")
+        pairs = [k for k in m if k not in ("input", "scenario")]
+        for i, key in enumerate(pairs or [None]):
+            v = m.get(key, {})
+            cells = [f"{v[c]:.3g}" if key else "-" for c in ("iae", "rms", "max", "final",
+                                                             "settling_time")]
+            once = [f"{inp.get(c, 0):.3g}" for c in ("energy", "peak", "total_variation")] \
+                if i == 0 else ["", "", ""]
+            table.add_row(n if i == 0 else "", key or "-", *cells, *once,
+                          ("-" if r.diverged_at is None else f"{r.diverged_at:.4g} s")
+                          if i == 0 else "")
     _out.print(table)
     own = [(n, r.meta["metrics"]["scenario"]) for n, r in runs.items()
            if "scenario" in r.meta.get("metrics", {})]
@@ -184,7 +195,6 @@ def compare(scenario: str = typer.Argument(..., help="scenario name"),
         for n, m in own:
             extra.add_row(n, *(f"{m[k]:.3g}" for k in keys))
         _out.print(extra)
-    first = next(iter(runs.values()))
     paths = [m for m, _ in first.meta["tracking"]] + [f"u/{u}" for u in first.arrays["u"]] + \
         [p for p in first.meta.get("panels", []) if all(p.partition("/")[2] in r.arrays.get(
             p.partition("/")[0], {}) for r in runs.values())]

@@ -82,20 +82,61 @@ def false_alarms(t: np.ndarray, alarm: np.ndarray, t_fault: float) -> int:
     return int(np.sum(onsets))
 
 
-def run_metrics(run: Run, settle_fraction: float = 0.02) -> dict[str, Any]:
-    """Tracking metrics for each (measured, reference) pair the scenario declares, and input
-    metrics over all inputs. Settling band: ``settle_fraction`` times the peak error."""
+#: the settling band as a fraction of the peak error, and the final part of the run a
+#: settled error must spend inside it
+SETTLE_BAND, SETTLE_TAIL = 0.02, 0.05
+
+
+def metrics_window(run: Run) -> tuple[float, float]:
+    """[t0, t_end] of the tracking metrics: from the run's ``metrics_from`` setting (in its
+    time unit), or over the second half of the run when it is -1 (the default)."""
     t = run.t
+    start = float(run.meta.get("settings", {}).get("metrics_from", -1.0))
+    t0 = t[-1] / 2 if start < 0 else start
+    return float(min(t0, t[-1])), float(t[-1])
+
+
+def settled(t: np.ndarray, e: np.ndarray) -> tuple[float, str]:
+    """The time after which |e| stays within ``SETTLE_BAND`` x its peak, or NaN and the reason
+    when it does not stay there over at least the last ``SETTLE_TAIL`` of the run."""
+    peak = max_abs(e)
+    ts = settling_time(t, e, SETTLE_BAND * peak) if peak > 0 else float(t[0])
+    if ts is None or ts > t[-1] - SETTLE_TAIL * (t[-1] - t[0]):
+        return float("nan"), (f"never settles: |e| leaves ±{SETTLE_BAND:.0%} of its peak "
+                              f"({SETTLE_BAND * peak:.3g}) within the last "
+                              f"{SETTLE_TAIL:.0%} of the run")
+    return float(ts), ""
+
+
+def run_metrics(run: Run) -> dict[str, Any]:
+    """Tracking metrics for each (measured, reference) pair the scenario declares, over the
+    window of :func:`metrics_window` (IAE, ISE, ITAE from its start, RMS, max, final), with the
+    settling time of the whole run (:func:`settled`); input metrics (energy, peak, total
+    variation) over the whole run, once for all inputs."""
+    t = run.t
+    t0, _ = metrics_window(run)
+    win = t >= t0
     out: dict[str, Any] = {}
     for measured, ref in run.meta.get("tracking", []):
         e = run[measured] - run[ref]
+        tw, ew = t[win] - t0, e[win]
+        ts, _ = settled(t, e)
         out[measured] = {
-            "iae": iae(t, e), "ise": ise(t, e), "itae": itae(t, e), "rms": rms(e),
-            "max": max_abs(e), "final": float(abs(e[-1])),
-            "settling_time": settling_time(t, e, settle_fraction * max_abs(e)),
+            "iae": iae(tw, ew), "ise": ise(tw, ew), "itae": itae(tw, ew), "rms": rms(ew),
+            "max": max_abs(ew), "final": float(abs(e[-1])), "settling_time": ts,
         }
     if run.arrays["u"]:
         u = run.stack("u", list(run.arrays["u"]))
         out["input"] = {"energy": control_energy(t, u), "peak": peak_input(u),
                         "total_variation": total_variation(u)}
     return out
+
+
+def metric_notes(run: Run) -> dict[str, str]:
+    """Why a tracking metric is NaN (a settling time that does not exist), per pair."""
+    notes = {}
+    for measured, ref in run.meta.get("tracking", []):
+        _, why = settled(run.t, run[measured] - run[ref])
+        if why:
+            notes[f"{measured}.settling_time"] = why
+    return notes

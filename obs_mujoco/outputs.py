@@ -19,7 +19,7 @@ from typing import Iterator
 from .errors import OutputError
 from .figures import plot_run
 from .loop import Progress
-from .recording import rrd_contents, write_rrd
+from .recording import MAX_POINTS, rrd_contents, stride, write_rrd
 from .rig import Setup
 from .run import Run
 from .runner import run_scenario
@@ -56,10 +56,11 @@ def exclusive(out: Path) -> Iterator[None]:
         yield
 
 
-def verify_recording(path: Path, run: Run) -> None:
-    """Read the .rrd back: every series must hold one row per sample."""
+def verify_recording(path: Path, run: Run, points: int = MAX_POINTS) -> None:
+    """Read the .rrd back: every series must hold one row per recorded sample."""
     rows = rrd_contents(path)
-    bad = {e: n for e, n in rows.items() if e.startswith("plots/") and n != len(run.t)}
+    expected = len(run.t[::stride(len(run.t), points)])
+    bad = {e: n for e, n in rows.items() if e.startswith("plots/") and n != expected}
     if not rows or bad:
         raise OutputError(f"{path}: the recording read back is incomplete "
                           f"({len(rows)} entities, rows {dict(list(bad.items())[:3])})")
@@ -74,8 +75,18 @@ def swap_in(tmp: Path, out: Path) -> None:
     shutil.rmtree(old, ignore_errors=True)
 
 
+def max_points(run: Run, record_hz: float) -> int:
+    """The samples a recorded series keeps: every sample down to ``record_hz`` (0: at most
+    :data:`~obs_mujoco.recording.MAX_POINTS`)."""
+    if record_hz <= 0 or len(run.t) < 2:
+        return MAX_POINTS
+    Ts = float(run.t[1] - run.t[0])
+    k = max(1, int(round(1.0 / (record_hz * Ts))))
+    return -(-len(run.t) // k)
+
+
 def run_to_dir(scenario: Scenario, out_dir: str | Path, record: bool = True,
-               progress: Progress | None = None) -> Run:
+               progress: Progress | None = None, record_hz: float = 0.0) -> Run:
     """Simulate and write everything, also (and especially) when the run diverges: the arrays
     up to the divergence are saved and ``run.json`` names its time and state."""
     out = Path(out_dir).absolute()
@@ -83,7 +94,7 @@ def run_to_dir(scenario: Scenario, out_dir: str | Path, record: bool = True,
     setup = scenario.build()
     with exclusive(out):
         run = run_scenario(scenario, setup=setup, raise_on_divergence=False, progress=progress)
-        write_run(run, setup, scenario.name, out, record)
+        write_run(run, setup, scenario.name, out, record, record_hz)
     return run
 
 
@@ -97,7 +108,8 @@ def save_run(run: Run, setup: Setup, out_dir: str | Path, record: bool = True) -
     return out
 
 
-def write_run(run: Run, setup: Setup, name: str, out: Path, record: bool = True) -> None:
+def write_run(run: Run, setup: Setup, name: str, out: Path, record: bool = True,
+              record_hz: float = 0.0) -> None:
     """Write a finished run (and its recording) into ``out`` as one whole folder: everything
     goes to a partial sibling first, is read back, and is swapped in by renames."""
     tmp = out.parent / f".{out.name}.partial-{os.getpid()}-{uuid.uuid4().hex[:8]}"
@@ -106,9 +118,10 @@ def write_run(run: Run, setup: Setup, name: str, out: Path, record: bool = True)
         run.save(tmp)
         if record:
             v = setup.view
+            points = max_points(run, record_hz)
             write_rrd(run, tmp / "run.rrd", setup.rig.plant, v.ghost, name=name,
-                      paths=v.paths, scene=v.scene)
-            verify_recording(tmp / "run.rrd", run)
+                      paths=v.paths, scene=v.scene, max_points=points)
+            verify_recording(tmp / "run.rrd", run, points)
         plot_run(run, tmp / "run.png")
         swap_in(tmp, out)
     except OSError as exc:

@@ -3,9 +3,11 @@
 Entity paths: ``world/<body>`` (pose per sample, world frame) with static geometry children
 ``world/<body>/<geom>`` (geoms fixed to the world under ``world/static/``);
 ``world/reference/<body>`` for the reference pose (ghost) when the
-scenario gives one; ``plots/<group>/<name>`` (``/<i>`` per component of a vector signal). One
-timeline, ``sim_time``. Everything is sent in columns, one call per entity, and written to a
-temporary file that is renamed when complete.
+scenario gives one; ``plots/<group>/<name>`` (``/<name><i>`` per component of a vector signal,
+``s1``, ``s2``, ...), each series named with its unit and coloured. One timeline, ``sim_time``.
+Every file carries its default blueprint (the layout it opens with), a recording id of its own
+under the scenario's application id. Everything is sent in columns, one call per entity, and
+written to a temporary file that is renamed when complete.
 """
 from __future__ import annotations
 
@@ -14,11 +16,13 @@ import re
 import shutil
 import subprocess
 import sys
+import uuid
 from pathlib import Path
 
 import mujoco
 import numpy as np
 import rerun as rr
+import rerun.blueprint as rrb
 
 from .errors import ObsMujocoError
 from .plants.mujoco_plant import MujocoPlant, load_model
@@ -106,30 +110,91 @@ def _qpos_of(run: Run, plant: MujocoPlant, ghost: dict[str, str] | None) -> np.n
     return q
 
 
+#: the default number of samples a recorded series keeps at most (every k-th sample)
+MAX_POINTS = 20_000
+
+
+def stride(n: int, max_points: int = MAX_POINTS) -> int:
+    """Keep every ``stride`` -th sample so that a series of ``n`` samples holds at most
+    ``max_points``."""
+    return max(1, -(-n // max_points))
+
+
+def component_names(name: str, n: int) -> list[str]:
+    """A vector signal's components: ``s`` -> ``s1``, ``s2``, ``s3``."""
+    return [name] if n == 1 else [f"{name}{i + 1}" for i in range(n)]
+
+
+_PALETTE = [(31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189),
+            (140, 86, 75), (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207)]
+
+
+def series_entities(run: Run) -> dict[str, tuple[str, str, np.ndarray]]:
+    """Entity -> (label with unit, array path, column) of every recorded time series:
+    ``plots/<group>/<name>`` or, for a vector, ``plots/<group>/<name>/<name><i>``."""
+    out = {}
+    for group, arrays in run.arrays.items():
+        for sname, a in arrays.items():
+            cols = np.asarray(a, dtype=float).reshape(len(run.t), -1)
+            unit = run.units.get(group, {}).get(sname, "")
+            names = component_names(sname, cols.shape[1])
+            for i, comp in enumerate(names):
+                entity = f"plots/{group}/{sname}" + ("" if len(names) == 1 else f"/{comp}")
+                label = f"{group}/{comp}" + (f" [{unit}]" if unit else "")
+                out[entity] = (label, f"{group}/{sname}", cols[:, i])
+    return out
+
+
+def blueprint(run: Run, scene: bool) -> rrb.Blueprint:
+    """The default layout: the 3-D view (robots and replayed scenes), one plot per tracked pair
+    with the measured signal over its reference, the inputs, the scenario's panels and the
+    controller's signals."""
+    plots = []
+    for measured, ref in run.meta.get("tracking", []):
+        plots.append(rrb.TimeSeriesView(name=f"{measured} and {ref}",
+                                        contents=[f"plots/{measured}/**", f"plots/{ref}/**"]))
+    plots.append(rrb.TimeSeriesView(name="inputs", origin="plots/u"))
+    for panel in run.meta.get("panels", []):
+        plots.append(rrb.TimeSeriesView(name=panel, contents=[f"plots/{panel}/**"]))
+    plots.append(rrb.TimeSeriesView(name="controller and monitor signals",
+                                    origin="plots/signals"))
+    grid = rrb.Grid(*plots)
+    layout = rrb.Horizontal(rrb.Spatial3DView(name="scene", origin="world"), grid,
+                            column_shares=[2, 3]) if scene else grid
+    return rrb.Blueprint(layout, collapse_panels=True)
+
+
 def write_rrd(run: Run, path: str | Path, plant: object | None = None,
               ghost: dict[str, str] | None = None, name: str = "obs_mujoco",
               paths: dict[str, tuple[str, str]] | None = None,
-              scene: tuple[str, object] | None = None) -> Path:
-    """Write ``run`` to ``path`` (.rrd). With a :class:`MujocoPlant` the 3-D scene is included;
-    ``ghost`` maps qpos coordinates to run arrays for a translucent reference pose; ``paths``
-    (name -> x and y arrays) are drawn as line strips on ``world/paths/<name>``; ``scene``
-    (MJCF file, run -> qpos) gives an ODE plant a 3-D view, replayed kinematically."""
+              scene: tuple[str, object] | None = None, max_points: int = MAX_POINTS) -> Path:
+    """Write ``run`` to ``path`` (.rrd) with its default blueprint. With a
+    :class:`MujocoPlant` the 3-D scene is included; ``ghost`` maps qpos coordinates to run
+    arrays for a translucent reference pose; ``paths`` (name -> x and y arrays) are drawn as line
+    strips on ``world/paths/<name>``; ``scene`` (MJCF file, run -> qpos) gives an ODE plant a
+    3-D view, replayed kinematically. Every series keeps at most ``max_points`` samples (every
+    k-th). The application id is the scenario's, the recording id unique to this file, so that
+    several runs of one scenario open side by side as separate recordings."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.partial")
     app = "obs_mujoco_" + re.sub(r"[^A-Za-z0-9_-]", "_", name)
-    rec = rr.RecordingStream(app, recording_id=app)
-    rec.save(str(tmp))
+    rec = rr.RecordingStream(app, recording_id=str(uuid.uuid4()))
+    has_scene = isinstance(plant, MujocoPlant) or scene is not None
+    rec.save(str(tmp), default_blueprint=blueprint(run, has_scene))
+    k = stride(len(run.t), max_points)
+    t = run.t[::k]
     # integer nanoseconds: rerun converts a float array element by element (hundreds of ms)
-    time = rr.TimeColumn(TIMELINE, duration=np.round(run.t * 1e9).astype(np.int64)
+    time = rr.TimeColumn(TIMELINE, duration=np.round(t * 1e9).astype(np.int64)
                          .astype("timedelta64[ns]"))
     if isinstance(plant, MujocoPlant):
         rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         _log_geometry(rec, plant.model, "world")
-        _send_scene(rec, plant.model, _qpos_of(run, plant, None), time, "world")
+        _send_scene(rec, plant.model, _qpos_of(run, plant, None)[::k], time, "world")
         if ghost:
             _log_geometry(rec, plant.model, "world/reference", alpha=0.25)
-            _send_scene(rec, plant.model, _qpos_of(run, plant, ghost), time, "world/reference")
+            _send_scene(rec, plant.model, _qpos_of(run, plant, ghost)[::k], time,
+                        "world/reference")
         for pname, (px, py) in (paths or {}).items():
             strip = np.column_stack([run[px], run[py], np.full(len(run.t), 1e-3)])
             rec.log(f"world/paths/{pname}", rr.LineStrips3D([strip], radii=[0.004]), static=True)
@@ -137,18 +202,12 @@ def write_rrd(run: Run, path: str | Path, plant: object | None = None,
         model = load_model(scene[0])
         rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         _log_geometry(rec, model, "world")
-        _send_scene(rec, model, np.asarray(scene[1](run)), time, "world")
-    for group, arrays in run.arrays.items():
-        for sname, a in arrays.items():
-            a = np.asarray(a, dtype=float).reshape(len(run.t), -1)
-            entity = f"plots/{group}/{sname}"
-            if a.shape[1] == 1:
-                rr.send_columns(entity, indexes=[time],
-                                columns=rr.Scalars.columns(scalars=a[:, 0]), recording=rec)
-            else:
-                for i in range(a.shape[1]):
-                    rr.send_columns(f"{entity}/{i}", indexes=[time],
-                                    columns=rr.Scalars.columns(scalars=a[:, i]), recording=rec)
+        _send_scene(rec, model, np.asarray(scene[1](run))[::k], time, "world")
+    for i, (entity, (label, _, column)) in enumerate(series_entities(run).items()):
+        rec.log(entity, rr.SeriesLines(names=[label], colors=[_PALETTE[i % len(_PALETTE)]]),
+                static=True)
+        rr.send_columns(entity, indexes=[time], columns=rr.Scalars.columns(scalars=column[::k]),
+                        recording=rec)
     rec.flush()
     rec.disconnect()
     os.replace(tmp, path)
@@ -164,17 +223,42 @@ def rerun_cli() -> str:
     return found
 
 
-_CHUNK = re.compile(r"with (\d+) rows .* - (/\S+) - ")
+_CHUNK = re.compile(r"with (\d+) rows .* - (/\S+) - data columns: \[([^\]]*)\]")
+_STORE = re.compile(r"StoreId\(\s*(Recording|Blueprint),\s*\"([^\"]+)\",\s*\"([^\"]+)\"")
+#: the temporal data a run records (the static names, colours and shapes are not counted)
+_TEMPORAL = ("Scalars:scalars", "Transform3D:translation")
 
 
-def rrd_contents(path: str | Path) -> dict[str, int]:
-    """Entity path -> number of rows, read back with ``rerun rrd print`` (verifies the file)."""
+def _print(path: str | Path) -> str:
     env = dict(os.environ, RERUN_ANALYTICS="0")
     out = subprocess.run([rerun_cli(), "rrd", "print", str(path)], capture_output=True,
                          text=True, env=env, check=False)
     if out.returncode != 0:
         raise ObsMujocoError(f"rerun rrd print failed on {path}: {out.stderr.strip()}")
+    return out.stdout
+
+
+def rrd_contents(path: str | Path) -> dict[str, int]:
+    """Entity path -> number of rows of its time series or poses, read back with
+    ``rerun rrd print`` (verifies the file)."""
     rows: dict[str, int] = {}
-    for m in _CHUNK.finditer(out.stdout):
-        rows[m.group(2).lstrip("/")] = rows.get(m.group(2).lstrip("/"), 0) + int(m.group(1))
+    for m in _CHUNK.finditer(_print(path)):
+        if any(c in m.group(3) for c in _TEMPORAL):
+            entity = m.group(2).lstrip("/")
+            rows[entity] = rows.get(entity, 0) + int(m.group(1))
     return rows
+
+
+def rrd_stores(path: str | Path) -> dict[str, set[tuple[str, str]]]:
+    """The stores of a file: ``{"Recording": {(application id, recording id)}, "Blueprint":
+    {...}}``, ``"series"``: the entities whose series carry a name, and ``"static"``: the
+    entities with static data (geometry, names)."""
+    text = _print(path)
+    out: dict[str, set] = {"Recording": set(), "Blueprint": set(), "series": set()}
+    out["static"] = {m.group(2).lstrip("/") for m in _CHUNK.finditer(text)
+                     if not any(c in m.group(3) for c in _TEMPORAL)}
+    for kind, app, rid in _STORE.findall(text):
+        out[kind].add((app, rid))
+    out["series"] = {m.group(2).lstrip("/") for m in _CHUNK.finditer(text)
+                     if "SeriesLines:names" in m.group(3)}
+    return out

@@ -81,7 +81,7 @@ class Run:
                 flat[f"{g}/{n}"] = a
         tmp = out / ".run.npz.partial"
         with open(tmp, "wb") as fh:
-            np.savez(fh, **flat)
+            np.savez_compressed(fh, **flat)
         os.replace(tmp, out / "run.npz")
         header = dict(self.meta, units=self.units)
         tmp = out / ".run.json.partial"

@@ -12,7 +12,7 @@ from pathlib import Path
 from controllers.base import Controller
 from .errors import SimulationDiverged
 from .loop import Progress, simulate
-from .metrics import run_metrics
+from .metrics import metric_notes, metrics_window, run_metrics
 from .rig import Setup
 from .run import Run
 from .scenario import Scenario
@@ -74,8 +74,10 @@ def model_files(setup: Setup) -> dict[str, str]:
 def complete(run: Run, scenario: Scenario, setup: Setup) -> Run:
     """Attach to a simulated run what makes it a scenario's run: settings, view, versions, model
     files, the synthesis record, derived signals and metrics."""
-    run.meta.update(scenario=scenario.name, controller=scenario.controller,
-                    settings=scenario.settings(),
+    settings = scenario.settings()
+    if not settings["duration"]:           # name the horizon actually run
+        settings["duration"] = setup.rig.horizon
+    run.meta.update(scenario=scenario.name, controller=scenario.controller, settings=settings,
                     tracking=setup.view.tracking, panels=list(setup.view.panels),
                     time_unit=setup.view.time_unit,
                     versions=dict(package_versions()), provenance=dict(provenance()))
@@ -85,6 +87,8 @@ def complete(run: Run, scenario: Scenario, setup: Setup) -> Run:
     if setup.view.derived is not None and len(run.t):
         run.arrays["signals"].update(setup.view.derived(run))
     run.meta["metrics"] = run_metrics(run)
+    run.meta["metrics_window"] = list(metrics_window(run))
+    run.meta["metric_notes"] = metric_notes(run)
     own = scenario.definition.metrics
     if own is not None and len(run.t) > 1:
         run.meta["metrics"]["scenario"] = own(run)

@@ -92,6 +92,8 @@ class ControllerDef:
 COMMON = (
     Setting("seed", 0, "seed of every random generator of the run", minimum=0),
     Setting("duration", 0.0, "horizon in s (0: the scenario's own)", minimum=0.0),
+    Setting("metrics_from", -1.0, "start of the window of the tracking metrics, after the "
+            "transient, in the run's time unit (-1: the second half of the run)", minimum=-1.0),
 )
 
 

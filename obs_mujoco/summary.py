@@ -8,6 +8,7 @@ import numpy as np
 from rich.markup import escape
 from rich.table import Table
 
+from .metrics import metrics_window, run_metrics
 from .run import Run
 from .scenario import Scenario, Setting, get
 
@@ -19,7 +20,8 @@ def _size(path: Path) -> str:
 
 def run_summary(run: Run, scenario: Scenario, out_dir: Path) -> Table:
     """Scenario, controller and its settings, the horizon run, the tracking errors over the
-    second half of the run (after the transient), the peak inputs, divergence and the files."""
+    metrics window (after the transient) and the settling time, the peak inputs, divergence and
+    the files."""
     defn, unit = scenario.definition, run.meta.get("time_unit", "s")
     cdef = defn.controller(scenario.controller)
     values = scenario.settings()
@@ -33,13 +35,14 @@ def run_summary(run: Run, scenario: Scenario, out_dir: Path) -> Table:
     t = run.t
     add("horizon run", f"{t[-1]:g} {unit} ({len(t)} samples every "
                                  f"{run.meta.get('Ts', 0):g} {unit})")
-    late = t >= t[-1] / 2
+    t0, _ = metrics_window(run)
     for measured, ref in run.meta.get("tracking", []):
-        e = np.abs(run[measured] - run[ref])[late]
+        m = run.metrics.get(measured) or run_metrics(run)[measured]
         u = run.units.get(measured.partition("/")[0], {}).get(measured.partition("/")[2], "")
-        add(f"{measured} - {ref}", f"RMS {np.sqrt(np.mean(e ** 2)):.3g}, max "
-                                             f"{e.max():.3g} {u} over the second half "
-                                             f"(t >= {t[-1] / 2:g} {unit})")
+        ts = m["settling_time"]
+        settle = f"settles at {ts:.3g} {unit}" if np.isfinite(ts) else "never settles"
+        add(f"{measured} - {ref}", f"RMS {m['rms']:.3g}, max {m['max']:.3g} {u} for t >= "
+                                   f"{t0:g} {unit}; {settle}")
     for name, u in run.arrays["u"].items():
         add(f"peak |u/{name}|", f"{np.abs(u).max():.4g} {run.units['u'].get(name, '')}")
     add("diverged", "no" if run.diverged_at is None else

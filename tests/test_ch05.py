@@ -148,7 +148,7 @@ import mujoco  # noqa: E402
 
 from obs_mujoco.chapters.ch05_mobile_robot.robot_model import SCENE, ReducedDiffDrive, selection, yaw  # noqa: E402
 from obs_mujoco.plants import load_model  # noqa: E402
-from obs_mujoco.recording import rrd_contents  # noqa: E402
+from obs_mujoco.recording import rrd_contents, rrd_stores  # noqa: E402
 
 
 def robot(name="ch05.m1", controller=None, **s) -> Run:
@@ -242,4 +242,5 @@ def test_robot_recording_has_the_scene_reference_and_trail(tmp_path):
     rows = rrd_contents(tmp_path / "run.rrd")
     for body in ("chassis", "wheel_R", "wheel_L", "deck"):
         assert rows[f"world/{body}"] == 501
-    assert rows["world/paths/reference"] == 1 and rows["world/paths/trail"] == 1
+    static = rrd_stores(tmp_path / "run.rrd")["static"]
+    assert {"world/paths/reference", "world/paths/trail"} <= static

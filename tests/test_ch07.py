@@ -297,7 +297,7 @@ def test_mujoco_recording_shows_the_arm_and_its_reference(tmp_path):
     rows = rrd_contents(tmp_path / "run.rrd")
     for body in ("link1", "link2", "link3", "rotor2", "rotor3"):
         assert rows[f"world/{body}"] == 501 and rows[f"world/reference/{body}"] == 501
-    assert rows["plots/signals/Gamma_hat"] == 501 and rows["plots/signals/s/2"] == 501
+    assert rows["plots/signals/Gamma_hat"] == 501 and rows["plots/signals/s/s3"] == 501
 
 
 @pytest.mark.parametrize("preset", ["P2", "P3"])

@@ -101,7 +101,7 @@ def test_run_prints_a_summary_and_where_the_printed_law_is(tmp_path):
     assert res.exit_code == 0, res.output
     out = " ".join(re.sub("[│┌┐└┘─┬┴├┤┼]", " ", res.output).split())
     assert "preset=P2" in out and "horizon run 2 s (2001 samples" in out
-    assert "y/q1 - r/q1d RMS" in out and "over the second half (t >= 1 s)" in out
+    assert "y/q1 - r/q1d RMS" in out and "for t >= 1 s" in out and "settles at" in out
     assert "peak |u/u1|" in out and "N*m" in out and "diverged no" in out
     assert "run.npz" in out and "kB" in out
     assert "--set preset=P1" in out and "does not track" in out
