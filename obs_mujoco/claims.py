@@ -135,6 +135,18 @@ def _evaluate(chapter: str, out: Path, on_run: Callable[[str, int, int], None] |
     return results
 
 
+def duplicate_figures(results: list[ClaimResult]) -> list[list[str]]:
+    """Groups of claims whose figures are byte-identical (each claim must show what it
+    measures, so a report should have none)."""
+    import hashlib
+    by_hash: dict[str, list[str]] = {}
+    for r in results:
+        if r.figure is not None and Path(r.figure).is_file():
+            digest = hashlib.sha256(Path(r.figure).read_bytes()).hexdigest()
+            by_hash.setdefault(digest, []).append(r.claim.id)
+    return [ids for ids in by_hash.values() if len(ids) > 1]
+
+
 def _cell(text: str | None) -> str:
     return (text or "-").replace("|", "\\|").replace("\n", " ")
 

@@ -212,3 +212,20 @@ def test_ledger_statuses() -> None:
     for cid in ("ps-model", "ps-design"):
         c = by_id[cid]
         assert c.status(c.check({})) == "reconstructed"
+
+
+def test_claim_figures_are_distinct(tmp_path) -> None:
+    from obs_mujoco.claims import duplicate_figures, evaluate
+    results = evaluate("ch01", tmp_path, run=shared_run)
+    assert duplicate_figures(results) == [] and len(results) == 10
+
+
+def test_duplicate_figures_are_found(tmp_path) -> None:
+    from obs_mujoco.claims import ClaimResult, Outcome, claims_of, duplicate_figures
+    a, b = tmp_path / "a.png", tmp_path / "b.png"
+    a.write_bytes(b"same")
+    b.write_bytes(b"same")
+    c1, c2 = claims_of("ch01")[:2]
+    out = Outcome("x", True)
+    assert duplicate_figures([ClaimResult(c1, out, "reproduced", a),
+                              ClaimResult(c2, out, "reproduced", b)]) == [[c1.id, c2.id]]

@@ -13,7 +13,7 @@ import pytest
 
 from obs_mujoco import Run, Scenario, run_scenario
 from shared import shared_run
-from obs_mujoco.claims import evaluate
+from obs_mujoco.claims import evaluate, duplicate_figures
 from obs_mujoco.chapters.ch05_mobile_robot.model import printed_chained
 from obs_mujoco.unicycle import to_chained
 from obs_mujoco.chapters.ch05_mobile_robot.claims import at, window_max, zero_dynamics_gain
@@ -136,7 +136,9 @@ def test_exact_form_runs_and_keeps_the_defect():
 
 
 def test_claims_ledger(tmp_path):
-    status = {r.claim.id: r.status for r in evaluate("ch05", tmp_path, run=shared_run)}
+    listed = evaluate("ch05", tmp_path, run=shared_run)
+    assert duplicate_figures(listed) == []
+    status = {r.claim.id: r.status for r in listed}
     assert status == {"5.2-A": "reproduced", "5.2-BC": "not reproduced", "5.3": "reproduced",
                       "5.4-A": "reproduced", "5.4-B": "not reproduced", "B0": "reconstructed",
                       "DOB": "reconstructed", "M1": "reconstructed", "M1-ideal": "reconstructed"}

@@ -9,7 +9,7 @@ import pytest
 
 from obs_mujoco import Run, Scenario
 from shared import shared_run
-from obs_mujoco.claims import evaluate
+from obs_mujoco.claims import evaluate, duplicate_figures
 from obs_mujoco.chapters.ch06_flexible_arm.model import (COMMITTED, ArmParams, closed_form_N1,
                                                  mjcf_file, mjcf_text)
 from obs_mujoco.nominal import NominalModel, cross_check
@@ -213,7 +213,9 @@ def test_recording_shows_the_arm_bending(tmp_path):
 
 
 def test_claims_ledger_matches_the_measurements(tmp_path):
-    results = {r.claim.id: r for r in evaluate("ch06", tmp_path, run=shared_run)}
+    listed = evaluate("ch06", tmp_path, run=shared_run)
+    assert duplicate_figures(listed) == []
+    results = {r.claim.id: r for r in listed}
     assert {k: r.status for k, r in results.items()} == {
         "6.4-text": "not reproduced", "6.4-T6.4": "reproduced", "NDO": "reproduced",
         "6.7": "not reproduced", "6.10": "reproduced", "6.8": "not reproduced",

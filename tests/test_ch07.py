@@ -8,7 +8,7 @@ import pytest
 
 from obs_mujoco import Run, Scenario
 from shared import shared_run
-from obs_mujoco.claims import NOT_REPRODUCED, RECONSTRUCTED, REPRODUCED, claims_of, evaluate
+from obs_mujoco.claims import NOT_REPRODUCED, RECONSTRUCTED, REPRODUCED, claims_of, evaluate, duplicate_figures
 from obs_mujoco.chapters.ch07_manipulator.model import (COMMITTED, Arm3Formula, Arm3Params, mjcf_file, mjcf_text)
 from obs_mujoco.nominal import NominalModel, cross_check
 from obs_mujoco.plants import ASSETS, load_model
@@ -279,7 +279,9 @@ EXPECTED = {"7.2-P1": NOT_REPRODUCED, "7.2-P2": RECONSTRUCTED, "7.3": NOT_REPROD
 
 
 def test_claims_ledger_statuses_match_the_measurements(tmp_path):
-    results = {r.claim.id: r for r in evaluate("ch07", tmp_path, run=shared_run)}
+    listed = evaluate("ch07", tmp_path, run=shared_run)
+    assert duplicate_figures(listed) == []
+    results = {r.claim.id: r for r in listed}
     assert {k: r.status for k, r in results.items()} == EXPECTED
     # the ledger reads the same numbers the checks above measure
     assert f"{gamma_at(book(preset='P3'), 12.0):.3f}" in results["7.5-P3"].outcome.measured

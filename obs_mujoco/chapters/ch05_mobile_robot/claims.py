@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from matplotlib.figure import Figure
 
 from ...claims import Claim, Outcome, declare, describe
 from ...figures import plot_overlay, save_figure
@@ -35,6 +36,33 @@ def _figure(runs: dict[str, Run], path: Path) -> Path:
              "signals/sigma2", "signals/sigma3", "y/u1", "y/u2"]
     return plot_overlay(runs, paths, path, "ch05: layout of Figs 5.2-5.4",
                         {"y/u1": "signals/u1d", "y/u2": "signals/u2d"})
+
+
+def _window_figure(names: tuple[str, ...], window: tuple[float, float], bound: float,
+                   title: str, against: dict[str, str] | None = None):  # noqa: ANN202
+    """The signals the claim measures on a log scale (or against their desired values), with
+    the checked window and the bound."""
+    def draw(runs: dict[str, Run], path: Path) -> Path:
+        run = runs["B1"]
+        fig = Figure(figsize=(9, 3.8))
+        a = fig.subplots()
+        for n in names:
+            x = run[f"signals/{n}" if n not in ("u1", "u2") else f"y/{n}"]
+            if against:
+                line, = a.plot(run.t, x, lw=0.9, label=n)
+                a.plot(run.t, run[against[n]], "--", color=line.get_color(), lw=0.8,
+                       label=f"{against[n].split('/')[1]} (desired)")
+            else:
+                a.semilogy(run.t, np.abs(x) + 1e-12, lw=0.8, label=f"|{n}|")
+        a.axvspan(*window, color="0.92", zorder=0, label=f"checked on [{window[0]:g}, "
+                                                         f"{window[1]:g}] s")
+        if not against:
+            a.axhline(bound, color="r", lw=0.8, label=f"criterion {bound:g}")
+        a.set_xlabel("t [s]")
+        a.legend(fontsize=7)
+        fig.suptitle(title, fontsize=9)
+        return save_figure(fig, path)
+    return draw
 
 
 def _zero_dynamics_figure(runs: dict[str, Run], path: Path) -> Path:
@@ -110,7 +138,7 @@ describe("ch05", "B1: the benchmark as printed (5.29)-(5.32), oracle mode (true 
          "5.2-BC) and README#g22.")
 for claim in (
     Claim("5.2-A", "Fig 5.2(A): x1e converges quickly to 0", "converges", (("B1", B1),),
-          check_x1e, _figure),
+          check_x1e, _window_figure(("x1e",), (1.2, 3.8), 1e-3, "ch05 Fig 5.2(A), B1: |x1e|")),
     Claim("5.2-BC", "Fig 5.2(B, C): x2e and x3e converge to 0", "converge", (("B1", B1),
                                                                               ("B0", B0)),
           check_x2e_x3e, _zero_dynamics_figure,
@@ -120,11 +148,16 @@ for claim in (
                "(c = u1d > 0) x3e settles near d/u1d, not 0: if all three errors were 0 the third "
                "error equation would give d = 0."),
     Claim("5.3", "Fig 5.3: s, sigma1, sigma2, sigma3 reach 0 in finite time", "finite time",
-          (("B1", B1),), check_surfaces, _figure,
+          (("B1", B1),), check_surfaces,
+          _window_figure(("s", "sigma1", "sigma2", "sigma3"), (1.8, 2.4), 1e-2,
+                         "ch05 Fig 5.3, B1: the sliding surfaces"),
           note="They stay at 0 until the zero dynamics drive the state away (after ~2.5 s)."),
     Claim("5.4-A", "Fig 5.4(A): u1 starts at 2 and joins u1d", "joins", (("B1", B1),), check_u1,
-          _figure),
-    Claim("5.4-B", "Fig 5.4(B): u2 joins u2d", "joins", (("B1", B1),), check_u2, _figure,
+          _window_figure(("u1",), (1.2, 3.88), 1e-3, "ch05 Fig 5.4(A), B1: u1 and u1d",
+                         {"u1": "signals/u1d"})),
+    Claim("5.4-B", "Fig 5.4(B): u2 joins u2d", "joins", (("B1", B1),), check_u2,
+          _window_figure(("u2",), (1.5, 3.8), 0.1, "ch05 Fig 5.4(B), B1: u2 and u2d",
+                         {"u2": "signals/u2d"}),
           note="It does until about 2 s, then follows the diverging x2e."),
     Claim("B0", "f = 0 variant (not in the book): bounded, x2e = -x3e, x3e of order d/u1d", None,
           (("B0", B0),), check_f0, _figure, reconstructed=True),

@@ -5,9 +5,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from matplotlib.figure import Figure
 
 from ...claims import Claim, Outcome, declare, describe
-from ...figures import plot_overlay
+from ...figures import save_figure
 from ...run import Run
 from ...scenario import Scenario
 from .scenarios import HORIZON, Q_SENSORS, REFERENCE
@@ -39,11 +40,116 @@ def book(preset: str, **settings: Any) -> Scenario:
 P1, P2, P3 = book("P1"), book("P2"), book("P3")
 
 
-def _layout(runs: dict[str, Run], path: Path) -> Path:
-    """Figs 7.2-7.5 in one column: joint angles against the references, torques, s, Γ̂."""
-    paths = ["y/q1", "y/q2", "y/q3", "u/u1", "u/u2", "u/u3", "signals/s", "signals/Gamma_hat"]
-    return plot_overlay(runs, paths, path, "ch07 book ODE, kr = 100, h = 1e-3 "
-                        "(layout of Figs 7.2-7.5)", {f"y/q{i}": f"r/q{i}d" for i in (1, 2, 3)})
+BOOK_GAIN = 1.878          # Section 4, after Fig 7.5: "The final value of the adaptation gain"
+
+
+def _joints_figure(key: str):  # noqa: ANN202
+    """Fig 7.2: the joints against their references, and |e| on a log scale with the
+    criterion (5e-3 rad on [4, 12] s)."""
+    def draw(runs: dict[str, Run], path: Path) -> Path:
+        run = runs[key]
+        fig = Figure(figsize=(9, 6))
+        a, b = fig.subplots(2, 1, sharex=True)
+        e = np.abs(errors(run))
+        for i in range(3):
+            line, = a.plot(run.t, run[f"y/q{i + 1}"], lw=0.9, label=f"q{i + 1}")
+            a.plot(run.t, run[f"r/q{i + 1}d"], "--", color=line.get_color(), lw=0.8,
+                   label=f"q{i + 1}d")
+            b.semilogy(run.t, e[:, i] + 1e-12, lw=0.8, label=f"|e{i + 1}|")
+        a.axhspan(-0.5, 0.5, color="0.93", zorder=0, label="book axis |q| <= 0.5 rad")
+        a.set_ylabel("joint angle [rad]")
+        a.legend(fontsize=7, ncol=4)
+        b.axhline(5e-3, color="r", lw=0.8, label="criterion 5e-3 rad")
+        b.axvspan(4.0, HORIZON, color="0.93", zorder=0, label="checked on [4, 12] s")
+        b.set_ylabel("|q - qd| [rad]")
+        b.set_xlabel("t [s]")
+        b.legend(fontsize=7, ncol=5)
+        fig.suptitle(f"ch07 Fig 7.2, {key} (book ODE, kr = 100): max |e| on [4, 12] s = "
+                     f"{max_abs_after(run, errors(run), 4.0):.2e} rad", fontsize=9)
+        return save_figure(fig, path)
+    return draw
+
+
+def _torque_figure(runs: dict[str, Run], path: Path) -> Path:
+    """Fig 7.3: the torques of P1 against the figure's tick ranges."""
+    run = runs["P1"]
+    fig = Figure(figsize=(9, 6.5))
+    axes = fig.subplots(3, 1, sharex=True)
+    for i, (a, (lo, hi)) in enumerate(zip(axes, FIG73_TICKS), start=1):
+        u = run[f"u/u{i}"]
+        a.plot(run.t, u, lw=0.6, label=f"u{i} (P1)")
+        a.axhspan(lo, hi, color="0.9", zorder=0, label=f"Fig 7.3 ticks [{lo:g}, {hi:g}]")
+        a.set_ylabel(f"u{i} [N*m]")
+        a.annotate(f"range [{u.min():.0f}, {u.max():.0f}]", (0.01, 0.85),
+                   xycoords="axes fraction", fontsize=7)
+        a.legend(fontsize=7, loc="upper right")
+    axes[-1].set_xlabel("t [s]")
+    fig.suptitle("ch07 Fig 7.3: torques of the printed law P1 against the book's axis ranges",
+                 fontsize=9)
+    return save_figure(fig, path)
+
+
+def _sliding_figure(runs: dict[str, Run], path: Path) -> Path:
+    """Theorem 1: |s| of P1 on a log scale with the criterion band after 2 s."""
+    run = runs["P1"]
+    fig = Figure(figsize=(9, 3.6))
+    a = fig.subplots()
+    a.semilogy(run.t, np.abs(run["signals/s"]) + 1e-12, lw=0.7, label="|s| (P1)")
+    a.axhline(2e-3, color="r", lw=0.8, label="criterion 2e-3")
+    a.axvspan(2.0, HORIZON, color="0.93", zorder=0, label="checked on [2, 12] s")
+    a.set_xlabel("t [s]")
+    a.set_ylabel("|s|")
+    a.legend(fontsize=7)
+    fig.suptitle("ch07 Theorem 1: the sliding variable reaches 0 and stays (P1)", fontsize=9)
+    return save_figure(fig, path)
+
+
+def _manifold_figure(key: str, total: bool):  # noqa: ANN202
+    """Fig 7.4: s (P1, a scalar) or the sum of the per-joint s_i (P3) against the book's axis
+    (ticks down to -4)."""
+    def draw(runs: dict[str, Run], path: Path) -> Path:
+        run = runs[key]
+        s = run["signals/s"]
+        fig = Figure(figsize=(9, 3.8))
+        a = fig.subplots()
+        if total:
+            for i in range(s.shape[1]):
+                a.plot(run.t, s[:, i], lw=0.6, alpha=0.5, label=f"s{i + 1}")
+            s = s.sum(axis=1)
+            a.plot(run.t, s, "k", lw=1.0, label="sum of s_i (what the claim measures)")
+        else:
+            a.plot(run.t, s, lw=0.9, label="s (P1)")
+        a.axhspan(-4.0, 0.5, color="0.93", zorder=0, label="Fig 7.4 axis (ticks down to -4)")
+        a.axhline(-2.0, color="r", lw=0.8, label="criterion: min below -2")
+        a.annotate(f"min {s.min():.2f} at {run.t[np.argmin(s)]:.2f} s",
+                   (run.t[np.argmin(s)], s.min()), fontsize=7)
+        a.set_xlim(0, 3)
+        a.set_xlabel("t [s] (first 3 s)")
+        a.set_ylabel("s")
+        a.legend(fontsize=7)
+        fig.suptitle(f"ch07 Fig 7.4, {key}: the sliding manifold from t = 0", fontsize=9)
+        return save_figure(fig, path)
+    return draw
+
+
+def _gain_figure(key: str):  # noqa: ANN202
+    """Fig 7.5: the adaptive gain against the book's final value 1.878."""
+    def draw(runs: dict[str, Run], path: Path) -> Path:
+        run = runs[key]
+        g = run["signals/Gamma_hat"]
+        fig = Figure(figsize=(9, 3.6))
+        a = fig.subplots()
+        a.plot(run.t, g, lw=0.9, label=f"Γ̂ ({key})")
+        a.axhline(BOOK_GAIN, color="k", ls="--", lw=0.8, label=f"book: Γ̂(12) = {BOOK_GAIN}")
+        a.axhspan(0.9 * BOOK_GAIN, 1.1 * BOOK_GAIN, color="0.9", zorder=0, label="±10 %")
+        a.annotate(f"Γ̂(12) = {g[-1]:.3f}", (run.t[-1], g[-1]), fontsize=8, ha="right",
+                   va="bottom")
+        a.set_xlabel("t [s]")
+        a.set_ylabel("Γ̂")
+        a.legend(fontsize=7)
+        fig.suptitle(f"ch07 Fig 7.5, {key}: the disturbance-observer gain", fontsize=9)
+        return save_figure(fig, path)
+    return draw
 
 
 def check_tracking_printed(runs: dict[str, Run]) -> Outcome:
@@ -86,14 +192,13 @@ def check_s_range_reaching(runs: dict[str, Run]) -> Outcome:
                    f"{runs['P3'].t[np.argmin(total)]:.3f} s", total.min() < -2)
 
 
-def check_gain_printed(runs: dict[str, Run]) -> Outcome:
-    g = gamma_at(runs["P1"], HORIZON)
-    return Outcome(f"P1 Γ̂(12) = {g:.3f}", 1.5 <= g < 2.0)
-
-
-def check_gain_reaching(runs: dict[str, Run]) -> Outcome:
-    g = gamma_at(runs["P3"], HORIZON)
-    return Outcome(f"P3 Γ̂(12) = {g:.3f}", 1.5 <= g <= 2.2)
+def check_gain(key: str):  # noqa: ANN202
+    """Γ̂(12) within 10 % of the book's 1.878."""
+    def check(runs: dict[str, Run]) -> Outcome:
+        g = gamma_at(runs[key], HORIZON)
+        return Outcome(f"{key} Γ̂(12) = {g:.3f} ({100 * (g / BOOK_GAIN - 1):+.1f} % of the "
+                       f"book's {BOOK_GAIN})", abs(g - BOOK_GAIN) <= 0.1 * BOOK_GAIN)
+    return check
 
 
 DRIFT = ("With G a row vector s is a scalar: only s = G z is fed back and the two other "
@@ -112,24 +217,28 @@ describe("ch07", "Book ODE plant, consistent model, kr = 100 (assumed: the book 
 for claim in (
     Claim("7.2-P1", "Fig 7.2: the joints track the references and the tracking errors converge "
           "(printed scalar law P1)", "errors converge; |q_i| <= 0.5 rad", (("P1", P1),),
-          check_tracking_printed, _layout, note=DRIFT),
+          check_tracking_printed, _joints_figure("P1"), note=DRIFT),
     Claim("7.2-P2", "Fig 7.2 with the per-joint reconstruction P2: errors converge",
-          "errors converge; |q_i| <= 0.5 rad", (("P2", P2),), check_tracking_perjoint, _layout,
+          "errors converge; |q_i| <= 0.5 rad", (("P2", P2),), check_tracking_perjoint,
+          _joints_figure("P2"),
           reconstructed=True),
     Claim("7.3", "Fig 7.3: torques within the figure's tick ranges (P1)",
           "u1 in [-500, 1000], u2 in [-200, 400], u3 in [-50, 100] N*m", (("P1", P1),),
-          check_torque_axes, _layout, note=TORQUE),
+          check_torque_axes, _torque_figure, note=TORQUE),
     Claim("Thm1", "Theorem 1: s reaches 0 in finite time and stays (P1)", "s -> 0",
-          (("P1", P1),), check_sliding, _layout),
+          (("P1", P1),), check_sliding, _sliding_figure),
     Claim("7.4-P1", "Fig 7.4: s starts near its lower bound (ticks down to -4) and converges",
-          "min s near -4", (("P1", P1),), check_s_range, _layout,
+          "min s near -4", (("P1", P1),), check_s_range, _manifold_figure("P1", False),
           note="The global design gives s(0) = 0 exactly; a curve from about -3.69 = G r(0) "
                "means the book's run had no global term (README#g12)."),
     Claim("7.4-P3", "Fig 7.4 with the reaching reconstruction P3 (s(0) = G∘r(0))",
-          "min s near -4", (("P3", P3),), check_s_range_reaching, _layout, reconstructed=True),
-    Claim("7.5-P1", "Fig 7.5 / text: the adaptive gain ends just under 2 (P1)", "just under 2",
-          (("P1", P1),), check_gain_printed, _layout, note=GAIN),
-    Claim("7.5-P3", "Fig 7.5 with P3: final adaptive gain", "just under 2", (("P3", P3),),
-          check_gain_reaching, _layout, reconstructed=True),
+          "min s near -4", (("P3", P3),), check_s_range_reaching, _manifold_figure("P3", True),
+          reconstructed=True),
+    Claim("7.5-P1", "Fig 7.5 / text: the final value of the adaptive gain (P1)",
+          f"Γ̂ = {BOOK_GAIN} (Section 4, after Fig 7.5)", (("P1", P1),), check_gain("P1"),
+          _gain_figure("P1"), note=GAIN + " Criterion: within 10 %."),
+    Claim("7.5-P3", "Fig 7.5 with P3: final adaptive gain",
+          f"Γ̂ = {BOOK_GAIN} (Section 4, after Fig 7.5)", (("P3", P3),), check_gain("P3"),
+          _gain_figure("P3"), reconstructed=True, note="Criterion: within 10 %."),
 ):
     declare("ch07", claim)

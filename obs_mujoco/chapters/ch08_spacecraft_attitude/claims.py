@@ -4,6 +4,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from matplotlib.figure import Figure
 
 from ...claims import Claim, Outcome, declare, describe
 from ...figures import plot_overlay, save_figure
@@ -39,6 +40,63 @@ def _estimation_figure(runs: dict[str, Run], path: Path) -> Path:
         a.legend(fontsize=7, loc="upper right")
     axes[-1].set_xlabel("t [orbits]; red: DOB switched on")
     fig.suptitle("ch08 (Figs 8.12-8.14): true lumped disturbance and its estimate")
+    return save_figure(fig, path)
+
+
+def _response_figure(runs: dict[str, Run], path: Path) -> Path:
+    """Figs 8.15-8.16: the attitude error of both runs, and their difference on a log scale."""
+    base, dob = runs["base"], runs["dob"]
+    fig = Figure(figsize=(9, 5))
+    a, b = fig.subplots(2, 1, sharex=True)
+    for key, run in runs.items():
+        a.semilogy(run.t / PERIOD, attitude_error_deg(run) + 1e-9, lw=0.7, label=key)
+    a.set_ylabel("error angle [deg]")
+    a.legend(fontsize=7)
+    gap = np.max(np.abs(base.stack("state", ["q1", "q2", "q3", "q4"])
+                        - dob.stack("state", ["q1", "q2", "q3", "q4"])), axis=1)
+    b.semilogy(base.t / PERIOD, gap + 1e-12, lw=0.7, label="max |q_base - q_dob|")
+    b.axhline(5e-3, color="r", lw=0.8, label="criterion 5e-3")
+    b.axvline(0.5, color="k", ls=":", lw=0.8, label="DOB switched on (0.5 T)")
+    b.set_xlabel("t [orbits]")
+    b.set_ylabel("quaternion gap")
+    b.legend(fontsize=7)
+    fig.suptitle("ch08 Figs 8.15-8.16: same attitude response with and without the DOB",
+                 fontsize=9)
+    return save_figure(fig, path)
+
+
+def _effort_figure(runs: dict[str, Run], path: Path) -> Path:
+    """Fig 8.18: |M_c| and |u_reach| of both runs on a log scale."""
+    fig = Figure(figsize=(9, 5))
+    a, b = fig.subplots(2, 1, sharex=True)
+    for key, run in runs.items():
+        a.semilogy(run.t / PERIOD, np.linalg.norm(run.stack("u", ["M1", "M2", "M3"]), axis=1)
+                   + 1e-12, lw=0.6, label=key)
+        b.semilogy(run.t / PERIOD, np.linalg.norm(run["signals/u_reach"], axis=1) + 1e-15,
+                   lw=0.6, label=key)
+    a.set_ylabel("|M_c| [A m^2]")
+    b.set_ylabel("|u_reach| [N m]")
+    for ax in (a, b):
+        ax.axvspan(1.0, 3.0, color="0.93", zorder=0, label="compared on [1 T, 3 T]")
+        ax.legend(fontsize=7)
+    b.set_xlabel("t [orbits]")
+    fig.suptitle("ch08 Fig 8.18: control effort and reaching control", fontsize=9)
+    return save_figure(fig, path)
+
+
+def _chattering_figure(runs: dict[str, Run], path: Path) -> Path:
+    """Fig 8.16: sample-to-sample rate changes |Δω| of both runs over one orbit."""
+    fig = Figure(figsize=(9, 3.8))
+    a = fig.subplots()
+    for key, run in runs.items():
+        w = run.stack("state", ["w1", "w2", "w3"])
+        dw = np.linalg.norm(np.diff(w, axis=0), axis=1)
+        a.semilogy(run.t[1:] / PERIOD, dw + 1e-15, lw=0.5, label=f"|Δω| {key}")
+    a.axvspan(1.0, 3.0, color="0.93", zorder=0, label="compared on [1 T, 3 T]")
+    a.set_xlabel("t [orbits]")
+    a.set_ylabel("|Δω| per sample [rad/s]")
+    a.legend(fontsize=7)
+    fig.suptitle("ch08 Fig 8.16: chattering with and without the DOB", fontsize=9)
     return save_figure(fig, path)
 
 
@@ -84,11 +142,11 @@ for claim in (
           note="The reconstructed residual dipole was sized so that this peak comes out near "
                "the book's value (README#g4): a calibration, not an independent reproduction."),
     Claim("8.15", "Figs 8.15-8.16: the DOB run has the same attitude response as the baseline",
-          "same response", PAIR, check_same_response, _figure),
+          "same response", PAIR, check_same_response, _response_figure),
     Claim("8.18", "Fig 8.18: control effort and reaching control incomparably lower with the DOB",
-          "about two orders lower", PAIR, check_effort, _figure),
+          "about two orders lower", PAIR, check_effort, _effort_figure),
     Claim("8.16", "Fig 8.16: chattering visibly alleviated with the DOB", "alleviated", PAIR,
-          check_chattering, _figure),
+          check_chattering, _chattering_figure),
     Claim("8.12", "Figs 8.12-8.14 and (8.56): the estimate follows T*_d with |e|∞ = 1e-9 N m",
           "1e-9 N m", PAIR, check_estimation, _estimation_figure,
           note="With the reconstructed disturbances (residual dipole turning at about 2n) the "

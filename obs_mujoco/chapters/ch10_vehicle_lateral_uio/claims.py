@@ -5,9 +5,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from matplotlib.figure import Figure
 
 from ...claims import Claim, Outcome, declare, describe
-from ...figures import plot_overlay
+from ...figures import plot_overlay, save_figure
 from ...metrics import detection_delay, false_alarms, rms
 from ...run import Run
 from ...scenario import Scenario
@@ -55,6 +56,46 @@ def _figure(runs: dict[str, Run], path: Path) -> Path:
             "signals/uio.fa_lp": "signals/truth.f_a", "signals/uio.fs_lp": "signals/truth.f_s"}
     return plot_overlay(runs, paths, path, f"ch10 ({RECONSTRUCTED_NOTE}); dashed: estimate "
                         "(states) or true fault", refs)
+
+
+def _states_figure(runs: dict[str, Run], path: Path) -> Path:
+    """The true lateral velocity and yaw rate against the UIO's estimates, and the errors."""
+    run = runs["nominal"]
+    e = np.abs(state_errors(run))
+    fig = Figure(figsize=(9, 6))
+    a, b, c = fig.subplots(3, 1, sharex=True)
+    for ax, state, est, unit in ((a, "state/v_y", "signals/uio.vy_hat", "m/s"),
+                                 (b, "state/r", "signals/uio.r_hat", "rad/s")):
+        ax.plot(run.t, run[state], lw=0.9, label=state.split("/")[1])
+        ax.plot(run.t, run[est], "--", lw=0.8, label=f"{est.split('.')[-1]} (UIO)")
+        ax.set_ylabel(f"{state.split('/')[1]} [{unit}]")
+        ax.legend(fontsize=7)
+    c.semilogy(run.t, e[:, 0] + 1e-12, lw=0.7, label="|v_y error| [m/s]")
+    c.semilogy(run.t, e[:, 1] + 1e-12, lw=0.7, label="|r error| [rad/s]")
+    c.axvline(2.0, color="k", ls=":", lw=0.8, label="RMS taken after 2 s")
+    c.set_xlabel("t [s]")
+    c.set_ylabel("estimation error")
+    c.legend(fontsize=7)
+    fig.suptitle(f"ch10 ({RECONSTRUCTED_NOTE}): state estimates of the LPV UIO", fontsize=9)
+    return save_figure(fig, path)
+
+
+def _faults_figure(runs: dict[str, Run], path: Path) -> Path:
+    """The two faults against their (filtered) estimates."""
+    run = runs["nominal"]
+    fig = Figure(figsize=(9, 5))
+    axes = fig.subplots(2, 1, sharex=True)
+    for a, est, true, name, unit in ((axes[0], "signals/uio.fa_lp", "signals/truth.f_a",
+                                      "steering", "rad"),
+                                     (axes[1], "signals/uio.fs_lp", "signals/truth.f_s",
+                                      "gyro", "rad/s")):
+        a.plot(run.t, run[true], "k--", lw=0.9, label=f"{name} fault (truth)")
+        a.plot(run.t, run[est], lw=0.8, label=f"{name} fault estimate (filtered)")
+        a.set_ylabel(f"{name} fault [{unit}]")
+        a.legend(fontsize=7)
+    axes[-1].set_xlabel("t [s]")
+    fig.suptitle(f"ch10 ({RECONSTRUCTED_NOTE}): the faults against their estimates", fontsize=9)
+    return save_figure(fig, path)
 
 
 def check_lmi(runs: dict[str, Run]) -> Outcome:
@@ -128,9 +169,9 @@ for claim in (
           "Lyapunov matrix; the fixed zero dynamics stay", None, (), check_lmi,
           reconstructed=True),
     Claim("R10-states", "state estimates converge and overlap the true states", None,
-          (("nominal", NOMINAL),), check_states, _figure, reconstructed=True),
+          (("nominal", NOMINAL),), check_states, _states_figure, reconstructed=True),
     Claim("R10-faults", "steering and gyro faults are estimated (steps followed within 0.5 s)",
-          None, (("nominal", NOMINAL),), check_faults, _figure, reconstructed=True),
+          None, (("nominal", NOMINAL),), check_faults, _faults_figure, reconstructed=True),
     Claim("R10-detect", "threshold detection without false alarms, delay < 0.1 s", None,
           (("nominal", NOMINAL),), check_detection, reconstructed=True),
     Claim("R10-robust", "with -10 % cornering stiffness the design is no longer exact", None,
