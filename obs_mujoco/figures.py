@@ -1,26 +1,31 @@
-"""PNG figures of runs (matplotlib, headless)."""
+"""PNG figures of runs, drawn with matplotlib's object API (``matplotlib.figure.Figure``):
+importing the package never switches the user's backend.
+
+Every axis carries its unit (from the run), every panel with several lines a legend, the time
+axis the run's unit; a diverged run is marked where it stopped; error panels are on a log scale;
+an axis is never set by one initial spike (the limits clip at the 0.5-99.5 % quantiles, said in
+the panel's title).
+"""
 from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from .run import Run  # noqa: E402
+from .run import Run
 
 MAX_SIGNAL_PANELS = 4
+CLIP = (0.5, 99.5)     # percentiles that set a panel's limits when one spike would dominate
 
 
-def save_figure(fig: plt.Figure, path: str | Path) -> Path:
-    """Lay out, write as PNG and close."""
+def save_figure(fig: Figure, path: str | Path) -> Path:
+    """Lay out (leaving room for the figure title) and write as PNG."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
+    top = 1.0 - 0.45 / fig.get_figheight() if getattr(fig, "_suptitle", None) else 1.0
+    fig.tight_layout(rect=(0, 0, 1, top))
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path
 
 
@@ -31,54 +36,121 @@ def axis_label(run: Run, path: str) -> str:
     return f"{name} [{unit}]" if unit else name
 
 
+def robust_limits(ax, values: np.ndarray) -> bool:  # noqa: ANN001
+    """Clip the y-limits to the 0.5-99.5 % quantiles when the full range is more than 5 times
+    theirs (one initial spike); True when clipped."""
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    if v.size < 10:
+        return False
+    lo, hi = np.percentile(v, CLIP)
+    full = v.max() - v.min()
+    if hi > lo and full > 5 * (hi - lo):
+        pad = 0.1 * (hi - lo)
+        ax.set_ylim(lo - pad, hi + pad)
+        return True
+    return False
+
+
+def _time(run: Run) -> str:
+    return f"t [{run.meta.get('time_unit', 's')}]"
+
+
+def _title(run: Run) -> str:
+    settings = run.meta.get("settings", {})
+    preset = f", preset {settings['preset']}" if "preset" in settings else ""
+    return f"{run.meta.get('scenario')} / {run.meta.get('controller')}{preset}"
+
+
 def plot_run(run: Run, path: str | Path, title: str = "") -> Path:
-    """Tracking (measured against reference), inputs and the first controller signals."""
+    """Each tracked signal over its reference with its error on a log scale, the inputs, the
+    scenario's panels and the first controller signals."""
     pairs = run.meta.get("tracking", [])
-    shown = {p for pair in pairs for p in pair}
-    signals = [n for n in run.arrays["signals"] if f"signals/{n}" not in shown][:MAX_SIGNAL_PANELS]
-    rows = len(pairs) + 1 + len(signals)
-    fig, axes = plt.subplots(rows, 1, figsize=(8, 1.8 * rows + 0.6), sharex=True, squeeze=False)
-    ax = iter(axes[:, 0])
+    shown = {p for pair in pairs for p in pair} | set(run.meta.get("panels", []))
+    panels = [p for p in run.meta.get("panels", []) if p.partition("/")[2] in
+              run.arrays.get(p.partition("/")[0], {})]
+    signals = [f"signals/{n}" for n in run.arrays["signals"]
+               if f"signals/{n}" not in shown][:MAX_SIGNAL_PANELS]
+    rows = 2 * len(pairs) + 1 + len(panels) + len(signals)
+    fig = Figure(figsize=(9, 1.9 * rows + 0.8))
+    axes = np.atleast_1d(fig.subplots(rows, 1, sharex=True))
+    ax = iter(axes)
     for measured, ref in pairs:
         a = next(ax)
-        a.plot(run.t, run[measured], label=measured)
-        a.plot(run.t, run[ref], "--", label=ref)
+        a.plot(run.t, run[measured], lw=0.9, label=measured)
+        a.plot(run.t, run[ref], "--", lw=0.8, label=ref)
         a.set_ylabel(axis_label(run, measured), fontsize=8)
+        a.legend(fontsize=7, loc="upper right")
+        a = next(ax)
+        e = np.abs(run[measured] - run[ref])
+        a.semilogy(run.t, e + 1e-15, lw=0.8, label=f"|{measured} - {ref}|")
+        unit = run.units.get(measured.partition("/")[0], {}).get(measured.partition("/")[2])
+        a.set_ylabel(f"|error| [{unit}]" if unit else "|error|", fontsize=8)
         a.legend(fontsize=7, loc="upper right")
     a = next(ax)
     for name, u in run.arrays["u"].items():
         a.plot(run.t, u, label=name, lw=0.8)
-    a.set_ylabel("u", fontsize=8)
-    a.legend(fontsize=7, loc="upper right")
-    for name in signals:
+    units = sorted(set(run.units.get("u", {}).values()))
+    a.set_ylabel(f"u [{', '.join(units)}]" if units else "u", fontsize=8)
+    if len(run.arrays["u"]) > 1:
+        a.legend(fontsize=7, loc="upper right", ncol=min(6, len(run.arrays["u"])))
+    if robust_limits(a, run.stack("u", list(run.arrays["u"])) if run.arrays["u"] else []):
+        a.set_title("inputs (limits clip the initial spike)", fontsize=7)
+    for p in panels + signals:
         a = next(ax)
-        a.plot(run.t, np.asarray(run.arrays["signals"][name]).reshape(len(run.t), -1), lw=0.8)
-        a.set_ylabel(axis_label(run, f"signals/{name}"), fontsize=8)
-    axes[-1, 0].set_xlabel(f"t [{run.meta.get('time_unit', 's')}]")
+        cols = np.asarray(run[p], dtype=float).reshape(len(run.t), -1)
+        name = p.partition("/")[2]
+        for i in range(cols.shape[1]):
+            a.plot(run.t, cols[:, i], lw=0.8,
+                   label=name if cols.shape[1] == 1 else f"{name}{i + 1}")
+        a.set_ylabel(axis_label(run, p), fontsize=8)
+        if cols.shape[1] > 1:
+            a.legend(fontsize=7, loc="upper right", ncol=min(6, cols.shape[1]))
+        if robust_limits(a, cols):
+            a.set_title(f"{name} (limits clip the initial spike)", fontsize=7)
+    axes[-1].set_xlabel(_time(run))
     if run.diverged_at is not None:
-        for a in axes[:, 0]:
+        for a in axes:
             a.axvline(run.diverged_at, color="r", lw=0.8)
-    fig.suptitle(title or f"{run.meta.get('scenario')} / {run.meta.get('controller')}")
+        axes[0].annotate(f"diverged at {run.diverged_at:g}", (run.diverged_at, 0.9),
+                         xycoords=("data", "axes fraction"), color="r", fontsize=7)
+    fig.suptitle(title or _title(run), fontsize=10)
     return save_figure(fig, path)
 
 
 def plot_overlay(runs: dict[str, Run], paths: list[str], path: str | Path,
                  title: str = "", references: dict[str, str] | None = None) -> Path:
     """The same arrays of several runs (e.g. controllers) on shared axes; ``references`` maps a
-    plotted path to the reference path drawn dashed (taken from the first run)."""
-    fig, axes = plt.subplots(len(paths), 1, figsize=(8, 1.9 * len(paths) + 0.6), sharex=True,
-                             squeeze=False)
+    plotted path to the reference path drawn dashed (from the first run), and each such pair
+    gets an error panel on a log scale. One legend for the figure."""
     first = next(iter(runs.values()))
-    for a, p in zip(axes[:, 0], paths):
-        if references and p in references:
-            a.plot(first.t, first[references[p]], "k--", lw=0.8, label=references[p])
+    refs = references or {}
+    rows = len(paths) + sum(p in refs for p in paths)
+    fig = Figure(figsize=(9, 1.9 * rows + 1.2))
+    axes = iter(np.atleast_1d(fig.subplots(rows, 1, sharex=True)))
+    colors = {label: f"C{i % 10}" for i, label in enumerate(runs)}
+    for p in paths:
+        a = next(axes)
+        if p in refs:
+            a.plot(first.t, first[refs[p]], "k--", lw=0.8, label="reference")
+        values = []
         for label, run in runs.items():
-            cols = np.asarray(run[p]).reshape(len(run.t), -1)
+            cols = np.asarray(run[p], dtype=float).reshape(len(run.t), -1)
+            values.append(cols.ravel())
             for i in range(cols.shape[1]):
-                name = label if cols.shape[1] == 1 else f"{label} [{i + 1}]"
-                a.plot(run.t, cols[:, i], lw=0.8, label=name)
-        a.set_ylabel(p, fontsize=8)
-        a.legend(fontsize=7, loc="upper right")
-    axes[-1, 0].set_xlabel(f"t [{first.meta.get('time_unit', 's')}]")
-    fig.suptitle(title)
+                a.plot(run.t, cols[:, i], lw=0.8, color=colors[label],
+                       alpha=1.0 if i == 0 else 0.6, label=label if i == 0 else None)
+        a.set_ylabel(axis_label(first, p), fontsize=8)
+        if robust_limits(a, np.concatenate(values)):
+            a.set_title(f"{p} (limits clip the initial spike)", fontsize=7)
+        if p in refs:
+            a = next(axes)
+            for label, run in runs.items():
+                a.semilogy(run.t, np.abs(run[p] - run[refs[p]]) + 1e-15, lw=0.8,
+                           color=colors[label])
+            a.set_ylabel(f"|{p.partition('/')[2]} error|", fontsize=8)
+    handles = [h for h in fig.axes[0].get_lines() if not h.get_label().startswith("_")]
+    fig.legend(handles=handles, loc="upper right", fontsize=8, ncol=min(6, len(handles)))
+    fig.axes[-1].set_xlabel(_time(first))
+    fig.suptitle(title, fontsize=10, x=0.02, ha="left")
     return save_figure(fig, path)

@@ -66,8 +66,8 @@ def _window_figure(names: tuple[str, ...], window: tuple[float, float], bound: f
 
 
 def _zero_dynamics_figure(runs: dict[str, Run], path: Path) -> Path:
-    import matplotlib.pyplot as plt
-    fig, (a, b) = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
+    fig = Figure(figsize=(8, 5.5))
+    a, b = fig.subplots(2, 1, sharex=True)
     t = np.linspace(0, 4, 401)
     a.plot(t, zero_dynamics_gain(t), label="c(t) = u1d + 2(1 - x1d^2), f as printed")
     a.plot(t, 1 - np.exp(-t), label="c(t) = u1d, f = 0")

@@ -25,10 +25,10 @@ def _figure(runs: dict[str, Run], path: Path) -> Path:
 def _estimation_figure(runs: dict[str, Run], path: Path) -> Path:
     """Figs 8.12-8.14: the true T*_d (dashed) and the DOB estimate, one panel per component,
     the axes set by T*_d (the estimate's start-up transient is off the scale)."""
-    import matplotlib.pyplot as plt
     run = runs["dob"]
     t = run.t / PERIOD
-    fig, axes = plt.subplots(3, 1, figsize=(8, 6), sharex=True)
+    fig = Figure(figsize=(8, 6))
+    axes = fig.subplots(3, 1, sharex=True)
     for i, a in enumerate(axes):
         true, est = run["signals/T_star_d"][:, i], run["signals/T_hat"][:, i]
         a.plot(t, est, lw=0.7, label="T̂*_d (DOB run)")
