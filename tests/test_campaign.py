@@ -54,7 +54,7 @@ def test_campaign_runs_on_dask_resumes_and_reports(tmp_path) -> None:
     todo = points("demo.pendulum.ode", None, grid(mass_scale=[0.8, 1.0]), range(2),
                   {"duration": 0.5})
     assert len({point_key(sc) for sc in todo}) == 4
-    table = run_campaign(todo, tmp_path, varied=["mass_scale"])
+    table = run_campaign(todo, tmp_path, workers=1, varied=["mass_scale"])
     assert len(table) == 4 and set(table["setting.mass_scale"]) == {0.8, 1.0}
     assert list(table["setting.mass_scale"]) == [0.8, 0.8, 1.0, 1.0]     # sorted by settings
     assert (table["wall_time"] > 0).all() and table["version.mujoco"].notna().all()
@@ -67,7 +67,7 @@ def test_campaign_runs_on_dask_resumes_and_reports(tmp_path) -> None:
     lost = sorted((tmp_path / "results").glob("*.parquet"))[0]
     lost.unlink()
     calls = []
-    table = run_campaign(todo, tmp_path, on_done=lambda row, n: calls.append(n),
+    table = run_campaign(todo, tmp_path, workers=1, on_done=lambda row, n: calls.append(n),
                          varied=["mass_scale"])
     assert calls == [1] and len(table) == 4 and len(done_keys(tmp_path)) == 4
     report = write_report(tmp_path).read_text()

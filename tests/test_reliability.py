@@ -219,7 +219,7 @@ def test_6_a_damaged_run_file_is_named(tmp_path):
 # ------------------------------------------------------------------ 7: campaigns
 def test_7_a_campaign_folder_is_bound_to_its_specification(tmp_path):
     todo = points("demo.pendulum.ode", None, grid(Ts=[0.01]), range(1), {"duration": 0.2})
-    run_campaign(todo, tmp_path)
+    run_campaign(todo, tmp_path, workers=1)
     other = points("demo.pendulum.ode", None, grid(Ts=[0.02]), range(1), {"duration": 0.2})
     with pytest.raises(ScenarioError, match="holds another campaign"):
         run_campaign(other, tmp_path)
@@ -228,14 +228,14 @@ def test_7_a_campaign_folder_is_bound_to_its_specification(tmp_path):
 def test_7_failed_and_diverged_points_are_rows_and_damaged_parts_are_redone(tmp_path):
     varied = grid(Ts=[0.01, 0.0015], push=[0.0, 1e12])   # 0.0015 s: not a multiple of 1 ms
     todo = points("demo.pendulum.mujoco", None, varied, range(1), {"duration": 1.2})
-    table = run_campaign(todo, tmp_path)
+    table = run_campaign(todo, tmp_path, workers=1)
     assert sorted(table["status"]) == ["diverged", "done", "error", "error"]
     assert table.loc[table.status == "error", "message"].str.contains("does not divide").all()
     whole = pd.read_parquet(tmp_path / "results")
     assert len(whole) == 4 and whole["diverged_at"].dtype == float
     parts = sorted((tmp_path / "results").glob("*.parquet"))
     parts[0].write_bytes(b"")                                # damaged part
-    again = run_campaign(todo, tmp_path)
+    again = run_campaign(todo, tmp_path, workers=1)
     assert len(again) == 4 and parts[0].stat().st_size > 0
 
 
