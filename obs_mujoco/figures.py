@@ -23,7 +23,7 @@ def save_figure(fig: Figure, path: str | Path) -> Path:
     """Lay out (leaving room for the figure title) and write as PNG."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    top = 1.0 - 0.45 / fig.get_figheight() if getattr(fig, "_suptitle", None) else 1.0
+    top = 1.0 - 0.3 / fig.get_figheight() if getattr(fig, "_suptitle", None) else 1.0
     fig.tight_layout(rect=(0, 0, 1, top))
     fig.savefig(path, dpi=110)
     return path

@@ -5,9 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from matplotlib.figure import Figure
 
 from ...claims import Claim, Outcome, declare
-from ...figures import plot_overlay
+from ...figures import save_figure
 from ...run import Run
 from ...scenario import Scenario
 
@@ -26,14 +27,27 @@ def _tracks(runs: dict[str, Run]) -> Outcome:
     return Outcome(f"max |e| on [3, 5] s = {err:.2e} rad", err < 5e-3)
 
 
-def _overlay(runs: dict[str, Run], path: Path) -> Path:
-    return plot_overlay(runs, ["state/q1", "state/q2", "u/tau1", "u/tau2"], path,
-                        "double pendulum: MuJoCo against the ODE plant")
+def _gap_figure(runs: dict[str, Run], path: Path) -> Path:
+    """The agreement itself: |x_mujoco - x_ode| per state on a log scale (the two curves of
+    the states lie on each other)."""
+    a, b = runs["mujoco"], runs["ode"]
+    fig = Figure(figsize=(9, 3.8))
+    ax = fig.subplots()
+    for n in a.arrays["state"]:
+        unit = a.units.get("state", {}).get(n, "")
+        ax.semilogy(a.t, np.abs(a[f"state/{n}"] - b[f"state/{n}"]) + 1e-18, lw=0.8,
+                    label=f"|{n} MuJoCo - ODE| [{unit}]")
+    ax.axhline(1e-9, color="r", lw=0.8, label="criterion 1e-9")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("difference (exact 0 drawn at 1e-18)")
+    ax.legend(fontsize=7)
+    fig.suptitle("double pendulum: MuJoCo against the ODE plant, same controller", fontsize=9)
+    return save_figure(fig, path)
 
 
 _PAIR = (("mujoco", Scenario("demo.pendulum.mujoco", "computed_torque")),
          ("ode", Scenario("demo.pendulum.ode", "computed_torque")))
 declare("demo", Claim("D1", "MuJoCo (RK4, 1 ms) and the ODE plant (RK4, 1 ms) give the same "
-                            "closed loop", None, _PAIR, _max_state_gap, _overlay))
+                            "closed loop", None, _PAIR, _max_state_gap, _gap_figure))
 declare("demo", Claim("D2", "computed torque on the exact Pinocchio model, sampled at "
                             "100 Hz, tracks within 5e-3 rad after 3 s", None, _PAIR[:1], _tracks))
