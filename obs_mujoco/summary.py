@@ -10,7 +10,7 @@ from rich.table import Table
 
 from .metrics import metrics_window, run_metrics
 from .run import Run
-from .scenario import Scenario, Setting, get
+from .scenario import COMMON, Scenario, Setting, get
 
 
 def _size(path: Path) -> str:
@@ -76,7 +76,7 @@ def show(name: str) -> list[Table]:
     all_default = defn.all_settings(None)
     out = [settings_table(f"{name}: {defn.doc}",
                           tuple(all_default[s.name] for s in defn.settings) +
-                          tuple(all_default[k] for k in ("seed", "duration")))]
+                          tuple(all_default[c.name] for c in COMMON))]
     for c in defn.controllers:
         values = defn.all_settings(c.name)
         mark = " (default)" if c.name == defn.default_controller else ""
