@@ -8,6 +8,7 @@ the panel's title).
 """
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -52,6 +53,15 @@ def robust_limits(ax, values: np.ndarray) -> bool:  # noqa: ANN001
     return False
 
 
+_ERROR = re.compile(r"(^|[._])(e|eps|err|error|norm|res|residual)(_|\d|$)")
+
+
+def is_error(name: str) -> bool:
+    """An error, residual or norm signal (``e``, ``eps_norm``, ``uio.norm_S2``, ``res_r``),
+    drawn as |x| on a log scale."""
+    return bool(_ERROR.search(name.rpartition("/")[2]))
+
+
 def _time(run: Run) -> str:
     return f"t [{run.meta.get('time_unit', 's')}]"
 
@@ -60,6 +70,15 @@ def _title(run: Run) -> str:
     settings = run.meta.get("settings", {})
     preset = f", preset {settings['preset']}" if "preset" in settings else ""
     return f"{run.meta.get('scenario')} / {run.meta.get('controller')}{preset}"
+
+
+def mark_events(axes, run: Run) -> None:  # noqa: ANN001
+    """The scenario's events as dotted vertical lines, labelled on the first axis."""
+    for label, t in run.meta.get("events", []):
+        for a in axes:
+            a.axvline(t, color="0.35", ls=":", lw=0.9)
+        axes[0].annotate(label, (t, 1.0), xycoords=("data", "axes fraction"), fontsize=7,
+                         rotation=90, va="top", ha="right", color="0.3")
 
 
 def plot_run(run: Run, path: str | Path, title: str = "") -> Path:
@@ -100,15 +119,20 @@ def plot_run(run: Run, path: str | Path, title: str = "") -> Path:
         a = next(ax)
         cols = np.asarray(run[p], dtype=float).reshape(len(run.t), -1)
         name = p.partition("/")[2]
+        log = is_error(name)
         for i in range(cols.shape[1]):
-            a.plot(run.t, cols[:, i], lw=0.8,
-                   label=name if cols.shape[1] == 1 else f"{name}{i + 1}")
+            label = name if cols.shape[1] == 1 else f"{name}{i + 1}"
+            if log:
+                a.semilogy(run.t, np.abs(cols[:, i]) + 1e-15, lw=0.8, label=f"|{label}|")
+            else:
+                a.plot(run.t, cols[:, i], lw=0.8, label=label)
         a.set_ylabel(axis_label(run, p), fontsize=8)
         if cols.shape[1] > 1:
             a.legend(fontsize=7, loc="upper right", ncol=min(6, cols.shape[1]))
-        if robust_limits(a, cols):
+        if not log and robust_limits(a, cols):
             a.set_title(f"{name} (limits clip the initial spike)", fontsize=7)
     axes[-1].set_xlabel(_time(run))
+    mark_events(axes, run)
     if run.diverged_at is not None:
         for a in axes:
             a.axvline(run.diverged_at, color="r", lw=0.8)
@@ -152,5 +176,6 @@ def plot_overlay(runs: dict[str, Run], paths: list[str], path: str | Path,
     handles = [h for h in fig.axes[0].get_lines() if not h.get_label().startswith("_")]
     fig.legend(handles=handles, loc="upper right", fontsize=8, ncol=min(6, len(handles)))
     fig.axes[-1].set_xlabel(_time(first))
+    mark_events(fig.axes, first)
     fig.suptitle(title, fontsize=10, x=0.02, ha="left")
     return save_figure(fig, path)

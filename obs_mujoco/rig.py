@@ -75,6 +75,9 @@ class View:
     ghost: dict[str, str] = field(default_factory=dict)
     panels: tuple[str, ...] = ()
     time_unit: str = "s"
+    #: scenario events (label, time in the run's time unit): switch-overs, faults, pushes, drawn
+    #: as labelled vertical lines
+    events: tuple[tuple[str, float], ...] = ()
 
 
 @dataclass

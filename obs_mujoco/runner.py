@@ -79,7 +79,7 @@ def complete(run: Run, scenario: Scenario, setup: Setup) -> Run:
         settings["duration"] = setup.rig.horizon
     run.meta.update(scenario=scenario.name, controller=scenario.controller, settings=settings,
                     tracking=setup.view.tracking, panels=list(setup.view.panels),
-                    time_unit=setup.view.time_unit,
+                    time_unit=setup.view.time_unit, events=list(setup.view.events),
                     versions=dict(package_versions()), provenance=dict(provenance()))
     run.meta["models"] = model_files(setup)
     if setup.controller.synthesis is not None:

@@ -123,7 +123,8 @@ def build_robot(s: dict[str, Any]) -> Setup:
               disturbance=Pulse(("push_x", "push_y"), (F, F), 5.0, 0.5),
               state_bound=float(s["state_bound"]))
     view = View(paths={"reference": ("signals/ref_x", "signals/ref_y"),
-                       "trail": ("state/root_x", "state/root_y")})
+                       "trail": ("state/root_x", "state/root_y")},
+                events=(("push", 5.0),) if F else ())
     return Setup(rig, ChainedContext(Ts, False, np.zeros(3), None, REF_SCALE, ReducedDiffDrive()),
                  view)
 

@@ -96,8 +96,9 @@ def build(s: dict[str, Any]) -> Setup:
     rig = Rig(plant=plant, Ts=Ts, horizon=float(s["orbits"]) * PERIOD,
               reference=Constant(("q1r", "q2r", "q3r"), (0.0, 0.0, 0.0)), actuators=actuators,
               state_bound=10.0)
+    events = (("DOB on", float(s["t_switch_T"]) * PERIOD),) if "t_switch_T" in s else ()
     view = View(tracking=[(f"y/q{i}", f"r/q{i}r") for i in (1, 2, 3)], derived=derived,
-                scene=(MJCF, replay_qpos))
+                scene=(MJCF, replay_qpos), events=events)
     return Setup(rig, SpacecraftContext(inertia, env, bounds["S"], Ts), view)
 
 

@@ -102,7 +102,9 @@ def build(s: dict[str, Any]) -> Setup:
                 InnovationGLR(kf.Ad, kf.Bu, kf.C, kf.K, kf.W, PadeFilter(*pade_step()),
                               GLR_WINDOW, RATE_NAMES, U_NAMES)]
     view = View(derived=_derived(s), panels=tuple(f"signals/uio.norm_{n}" for n in SETS)
-                + ("signals/detector.glr", "signals/alarm", "signals/isolated"))
+                + ("signals/detector.glr", "signals/alarm", "signals/isolated"),
+                events=((f"{s['fault']} u{s['thruster']}", float(s["fault_time"])),)
+                if s["fault"] != "none" else ())
     return Setup(rig, ChaserContext(nominal, DT), view, monitors)
 
 

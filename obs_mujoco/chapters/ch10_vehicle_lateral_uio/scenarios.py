@@ -94,7 +94,9 @@ def build(s: dict[str, Any]) -> Setup:
     # an observer chapter: the estimates "track" the truth (metrics = estimation errors)
     view = View(tracking=[("signals/uio.vy_hat", "state/v_y"), ("signals/uio.r_hat", "state/r"),
                           ("signals/uio.fa_lp", "signals/truth.f_a"),
-                          ("signals/uio.fs_lp", "signals/truth.f_s")])
+                          ("signals/uio.fs_lp", "signals/truth.f_s")],
+                events=(("steering fault", T_FA), ("gyro fault", T_FS),
+                        ("steering fault ends", T_FA_END)))
     return Setup(rig, VehicleContext(design, dt), view, monitors=[uio, luen])
 
 
