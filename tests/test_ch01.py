@@ -214,6 +214,7 @@ def test_ledger_statuses() -> None:
         assert c.status(c.check({})) == "reconstructed"
 
 
+@pytest.mark.slow
 def test_claim_figures_are_distinct(tmp_path) -> None:
     from obs_mujoco.claims import duplicate_figures, evaluate
     results = evaluate("ch01", tmp_path, run=shared_run)

@@ -165,6 +165,7 @@ def test_13_fast_control_matters():
     assert z(off) >= 10 * z(on)
 
 
+@pytest.mark.slow
 def test_14_vibration_check():
     undershoot = lambda r: -tip_deflections(r, P2)[:, 1].min()
     on, off = run("ch06.v1"), run("ch06.v1", fast=False)
@@ -177,11 +178,13 @@ def test_15_literal_eps_and_no_quasi_steady_shape_fail(name):
     assert np.max(late_error(run(name), 3.0)) > 0.05
 
 
+@pytest.mark.slow
 def test_15_eps_one_diverges_and_stops_cleanly():
     r = run("ch06.a-eps1")
     assert r.diverged_at is not None and 0 < r.diverged_at < 6.0
 
 
+@pytest.mark.slow
 def test_16_disturbance_channel():
     assert np.max(late_error(run("ch06.a-no-d"), 3.0)) < 2e-4
     assert np.max(late_error(run("ch06.a-torque-d"), 3.0)) < 0.01
