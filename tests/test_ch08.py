@@ -204,6 +204,7 @@ def test_23_conclusions_are_robust(variant):
     assert c["chatter_ratio"] >= 100 and c["estimation_error"] < 5e-7
 
 
+@pytest.mark.slow
 def test_claims_ledger(tmp_path):
     """Runs S1 and S2 over the full 3 T (about 5 s each once compiled)."""
     listed = evaluate("ch08", tmp_path, run=shared_run)

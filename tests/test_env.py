@@ -47,8 +47,20 @@ def test_specs_name_the_signals_with_units_and_bounds() -> None:
     assert env_mod.make("ch07.mujoco").action_spec().name.startswith("u1 [N*m]")
 
 
-@pytest.mark.parametrize("name", sorted(registry()))
+def _one_per_chapter() -> list[str]:
+    first: dict[str, str] = {}
+    for name, d in sorted(registry().items()):
+        first.setdefault(d.chapter, name)
+    return sorted(first.values())
+
+
+SCENARIOS = [pytest.param(n, marks=[] if n in _one_per_chapter() else [pytest.mark.slow])
+             for n in sorted(registry())]
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
 def test_every_scenario_steps_with_a_zero_action(name) -> None:
+    """One scenario per chapter in the default suite, every scenario in the slow suite."""
     try:
         env = env_mod.make(name)
     except Exception as exc:   # a synthesis infeasible at the defaults is tested in its chapter
