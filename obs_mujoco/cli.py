@@ -101,6 +101,8 @@ def run(scenario: str = typer.Argument(DEFAULT_SCENARIO, help="scenario name (ob
         no_record: bool = typer.Option(False, "--no-record", help="skip the .rrd recording"),
         record_hz: float = typer.Option(0.0, "--record-hz", help="recording rate in Hz (0: "
                                         "every sample up to 20,000 points per series)"),
+        view: bool = typer.Option(False, "--view", help="open the recording in the rerun "
+                                  "viewer (when a display is present)"),
         json_: bool = typer.Option(False, "--json", help="print run.json to stdout")) -> None:
     """Run one scenario and write run.npz, run.json, run.rrd and run.png; print a summary.
     ``obs-mujoco show SCENARIO`` lists every setting, controller, signal and claim."""
@@ -128,6 +130,22 @@ def run(scenario: str = typer.Argument(DEFAULT_SCENARIO, help="scenario name (ob
     console.print(f"wrote {out_dir}/ (run.npz, run.json, run.png"
                   f"{'' if no_record else ', run.rrd'}); open the recording with "
                   f"rerun {out_dir}/run.rrd")
+    if view and not no_record:
+        _open_viewer(out_dir / "run.rrd")
+
+
+def _open_viewer(path: Path) -> None:
+    """Start the rerun viewer on ``path`` when a display is present, else say how to open it."""
+    import os
+    import subprocess
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+            or sys.platform in ("darwin", "win32")):
+        console.print(f"no display here: copy {path} to a machine with one and run "
+                      f"`rerun {path.name}` there (pip install rerun-sdk==0.41.*)")
+        return
+    from .recording import rerun_cli
+    subprocess.Popen([rerun_cli(), str(path)], start_new_session=True)
+    console.print(f"opened {path} in the rerun viewer")
 
 
 def _controller_spec(spec: str) -> tuple[str, dict[str, str]]:

@@ -118,3 +118,14 @@ def test_show_lists_settings_controllers_signals_and_claims():
         assert text in res.output, text
     bad = CliRunner().invoke(app, ["show", "ch99.x"])
     assert bad.exit_code == 2 and "unknown scenario 'ch99.x'" in bad.output
+
+
+def test_run_view_without_a_display_says_how_to_open_the_recording(tmp_path, monkeypatch):
+    from typer.testing import CliRunner
+    from obs_mujoco.cli import app
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    res = CliRunner().invoke(app, ["run", "demo.pendulum.ode", "--duration", "0.2", "--view",
+                                   "--out", str(tmp_path / "v")], terminal_width=200)
+    assert res.exit_code == 0, res.output
+    assert "no display here" in res.output and "rerun run.rrd" in res.output

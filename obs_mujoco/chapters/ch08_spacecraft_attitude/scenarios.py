@@ -91,6 +91,7 @@ def build(s: dict[str, Any]) -> Setup:
     def derived(run: Run) -> dict[str, np.ndarray]:
         """The attitude error angle and the true continuous lumped disturbance T*_d (8.31)."""
         return {"error_angle_deg": attitude_error_deg(run),
+                "dipole_norm": np.linalg.norm(run.stack("u", ["M1", "M2", "M3"]), axis=1),
                 "T_star_d": true_lumped_disturbance(run, bool(s["ideal_inertia"]))}
 
     rig = Rig(plant=plant, Ts=Ts, horizon=float(s["orbits"]) * PERIOD,
@@ -98,7 +99,8 @@ def build(s: dict[str, Any]) -> Setup:
               state_bound=10.0)
     events = (("DOB on", float(s["t_switch_T"]) * PERIOD),) if "t_switch_T" in s else ()
     view = View(tracking=[(f"y/q{i}", f"r/q{i}r") for i in (1, 2, 3)], derived=derived,
-                scene=(MJCF, replay_qpos), events=events)
+                scene=(MJCF, replay_qpos), events=events,
+                panels=("signals/error_angle_deg", "signals/dipole_norm"))
     return Setup(rig, SpacecraftContext(inertia, env, bounds["S"], Ts), view)
 
 
