@@ -15,16 +15,20 @@ from .base import Observer
 
 
 class PadeFilter:
-    """x_d+ = a x_d + b u, u_d = c x_d + d u per channel, started at steady state."""
+    """x_d+ = a x_d + b u, u_d = c x_d + d u per channel, started at the steady state of the
+    first command it is given after :meth:`reset`."""
 
     def __init__(self, a: float, b: float, c: float, d: float) -> None:
         self.a, self.b, self.c, self.d = a, b, c, d
+        self.x: np.ndarray | None = None
 
-    def reset(self, u0: np.ndarray) -> None:
-        self.x = self.b / (1 - self.a) * np.asarray(u0, float)
+    def reset(self) -> None:
+        self.x = None
 
     def __call__(self, u: np.ndarray) -> np.ndarray:
         """u_d of this sample, then the state advances."""
+        if self.x is None:
+            self.x = self.b / (1 - self.a) * np.asarray(u, float)
         ud = self.c * self.x + self.d * u
         self.x = self.a * self.x + self.b * u
         return ud
@@ -46,15 +50,13 @@ class UIOBank(Observer):
         x0 = np.zeros(self.n)
         x0[:3] = y0
         self.z = [x0 + L2 @ y0 for _, _, _, L2 in self.members]
-        self._started, self._out = False, {}
+        self.pade.reset()
+        self._out = {}
 
     def estimates(self) -> dict[str, np.ndarray]:
         return {}
 
     def update(self, t: float, y: np.ndarray, u: np.ndarray) -> None:
-        if not self._started:
-            self.pade.reset(u)
-            self._started = True
         ud = self.pade(u)
         inputs = np.concatenate([ud, y])
         out = {}
@@ -85,16 +87,14 @@ class InnovationGLR(Observer):
         self.x = np.zeros(self.Ad.shape[0])
         self.x[:3] = y0
         self.sums = np.zeros((self.window + 1, 3))      # s_{k-M_w} .. s_k, a ring
-        self.k, self._started, self._out = 0, False, {}
+        self.k, self._out = 0, {}
+        self.pade.reset()
         self.m = np.arange(1, self.window + 1)
 
     def estimates(self) -> dict[str, np.ndarray]:
         return {}
 
     def update(self, t: float, y: np.ndarray, u: np.ndarray) -> None:
-        if not self._started:
-            self.pade.reset(u)
-            self._started = True
         ud = self.pade(u)
         nu = y - self.C @ self.x
         nu_w = self.W @ nu

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import obs_mujoco.env as env_mod
-from obs_mujoco import Run, Scenario, registry, run_scenario
+from obs_mujoco import Run, Scenario, SynthesisInfeasible, registry, run_scenario
 
 
 def _drive(env: env_mod.ScenarioEnv) -> list[dm_env.TimeStep]:
@@ -63,7 +63,7 @@ def test_every_scenario_steps_with_a_zero_action(name) -> None:
     """One scenario per chapter in the default suite, every scenario in the slow suite."""
     try:
         env = env_mod.make(name)
-    except Exception as exc:   # a synthesis infeasible at the defaults is tested in its chapter
+    except SynthesisInfeasible as exc:   # infeasible at the defaults: tested in its chapter
         pytest.skip(f"{name}: {exc}")
     ts = env.reset()
     assert ts.first() and set(ts.observation) == set(env.observation_spec())
