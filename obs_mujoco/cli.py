@@ -99,8 +99,10 @@ def run(scenario: str = typer.Argument(DEFAULT_SCENARIO, help="scenario name (ob
         duration: Optional[float] = typer.Option(None, help="horizon in s"),
         out: Optional[Path] = typer.Option(None, help="output directory (runs/<scenario>)"),
         no_record: bool = typer.Option(False, "--no-record", help="skip the .rrd recording"),
-        record_hz: float = typer.Option(0.0, "--record-hz", help="recording rate in Hz (0: "
-                                        "every sample up to 20,000 points per series)"),
+        record_hz: float = typer.Option(0.0, "--record-hz", help="the rate run.npz and "
+                                        "run.rrd keep, in Hz (0: every sample up to 20,000 "
+                                        "per series, else every k-th and the last; the "
+                                        "control rate keeps every sample)"),
         view: bool = typer.Option(False, "--view", help="open the recording in the rerun "
                                   "viewer (when a display is present)"),
         json_: bool = typer.Option(False, "--json", help="print run.json to stdout")) -> None:

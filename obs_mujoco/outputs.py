@@ -19,9 +19,9 @@ from typing import Iterator
 from .errors import OutputError
 from .figures import plot_run
 from .loop import Progress
-from .recording import MAX_POINTS, rrd_contents, stride, write_rrd
+from .recording import rrd_contents, series_entities, write_rrd
 from .rig import Setup
-from .run import Run
+from .run import MAX_POINTS, Run, kept_samples
 from .runner import run_scenario
 from .scenario import Scenario
 
@@ -57,10 +57,10 @@ def exclusive(out: Path) -> Iterator[None]:
 
 
 def verify_recording(path: Path, run: Run, points: int = MAX_POINTS) -> None:
-    """Read the .rrd back: every series must hold one row per recorded sample."""
+    """Read the .rrd back: every series must be there with one row per recorded sample."""
     rows = rrd_contents(path)
-    expected = len(run.t[::stride(len(run.t), points)])
-    bad = {e: n for e, n in rows.items() if e.startswith("plots/") and n != expected}
+    expected = len(kept_samples(len(run.t), points))
+    bad = {e: rows.get(e, 0) for e in series_entities(run) if rows.get(e, 0) != expected}
     if not rows or bad:
         raise OutputError(f"{path}: the recording read back is incomplete "
                           f"({len(rows)} entities, rows {dict(list(bad.items())[:3])})")
@@ -76,13 +76,14 @@ def swap_in(tmp: Path, out: Path) -> None:
 
 
 def max_points(run: Run, record_hz: float) -> int:
-    """The samples a recorded series keeps: every sample down to ``record_hz`` (0: at most
-    :data:`~obs_mujoco.recording.MAX_POINTS`)."""
+    """The samples a saved series keeps (run.npz and run.rrd): one every ``1/record_hz`` and
+    the last (0: at most :data:`~obs_mujoco.run.MAX_POINTS`; at or above the control rate,
+    every sample)."""
     if record_hz <= 0 or len(run.t) < 2:
         return MAX_POINTS
     Ts = float(run.t[1] - run.t[0])
     k = max(1, int(round(1.0 / (record_hz * Ts))))
-    return -(-len(run.t) // k)
+    return len(run.t) if k == 1 else -(-len(run.t) // k) + 1
 
 
 def run_to_dir(scenario: Scenario, out_dir: str | Path, record: bool = True,
@@ -115,10 +116,10 @@ def write_run(run: Run, setup: Setup, name: str, out: Path, record: bool = True,
     tmp = out.parent / f".{out.name}.partial-{os.getpid()}-{uuid.uuid4().hex[:8]}"
     try:
         tmp.mkdir()
-        run.save(tmp)
+        points = max_points(run, record_hz)
+        run.save(tmp, max_points=points)
         if record:
             v = setup.view
-            points = max_points(run, record_hz)
             write_rrd(run, tmp / "run.rrd", setup.rig.plant, v.ghost, name=name,
                       paths=v.paths, scene=v.scene, max_points=points)
             verify_recording(tmp / "run.rrd", run, points)

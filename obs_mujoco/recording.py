@@ -26,7 +26,7 @@ import rerun.blueprint as rrb
 
 from .errors import ObsMujocoError
 from .plants.mujoco_plant import MujocoPlant, load_model
-from .run import Run
+from .run import MAX_POINTS, Run, kept_samples
 
 TIMELINE = "sim_time"
 
@@ -110,16 +110,6 @@ def _qpos_of(run: Run, plant: MujocoPlant, ghost: dict[str, str] | None) -> np.n
     return q
 
 
-#: the default number of samples a recorded series keeps at most (every k-th sample)
-MAX_POINTS = 20_000
-
-
-def stride(n: int, max_points: int = MAX_POINTS) -> int:
-    """Keep every ``stride`` -th sample so that a series of ``n`` samples holds at most
-    ``max_points``."""
-    return max(1, -(-n // max_points))
-
-
 def component_names(name: str, n: int) -> list[str]:
     """A vector signal's components: ``s`` -> ``s1``, ``s2``, ``s3``."""
     return [name] if n == 1 else [f"{name}{i + 1}" for i in range(n)]
@@ -129,19 +119,42 @@ _PALETTE = [(31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 
             (140, 86, 75), (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207)]
 
 
+#: which entity carries a series that several arrays hold identically, in the same unit (a
+#: measured output equal to the state, a reference derivative equal to another): a tracked or
+#: panel array first, then the first group listed
+_OWNER = ("y", "r", "u", "w", "signals", "state")
+
+
 def series_entities(run: Run) -> dict[str, tuple[str, str, np.ndarray]]:
     """Entity -> (label with unit, array path, column) of every recorded time series:
-    ``plots/<group>/<name>`` or, for a vector, ``plots/<group>/<name>/<name><i>``."""
-    out = {}
-    for group, arrays in run.arrays.items():
-        for sname, a in arrays.items():
-            cols = np.asarray(a, dtype=float).reshape(len(run.t), -1)
-            unit = run.units.get(group, {}).get(sname, "")
-            names = component_names(sname, cols.shape[1])
-            for i, comp in enumerate(names):
-                entity = f"plots/{group}/{sname}" + ("" if len(names) == 1 else f"/{comp}")
-                label = f"{group}/{comp}" + (f" [{unit}]" if unit else "")
-                out[entity] = (label, f"{group}/{sname}", cols[:, i])
+    ``plots/<group>/<name>`` or, for a vector, ``plots/<group>/<name>/<name><i>``. A column
+    equal sample for sample, in the same unit, to one already listed of its own group, or a
+    state equal to any, is recorded once, its label naming both (``y/q1 = state/q1 [rad]``);
+    tracked and panel arrays always keep their own entity."""
+    out: dict[str, tuple[str, str, np.ndarray]] = {}
+    owner: dict[tuple[str, bytes], tuple[str, str]] = {}
+    shown = {p for pair in run.meta.get("tracking", []) for p in pair}
+    shown |= set(run.meta.get("panels", []))
+    order = sorted(((g, n) for g, arrs in run.arrays.items() for n in arrs),
+                   key=lambda gn: (f"{gn[0]}/{gn[1]}" not in shown,
+                                   _OWNER.index(gn[0]) if gn[0] in _OWNER else len(_OWNER)))
+    for group, sname in order:
+        cols = np.asarray(run.arrays[group][sname], dtype=float).reshape(len(run.t), -1)
+        unit = run.units.get(group, {}).get(sname, "")
+        names = component_names(sname, cols.shape[1])
+        for i, comp in enumerate(names):
+            entity = f"plots/{group}/{sname}" + ("" if len(names) == 1 else f"/{comp}")
+            key = (unit, np.ascontiguousarray(cols[:, i]).tobytes())
+            held = owner.get(key)
+            if held and f"{group}/{sname}" not in shown and group in ("state", held[1]):
+                label, path, column = out[held[0]]
+                name, _, rest = label.partition(" [")
+                out[held[0]] = (f"{name} = {group}/{comp}" + (f" [{rest}" if rest
+                                                                 else ""), path, column)
+                continue
+            owner.setdefault(key, (entity, group))
+            out[entity] = (f"{group}/{comp}" + (f" [{unit}]" if unit else ""),
+                           f"{group}/{sname}", cols[:, i])
     return out
 
 
@@ -173,7 +186,8 @@ def write_rrd(run: Run, path: str | Path, plant: object | None = None,
     arrays for a translucent reference pose; ``paths`` (name -> x and y arrays) are drawn as line
     strips on ``world/paths/<name>``; ``scene`` (MJCF file, run -> qpos) gives an ODE plant a
     3-D view, replayed kinematically. Every series keeps at most ``max_points`` samples (every
-    k-th). The application id is the scenario's, the recording id unique to this file, so that
+    k-th and the last, :func:`~obs_mujoco.run.kept_samples`), and a series equal to another is
+    recorded once (:func:`series_entities`). The application id is the scenario's, the recording id unique to this file, so that
     several runs of one scenario open side by side as separate recordings."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -182,18 +196,18 @@ def write_rrd(run: Run, path: str | Path, plant: object | None = None,
     rec = rr.RecordingStream(app, recording_id=str(uuid.uuid4()))
     has_scene = isinstance(plant, MujocoPlant) or scene is not None
     rec.save(str(tmp), default_blueprint=blueprint(run, has_scene))
-    k = stride(len(run.t), max_points)
-    t = run.t[::k]
+    k = kept_samples(len(run.t), max_points)
+    t = run.t[k]
     # integer nanoseconds: rerun converts a float array element by element (hundreds of ms)
     time = rr.TimeColumn(TIMELINE, duration=np.round(t * 1e9).astype(np.int64)
                          .astype("timedelta64[ns]"))
     if isinstance(plant, MujocoPlant):
         rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         _log_geometry(rec, plant.model, "world")
-        _send_scene(rec, plant.model, _qpos_of(run, plant, None)[::k], time, "world")
+        _send_scene(rec, plant.model, _qpos_of(run, plant, None)[k], time, "world")
         if ghost:
             _log_geometry(rec, plant.model, "world/reference", alpha=0.25)
-            _send_scene(rec, plant.model, _qpos_of(run, plant, ghost)[::k], time,
+            _send_scene(rec, plant.model, _qpos_of(run, plant, ghost)[k], time,
                         "world/reference")
         for pname, (px, py) in (paths or {}).items():
             strip = np.column_stack([run[px], run[py], np.full(len(run.t), 1e-3)])
@@ -202,11 +216,11 @@ def write_rrd(run: Run, path: str | Path, plant: object | None = None,
         model = load_model(scene[0])
         rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         _log_geometry(rec, model, "world")
-        _send_scene(rec, model, np.asarray(scene[1](run))[::k], time, "world")
+        _send_scene(rec, model, np.asarray(scene[1](run))[k], time, "world")
     for i, (entity, (label, _, column)) in enumerate(series_entities(run).items()):
         rec.log(entity, rr.SeriesLines(names=[label], colors=[_PALETTE[i % len(_PALETTE)]]),
                 static=True)
-        rr.send_columns(entity, indexes=[time], columns=rr.Scalars.columns(scalars=column[::k]),
+        rr.send_columns(entity, indexes=[time], columns=rr.Scalars.columns(scalars=column[k]),
                         recording=rec)
     rec.flush()
     rec.disconnect()

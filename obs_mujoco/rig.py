@@ -60,7 +60,8 @@ class View:
     """How a run is shown (figures, recording, metrics); nothing here acts on the run.
 
     ``tracking``: (measured, reference) array pairs the metrics and figures treat as tracking;
-    ``derived``: signals computed from a finished run (added to ``signals/``);
+    ``derived``: signals computed from a finished run (added to ``signals/``), with their
+    ``derived_units``;
     ``scene``: a 3-D view for a plant that is not MuJoCo, (MJCF file, run -> qpos (T, nq));
     ``paths``: name -> (x array, y array), planar paths drawn in the 3-D scene;
     ``ghost``: qpos coordinate -> run array, a translucent reference pose;
@@ -70,11 +71,15 @@ class View:
 
     tracking: list[tuple[str, str]] = field(default_factory=list)
     derived: Callable[[Any], dict[str, np.ndarray]] | None = None
+    derived_units: dict[str, str] = field(default_factory=dict)
     scene: tuple[str, Callable[[Any], np.ndarray]] | None = None
     paths: dict[str, tuple[str, str]] = field(default_factory=dict)
     ghost: dict[str, str] = field(default_factory=dict)
     panels: tuple[str, ...] = ()
     time_unit: str = "s"
+    #: the chapter's natural unit for figures, (name, its length in ``time_unit``), e.g.
+    #: ("orbit", 5926.0): figures draw time in it, the run keeps ``time_unit``
+    time_display: tuple[str, float] | None = None
     #: scenario events (label, time in the run's time unit): switch-overs, faults, pushes, drawn
     #: as labelled vertical lines
     events: tuple[tuple[str, float], ...] = ()

@@ -14,6 +14,20 @@ from .errors import ObsMujocoError, OutputError
 
 GROUPS = ("state", "y", "u", "r", "w", "signals")
 
+#: the samples a saved series keeps by default (run.npz and run.rrd): at most this many
+MAX_POINTS = 20_000
+
+
+def kept_samples(n: int, max_points: int = MAX_POINTS) -> np.ndarray:
+    """Indices a saved series of ``n`` samples keeps: every k-th with k the smallest stride that
+    leaves at most ``max_points`` of them, and always the last sample (where a run ended or
+    diverged)."""
+    k = max(1, -(-n // max(1, max_points)))
+    while -(-n // k) + ((n - 1) % k > 0) > max(2, max_points):
+        k += 1
+    idx = np.arange(0, n, k)
+    return idx if n == 0 or idx[-1] == n - 1 else np.append(idx, n - 1)
+
 
 @dataclass
 class Run:
@@ -71,19 +85,33 @@ class Run:
         df.attrs["units"] = units
         return df
 
-    def save(self, out_dir: str | Path) -> Path:
-        """Write ``run.npz`` (``t`` and ``group/name``) and ``run.json`` atomically."""
+    def samples(self, idx: np.ndarray) -> "Run":
+        """The run at the samples ``idx`` only (same metadata and units)."""
+        arrays = {g: {n: a[idx] for n, a in arrs.items()} for g, arrs in self.arrays.items()}
+        return Run(self.t[idx], arrays, self.units, self.meta)
+
+    def save(self, out_dir: str | Path, max_points: int | None = None) -> Path:
+        """Write ``run.npz`` (``t`` and ``group/name``) and ``run.json`` atomically. With
+        ``max_points`` a longer run keeps the samples of :func:`kept_samples` only, and run.json
+        says so under ``saved`` (its metrics are those of the whole run)."""
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
-        flat = {"t": self.t}
-        for g, arrs in self.arrays.items():
-            for n, a in arrs.items():
-                flat[f"{g}/{n}"] = a
+        n = len(self.t)
+        idx = kept_samples(n, max_points) if max_points else np.arange(n)
+        kept = self if len(idx) == n else self.samples(idx)
+        flat = {"t": kept.t}
+        for g, arrs in kept.arrays.items():
+            for name, a in arrs.items():
+                flat[f"{g}/{name}"] = a
         tmp = out / ".run.npz.partial"
         with open(tmp, "wb") as fh:
             np.savez_compressed(fh, **flat)
         os.replace(tmp, out / "run.npz")
         header = dict(self.meta, units=self.units)
+        if len(idx) < n:
+            header["saved"] = {"samples": len(idx), "of": n, "every": int(idx[1] - idx[0]),
+                               "note": "every k-th sample and the last; metrics are those of "
+                                       "all samples"}
         tmp = out / ".run.json.partial"
         tmp.write_text(json.dumps(header, indent=2, default=_jsonable))
         os.replace(tmp, out / "run.json")

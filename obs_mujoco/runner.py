@@ -80,12 +80,17 @@ def complete(run: Run, scenario: Scenario, setup: Setup) -> Run:
     run.meta.update(scenario=scenario.name, controller=scenario.controller, settings=settings,
                     tracking=setup.view.tracking, panels=list(setup.view.panels),
                     time_unit=setup.view.time_unit, events=list(setup.view.events),
+                    time_display=setup.view.time_display,
+                    paths={k: list(v) for k, v in setup.view.paths.items()},
                     versions=dict(package_versions()), provenance=dict(provenance()))
     run.meta["models"] = model_files(setup)
     if setup.controller.synthesis is not None:
         run.meta["synthesis"] = setup.controller.synthesis
     if setup.view.derived is not None and len(run.t):
-        run.arrays["signals"].update(setup.view.derived(run))
+        derived = setup.view.derived(run)
+        run.arrays["signals"].update(derived)
+        run.units.setdefault("signals", {}).update(
+            {n: u for n, u in setup.view.derived_units.items() if n in derived})
     run.meta["metrics"] = run_metrics(run)
     run.meta["metrics_window"] = list(metrics_window(run))
     run.meta["metric_notes"] = metric_notes(run)

@@ -2,6 +2,7 @@
 ``obs-mujoco run`` and the description of ``obs-mujoco show SCENARIO``."""
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -16,6 +17,14 @@ from .scenario import COMMON, Scenario, Setting, get
 def _size(path: Path) -> str:
     n = path.stat().st_size
     return f"{n / 2 ** 20:.1f} MB" if n >= 2 ** 20 else f"{n / 2 ** 10:.0f} kB"
+
+
+def _saved(out_dir: Path) -> dict:
+    """run.json's ``saved`` entry (empty when every sample was saved)."""
+    try:
+        return json.loads((out_dir / "run.json").read_text()).get("saved", {})
+    except (OSError, ValueError):
+        return {}
 
 
 def run_summary(run: Run, scenario: Scenario, out_dir: Path) -> Table:
@@ -49,6 +58,11 @@ def run_summary(run: Run, scenario: Scenario, out_dir: Path) -> Table:
         f"at t = {run.diverged_at:g} {unit}: {run.meta.get('divergence', '')}")
     files = sorted(out_dir.iterdir()) if out_dir.is_dir() else []
     add("files", f"{out_dir}/: " + ", ".join(f"{p.name} {_size(p)}" for p in files))
+    saved = _saved(out_dir)
+    if saved:
+        add("saved samples", f"one in {saved['every']} and the last: {saved['samples']} of "
+                             f"{saved['of']} (metrics from all; --record-hz "
+                             f"{1 / run.meta.get('Ts', 1):g} keeps every sample)")
     return table
 
 

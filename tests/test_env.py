@@ -6,6 +6,7 @@ import pytest
 
 import obs_mujoco.env as env_mod
 from obs_mujoco import Run, Scenario, SynthesisInfeasible, registry, run_scenario
+from tests.shared import one_per_chapter
 
 
 def _drive(env: env_mod.ScenarioEnv) -> list[dm_env.TimeStep]:
@@ -47,14 +48,7 @@ def test_specs_name_the_signals_with_units_and_bounds() -> None:
     assert env_mod.make("ch07.mujoco").action_spec().name.startswith("u1 [N*m]")
 
 
-def _one_per_chapter() -> list[str]:
-    first: dict[str, str] = {}
-    for name, d in sorted(registry().items()):
-        first.setdefault(d.chapter, name)
-    return sorted(first.values())
-
-
-SCENARIOS = [pytest.param(n, marks=[] if n in _one_per_chapter() else [pytest.mark.slow])
+SCENARIOS = [pytest.param(n, marks=[] if n in one_per_chapter() else [pytest.mark.slow])
              for n in sorted(registry())]
 
 

@@ -98,7 +98,7 @@ def test_2_a_full_disk_fails_with_the_path_and_keeps_the_old_run(tmp_path, monke
     run_to_dir(QUICK, out)
     before = (out / "run.npz").read_bytes()
 
-    def full(self, folder):  # noqa: ANN001, ANN202
+    def full(self, folder, max_points=None):  # noqa: ANN001, ANN202
         raise OSError(28, "No space left on device")
     monkeypatch.setattr(Run, "save", full)
     with pytest.raises(OutputError, match=f"writing {out}: No space left on device"):

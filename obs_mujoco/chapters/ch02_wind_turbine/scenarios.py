@@ -82,6 +82,7 @@ def build(s: dict[str, Any], case: str) -> Setup:
     rig = Rig(plant=plant, Ts=DT, horizon=horizon, reference=Constant(("dw_ref",), (0.0,)),
               disturbance=TimeFunction(("v",), lambda t: np.array([wind(t)])), state_bound=1e3)
     view = View(tracking=[("y/dw_m", "r/dw_ref")], derived=derived,
+                derived_units={"rotor_rpm": "rpm", "pitch_deg": "deg"},
                 panels=("signals/rotor_rpm", "signals/pitch_deg"))
     ctx = TurbineContext(turbine, ts_model(str(s["torque"])), str(s["wind_model"]),
                          v0 + float(s["v_hat0_offset"]), DT)

@@ -109,6 +109,7 @@ def build_network(s: dict[str, Any]) -> Setup:
     rig = Rig(plant=plant, Ts=TS, horizon=int(s["samples"]) * TS, reference=LEADER,
               disturbance=process_noise(noise, W_NAMES), sensors=sensors(noise, 2 * n.N))
     view = View(tracking=[(f"y/v{i}_a", "r/v0_a") for i in UNITS], derived=sync_errors,
+                derived_units={f"sync_{i}": "pu" for i in UNITS},
                 panels=tuple(f"signals/sync_{i}" for i in UNITS))
     return Setup(rig, NetworkContext(n, str(s["learning"]), bool(s["filters"]),
                                      float(s["init_std"])), view)

@@ -101,7 +101,7 @@ def _setup(plant, p: ArmParams, nominal: NominalModel, s: dict[str, Any]) -> Set
         return {"psi1": psi[:, 0], "psi2": psi[:, 1]}
 
     view = View(tracking=[("y/theta1", "r/theta1d"), ("y/theta2", "r/theta2d")],
-                derived=derived, panels=("signals/psi1", "signals/psi2"))
+                derived=derived, derived_units={"psi1": "rad", "psi2": "rad"}, panels=("signals/psi1", "signals/psi2"))
     return Setup(rig, FlexibleArmContext(nominal, p, rig.Ts), view)
 
 

@@ -99,7 +99,9 @@ def build(s: dict[str, Any]) -> Setup:
               state_bound=10.0)
     events = (("DOB on", float(s["t_switch_T"]) * PERIOD),) if "t_switch_T" in s else ()
     view = View(tracking=[(f"y/q{i}", f"r/q{i}r") for i in (1, 2, 3)], derived=derived,
-                scene=(MJCF, replay_qpos), events=events,
+                derived_units={"error_angle_deg": "deg", "dipole_norm": "A*m^2",
+                               "T_star_d": "N*m"},
+                scene=(MJCF, replay_qpos), events=events, time_display=("orbit", PERIOD),
                 panels=("signals/error_angle_deg", "signals/dipole_norm"))
     return Setup(rig, SpacecraftContext(inertia, env, bounds["S"], Ts), view)
 
