@@ -83,6 +83,26 @@ def _zero_dynamics_figure(runs: dict[str, Run], path: Path) -> Path:
     return save_figure(fig, path)
 
 
+def _filter_figure(runs: dict[str, Run], path: Path) -> Path:
+    """The filtered DOB estimate against the true d, and its error, with the checked window."""
+    run = runs["B1F"]
+    fig = Figure(figsize=(9, 5))
+    a, b = fig.subplots(2, 1, sharex=True)
+    a.plot(run.t, run["signals/truth.d"], "k--", lw=0.9, label="d (truth)")
+    a.plot(run.t, run["signals/d_F"], lw=0.8, label="d_F (filtered DOB estimate)")
+    a.set_ylabel("d [1/s]")
+    a.legend(fontsize=7)
+    b.semilogy(run.t, np.abs(run["signals/d_F"] - run["signals/truth.d"]) + 1e-12, lw=0.8,
+               label="|d_F - d|")
+    b.axhline(0.15, color="r", lw=0.8, label="criterion 0.15")
+    b.axvspan(0.5, 2.5, color="0.92", zorder=0, label="checked on [0.5, 2.5] s")
+    b.set_ylabel("|error| [1/s]")
+    b.set_xlabel("t [s]")
+    b.legend(fontsize=7)
+    fig.suptitle("ch05 B1, filter mode and saturated observer: the DOB estimate of d", fontsize=9)
+    return save_figure(fig, path)
+
+
 def check_x1e(runs: dict[str, Run]) -> Outcome:
     m = window_max(runs["B1"], "x1e", 1.2, 3.8)
     return Outcome(f"max |x1e| on [1.2, 3.8] s = {m:.1e}", m < 1e-3)
@@ -162,12 +182,49 @@ for claim in (
     Claim("B0", "f = 0 variant (not in the book): bounded, x2e = -x3e, x3e of order d/u1d", None,
           (("B0", B0),), check_f0, _figure, reconstructed=True),
     Claim("DOB", "the finite-time DOB, filtered, recovers d (filter mode, sat observer)", None,
-          (("B1F", B1F),), check_filter, reconstructed=True),
+          (("B1F", B1F),), check_filter, _filter_figure, reconstructed=True),
 ):
     declare("ch05", claim)
 
 
 M1, IDEAL = Scenario("ch05.m1", "tsmc"), Scenario("ch05.ideal", "tsmc")
+
+
+def _robot_figure(runs: dict[str, Run], path: Path) -> Path:
+    """The robot's errors from 2 s with the bounds of the check, and the wheel torques."""
+    run = runs["M1"]
+    fig = Figure(figsize=(9, 5.5))
+    a, b = fig.subplots(2, 1, sharex=True)
+    for k, bound in (("x1e", 1e-3), ("x2e", 0.15), ("x3e", 0.15)):
+        line, = a.semilogy(run.t, np.abs(run[f"signals/{k}"]) + 1e-12, lw=0.8, label=f"|{k}|")
+        a.axhline(bound, color=line.get_color(), ls="--", lw=0.7, label=f"bound {bound:g}")
+    a.axvspan(2.0, run.t[-1], color="0.93", zorder=0, label="checked from 2 s")
+    a.set_ylabel("|error| [rad, m]")
+    a.legend(fontsize=7, ncol=4)
+    for n in ("tau_R", "tau_L"):
+        b.plot(run.t, run[f"u/{n}"], lw=0.8, label=n)
+    b.set_ylabel("wheel torque [N*m]")
+    b.set_xlabel("t [s]")
+    b.legend(fontsize=7)
+    fig.suptitle("ch05 M1 (not in the book): the MuJoCo robot on a drifting deck", fontsize=9)
+    return save_figure(fig, path)
+
+
+def _robot_vs_ideal_figure(runs: dict[str, Run], path: Path) -> Path:
+    """|MuJoCo - ideal chained plant| of each error, with the 0.05 criterion."""
+    fig = Figure(figsize=(9, 3.8))
+    a = fig.subplots()
+    m, i = runs["M1"], runs["ideal"]
+    for k in ("x1e", "x2e", "x3e"):
+        a.semilogy(m.t, np.abs(m[f"signals/{k}"] - i[f"signals/{k}"]) + 1e-12, lw=0.8,
+                   label=f"|{k} MuJoCo - ideal|")
+    a.axhline(0.05, color="r", lw=0.8, label="criterion 0.05")
+    a.set_xlabel("t [s]")
+    a.set_ylabel("difference [rad, m]")
+    a.legend(fontsize=7)
+    fig.suptitle("ch05 (not in the book): the same controller on MuJoCo and on the ideal plant",
+                 fontsize=9)
+    return save_figure(fig, path)
 
 
 def check_robot(runs: dict[str, Run]) -> Outcome:
@@ -188,10 +245,12 @@ def check_robot_vs_ideal(runs: dict[str, Run]) -> Outcome:
 
 for claim in (
     Claim("M1", "(not in the book) the design on a MuJoCo robot whose ground drifts sideways: "
-          "x1e -> 0, x2e and x3e bounded", None, (("M1", M1),), check_robot, reconstructed=True,
+          "x1e -> 0, x2e and x3e bounded", None, (("M1", M1),), check_robot, _robot_figure,
+          reconstructed=True,
           note="d is a physical lateral drift of the deck; f = 0 (the book's f has no physical "
                "meaning for a robot, README#g25)."),
     Claim("M1-ideal", "(not in the book) MuJoCo against the ideal chained plant, same controller",
-          None, (("M1", M1), ("ideal", IDEAL)), check_robot_vs_ideal, reconstructed=True),
+          None, (("M1", M1), ("ideal", IDEAL)), check_robot_vs_ideal, _robot_vs_ideal_figure,
+          reconstructed=True),
 ):
     declare("ch05", claim)

@@ -98,9 +98,55 @@ def _faults_figure(runs: dict[str, Run], path: Path) -> Path:
     return save_figure(fig, path)
 
 
-def check_lmi(runs: dict[str, Run]) -> Outcome:
+def _lpv_design() -> tuple[Any, Any]:
     model = nominal({"v_min": 15.0, "v_max": 25.0})
-    d = design_lpv_uio(model.vertex_matrices(), Ebar(model.p), CBAR, 0.5)
+    return model, design_lpv_uio(model.vertex_matrices(), Ebar(model.p), CBAR, 0.5)
+
+
+def _lmi_figure(runs: dict[str, Run], path: Path) -> Path:
+    """The decay rates -Re(eig F_i) at the vertices against the design's 0.5."""
+    model, d = _lpv_design()
+    fig = Figure(figsize=(7, 4.5))
+    a = fig.subplots()
+    for F, v in zip(d.F, vertices(model.p)):
+        ev = np.linalg.eigvals(F)
+        a.semilogx(-ev.real, ev.imag, "o", ms=5, mfc="none",
+                   label="eig F at vertex (" + ", ".join(f"{x:.3g}" for x in v) + ")")
+    a.axvline(0.5, color="r", lw=0.8, label="criterion -Re >= 0.5 (decay rate)")
+    a.set_xlabel("decay rate -Re(eig) [1/s]")
+    a.set_ylabel("Im(eig) [1/s]")
+    a.legend(fontsize=7)
+    fig.suptitle(f"ch10 ({RECONSTRUCTED_NOTE}): LPV UIO, eigenvalues at the vertices",
+                 fontsize=9)
+    return save_figure(fig, path)
+
+
+def _alarms_figure(runs: dict[str, Run], path: Path) -> Path:
+    """The UIO's filtered fault estimates against their thresholds, the alarms and the fault
+    onsets."""
+    run = runs["nominal"]
+    s = run.meta["settings"]
+    fig = Figure(figsize=(9, 5.5))
+    axes = fig.subplots(2, 1, sharex=True)
+    for a, key, h, onset, unit, name in ((axes[0], "a", s["h_a"], T_FA, "rad", "steering"),
+                                         (axes[1], "s", s["h_s"], T_FS, "rad/s", "gyro")):
+        a.plot(run.t, np.abs(run[f"signals/uio.f{key}_lp"]), lw=0.8,
+               label=f"|{name} fault estimate| (filtered)")
+        a.axhline(h, color="r", lw=0.8, label=f"threshold {h:g} {unit}")
+        top = a.get_ylim()[1]
+        a.fill_between(run.t, 0, run[f"signals/uio.alarm_{key}"] * top, color="orange",
+                       alpha=0.2, step="post", label="alarm raised")
+        a.axvline(onset, color="k", ls=":", lw=0.9, label=f"fault onset {onset:g} s")
+        a.set_ylabel(f"[{unit}]")
+        a.legend(fontsize=7, loc="upper left")
+    axes[-1].set_xlabel("t [s]")
+    fig.suptitle(f"ch10 ({RECONSTRUCTED_NOTE}): threshold detection on the filtered fault "
+                 "estimates", fontsize=9)
+    return save_figure(fig, path)
+
+
+def check_lmi(runs: dict[str, Run]) -> Outcome:
+    model, d = _lpv_design()
     worst = float(np.max(d.certificate.eigenvalues.real))
     zeros_ok = all(np.min(np.abs(np.linalg.eigvals(F)[:, None] - zero_dynamics(model.p, *v)),
                           axis=0).max() < 1e-6 for F, v in zip(d.F, vertices(model.p)))
@@ -160,6 +206,29 @@ def check_baseline(runs: dict[str, Run]) -> Outcome:
                    steering_only > max(5 * before, 5e-3))
 
 
+def _baseline_figure(runs: dict[str, Run], path: Path) -> Path:
+    """The Luenberger yaw-rate residual against the fault windows, with the means the check
+    compares."""
+    run = runs["nominal"]
+    fig = Figure(figsize=(9, 3.8))
+    a = fig.subplots()
+    a.plot(run.t, run["signals/luenberger.res_r"], lw=0.7, label="Luenberger yaw residual")
+    for (t0, t1), label in (((2, 10), "mean before any fault"),
+                            ((11, 20), "mean under the steering fault alone")):
+        m = window_mean(run, "signals/luenberger.res_r", t0, t1)
+        a.hlines(m, t0, t1, color="r" if t0 == 11 else "g", lw=2, label=f"{label}: {m:.1e}")
+    for t, name in ((T_FA, "steering fault on"), (T_FS, "gyro fault on")):
+        a.axvline(t, color="k", ls=":", lw=0.9)
+        a.annotate(name, (t, 1.0), xycoords=("data", "axes fraction"), rotation=90,
+                   va="top", ha="right", fontsize=7)
+    a.set_xlabel("t [s]")
+    a.set_ylabel("residual [rad/s]")
+    a.legend(fontsize=7, loc="upper left")
+    fig.suptitle(f"ch10 ({RECONSTRUCTED_NOTE}): without decoupling the steering fault shows in "
+                 "the yaw residual", fontsize=9)
+    return save_figure(fig, path)
+
+
 describe("ch10", "**This chapter is a reconstruction.** The source has only its section headings: "
          "the model, parameters, observer, LMIs and scenario were rebuilt from the standard "
          "literature (README.md). Every claim below is about that reconstruction, never a "
@@ -167,18 +236,19 @@ describe("ch10", "**This chapter is a reconstruction.** The source has only its 
 for claim in (
     Claim("R10-LMI", "UIO LMIs feasible on [15, 25] m/s with decay rate 0.5, one common "
           "Lyapunov matrix; the fixed zero dynamics stay", None, (), check_lmi,
-          reconstructed=True),
+          _lmi_figure, reconstructed=True),
     Claim("R10-states", "state estimates converge and overlap the true states", None,
           (("nominal", NOMINAL),), check_states, _states_figure, reconstructed=True),
     Claim("R10-faults", "steering and gyro faults are estimated (steps followed within 0.5 s)",
           None, (("nominal", NOMINAL),), check_faults, _faults_figure, reconstructed=True),
     Claim("R10-detect", "threshold detection without false alarms, delay < 0.1 s", None,
-          (("nominal", NOMINAL),), check_detection, reconstructed=True),
+          (("nominal", NOMINAL),), check_detection,
+          _alarms_figure, reconstructed=True),
     Claim("R10-robust", "with -10 % cornering stiffness the design is no longer exact", None,
           (("nominal", NOMINAL), ("robust", ROBUST)), check_robustness, _figure,
           reconstructed=True),
     Claim("R10-baseline", "without decoupling (Luenberger at 20 m/s) the steering fault shows "
           "in the yaw-rate residual", None, (("nominal", NOMINAL),), check_baseline,
-          reconstructed=True),
+          _baseline_figure, reconstructed=True),
 ):
     declare("ch10", claim)

@@ -45,9 +45,27 @@ def _gap_figure(runs: dict[str, Run], path: Path) -> Path:
     return save_figure(fig, path)
 
 
+def _tracking_figure(runs: dict[str, Run], path: Path) -> Path:
+    """|e| per joint on a log scale with the 5e-3 rad bound over the checked window."""
+    run = runs["mujoco"]
+    fig = Figure(figsize=(9, 3.8))
+    a = fig.subplots()
+    e = np.asarray(run["signals/e"]).reshape(len(run.t), -1)
+    for j in range(e.shape[1]):
+        a.semilogy(run.t, np.abs(e[:, j]) + 1e-15, lw=0.8, label=f"|e{j + 1}| [rad]")
+    a.hlines(5e-3, 3.0, run.t[-1], color="r", lw=1.0, label="criterion 5e-3 rad from 3 s")
+    a.set_xlabel("t [s]")
+    a.set_ylabel("tracking error [rad]")
+    a.legend(fontsize=7)
+    fig.suptitle("double pendulum in MuJoCo: computed torque on the Pinocchio model, 100 Hz",
+                 fontsize=9)
+    return save_figure(fig, path)
+
+
 _PAIR = (("mujoco", Scenario("demo.pendulum.mujoco", "computed_torque")),
          ("ode", Scenario("demo.pendulum.ode", "computed_torque")))
 declare("demo", Claim("D1", "MuJoCo (RK4, 1 ms) and the ODE plant (RK4, 1 ms) give the same "
                             "closed loop", None, _PAIR, _max_state_gap, _gap_figure))
 declare("demo", Claim("D2", "computed torque on the exact Pinocchio model, sampled at "
-                            "100 Hz, tracks within 5e-3 rad after 3 s", None, _PAIR[:1], _tracks))
+                            "100 Hz, tracks within 5e-3 rad after 3 s", None, _PAIR[:1], _tracks,
+                      _tracking_figure))
