@@ -20,6 +20,13 @@ REPRODUCED, NOT_REPRODUCED, RECONSTRUCTED = "reproduced", "not reproduced", "rec
 #: a value the project tuned a reconstructed parameter to produce: never counts as reproduced
 CALIBRATED = "calibrated"
 STATUSES = (REPRODUCED, CALIBRATED, RECONSTRUCTED, NOT_REPRODUCED)
+#: the default relative tolerance of a numeric claim against the book's number
+TOLERANCE = 0.10
+
+
+def within(measured: float, book: float, tol: float = TOLERANCE) -> bool:
+    """|measured - book| <= tol |book|: a numeric claim's default criterion."""
+    return abs(measured - book) <= tol * abs(book)
 
 
 @dataclass(frozen=True)
@@ -34,9 +41,12 @@ class Outcome:
 class Claim:
     """One statement of the book (or of this project's reconstruction) checked on runs.
 
-    ``runs`` maps a key to the scenario whose run the check reads; ``reconstructed`` marks a
-    claim about a design the project had to rebuild, ``calibrated`` a value a reconstructed
-    parameter was tuned to produce (neither is ever called reproduced).
+    ``book_value`` is the book's number or statement as printed, ``where`` its place (section,
+    figure, table), ``criterion`` the rule the status rests on (a numeric claim: within a stated
+    tolerance of the book's number, :data:`TOLERANCE` unless the figure's reading precision says
+    otherwise). ``runs`` maps a key to the scenario whose run the check reads;
+    ``reconstructed`` marks a claim about a design the project had to rebuild, ``calibrated`` a
+    value a reconstructed parameter was tuned to produce (neither is ever called reproduced).
     """
 
     id: str
@@ -48,6 +58,8 @@ class Claim:
     reconstructed: bool = False
     note: str = ""  # why it does or does not reproduce (printed under the table)
     calibrated: bool = False
+    where: str = ""
+    criterion: str = ""
 
     def status(self, outcome: Outcome) -> str:
         if not outcome.holds:
@@ -159,12 +171,14 @@ def write_report(chapter: str, results: list[ClaimResult], out_dir: str | Path) 
     if chapter in _PREAMBLE:
         lines += [_PREAMBLE[chapter], ""]
     lines += [", ".join(f"{n} {s}" for s, n in counts.items()), "",
-             "| claim | book value | measured | status | figure |",
-             "|---|---|---|---|---|"]
+              "| claim | where | book value (as printed) | criterion | measured | status | "
+              "figure |", "|---|---|---|---|---|---|---|"]
     for r in results:
-        fig = f"![{r.claim.id}]({r.figure.name})" if r.figure else "-"
-        lines.append(f"| **{r.claim.id}**: {_cell(r.claim.text)} | {_cell(r.claim.book_value)} "
-                     f"| {_cell(r.outcome.measured)} | {r.status} | {fig} |")
+        c = r.claim
+        fig = f"![{c.id}]({r.figure.name})" if r.figure else "-"
+        lines.append(f"| **{c.id}**: {_cell(c.text)} | {_cell(c.where)} | "
+                     f"{_cell(c.book_value)} | {_cell(c.criterion)} | {_cell(r.outcome.measured)} "
+                     f"| {r.status} | {fig} |")
     notes = [f"- **{r.claim.id}**: {r.claim.note}" for r in results if r.claim.note]
     if notes:
         lines += ["", "## Notes", ""] + notes

@@ -104,7 +104,7 @@ def check_4_to_9(r: Run, p: ArmParams, scale: float = 1.0, link2_time: float = 0
     assert np.all((2.5e-3 <= late) & (late <= 3.5e-3))                              # 6
     d_err = np.max(np.abs(r["signals/d_hat"] - r["signals/truth.d"])[r.t >= 2])
     assert 0.0095 <= d_err <= 0.0105                                                # 7
-    psi = np.abs(tip_deflections(r, p))
+    psi = np.abs(tip_deflections(r, p)[0])
     peak = psi.max(axis=0)
     assert peak[0] < 0.02 * scale and peak[1] < 0.05 * scale                        # 8
     assert np.all(r.t[np.argmax(psi, axis=0)] < 0.2)
@@ -167,7 +167,7 @@ def test_13_fast_control_matters():
 
 @pytest.mark.slow
 def test_14_vibration_check():
-    undershoot = lambda r: -tip_deflections(r, P2)[:, 1].min()
+    undershoot = lambda r: -tip_deflections(r, P2)[0][:, 1].min()
     on, off = run("ch06.v1"), run("ch06.v1", fast=False)
     assert undershoot(on) <= 0.75 * undershoot(off)
 
@@ -220,9 +220,11 @@ def test_claims_ledger_matches_the_measurements(tmp_path):
     assert duplicate_figures(listed) == []
     results = {r.claim.id: r for r in listed}
     assert {k: r.status for k, r in results.items()} == {
-        "6.4-text": "not reproduced", "6.4-T6.4": "reproduced", "NDO": "reproduced",
+        "6.4-text": "not reproduced", "6.4-T6.4": "not reproduced",
+        "T6.4-deflection": "not reproduced", "T6.4-torque": "not reproduced",
+        "T6.4-[50]": "not reproduced", "NDO": "reconstructed", "6.5-6.6": "reproduced",
         "6.7": "not reproduced", "6.10": "reproduced", "6.8": "not reproduced",
-        "T6.4-torque": "reproduced", "6.11-6.16": "reproduced"}
+        "6.14": "not reproduced", "6.17-inputs": "reproduced"}
     t = tracking_time(run("ch06.s1"), 0)
     assert f"{t:.2f} s (link 1)" in results["6.4-text"].outcome.measured
     assert all(r.figure.is_file() for r in results.values())

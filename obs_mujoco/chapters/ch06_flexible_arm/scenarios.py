@@ -97,11 +97,12 @@ def _setup(plant, p: ArmParams, nominal: NominalModel, s: dict[str, Any]) -> Set
               truth=truth)
 
     def derived(run: Run) -> dict[str, np.ndarray]:
-        psi = tip_deflections(run, p)
-        return {"psi1": psi[:, 0], "psi2": psi[:, 1]}
+        psi, w = tip_deflections(run, p)
+        return {"psi1": psi[:, 0], "psi2": psi[:, 1], "w1": w[:, 0], "w2": w[:, 1]}
 
     view = View(tracking=[("y/theta1", "r/theta1d"), ("y/theta2", "r/theta2d")],
-                derived=derived, derived_units={"psi1": "rad", "psi2": "rad"}, panels=("signals/psi1", "signals/psi2"))
+                derived=derived, derived_units={"psi1": "rad", "psi2": "rad", "w1": "m", "w2": "m"},
+                panels=("signals/psi1", "signals/psi2", "signals/d_hat"))
     return Setup(rig, FlexibleArmContext(nominal, p, rig.Ts), view)
 
 
@@ -161,14 +162,15 @@ CONTROLLERS = (
 COMPARISON = ("composite", "composite:fast=false", "rigid_ct", "joint_pd")
 
 
-def tip_deflections(run: Run, p: ArmParams) -> np.ndarray:
-    """psi_1, psi_2 (rad) at every sample: the angle of the link tip in its hub frame."""
+def tip_deflections(run: Run, p: ArmParams) -> tuple[np.ndarray, np.ndarray]:
+    """psi_1, psi_2 (rad), the angle of each link tip in its hub frame, and w_1, w_2 (m), its
+    lateral offset, at every sample."""
     names = p.joint_names()
-    out = np.zeros((len(run.t), 2))
+    psi, w = np.zeros((len(run.t), 2)), np.zeros((len(run.t), 2))
     for i, L in enumerate((p.L1, p.L2)):
         alphas = run.stack("state", [n for n in names if n.startswith(f"alpha{i + 1}")])
-        out[:, i] = tip_deflection(p, alphas, L)[0]
-    return out
+        psi[:, i], w[:, i] = tip_deflection(p, alphas, L)
+    return psi, w
 
 
 def figures_of_merit(run: Run) -> dict[str, float]:
@@ -176,7 +178,9 @@ def figures_of_merit(run: Run) -> dict[str, float]:
     u = run.stack("u", ["tau1", "tau2"])
     e = np.abs(run.stack("y", ["theta1", "theta2"]) - run.stack("r", ["theta1d", "theta2d"]))
     late = run.t >= min(2.0, run.t[-1] / 2)
+    w = np.abs(np.column_stack([run["signals/w1"], run["signals/w2"]]))
     return {"peak_|psi1|_rad": float(psi[:, 0].max()), "peak_|psi2|_rad": float(psi[:, 1].max()),
+            "peak_|w1|_mm": 1e3 * float(w[:, 0].max()), "peak_|w2|_mm": 1e3 * float(w[:, 1].max()),
             "late_|e|_rad": float(e[late].max()), "peak_|tau1|_Nm": float(np.abs(u[:, 0]).max()),
             "peak_|tau2|_Nm": float(np.abs(u[:, 1]).max())}
 
