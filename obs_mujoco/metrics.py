@@ -65,6 +65,21 @@ def total_variation(u: np.ndarray) -> float:
     return float(np.sum(np.abs(np.diff(u, axis=0))))
 
 
+def chattering_index(u: np.ndarray, window: int) -> float:
+    """The share of a signal's total variation that is high-frequency: TV(u - ū) / TV(u), ū the
+    centred moving average over ``window`` samples (0: smooth; near 1: switching). Channels of a
+    2-D ``u`` are summed."""
+    u = np.asarray(u, dtype=float).reshape(len(u), -1)
+    if len(u) <= window:
+        raise ValueError(f"chattering_index needs more than {window} samples, got {len(u)}")
+    kernel = np.ones(window) / window
+    smooth = np.column_stack([np.convolve(c, kernel, mode="valid") for c in u.T])
+    lo = (window - 1) // 2
+    core = u[lo:lo + len(smooth)]
+    tv = total_variation(core)
+    return total_variation(core - smooth) / tv if tv > 0 else 0.0
+
+
 def estimation_error_rms(estimate: np.ndarray, truth: np.ndarray) -> float:
     return rms(np.asarray(estimate, float) - np.asarray(truth, float))
 

@@ -214,31 +214,98 @@ TORQUE = ("With kr = 100 (assumed; the book gives no gear ratio) the inverse-dyn
 describe("ch07", "Book ODE plant, consistent model, kr = 100 (assumed: the book gives no gear "
          "ratio), h = 1e-3 s. P1 is the law as printed; P2 and P3 are this project's per-joint "
          "reconstructions (status `reconstructed`).")
+def check_reaching(runs: dict[str, Run]) -> Outcome:
+    s = runs["P1"]["signals/s"]
+    return Outcome(f"P1: |s(0)| = {abs(s[0]):.0e}, max |s| over the run = {np.max(np.abs(s)):.3f}",
+                   abs(s[0]) < 1e-9 and np.max(np.abs(s)) <= 0.1)
+
+
+def check_bound_estimate(runs: dict[str, Run]) -> Outcome:
+    run = runs["P1"]
+    late = run.t >= 2.0
+    gamma, D = run["signals/Gamma_hat"][late].min(), np.abs(run["signals/truth.D"][late]).max()
+    return Outcome(f"P1 after 2 s: min Γ̂ = {gamma:.3f}, max |D_i| = {D:.3f}", gamma >= D)
+
+
+def _bound_figure(runs: dict[str, Run], path: Path) -> Path:
+    """Γ̂ of P1 and P3 against the largest component of the true lumped perturbation."""
+    fig = Figure(figsize=(9, 3.8))
+    a = fig.subplots()
+    for key in ("P1", "P3"):
+        a.plot(runs[key].t, runs[key]["signals/Gamma_hat"], lw=0.9, label=f"Γ̂ ({key})")
+    run = runs["P1"]
+    a.plot(run.t, np.abs(run["signals/truth.D"]).max(axis=1), "k", lw=0.6,
+           label="max_i |D_i| (truth, P1)")
+    a.axvline(2.0, color="0.4", ls=":", lw=0.8, label="checked from 2 s")
+    a.set_yscale("log")
+    a.set_xlabel("t [s]")
+    a.set_ylabel("gain / perturbation [N*m]")
+    a.legend(fontsize=7)
+    fig.suptitle("ch07: the observer gain against the perturbation it must bound", fontsize=9)
+    return save_figure(fig, path)
+
+
+def _reaching_figure(runs: dict[str, Run], path: Path) -> Path:
+    """|s| of P1 from t = 0, with the 0.1 bound (the global design starts on the manifold)."""
+    run = runs["P1"]
+    fig = Figure(figsize=(9, 3.6))
+    a = fig.subplots()
+    a.semilogy(run.t, np.abs(run["signals/s"]) + 1e-12, lw=0.8, label="|s| (P1), exact 0 at "
+                                                                    "1e-12")
+    a.axhline(0.1, color="r", lw=0.8, label="criterion 0.1 (reading of Fig 7.4)")
+    a.set_xlabel("t [s]")
+    a.set_ylabel("|s| [rad/s]")
+    a.legend(fontsize=7)
+    fig.suptitle("ch07: no reaching phase with the global sliding surface", fontsize=9)
+    return save_figure(fig, path)
+
+
+ALL_AT_ONCE = ("No variant meets Figs 7.2-7.5 at once: P3, which lands on the book's gain, needs "
+               "torques up to about 1.9 / 1.1 / 0.4 kN m, far outside Fig 7.3's axes.")
 for claim in (
-    Claim("7.2-P1", "Fig 7.2: the joints track the references and the tracking errors converge "
-          "(printed scalar law P1)", "errors converge; |q_i| <= 0.5 rad", (("P1", P1),),
-          check_tracking_printed, _joints_figure("P1"), note=DRIFT),
+    Claim("7.2-P1", "the joints track the references and the tracking errors converge "
+          "(printed scalar law P1)", "errors converge; axes |q_i| <= 0.5 rad", (("P1", P1),),
+          check_tracking_printed, _joints_figure("P1"), note=DRIFT, where="Fig 7.2",
+          criterion="max |e| on [4, 12] s < 5e-3 rad"),
     Claim("7.2-P2", "Fig 7.2 with the per-joint reconstruction P2: errors converge",
-          "errors converge; |q_i| <= 0.5 rad", (("P2", P2),), check_tracking_perjoint,
-          _joints_figure("P2"),
-          reconstructed=True),
-    Claim("7.3", "Fig 7.3: torques within the figure's tick ranges (P1)",
+          "errors converge; axes |q_i| <= 0.5 rad", (("P2", P2),), check_tracking_perjoint,
+          _joints_figure("P2"), reconstructed=True, where="Fig 7.2",
+          criterion="max |e| on [4, 12] s < 5e-3 rad and max |q| <= 0.52 rad (axis + reading)"),
+    Claim("7.3", "torques within the figure's tick ranges (P1)",
           "u1 in [-500, 1000], u2 in [-200, 400], u3 in [-50, 100] N*m", (("P1", P1),),
-          check_torque_axes, _torque_figure, note=TORQUE),
-    Claim("Thm1", "Theorem 1: s reaches 0 in finite time and stays (P1)", "s -> 0",
-          (("P1", P1),), check_sliding, _sliding_figure),
-    Claim("7.4-P1", "Fig 7.4: s starts near its lower bound (ticks down to -4) and converges",
-          "min s near -4", (("P1", P1),), check_s_range, _manifold_figure("P1", False),
+          check_torque_axes, _torque_figure, note=TORQUE, where="Fig 7.3 (axis ticks)",
+          criterion="each torque's range over the run inside its axis"),
+    Claim("Thm1", "s reaches 0 in finite time and stays (P1)", "s -> 0 in finite time",
+          (("P1", P1),), check_sliding, _sliding_figure, where="Theorem 1",
+          criterion="max |s| on [2, 12] s < 2e-3"),
+    Claim("7-reaching", "the global sliding surface eliminates the reaching phase (P1)",
+          "the proposed approach eliminated the reaching phase", (("P1", P1),),
+          check_reaching, _reaching_figure, where="Section 5 (conclusion)",
+          criterion="|s(0)| < 1e-9 and max |s| over the run <= 0.1"),
+    Claim("7-DOB", "the disturbance observer estimates (bounds) the disturbances without "
+          "knowing their bounds (P1)", "the disturbance observer was designed to estimate "
+          "system disturbances without requiring any knowledge about their upper bounds",
+          (("P1", P1), ("P3", P3)), check_bound_estimate, _bound_figure,
+          where="Section 5 (conclusion); Fig 7.5",
+          criterion="after 2 s the observer gain Γ̂ stays at or above max_i |D_i| of the true "
+                    "lumped perturbation",
+          note="With P3 the gain ends near 1.9, above the perturbation (0.29); P1 adapts little."),
+    Claim("7.4-P1", "s starts near its lower bound (ticks down to -4) and converges",
+          "axis down to -4; curve from about -4", (("P1", P1),), check_s_range,
+          _manifold_figure("P1", False), where="Fig 7.4",
+          criterion="min s < -2 (half the axis: the curve visibly starts low)",
           note="The global design gives s(0) = 0 exactly; a curve from about -3.69 = G r(0) "
                "means the book's run had no global term (README#g12)."),
     Claim("7.4-P3", "Fig 7.4 with the reaching reconstruction P3 (s(0) = G∘r(0))",
-          "min s near -4", (("P3", P3),), check_s_range_reaching, _manifold_figure("P3", True),
-          reconstructed=True),
-    Claim("7.5-P1", "Fig 7.5 / text: the final value of the adaptive gain (P1)",
-          f"Γ̂ = {BOOK_GAIN} (Section 4, after Fig 7.5)", (("P1", P1),), check_gain("P1"),
-          _gain_figure("P1"), note=GAIN + " Criterion: within 10 %."),
-    Claim("7.5-P3", "Fig 7.5 with P3: final adaptive gain",
-          f"Γ̂ = {BOOK_GAIN} (Section 4, after Fig 7.5)", (("P3", P3),), check_gain("P3"),
-          _gain_figure("P3"), reconstructed=True, note="Criterion: within 10 %."),
+          "axis down to -4; curve from about -4", (("P3", P3),), check_s_range_reaching,
+          _manifold_figure("P3", True), reconstructed=True, where="Fig 7.4",
+          criterion="min of sum s_i < -2"),
+    Claim("7.5-P1", "the final value of the adaptive gain (P1)", f"Γ̂ = {BOOK_GAIN}",
+          (("P1", P1),), check_gain("P1"), _gain_figure("P1"), note=GAIN,
+          where="Section 4, after Fig 7.5", criterion="Γ̂(12 s) within 10 % of 1.878"),
+    Claim("7.5-P3", "Fig 7.5 with P3: final adaptive gain", f"Γ̂ = {BOOK_GAIN}",
+          (("P3", P3),), check_gain("P3"), _gain_figure("P3"), reconstructed=True,
+          note=ALL_AT_ONCE, where="Section 4, after Fig 7.5",
+          criterion="Γ̂(12 s) within 10 % of 1.878"),
 ):
     declare("ch07", claim)

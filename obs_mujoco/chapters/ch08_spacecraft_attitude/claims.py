@@ -136,21 +136,101 @@ def check_estimation(runs: dict[str, Run]) -> Outcome:
 describe("ch08", "Book figures are missing from the source (captions only); the orbit, field, "
          "Sun, disturbance torques and the true inertia are reconstructed [R] (README#g2-g5). "
          "Runs: S1 (baseline) and S2 (DOB from 0.5 T) over 3 T, Ts = 0.1 s, RK4.")
+def check_steady_state_error(runs: dict[str, Run]) -> Outcome:
+    run = runs["base"]
+    late = run.t >= 2 * PERIOD
+    low = float(run["signals/error_angle_deg"][late].min())
+    return Outcome(f"baseline: min attitude error over [2T, 3T] = {low:.2f} deg", low > 0.1)
+
+
+def check_kss_drop(runs: dict[str, Run]) -> Outcome:
+    run = runs["dob"]
+    k = int(np.searchsorted(run.t, 0.5 * PERIOD))
+    before, after = float(run["signals/kss"][k - 1]), float(run["signals/kss"][k + 1:].max())
+    return Outcome(f"kss {before:.2e} just before the switch, at most {after:.2e} after",
+                   after < 0.1 * before)
+
+
+def check_kept_sliding(runs: dict[str, Run]) -> Outcome:
+    after = {key: runs[key].t >= 0.5 * PERIOD for key in ("base", "dob")}
+    s = {key: float(np.abs(runs[key]["signals/s"][after[key]]).max()) for key in after}
+    return Outcome(f"max |s_i| from the switch on: DOB {s['dob']:.1e}, baseline "
+                   f"{s['base']:.1e} 1/s", s["dob"] <= s["base"])
+
+
+def _time_series_figure(key: str, path_: str, title: str, ylabel: str, log: bool = False,
+                        mark: float | None = None):  # noqa: ANN202
+    """One signal of one run over the orbits, the switch marked."""
+    def draw(runs: dict[str, Run], path: Path) -> Path:
+        run = runs[key]
+        fig = Figure(figsize=(9, 3.6))
+        a = fig.subplots()
+        x = np.asarray(run[path_]).reshape(len(run.t), -1)
+        for i in range(x.shape[1]):
+            y = np.abs(x[:, i]) + 1e-15 if log else x[:, i]
+            a.plot(run.t / PERIOD, y, lw=0.7, label=f"{path_.split('/')[1]}"
+                   f"{i + 1 if x.shape[1] > 1 else ''} ({key})")
+        if log:
+            a.set_yscale("log")
+        if mark is not None:
+            a.axhline(mark, color="r", lw=0.8, label=f"criterion {mark:g}")
+        a.axvline(0.5, color="0.4", ls=":", lw=0.8, label="DOB switch (0.5 T)")
+        a.set_xlabel("t [orbits, 1 orbit = 5939 s]")
+        a.set_ylabel(ylabel)
+        a.legend(fontsize=7)
+        fig.suptitle(title, fontsize=9)
+        return save_figure(fig, path)
+    return draw
+
+
 for claim in (
-    Claim("8.6", "Fig 8.6 / text: the baseline needs nearly 50 A m^2", "nearly 50 A m^2",
-          (("base", S1),), check_peak_dipole, _figure, calibrated=True,
+    Claim("8.6", "the baseline needs nearly 50 A m^2", "nearly 50 A m2", (("base", S1),),
+          check_peak_dipole, _figure, calibrated=True, where="Section 4, on Fig 8.6",
+          criterion="peak |M_c,i| in [40, 60] A m^2 (\"nearly\": the figure's reading)",
           note="The reconstructed residual dipole was sized so that this peak comes out near "
                "the book's value (README#g4): a calibration, not an independent reproduction."),
-    Claim("8.15", "Figs 8.15-8.16: the DOB run has the same attitude response as the baseline",
-          "same response", PAIR, check_same_response, _response_figure),
-    Claim("8.18", "Fig 8.18: control effort and reaching control incomparably lower with the DOB",
-          "about two orders lower", PAIR, check_effort, _effort_figure),
-    Claim("8.16", "Fig 8.16: chattering visibly alleviated with the DOB", "alleviated", PAIR,
-          check_chattering, _chattering_figure),
-    Claim("8.12", "Figs 8.12-8.14 and (8.56): the estimate follows T*_d with |e|∞ = 1e-9 N m",
-          "1e-9 N m", PAIR, check_estimation, _estimation_figure,
+    Claim("8.4-steady", "steady-state errors exist (the field-aligned disturbance cannot be "
+          "countered)", "steady-state errors exist in space responses", (("base", S1),),
+          check_steady_state_error,
+          _time_series_figure("base", "signals/error_angle_deg", "ch08: the baseline's attitude "
+                              "error never vanishes", "error angle [deg]", log=True, mark=0.1),
+          where="Section 4, before Fig 8.4",
+          criterion="the baseline's attitude error stays above 0.1 deg over [2T, 3T]"),
+    Claim("8.15", "the DOB run has the same attitude response as the baseline",
+          "the disturbance observer-based control system outputs the same system responses",
+          PAIR, check_same_response, _response_figure, where="Section 4, Figs 8.15-8.16",
+          criterion="max |q_base - q_dob| < 5e-3 (the figure's reading precision)"),
+    Claim("8.17", "kss drops at the switch to the observer-based controller",
+          "the drop in kss occurring at the moment when it is switched", (("dob", S2),),
+          check_kss_drop, _time_series_figure("dob", "signals/kss", "ch08 Fig 8.17: the "
+                                               "switching gain", "kss [N*m]", log=True),
+          where="Section 4, Fig 8.17",
+          criterion="kss after the switch below 10 % of its value just before"),
+    Claim("8.18", "control effort and reaching control highly decreased with the DOB",
+          "a highly decreased control effort (Fig 8.18); reaching control signals became "
+          "incomparably lower", PAIR, check_effort, _effort_figure,
+          where="Section 4, Fig 8.18; Section 5",
+          criterion="mean |M_c| at least 30x and RMS |u_reach| at least 1000x lower over "
+                    "[1T, 3T] (the book gives no number)"),
+    Claim("8.19", "kept in sliding mode at the switch and after it (robustness preserved)",
+          "the attitude motion is kept in sliding mode, both at the switching moment and "
+          "thereafter", PAIR, check_kept_sliding,
+          _time_series_figure("dob", "signals/s", "ch08 Fig 8.19: the sliding surfaces of the "
+                              "DOB run", "|s_i| [1/s]", log=True),
+          where="Section 4, Fig 8.19",
+          criterion="max |s_i| from the switch on no larger than the baseline's"),
+    Claim("8.16", "chattering visibly alleviated with the DOB",
+          "the alleviation of chattering can be observed", PAIR, check_chattering,
+          _chattering_figure, where="Section 4, Fig 8.16",
+          criterion="RMS of the angular-velocity high-frequency part at least 100x lower over "
+                    "[1T, 3T]"),
+    Claim("8.12", "the estimate follows T*_d with |e|∞ = 1e-9 N m", "1 × 10−9 Nm",
+          PAIR, check_estimation, _estimation_figure, where="Section 4, (8.56), Figs 8.12-8.14",
+          criterion="max |T*_d - T̂*_d| over [1T, 3T] < 1e-9 N m",
           note="With the reconstructed disturbances (residual dipole turning at about 2n) the "
                "filter lag alone gives about 1e-7 N m; the book's disturbances were probably "
-               "smaller or slower (README#g9). The estimate still tracks within a few %."),
+               "smaller or slower (README#g9). The estimate still tracks within a few %. So the "
+               "reaching condition (8.48b), whose kss rests on the 1e-9 design value, is "
+               "violated after the switch in this reconstruction."),
 ):
     declare("ch08", claim)
