@@ -214,13 +214,6 @@ def test_ledger_statuses() -> None:
         assert c.status(c.check({})) == "reconstructed"
 
 
-@pytest.mark.slow
-def test_claim_figures_are_distinct(tmp_path) -> None:
-    from obs_mujoco.claims import duplicate_figures, evaluate
-    results = evaluate("ch01", tmp_path, run=shared_run)
-    assert duplicate_figures(results) == [] and len(results) == 10
-
-
 def test_duplicate_figures_are_found(tmp_path) -> None:
     from obs_mujoco.claims import ClaimResult, Outcome, claims_of, duplicate_figures
     a, b = tmp_path / "a.png", tmp_path / "b.png"

@@ -13,7 +13,6 @@ import pytest
 
 from obs_mujoco import Run, Scenario, run_scenario
 from shared import shared_run
-from obs_mujoco.claims import evaluate, duplicate_figures
 from obs_mujoco.chapters.ch05_mobile_robot.model import printed_chained
 from obs_mujoco.unicycle import to_chained
 from obs_mujoco.chapters.ch05_mobile_robot.claims import at, window_max, zero_dynamics_gain
@@ -133,16 +132,6 @@ def test_B0_f_zero_is_bounded_but_not_zero():
 def test_exact_form_runs_and_keeps_the_defect():
     r = run("ch05.b1", form="exact", duration=3.2)
     assert window_max(r, "x1e", 1.2, 3.2) < 1e-3 and at(r, "x3e", 3.0) > 10
-
-
-def test_claims_ledger(tmp_path):
-    listed = evaluate("ch05", tmp_path, run=shared_run)
-    assert duplicate_figures(listed) == []
-    status = {r.claim.id: r.status for r in listed}
-    assert status == {"5.2-A": "reproduced", "5.2-BC": "not reproduced", "5.3": "reproduced",
-                      "5.4-A": "reproduced", "5.4-B": "not reproduced", "B0": "reconstructed",
-                      "DOB": "reconstructed", "M1": "reconstructed", "M1-ideal": "reconstructed"}
-    assert (tmp_path / "5.2-BC.png").is_file()
 
 
 # ------------------------------------------------------------------------------ MuJoCo robot

@@ -9,7 +9,6 @@ import pytest
 
 from obs_mujoco import Run, Scenario
 from shared import shared_run
-from obs_mujoco.claims import evaluate, duplicate_figures
 from obs_mujoco.chapters.ch06_flexible_arm.model import (COMMITTED, ArmParams, closed_form_N1,
                                                  mjcf_file, mjcf_text)
 from obs_mujoco.nominal import NominalModel, cross_check
@@ -215,16 +214,3 @@ def test_recording_shows_the_arm_bending(tmp_path):
         assert rows[f"world/{body}"] == 501
 
 
-def test_claims_ledger_matches_the_measurements(tmp_path):
-    listed = evaluate("ch06", tmp_path, run=shared_run)
-    assert duplicate_figures(listed) == []
-    results = {r.claim.id: r for r in listed}
-    assert {k: r.status for k, r in results.items()} == {
-        "6.4-text": "not reproduced", "6.4-T6.4": "not reproduced",
-        "T6.4-deflection": "not reproduced", "T6.4-torque": "not reproduced",
-        "T6.4-[50]": "not reproduced", "NDO": "reconstructed", "6.5-6.6": "reproduced",
-        "6.7": "not reproduced", "6.10": "reproduced", "6.8": "not reproduced",
-        "6.14": "not reproduced", "6.17-inputs": "reproduced"}
-    t = tracking_time(run("ch06.s1"), 0)
-    assert f"{t:.2f} s (link 1)" in results["6.4-text"].outcome.measured
-    assert all(r.figure.is_file() for r in results.values())

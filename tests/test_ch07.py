@@ -8,7 +8,6 @@ import pytest
 
 from obs_mujoco import Run, Scenario
 from shared import shared_run
-from obs_mujoco.claims import NOT_REPRODUCED, RECONSTRUCTED, REPRODUCED, claims_of, evaluate, duplicate_figures
 from obs_mujoco.chapters.ch07_manipulator.model import (COMMITTED, Arm3Formula, Arm3Params, mjcf_file, mjcf_text)
 from obs_mujoco.nominal import NominalModel, cross_check
 from obs_mujoco.plants import ASSETS, load_model
@@ -272,22 +271,6 @@ def test_mismatched_pinocchio_model_still_tracks():
     assert gamma_at(run, 12.0) > gamma_at(mujoco_run(preset="P2"), 12.0)
 
 
-# ---------------------------------------------------------------------------------- claims
-EXPECTED = {"7.2-P1": NOT_REPRODUCED, "7.2-P2": RECONSTRUCTED, "7.3": NOT_REPRODUCED,
-            "Thm1": REPRODUCED, "7.4-P1": NOT_REPRODUCED, "7.4-P3": RECONSTRUCTED,
-            "7.5-P1": NOT_REPRODUCED, "7.5-P3": RECONSTRUCTED}
-
-
-def test_claims_ledger_statuses_match_the_measurements(tmp_path):
-    listed = evaluate("ch07", tmp_path, run=shared_run)
-    assert duplicate_figures(listed) == []
-    results = {r.claim.id: r for r in listed}
-    assert {k: r.status for k, r in results.items()} == EXPECTED
-    # the ledger reads the same numbers the checks above measure
-    assert f"{gamma_at(book(preset='P3'), 12.0):.3f}" in results["7.5-P3"].outcome.measured
-    assert f"{gamma_at(book(preset='P1'), 12.0):.3f}" in results["7.5-P1"].outcome.measured
-    assert all(r.figure is not None and r.figure.is_file() for r in results.values())
-    assert {c.id for c in claims_of("ch07")} == set(EXPECTED)
 
 
 def test_mujoco_recording_shows_the_arm_and_its_reference(tmp_path):

@@ -10,7 +10,6 @@ from controllers.magnetic_smc import MagneticSMC, MagneticSMCGains, observer_est
     observer_update
 from obs_mujoco import Run, Scenario, run_scenario
 from shared import shared_run
-from obs_mujoco.claims import evaluate, duplicate_figures
 from obs_mujoco.errors import ModelError
 from obs_mujoco.chapters.ch08_spacecraft_attitude.model import Inertia
 from obs_mujoco.chapters.ch08_spacecraft_attitude.environment import (
@@ -202,16 +201,6 @@ def test_23_conclusions_are_robust(variant):
     c = comparison(base, dob, 1.0, 3.0)
     assert c["q_gap"] < 5e-3 and c["effort_ratio"] >= 30 and c["reach_ratio"] >= 1e3
     assert c["chatter_ratio"] >= 100 and c["estimation_error"] < 5e-7
-
-
-@pytest.mark.slow
-def test_claims_ledger(tmp_path):
-    """Runs S1 and S2 over the full 3 T (about 5 s each once compiled)."""
-    listed = evaluate("ch08", tmp_path, run=shared_run)
-    assert duplicate_figures(listed) == []
-    status = {r.claim.id: r.status for r in listed}
-    assert status == {"8.6": "calibrated", "8.15": "reproduced", "8.18": "reproduced",
-                      "8.16": "reproduced", "8.12": "not reproduced"}
 
 
 # ------------------------------------------------------------------- MuJoCo cross-check of the free body

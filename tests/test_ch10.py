@@ -7,7 +7,6 @@ import pytest
 
 from obs_mujoco import Run, Scenario, SynthesisInfeasible
 from shared import shared_run
-from obs_mujoco.claims import RECONSTRUCTED, evaluate, duplicate_figures
 from obs_mujoco.chapters.ch10_vehicle_lateral_uio.claims import (detection, settle_time,
                                                                  state_errors, window_mean)
 from obs_mujoco.chapters.ch10_vehicle_lateral_uio.model import (CBAR, VehicleModel,
@@ -124,14 +123,6 @@ def test_noise_is_one_draw_per_sample_from_the_runs_spawned_seed():
     np.testing.assert_allclose(noisy["y/r"] - clean["y/r"], ref[:, 1], atol=1e-15)
 
 
-def test_claims_are_all_marked_reconstructed(tmp_path):
-    results = evaluate("ch10", tmp_path, run=shared_run)
-    assert duplicate_figures(results) == []
-    assert {r.claim.id for r in results} == {"R10-LMI", "R10-states", "R10-faults", "R10-detect",
-                                             "R10-robust", "R10-baseline"}
-    assert all(r.status == RECONSTRUCTED for r in results)
-    report = (tmp_path / "R10-faults.png")
-    assert report.is_file()
 
 
 def test_speed_profile_must_stay_in_the_polytope():

@@ -6,7 +6,7 @@ import pytest
 
 import obs_mujoco.env as env_mod
 from obs_mujoco import Run, Scenario, SynthesisInfeasible, registry, run_scenario
-from tests.shared import one_per_chapter
+from shared import one_per_chapter
 
 
 def _drive(env: env_mod.ScenarioEnv) -> list[dm_env.TimeStep]:

@@ -5,7 +5,7 @@ from obs_mujoco import Scenario, run_scenario
 from obs_mujoco.recording import rrd_contents, rrd_stores, series_entities, write_rrd
 from obs_mujoco.outputs import run_to_dir
 from obs_mujoco.run import MAX_POINTS, Run, kept_samples
-from tests.shared import one_per_chapter
+from shared import one_per_chapter
 
 
 def test_rrd_has_the_scene_every_named_series_and_a_blueprint(tmp_path):

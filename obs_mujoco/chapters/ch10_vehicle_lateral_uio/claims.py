@@ -182,7 +182,8 @@ def check_detection(runs: dict[str, Run]) -> Outcome:
     d = detection(runs["nominal"])
     ok = (d["false_a"] == 0 and d["false_s"] == 0 and d["delay_a"] is not None and
           d["delay_s"] is not None and max(d["delay_a"], d["delay_s"]) < 0.1)
-    return Outcome(f"delays {d['delay_a']} s / {d['delay_s']} s; false alarms "
+    shown = lambda x: "never" if x is None else f"{x:.3f}"  # noqa: E731
+    return Outcome(f"delays {shown(d['delay_a'])} s / {shown(d['delay_s'])} s; false alarms "
                    f"{d['false_a']} / {d['false_s']}", ok)
 
 
@@ -229,6 +230,39 @@ def _baseline_figure(runs: dict[str, Run], path: Path) -> Path:
     return save_figure(fig, path)
 
 
+GYRO_NOISE_STD = 0.001   # rad/s, the reconstructed gyro noise
+
+
+def check_noise_filter(runs: dict[str, Run]) -> Outcome:
+    run = runs["nominal"]
+    quiet = (run.t >= 2.0) & (run.t < T_FA)
+    raw, lp = np.std(run["signals/uio.fs_hat"][quiet]), np.std(run["signals/uio.fs_lp"][quiet])
+    return Outcome(f"std of the gyro fault estimate on [2, 10] s: {raw:.2e} rad/s raw, "
+                   f"{lp:.2e} after this project's 0.1 s low-pass (gyro noise "
+                   f"{GYRO_NOISE_STD:g})", raw < GYRO_NOISE_STD)
+
+
+def _noise_figure(runs: dict[str, Run], path: Path) -> Path:
+    """The raw and low-passed gyro fault estimates in the fault-free window, with the noise
+    level."""
+    run = runs["nominal"]
+    quiet = (run.t >= 2.0) & (run.t < T_FA)
+    fig = Figure(figsize=(9, 3.6))
+    a = fig.subplots()
+    a.plot(run.t[quiet], run["signals/uio.fs_hat"][quiet], lw=0.5, label="f_s estimate (raw)")
+    a.plot(run.t[quiet], run["signals/uio.fs_lp"][quiet], lw=0.9,
+           label="f_s estimate (0.1 s low-pass, this project)")
+    for sign in (1, -1):
+        a.axhline(sign * GYRO_NOISE_STD, color="r", ls="--", lw=0.8,
+                  label="gyro noise std" if sign > 0 else None)
+    a.set_xlabel("t [s] (fault-free window)")
+    a.set_ylabel("f_s estimate [rad/s]")
+    a.legend(fontsize=7)
+    fig.suptitle(f"ch10 ({RECONSTRUCTED_NOTE}): the augmented model's first-order filter and "
+                 "the gyro noise", fontsize=9)
+    return save_figure(fig, path)
+
+
 describe("ch10", "**This chapter is a reconstruction.** The source has only its section headings: "
          "the model, parameters, observer, LMIs and scenario were rebuilt from the standard "
          "literature (README.md). Every claim below is about that reconstruction, never a "
@@ -236,19 +270,38 @@ describe("ch10", "**This chapter is a reconstruction.** The source has only its 
 for claim in (
     Claim("R10-LMI", "UIO LMIs feasible on [15, 25] m/s with decay rate 0.5, one common "
           "Lyapunov matrix; the fixed zero dynamics stay", None, (), check_lmi,
-          _lmi_figure, reconstructed=True),
+          _lmi_figure, reconstructed=True, where="not in the source (headings only)",
+          criterion="solver optimal, every vertex max Re eig(F_i) <= -0.5, zero dynamics "
+                    "within 1e-6"),
     Claim("R10-states", "state estimates converge and overlap the true states", None,
-          (("nominal", NOMINAL),), check_states, _states_figure, reconstructed=True),
+          (("nominal", NOMINAL),), check_states, _states_figure, reconstructed=True,
+          where="not in the source (headings only)",
+          criterion="RMS error after 2 s < 1e-3 and max < 5e-3 for v_y and r"),
     Claim("R10-faults", "steering and gyro faults are estimated (steps followed within 0.5 s)",
-          None, (("nominal", NOMINAL),), check_faults, _faults_figure, reconstructed=True),
+          None, (("nominal", NOMINAL),), check_faults, _faults_figure, reconstructed=True,
+          where="not in the source (headings only)",
+          criterion="10 % band reached < 0.5 s after each step; window means within 2 %"),
     Claim("R10-detect", "threshold detection without false alarms, delay < 0.1 s", None,
           (("nominal", NOMINAL),), check_detection,
-          _alarms_figure, reconstructed=True),
+          _alarms_figure, reconstructed=True, where="not in the source (headings only)",
+          criterion="no false alarm and both delays < 0.1 s"),
     Claim("R10-robust", "with -10 % cornering stiffness the design is no longer exact", None,
           (("nominal", NOMINAL), ("robust", ROBUST)), check_robustness, _figure,
-          reconstructed=True),
+          reconstructed=True, where="not in the source (headings only)",
+          criterion="state RMS error after 2 s more than 10x the nominal's"),
     Claim("R10-baseline", "without decoupling (Luenberger at 20 m/s) the steering fault shows "
           "in the yaw-rate residual", None, (("nominal", NOMINAL),), check_baseline,
-          _baseline_figure, reconstructed=True),
+          _baseline_figure, reconstructed=True, where="not in the source (headings only)",
+          criterion="yaw residual mean under the steering fault alone above 5x its fault-free "
+                    "mean and above 5e-3 rad/s"),
+    Claim("R10-noise", "the first-order filter of the augmented model attenuates the sensor "
+          "noise in the fault estimate", "a first-order filter is needed to attenuate this "
+          "noise", (("nominal", NOMINAL),), check_noise_filter, _noise_figure,
+          reconstructed=True, where="Preface (summary of chapter 10)",
+          criterion="std of the raw gyro fault estimate on the fault-free [2, 10] s below the "
+                    "gyro noise std 0.001 rad/s",
+          note="The augmented model's filter turns the sensor fault into an actuator fault but "
+               "passes the gyro noise into the estimate at full size; only the extra low-pass "
+               "of this project attenuates it (4x)."),
 ):
     declare("ch10", claim)

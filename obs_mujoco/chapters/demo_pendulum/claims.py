@@ -65,7 +65,10 @@ def _tracking_figure(runs: dict[str, Run], path: Path) -> Path:
 _PAIR = (("mujoco", Scenario("demo.pendulum.mujoco", "computed_torque")),
          ("ode", Scenario("demo.pendulum.ode", "computed_torque")))
 declare("demo", Claim("D1", "MuJoCo (RK4, 1 ms) and the ODE plant (RK4, 1 ms) give the same "
-                            "closed loop", None, _PAIR, _max_state_gap, _gap_figure))
+                            "closed loop", None, _PAIR, _max_state_gap, _gap_figure,
+                      where="not in the book (the testbed's own check)",
+                      criterion="max |x_mujoco - x_ode| over every state < 1e-9"))
 declare("demo", Claim("D2", "computed torque on the exact Pinocchio model, sampled at "
                             "100 Hz, tracks within 5e-3 rad after 3 s", None, _PAIR[:1], _tracks,
-                      _tracking_figure))
+                      _tracking_figure, where="not in the book (the testbed's own check)",
+                      criterion="max |e| on [3, 5] s < 5e-3 rad"))
