@@ -17,9 +17,6 @@ PINS = Path(__file__).parent / "data" / "ledger_pins.json"
 README = Path(__file__).parents[1] / "README.md"
 #: chapters whose whole ledger evaluates in a few seconds (the others are in the slow suite)
 QUICK = {"ch01", "ch03", "ch05", "ch06", "ch07", "ch10", "demo"}
-#: chapters whose rows were audited against the book text (where, value as printed, criterion)
-AUDITED = {"ch05", "ch06", "ch07", "ch08", "ch10", "demo"}
-
 
 def pins() -> dict:
     return json.loads(PINS.read_text())
@@ -39,8 +36,8 @@ def test_every_row_keeps_its_status_and_measured_value(chapter, tmp_path):
     assert got == pins()[chapter]
 
 
-@pytest.mark.parametrize("chapter", sorted(AUDITED))
-def test_audited_rows_state_where_the_value_and_the_criterion(chapter):
+@pytest.mark.parametrize("chapter", chapters())
+def test_every_row_states_where_the_value_and_the_criterion(chapter):
     for c in claims_of(chapter):
         assert c.where and c.criterion, c.id
         # a book claim quotes the book; a row of the project's own says it is not in the book

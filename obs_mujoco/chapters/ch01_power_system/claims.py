@@ -432,15 +432,22 @@ for claim in (
           _margins_figure("scalar", "ch01 Theorem 1 on x' = -x - x³: the fixed quartic Gram "
                           "block makes (1.43) infeasible"),
           note="The quartic block of (1.43) is a fixed Gram matrix; for this trivially stable "
-               "plant its (xε, ε²) minor is indefinite for every P (README#g10)."),
+               "plant its (xε, ε²) minor is indefinite for every P (README#g10).",
+          where="Theorem 1, (1.43)",
+          criterion="(1.43) feasible (margin t* < 0) on a globally stable plant"),
     Claim("1.43-gains", THEOREM1 + "; the gains it returns", "K = μk^-1 K_δ, L = μl^-1 L_δ "
           "from (1.43)", (), check_gains, _gains_figure,
           note="Young's inequality adds only positive semidefinite terms: (1.43) implies the "
-               "same condition with K = L = 0, and the solver returns zero gains (README#g9)."),
+               "same condition with K = L = 0, and the solver returns zero gains (README#g9).",
+          where="Theorem 1, (1.43)",
+          criterion="the returned gains are nonzero (max |K_k|, |L_k| > 1e-6) and fixing K = L "
+                    "= 0 changes the margin by more than 1e-4"),
     Claim("1.43-unstable", THEOREM1 + "; on an open-loop unstable plant", "stabilizing gains "
           "from (1.43)", (), check_unstable,
           _margins_figure("unstable", "ch01 Theorem 1 on the unstable two-state example "
-                          "(a = 1.5): infeasible with or without slack")),
+                          "(a = 1.5): infeasible with or without slack"),
+          where="Theorem 1, (1.43)",
+          criterion="(1.43) feasible (t* < 0) with or without the Gram slack"),
     Claim("1.43-power", "Section 3-4 (lost): decentralised observer-based control of the power "
           "system from the LMI", "\"globally asymptotically stabilizable\" (Theorem 1)", (),
           check_power_lmi, _gram_figure,
@@ -448,36 +455,47 @@ for claim in (
                "Gram diagonal at those error squares is 0 for any P and any gains (README#g11). "
                "The full 714 x 714 LMI is not solved: CLARABEL fails on it (chordal "
                "decomposition panic, or about 520 GB without it); the structural check "
-               "replaces it."),
+               "replaces it.", where="Theorem 1; Sections 3-4 (lost)",
+          criterion="no square of the quartic Gram diagonal identically 0 (a necessary "
+                    "condition of (1.43))"),
     Claim("2d-certificate", "this project's two-step design on the two-state example (a = 1.5) "
           "is certified", None, (("loop", S2D),), check_certificate, _certificate_figure,
           reconstructed=True,
           note="Certificate of this project (Gram slack, exact split 1/2), not in the book "
-               "(README#two-step)."),
+               "(README#two-step).", where="not in the book (README#two-step)",
+          criterion="t* <= -0.5 with split 1/2 and slack, > 0 without slack and with the book's "
+                    "split, and sampled V'/||Z||² < 0"),
     Claim("2d-loop", "the two-state example's observer-based loop converges; its open loop "
           "settles on a nonzero equilibrium", None, (("loop", S2D), ("open", S2D_OPEN)),
           check_two_state, _two_state_figure, reconstructed=True,
-          note="Criterion: ||x|| < 1e-2 from 3.5 s, ||x(10)|| < 1e-6, ||ε(5)|| < 1e-6; open loop "
-               "within 1e-3 of (1.3213, 0.1533)."),
+          where="not in the book (the example is lost)",
+          criterion="||x|| < 1e-2 from 3.5 s, ||x(10)|| < 1e-6, ||ε(5)|| < 1e-6; open loop within "
+                    "1e-3 of (1.3213, 0.1533)"),
     Claim("ps-model", "Section 4.1-4.2 (lost): the three-machine model and its polynomial "
           "model", None, (), check_model, _model_figure, reconstructed=True,
-          note="Substitute data (README#g1): lightly damped electromechanical modes (ζ < 0.07), "
-               "every mode in Re [-0.5, -0.15]; cubic model error median < 1e-4 at deviations "
-               "(0.05 rad, 0.25 rad/s, 0.01 pu)."),
+          note="Substitute data (README#g1).", where="Sections 4.1-4.2 (lost)",
+          criterion="two lightly damped electromechanical modes (ζ < 0.07), every mode in Re "
+                    "[-0.5, -0.15]; cubic model error median < 1e-4 at deviations (0.05 rad, "
+                    "0.25 rad/s, 0.01 pu)"),
     Claim("ps-design", "the decentralised two-step gains (α = 0.5, β = 2)", None, (),
-          check_design, _design_figure, reconstructed=True),
-    Claim("ps-sim", "Preface: \"Simulation studies on three machine power systems demonstrate "
-          "the potential performances of the design approach\"", "no number survives",
+          check_design, _design_figure, reconstructed=True, where="Section 4 (lost)",
+          criterion="max Re eig(A1 - B K1) <= -α, of (A1^D - L1 C) <= -β, of the augmented "
+                    "linear part < -0.5"),
+    Claim("ps-sim", "the observer-based design performs on the three-machine power system (no "
+          "number survives)", "Simulation studies on three machine power systems demonstrate "
+          "the potential performances of the design approach",
           tuple(PS.items()), check_simulation, _simulation_figure, reconstructed=True,
-          note="Criterion: open loop still outside 0.01 rad after 10 s with max |Δω1| in "
-               "2.5-2.8 rad/s; SF-poly inside from 3.5 s; both observer-based loops inside from "
-               "5 s, ||ε|| < 0.02 from 6 s, max |u| < 6 pu, ||X(10)||∞ < 1e-3."),
+          where="Preface (chapter 1 summary)",
+          criterion="open loop still outside 0.01 rad after 10 s with max |Δω1| in 2.5-2.8 "
+                    "rad/s; SF-poly inside from 3.5 s; both observer-based loops inside from 5 "
+                    "s, ||ε|| < 0.02 from 6 s, max |u| < 6 pu, ||X(10)||∞ < 1e-3"),
     Claim("ps-large", "Section 4 discussion (lost): large kicks, polynomial against linear "
           "terms", None, tuple((f"{s} {c}", sc) for (s, c), sc in LARGE.items()),
           check_large, _large_figure, reconstructed=True,
-          note="Criterion: at s = 0.8 both observer-based loops end with ||X(15)||∞ < 1e-3 and "
-               "linear state feedback loses synchronism (> 1); at s = 1.0 obs_lin converges and "
-               "obs_poly does not: the cancelling cubic terms of the truncated model hurt far "
-               "from the operating point."),
+          note="The cancelling cubic terms of the truncated model hurt far from the operating "
+               "point.", where="Section 4 (lost)",
+          criterion="at s = 0.8 both observer-based loops end with ||X(15)||∞ < 1e-3 and linear "
+                    "state feedback loses synchronism (> 1); at s = 1.0 obs_lin converges and "
+                    "obs_poly does not"),
 ):
     declare("ch01", claim)

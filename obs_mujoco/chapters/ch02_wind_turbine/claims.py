@@ -261,37 +261,59 @@ describe("ch02", "The turbine model section is lost (README#g1): the plant is th
          "The wind steps of the book's FAST runs are unknown; S1 steps 15 -> 18 -> 15 m/s. The "
          "observer uses the corrected wind model (README#g2).")
 for claim in (
-    Claim("T2.1-TSv", "Table 2.1: attained gamma of TS-v", "0.0505 / 0.0403 / 0.0335 "
-          "(slow / nominal / fast)", (), check_gamma("ts_v"), _gamma_figure("ts_v", "TS-v"), calibrated=True,
+    Claim("T2.1-TSv", "the attained gamma of TS-v", "0.0505 / 0.0403 / 0.0335 "
+          "(slow / nominal / fast)", (), check_gamma("ts_v"), _gamma_figure("ts_v", "TS-v"),
+          calibrated=True, where="Table 2.1", criterion="each design's gamma within 10 %",
           note="The operating-point grid was chosen to reproduce Table 2.1 (README#g7)."),
-    Claim("T2.1-TSI", "Table 2.1: attained gamma of TS-I", "0.1405 / 0.0907 / 0.0651 "
-          "(slow / nominal / fast)", (), check_gamma("ts_i"), _gamma_figure("ts_i", "TS-I"), calibrated=True,
+    Claim("T2.1-TSI", "the attained gamma of TS-I", "0.1405 / 0.0907 / 0.0651 "
+          "(slow / nominal / fast)", (), check_gamma("ts_i"), _gamma_figure("ts_i", "TS-I"),
+          calibrated=True, where="Table 2.1", criterion="each design's gamma within 10 %",
           note="Same grid as TS-v (README#g7)."),
-    Claim("eps", "Section 4.4.2: the observer LMI (2.43) with the ISS margin eps of about 42",
-          "eps = 42", (), check_eps, _eps_figure,
+    Claim("eps", "the observer LMI (2.43) is solved with the ISS margin eps of about 42",
+          "an ≈ 42 results, which is used in the observer synthesis", (), check_eps,
+          _eps_figure, where="Section 4.3, after (2.44)",
+          criterion="(2.43) with the region (2.37) feasible at eps = 42 for all three designs",
           note="Feasibility of (2.43) with the region (2.37) needs eps times the spread of the "
                "A_i to stay below the available decay; the aerodynamic damping varies by 0.43 1/s "
                "over the grid (README#g5)."),
-    Claim("2.8", "Fig 2.8: all poles in their regions, before and after the gain optimisation",
-          "inside S(alpha, r, theta)", (), check_poles, _poles_figure),
-    Claim("2.9-obs", "Fig 2.9: the wind estimate converges to the true wind within about 10 s "
-          "after a step", "about 10 s", (("tsv", S1["tsv"]),), check_estimate,
-          _response_figure(("tsv",), "ch02 Fig 2.9 (S1): the TS wind observer after the steps",
+    Claim("2.8", "all poles in their regions, before and after the gain optimisation",
+          "eigenvalues within the desired LMI region, before and after the optimization",
+          (), check_poles, _poles_figure, where="Fig 2.8",
+          criterion="every closed-loop pole of TS-v, TS-I and TS-obs inside its region "
+                    "S(alpha, r, theta)"),
+    Claim("2.9-obs", "the wind estimate converges to the true wind within about 10 s after a "
+          "step", "converges to the real wind speed after the step within ≈ 10 s",
+          (("tsv", S1["tsv"]),), check_estimate, where="Section 4.4, on Fig 2.9",
+          criterion="|v_hat - v| < 0.1 m/s from at most 11 s after the up-step (10 s + 10 %)",
+          figure=_response_figure(("tsv",), "ch02 Fig 2.9 (S1): the TS wind observer after the steps",
                            ("wind",))),
-    Claim("2.9-pitch", "Fig 2.9: TS-v&obs reaches the stationary pitch faster than TS-I, with "
-          "less overspeed", "faster, less overspeed", tuple(S1.items()), check_response,
-          _response_figure(("tsv", "tsi", "pi"), "ch02 Fig 2.9 (S1): rotor speed and pitch",
+    Claim("2.9-pitch", "TS-v&obs reaches the stationary pitch faster than TS-I, with less "
+          "overspeed", "the pitch signal of the observer-based control approach decays faster "
+          "toward its stationary value", tuple(S1.items()), check_response,
+          where="Section 4.4, on Fig 2.9",
+          criterion="settling to 0.05 rpm after the up-step sooner than TS-I, with a peak "
+                    "overspeed no larger",
+          figure=_response_figure(("tsv", "tsi", "pi"), "ch02 Fig 2.9 (S1): rotor speed and pitch",
                            ("rpm", "pitch"))),
-    Claim("2.10", "Fig 2.10: the TS-I integral part first decreases after a step up; the "
-          "TS-v&obs feedback stays below TS-I's", "dip; beta_FB below", tuple(S1.items()),
-          check_components, _response_figure(("tsv", "tsi"), "ch02 Fig 2.10 (S1): pitch "
-                                             "components", ("parts",))),
-    Claim("2.11", "Fig 2.11: the designs change TS-v&obs clearly, TS-I hardly (slow close to "
-          "nominal)", "TS-v&obs adjustable, TS-I not", tuple(DESIGN_RUNS.items()),
-          check_designs, _designs_figure),
-    Claim("2.55", "(2.55)-(2.56) as printed: the observer estimates the wind", "the estimate "
-          "converges", (("literal", LITERAL),), check_literal,
-          _response_figure(("literal",), "ch02: the observer with the wind model (2.55) as "
+    Claim("2.10", "the TS-I integral part first decreases after a step up; the TS-v&obs "
+          "feedback stays below TS-I's", "the TS-I controller performs oppositely to the "
+          "desired behavior until ... the integrator state governs", tuple(S1.items()),
+          check_components, where="Section 4.4, on Fig 2.10",
+          criterion="TS-I integral part dips by at least 0.1 deg after the up-step and the "
+                    "peak TS-v&obs feedback is below TS-I's",
+          figure=_response_figure(("tsv", "tsi"), "ch02 Fig 2.10 (S1): pitch components",
+                                  ("parts",))),
+    Claim("2.11", "the designs change TS-v&obs clearly, TS-I hardly (slow close to nominal)",
+          "the observer decouples the operating point from the feedback, so the dynamic can be "
+          "adjusted", tuple(DESIGN_RUNS.items()), check_designs, _designs_figure,
+          where="Section 4.5, on Fig 2.11",
+          criterion="TS-v&obs settling slow > nominal > fast with slow/fast above 2; TS-I "
+                    "settling spread at most 20 %"),
+    Claim("2.55", "with the wind model (2.55)-(2.56) as printed the observer estimates the "
+          "wind", "converges to the real wind speed after the step within ≈ 10 s",
+          (("literal", LITERAL),), check_literal, where="(2.55)-(2.56); Section 4.4",
+          criterion="steady wind-estimate error below 0.1 m/s between the steps",
+          figure=_response_figure(("literal",), "ch02: the observer with the wind model (2.55) as "
                            "printed", ("wind",)),
           note="The printed offsets make the wind model act on the absolute wind and omit the "
                "pitch offset: the estimate settles far from the true wind (README#g2, #g3)."),

@@ -181,29 +181,45 @@ describe("ch03", "**The book's results section is lost** (the text stops in the 
          "reconstruction are `reconstructed`; the book's own statements that can be measured "
          "are checked as such.")
 for claim in (
-    Claim("R3-KF", "Section 3: each unit's Kalman filter (3.11)-(3.20) converges to the stationary "
-          "filter", None, (("T1", T1),), check_filter, _filter_figure, reconstructed=True),
-    Claim("Thm1", "Theorem 1: policy iteration from admissible policies keeps them admissible and "
-          "converges (reference: noise-free, true states)", "admissible iterates, convergence",
+    Claim("R3-KF", "each unit's Kalman filter (3.11)-(3.20) converges to the stationary "
+          "filter", None, (("T1", T1),), check_filter, _filter_figure, reconstructed=True,
+          where="Section 3, (3.11)-(3.20); the results section is lost",
+          criterion="trace Psi within 1 % of the Riccati value after 50 samples and the late "
+                    "estimation error below 0.01"),
+    Claim("Thm1", "policy iteration from admissible policies keeps them admissible and "
+          "converges (reference: noise-free, true states)", "the optimal control values are "
+          "stabilizing strategies; the value function sequences decrease and converge",
           (), check_learning, _learning_figure(("reference",), "ch03: policy iteration, "
                                                "reference learning (Theorem 1)"),
-          reconstructed=True),
+          reconstructed=True, where="Theorem 1",
+          criterion="every iterate's spectral radius < 1, gain change < 1e-3 by iteration 8, "
+                    "final rho in [0.950, 0.962] (this reconstruction), critic residual < 1e-8"),
     Claim("PI-KF", "Algorithm 1 with Kalman filters and noise learns the same policy", None, (),
           check_learning_filters, _learning_figure(("reference", "filters"), "ch03: learning "
                                                    "with filters and noise against the "
-                                                   "reference"), reconstructed=True),
-    Claim("local", "Sections 4-5: each unit learns with local neighbourhood information only "
-          "(a value of its own error, (3.23)-(3.28))", "local information only", (),
-          check_local, _local_figure,
+                                                   "reference"), reconstructed=True,
+          where="Algorithm 1 (Remark 2)",
+          criterion="every iterate admissible, gain change < 1e-2 by iteration 8, final rho in "
+                    "[0.950, 0.970], max |K - K_ref| < 0.3"),
+    Claim("local", "each unit learns with local neighbourhood information only (a value of its "
+          "own error, (3.23)-(3.28))", "local information only", (), check_local, _local_figure,
+          where="Sections 4-5, (3.23)-(3.28)",
+          criterion="the local critic fits the Bellman equation (3.28): residual < 1e-6 of the "
+                    "stage cost",
           note="A value that depends on eps_i alone cannot satisfy (3.28), because the "
                "neighbours' errors enter eps_i(k+1): the fit leaves most of the stage cost "
                "unexplained. The policies (local by construction) still settle here; the "
                "critic that makes (3.28) exact is quadratic in all units' errors (README#g6)."),
-    Claim("sync", "units synchronise to the leader under noise (lost Section 7)", None,
+    Claim("sync", "units synchronise to the leader under noise", None,
           (("T5", T5),), check_sync, _sync_figure, reconstructed=True,
+          where="the lost results section", criterion="RMS of x_i - x_0 over samples 300-600 "
+                                                       "< 0.05 pu",
           note="Per channel the RMS over samples 300-600 depends on the seed: 0.037 to 0.053 "
                "pu over seeds 0-5 (seed 0: 0.053 on unit 4's beta channel)."),
     Claim("faster", "the learned policies synchronise faster than the initial ones", None,
-          (("learned", T6), ("K0", T6_K0)), check_faster, _faster_figure, reconstructed=True),
+          (("learned", T6), ("K0", T6_K0)), check_faster, _faster_figure, reconstructed=True,
+          where="the lost results section",
+          criterion="noise-free, from sample 200 max |x_i - x_0| < 0.01 pu with the learned "
+                    "gains while K0's is above 0.05 pu"),
 ):
     declare("ch03", claim)

@@ -283,34 +283,53 @@ describe("ch04", "The model section of the chapter is lost (the text starts in T
          "simultaneous-design observer gains are unusable, so S3 uses the parallel observer "
          "(README#g13). Time in days, LSODA between samples of 0.025 day.")
 for claim in (
-    Claim("4.7", "Section 5.1 / Fig 4.7: the biogas quality is enhanced from 30 % to 20.5 % of "
-          "CO2", "30 % -> 20.5 % (Section 5.1)", (("S1", S1), ("S1u", S1U)), check_quality,
-          _quality_figure, calibrated=True,
+    Claim("4.7", "the biogas quality is enhanced from 30 % to 20.5 % of CO2",
+          "the biogas quality is enhanced from 30% to 20.5% of the countenance of CO2 gas",
+          (("S1", S1), ("S1u", S1U)), check_quality, _quality_figure, calibrated=True,
+          where="Section 5.1, on Fig 4.7",
+          criterion="CO2 fraction at 50 d within 0.2 points of 20.5 % (controlled) and 0.3 "
+                    "points of 30 % (uncontrolled), the figures' reading",
           note="KH and Zin1 of the rebuilt model were chosen so that the reference gives 20.5 % "
                "and the uncontrolled digester 30 % (README#g3)."),
-    Claim("4.1-4.9", "Figs 4.1-4.9: S1 trajectories and inputs within the figures' axis ranges",
-          "x1 1.6-3.0, x3 4-18, u1 0.495-0.525, u2 0.034-0.044, ... (Figs 4.1-4.9)",
-          (("S1", S1), ("S1u", S1U)), check_axes, _states_figure,
+    Claim("4.1-4.9", "S1 trajectories and inputs within the figures' axis ranges",
+          "axes: x1 1.6-3.0, x3 4-18, u1 0.495-0.525, u2 0.034-0.044, ...",
+          (("S1", S1), ("S1u", S1U)), check_axes, _states_figure, where="Figs 4.1-4.9",
+          criterion="every trajectory inside its axis up to 5 % of the span",
           note="x4(0) = 0.7, x6(0) = 55, u1(0) = 0.527 and u2(0) = 0.034 are the book's own "
-               "initial values, just outside their axes; criterion: within 5 % of each span."),
-    Claim("4.10-4.17", "Figs 4.10-4.17: the observer-based tracking (parallel design) converges",
-          "estimation and tracking converge (Section 5.2.1)", (("S2", S2),), check_observer,
-          _observer_figure),
-    Claim("4.27-4.30", "Section 5.2.2: the simultaneous design needs more control effort at "
-          "first and gives higher peaks", "more effort, higher peaks (Figs 4.27-4.30)",
-          (("S2", S2), ("S3", S3)), check_effort, _effort_figure),
-    Claim("domain", "the dilution rates stay in their acceptable domain", "acceptable domain",
-          (("S1", S1), ("S2", S2), ("S3", S3)), check_domain, _domain_figure),
-    Claim("mu", "Theorems 1-3: the H-infinity levels attained", "mu = 0.5 (S1), 0.43 (S2), "
-          "0.48 (S3)", (), check_mu, _mu_figure,
+               "initial values, just outside their axes."),
+    Claim("4.10-4.17", "the observer-based tracking (parallel design) converges",
+          "the observer converges to the actual state of the system and the closed-loop system "
+          "tracks the desired reference trajectory", (("S2", S2),), check_observer,
+          _observer_figure, where="Section 5.2.1, Figs 4.10-4.17",
+          criterion="relative estimation error below 1 % from at most 15 d and relative "
+                    "tracking error at most 1 % after 25 d"),
+    Claim("4.27-4.30", "the simultaneous design needs more control effort at first and gives "
+          "higher peaks", "more control efforts are required by the simultaneous design ... and "
+          "higher picks are obtained for the state reconstruction", (("S2", S2), ("S3", S3)),
+          check_effort, _effort_figure, where="Section 5.2.2, Figs 4.27-4.30",
+          criterion="u1(0), max x1 and max x3 all larger with the simultaneous design"),
+    Claim("domain", "the dilution rates stay in their acceptable domain",
+          "the dilution rate of the system changes smoothly and remains in its acceptable "
+          "domain of variation", (("S1", S1), ("S2", S2), ("S3", S3)), check_domain,
+          _domain_figure, where="Section 5.1",
+          criterion="D = u1 + u2 within the design range [rho_min, rho_max] in S1, S2, S3"),
+    Claim("mu", "the H-infinity levels attained", "μ = 0.5 (S1), μ = 0.43 (S2), μ = 0.48 (S3)",
+          (), check_mu, _mu_figure, where="Sections 5.1, 5.2.1, 5.2.2 (Theorems 1-3)",
+          criterion="Theorem 1 verified (solver optimal, certificate checked) at mu = 0.5",
           note="The slow bacteria modes (about alpha rho_min = 0.05 1/day) make the open-loop "
                "H-infinity norm from the scheduling mismatch to the error of order 1e7; the book's "
                "levels would need every closed-loop mode faster than about 1.4 1/day with inputs "
                "that do not act on X1, X2 (README#g11)."),
-    Claim("Thm2", "Theorem 2: the observer LMI is feasible for beta = 0.06 and the error "
-          "converges", "beta = 0.06", (), check_observer_lmi, _lmi_figure),
-    Claim("sim-gains", "Section 5.2.2: the simultaneous design's printed gains", "K0(1,4) = "
+    Claim("Thm2", "the observer LMI is feasible for beta = 0.06 and the error converges",
+          "found to be feasible for β = 0.06", (), check_observer_lmi, _lmi_figure,
+          where="Section 5.2.1 (Theorem 2)",
+          criterion="the LMI solved and verified at beta = 0.06, with every error eigenvalue in "
+                    "the left half-plane"),
+    Claim("sim-gains", "the simultaneous design's printed gains", "K0(1,4) = "
           "0.1989; L0, L1 entries up to 8e4", (), check_simultaneous, _simultaneous_figure,
+          where="Section 5.2.2",
+          criterion="Theorem 3 verified with a K0 within 10 % (of its largest entry) of the "
+                    "printed one",
           note="No reading of the printed simultaneous L0, L1 gives a stable estimation error "
                "with this model (README#g13). Theorem 3 here is feasible and verified, with "
                "L(rho) = rho L1 (L0 = 0, L1 of the size of the printed parallel L1) and a K close "

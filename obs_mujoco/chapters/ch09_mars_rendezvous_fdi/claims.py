@@ -329,26 +329,36 @@ for claim in (
     Claim("9.4", "(9.16)-(9.18), Fig 9.4: thruster moment and force directions", "M_T1 = -M_T4, "
           "M_T2 = -M_T3, pair moments nearly equal, S1 forces equal, pair forces opposite",
           (), check_geometry, _geometry_figure, reconstructed=True,
-          note="The geometry is this project's, built for these properties (README#g3)."),
+          note="The geometry is this project's, built for these properties (README#g3).",
+          where="(9.16)-(9.18), Fig 9.4",
+          criterion="the printed equalities hold to 1e-12 and each pair's moments within 15°"),
     Claim("thm1", "Theorem 1: a UIO per set, decoupling its dominant direction, with an "
           "H-infinity bound on the rest", "feasible LMIs (no number)", (), check_bank,
           _bank_figure, reconstructed=True,
           note="Theorem 1 as printed with this project's normalisation X >= I, decay rate "
-               "1e-3 and speed limit 20 1/s; gain recovery reconstructed (README#g4)."),
+               "1e-3 and speed limit 20 1/s; gain recovery reconstructed (README#g4).",
+          where="Theorem 1",
+          criterion="all 7 LMIs optimal, decoupling below 1e-10, error eigenvalues in [-20, "
+                    "-1e-3] 1/s, beta < 10"),
     Claim("thm2", "Theorem 2 (9.60)-(9.61) as printed", "Y - alpha I > 0", (), check_theorem2,
           _status_figure(lambda: check_theorem2({}).measured, "ch09 Theorem 2: (9.61) is "
                          "dimensionally impossible"),
-          note="README#g6; the decay-rate reading is an alternative, the bank uses Theorem 1."),
+          note="README#g6; the decay-rate reading is an alternative, the bank uses Theorem 1.",
+          where="Theorem 2, (9.60)-(9.61)",
+          criterion="(9.61) is a well-defined matrix inequality that can be solved"),
     Claim("pade", "the UIOs designed on the Padé-augmented model (9.37)-(9.38)", "(9.37) as the "
           "design model", (), check_pade,
           _status_figure(lambda: check_pade({}).measured, "ch09 Padé-augmented design model"),
           note="Its Padé poles at -2/tau0 = -80 1/s are fixed modes of the error dynamics, "
                "outside the speed limit; the bank filters the commands by the Padé model outside "
-               "the observers instead (README#pade)."),
+               "the observers instead (README#pade).", where="(9.37)-(9.38)",
+          criterion="the S2 UIO LMIs feasible on the 43-state Padé-augmented model under the "
+                    "speed limit"),
     Claim("nominal", "fault-free, the UIO output errors stay at numerical level", None,
           (("nominal", NOMINAL),), check_nominal,
           _residual_figure(("nominal",), "ch09 fault-free residuals, nominal truth"),
-          reconstructed=True),
+          reconstructed=True, where="Section 4 (the design's purpose)",
+          criterion="max ||e_y,j|| after 10 s < 1e-5 rad/s for every UIO"),
     Claim("isolation", "a fault leaves the UIO of its own set far below the others", None,
           tuple((f"{k} {kind}", sc) for (k, kind), sc in FAULTS.items()), check_pattern,
           _residual_figure(tuple(f"{k} {kind}" for k, kind in FAULTS),
@@ -356,24 +366,30 @@ for claim in (
           reconstructed=True,
           note="Bounds of this project's acceptance check 7; the S2 UIO decouples its pair's "
                "mean moment direction, and thruster 5's own direction is 3° off it "
-               "(README#g19)."),
+               "(README#g19).", where="Section 4 (the bank's isolation logic)",
+          criterion="every residual ratio below its bound (listed in the measured value)"),
     Claim("mc-false", NO_NUMBERS + "; false alarms of the detector", None, (),
           check_false_alarms, _calibration_figure, reconstructed=True,
           note="The threshold is calibrated on 12 separate fault-free runs (1.5 x their "
                "maximum); the false alarms counted are those of the 72 fault runs before "
-               "their fault."),
+               "their fault.", where="Section 5 (lost)",
+          criterion="no alarm before the fault in any of the 72 fault runs"),
     Claim("mc-open", NO_NUMBERS + "; stuck-open faults", None, (), check_stuck_open,
           _mc_figure("stuck_open", "scenario.isolation_time", "isolation time [s]"),
           reconstructed=True,
-          note="Criterion: all detected, median delay < 0.5 s, all isolated to the right fine "
-               "set, median isolation time < 1 s, max < 3 s."),
+          where="Section 5 (lost)",
+          criterion="all detected, median delay < 0.5 s, all isolated to the right fine set, "
+                    "median isolation time < 1 s, max < 3 s"),
     Claim("mc-closed", NO_NUMBERS + "; stuck-closed faults", None, (), check_stuck_closed,
           _mc_figure("stuck_closed", "scenario.delay", "detection delay [s]"),
           reconstructed=True,
-          note="Criterion on effective faults: >= 60 % detected within 10 s, median delay "
-               "< 5 s, >= 50 % of the detected isolated correctly."),
+          where="Section 5 (lost)",
+          criterion="of the effective faults >= 60 % detected within 10 s, median delay < 5 s, "
+                    ">= 50 % of the detected isolated correctly"),
     Claim("mc-loss", NO_NUMBERS + "; 50 % loss of thrust (added by this project)", None, (),
           check_loss, _mc_figure("loss", "scenario.effect", "fault effect (mean |Δu|)"),
-          reconstructed=True, note="Reported only; the faults are 0.1-0.3 N."),
+          reconstructed=True, note="Reported only; the faults are 0.1-0.3 N.",
+          where="not in the book (added by this project)",
+          criterion="reported only: the row holds when all 24 runs of the campaign completed"),
 ):
     declare("ch09", claim)
