@@ -11,6 +11,8 @@ from ...figures import plot_overlay, save_figure
 from ...run import Run
 from ...scenario import Scenario
 from .measures import PERIOD, attitude_error_deg, comparison
+from .model import Inertia
+from .scenarios import environment
 
 S1, S2 = Scenario("ch08.s1", "baseline"), Scenario("ch08.s2", "dob")
 PAIR = (("base", S1), ("dob", S2))
@@ -136,6 +138,42 @@ def check_estimation(runs: dict[str, Run]) -> Outcome:
 describe("ch08", "Book figures are missing from the source (captions only); the orbit, field, "
          "Sun, disturbance torques and the true inertia are reconstructed [R] (README#g2-g5). "
          "Runs: S1 (baseline) and S2 (DOB from 0.5 T) over 3 T, Ts = 0.1 s, RK4.")
+#: the environmental torques of Figs 8.7-8.10 and the keys of their bounds
+TORQUE_BOUNDS = (("T_gg", "gg"), ("T_aero", "aero"), ("T_solar", "solar"), ("T_mag", "mag"))
+
+
+def torque_peaks(run: Run) -> dict[str, tuple[float, float]]:
+    """Name -> (max over the run of |T_i| over components, its infinity-norm bound)."""
+    inertia = Inertia()
+    b = environment(run.meta["settings"]).bounds(inertia.Jmax, inertia.Jmin, inertia.L2)
+    return {name: (float(np.abs(run[f"signals/truth.{name}"]).max()), b[key])
+            for name, key in TORQUE_BOUNDS}
+
+
+def check_torque_bounds(runs: dict[str, Run]) -> Outcome:
+    peaks = torque_peaks(runs["base"])
+    return Outcome("max |T| / bound: " + ", ".join(f"{n[2:]} {p:.2e} / {b:.2e}"
+                                                  for n, (p, b) in peaks.items()) + " N m",
+                   all(p <= b for p, b in peaks.values()))
+
+
+def _torque_bounds_figure(runs: dict[str, Run], path: Path) -> Path:
+    """Each environmental torque's largest component against its infinity-norm bound."""
+    run = runs["base"]
+    peaks = torque_peaks(run)
+    fig = Figure(figsize=(9, 6))
+    for a, (name, (_, bound)) in zip(fig.subplots(4, 1, sharex=True), peaks.items()):
+        a.semilogy(run.t / PERIOD, np.abs(run[f"signals/truth.{name}"]).max(axis=1) + 1e-15,
+                   lw=0.6, label=f"max_i |{name}_i|")
+        a.axhline(bound, color="r", lw=0.8, label=f"infinity-norm bound {bound:.2e}")
+        a.set_ylabel("[N*m]")
+        a.legend(fontsize=7, loc="lower right")
+    a.set_xlabel("t [orbits, 1 orbit = 5939 s]")
+    fig.suptitle("ch08 Figs 8.7-8.10: environmental torques within their bounds (baseline)",
+                 fontsize=9)
+    return save_figure(fig, path)
+
+
 def check_steady_state_error(runs: dict[str, Run]) -> Outcome:
     run = runs["base"]
     late = run.t >= 2 * PERIOD
@@ -196,6 +234,13 @@ for claim in (
                               "error never vanishes", "error angle [deg]", log=True, mark=0.1),
           where="Section 4, before Fig 8.4",
           criterion="the baseline's attitude error stays above 0.1 deg over [2T, 3T]"),
+    Claim("8.7-8.10", "the environmental disturbances stay within their infinity-norm bounds",
+          "the environmental disturbances are depicted as limited by their infinity norm "
+          "values", (("base", S1),), check_torque_bounds, _torque_bounds_figure,
+          where="Section 4, Figs 8.7-8.10",
+          criterion="max over the run of each torque's largest component at or below its bound",
+          note="The bounds are the fixed formulas of the reconstructed environment (README#g4); "
+               "Fig 8.11's envelope of T_unc is not checked."),
     Claim("8.15", "the DOB run has the same attitude response as the baseline",
           "the disturbance observer-based control system outputs the same system responses",
           PAIR, check_same_response, _response_figure, where="Section 4, Figs 8.15-8.16",
