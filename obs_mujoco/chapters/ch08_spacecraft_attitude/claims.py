@@ -10,7 +10,7 @@ from ...claims import Claim, Outcome, declare, describe
 from ...figures import plot_overlay, save_figure
 from ...run import Run
 from ...scenario import Scenario
-from .measures import PERIOD, attitude_error_deg, comparison
+from .measures import PERIOD, attitude_error_deg, comparison, envelope
 from .model import Inertia
 from .scenarios import environment
 
@@ -150,27 +150,41 @@ def torque_peaks(run: Run) -> dict[str, tuple[float, float]]:
             for name, key in TORQUE_BOUNDS}
 
 
+def uncertainty_ratio(run: Run) -> np.ndarray:
+    """||T_unc||_2 over the envelope (8.55) at every sample."""
+    inertia = Inertia()
+    S = environment(run.meta["settings"]).bounds(inertia.Jmax, inertia.Jmin, inertia.L2)["S"]
+    return np.linalg.norm(run["signals/truth.T_unc"], axis=1) / envelope(run, S)
+
+
 def check_torque_bounds(runs: dict[str, Run]) -> Outcome:
     peaks = torque_peaks(runs["base"])
+    unc = float(uncertainty_ratio(runs["base"]).max())
     return Outcome("max |T| / bound: " + ", ".join(f"{n[2:]} {p:.2e} / {b:.2e}"
-                                                  for n, (p, b) in peaks.items()) + " N m",
-                   all(p <= b for p, b in peaks.values()))
+                                                  for n, (p, b) in peaks.items()) +
+                   f" N m; max ||T_unc|| / envelope (8.55) = {unc:.2f}",
+                   all(p <= b for p, b in peaks.values()) and unc <= 1.0)
 
 
 def _torque_bounds_figure(runs: dict[str, Run], path: Path) -> Path:
     """Each environmental torque's largest component against its infinity-norm bound."""
     run = runs["base"]
     peaks = torque_peaks(run)
-    fig = Figure(figsize=(9, 6))
-    for a, (name, (_, bound)) in zip(fig.subplots(4, 1, sharex=True), peaks.items()):
+    fig = Figure(figsize=(9, 7.5))
+    axes = fig.subplots(5, 1, sharex=True)
+    for a, (name, (_, bound)) in zip(axes, peaks.items()):
         a.semilogy(run.t / PERIOD, np.abs(run[f"signals/truth.{name}"]).max(axis=1) + 1e-15,
                    lw=0.6, label=f"max_i |{name}_i|")
         a.axhline(bound, color="r", lw=0.8, label=f"infinity-norm bound {bound:.2e}")
         a.set_ylabel("[N*m]")
         a.legend(fontsize=7, loc="lower right")
-    a.set_xlabel("t [orbits, 1 orbit = 5939 s]")
-    fig.suptitle("ch08 Figs 8.7-8.10: environmental torques within their bounds (baseline)",
-                 fontsize=9)
+    axes[-1].plot(run.t / PERIOD, uncertainty_ratio(run), lw=0.5,
+                  label="||T_unc|| / envelope (8.55)")
+    axes[-1].axhline(1.0, color="r", lw=0.8, label="envelope")
+    axes[-1].set_ylabel("ratio")
+    axes[-1].legend(fontsize=7, loc="upper right")
+    axes[-1].set_xlabel("t [orbits, 1 orbit = 5939 s]")
+    fig.suptitle("ch08 Figs 8.7-8.11: disturbances within their bounds (baseline)", fontsize=9)
     return save_figure(fig, path)
 
 
@@ -234,13 +248,14 @@ for claim in (
                               "error never vanishes", "error angle [deg]", log=True, mark=0.1),
           where="Section 4, before Fig 8.4",
           criterion="the baseline's attitude error stays above 0.1 deg over [2T, 3T]"),
-    Claim("8.7-8.10", "the environmental disturbances stay within their infinity-norm bounds",
+    Claim("8.7-8.11", "the disturbances stay within their bounds",
           "the environmental disturbances are depicted as limited by their infinity norm "
-          "values", (("base", S1),), check_torque_bounds, _torque_bounds_figure,
-          where="Section 4, Figs 8.7-8.10",
-          criterion="max over the run of each torque's largest component at or below its bound",
-          note="The bounds are the fixed formulas of the reconstructed environment (README#g4); "
-               "Fig 8.11's envelope of T_unc is not checked."),
+          "values; T_unc is plotted against its infinity norm envelope", (("base", S1),),
+          check_torque_bounds, _torque_bounds_figure, where="Section 4, Figs 8.7-8.11",
+          criterion="max over the run of each environmental torque's largest component at or "
+                    "below its bound, and ||T_unc|| at or below the envelope (8.55)",
+          note="The bounds are the fixed formulas of the reconstructed environment and (8.55) "
+               "as reconstructed from the garbled print (README#g4)."),
     Claim("8.15", "the DOB run has the same attitude response as the baseline",
           "the disturbance observer-based control system outputs the same system responses",
           PAIR, check_same_response, _response_figure, where="Section 4, Figs 8.15-8.16",
