@@ -2,7 +2,8 @@
 
     u = M0(q) (q̈d - kd ė - kp e) + n0(q, q̇),   e = q - qd
 
-so that, when the nominal model is exact, ë + kd ė + kp e = 0. No internal states.
+evaluated as one inverse-dynamics call of the nominal model (RNEA for Pinocchio), so that, when
+the nominal model is exact, ë + kd ė + kp e = 0. No internal states.
 """
 from __future__ import annotations
 
@@ -23,15 +24,15 @@ class ComputedTorqueGains:
 class ComputedTorque(JointErrorTracking):
     """Inverse-dynamics tracking of ``r = [qd, qd_dot, qd_ddot]``."""
 
-    def __init__(self, M: Callable[[np.ndarray], np.ndarray],
-                 bias: Callable[[np.ndarray, np.ndarray], np.ndarray],
+    def __init__(self, inverse_dynamics: Callable[[np.ndarray, np.ndarray, np.ndarray],
+                                                  np.ndarray],
                  q_names: tuple[str, ...], v_names: tuple[str, ...], u_names: tuple[str, ...],
                  gains: ComputedTorqueGains) -> None:
         super().__init__(q_names, v_names, u_names)
-        self.M, self.bias = M, bias
+        self.inverse_dynamics = inverse_dynamics
         self.gains = gains
 
     def __call__(self, t: float, y: np.ndarray, r: np.ndarray) -> np.ndarray:
         q, v = self.errors(y, r)
         g = self.gains
-        return self.M(q) @ (r[2] - g.kd * self._ed - g.kp * self._e) + self.bias(q, v)
+        return self.inverse_dynamics(q, v, r[2] - g.kd * self._ed - g.kp * self._e)

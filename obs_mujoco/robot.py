@@ -21,6 +21,20 @@ class RigidModel(Protocol):
     def M(self, q: np.ndarray) -> np.ndarray: ...
     def bias(self, q: np.ndarray, v: np.ndarray) -> np.ndarray: ...
     def gravity(self, q: np.ndarray) -> np.ndarray: ...
+    def inverse_dynamics(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray: ...
+    def forward_dynamics(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray: ...
+
+
+class FormulaDynamics:
+    """The two dynamics maps of a book-formula model from its own ``M`` and ``bias``."""
+
+    def inverse_dynamics(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
+        """τ = M(q) a + C(q, v) v + g(q)."""
+        return self.M(q) @ a + self.bias(q, v)
+
+    def forward_dynamics(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """q̈ = M(q)^-1 (τ - C(q, v) v - g(q))."""
+        return np.linalg.solve(self.M(q), tau - self.bias(q, v))
 
 
 @dataclass(frozen=True)
@@ -44,7 +58,7 @@ class RobotContext:
 
 def _computed_torque(ctx: RobotContext, gains: ComputedTorqueGains) -> ComputedTorque:
     nom = ctx.nominal
-    return ComputedTorque(nom.M, nom.bias, ctx.q_names, ctx.v_names, ctx.u_names, gains)
+    return ComputedTorque(nom.inverse_dynamics, ctx.q_names, ctx.v_names, ctx.u_names, gains)
 
 
 def _pd_gravity(ctx: RobotContext, gains: PDGains) -> PDGravity:

@@ -4,7 +4,12 @@
 Every golden array must exist in the new run and match to the last bit; new arrays (signals a
 chapter now records, e.g. ``truth.dn_applied``) are allowed. One diagnostic is the exception:
 ``signals/truth.D`` of chapter 7 is computed after the loop at the exact sample times k*Ts (it
-used the plant's accumulated time before the fast path), which moves it by a few ulps."""
+used the plant's accumulated time before the fast path), which moves it by a few ulps.
+
+Two runs changed their last bits on purpose: the flexible arm's ODE plant takes its accelerations
+from Pinocchio's ABA and computed torque its torque from RNEA, where the golden runs solved
+M(q) q̈ = τ - bias and formed M(q) a + bias. Those runs must stay within 1e-12 of the golden
+arrays, relative to each array's largest value (measured: 8.4e-14 and 7.9e-16)."""
 from pathlib import Path
 
 import numpy as np
@@ -14,6 +19,8 @@ from obs_mujoco import Scenario, run_scenario
 
 DATA = Path(__file__).parent / "data"
 DIAGNOSTICS = {"signals/truth.D"}
+#: the runs whose arithmetic the recursive dynamics algorithms changed (bounded, not bitwise)
+RECURSIVE_DYNAMICS = {"ch06_s1", "demo_ode_push"}
 CASES = {
     "ch07_mujoco_P2": ("ch07.mujoco", None, {"preset": "P2", "duration": 0.5}),
     "ch07_book_P3": ("ch07.book", None, {"preset": "P3", "duration": 0.5}),
@@ -43,6 +50,10 @@ def test_bitwise_identical_to_the_golden_run(key):
         expected = set(golden.files) - {"t"}
         assert expected <= names, sorted(expected - names)
         for path in expected - DIAGNOSTICS:
-            assert np.array_equal(golden[path], run[path]), path
+            if key in RECURSIVE_DYNAMICS:
+                scale = float(np.abs(golden[path]).max()) or 1.0
+                assert np.abs(run[path] - golden[path]).max() <= 1e-12 * scale, path
+            else:
+                assert np.array_equal(golden[path], run[path]), path
         for path in expected & DIAGNOSTICS:
             np.testing.assert_allclose(run[path], golden[path], rtol=0, atol=1e-14)

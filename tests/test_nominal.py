@@ -54,3 +54,26 @@ def test_mismatch_values_and_names_are_checked():
         NominalModel.from_mjcf(MJCF, Mismatch(body_scale={"hand": 1.1}))
     with pytest.raises(ModelError, match="MJCF file not found"):
         NominalModel.from_mjcf("missing.xml")
+
+
+@pytest.mark.parametrize("mjcf", [MJCF, "tlfm_lumped_N2_payload0145.xml", "ch07_planar3r.xml"])
+def test_rnea_and_aba_agree_with_the_mass_matrix_and_bias(mjcf):
+    """inverse_dynamics (RNEA) = M a + bias and forward_dynamics (ABA) = M^-1 (tau - bias),
+    armature included, to 1e-12 relative; and they invert each other."""
+    nom = NominalModel.from_mjcf(mjcf)
+    rng = np.random.default_rng(3)
+    for _ in range(10):
+        q, v, a = (rng.normal(size=nom.nv) for _ in range(3))
+        tau = nom.M(q) @ a + nom.bias(q, v)
+        assert np.abs(nom.inverse_dynamics(q, v, a) - tau).max() <= 1e-12 * np.abs(tau).max()
+        assert np.abs(nom.forward_dynamics(q, v, tau) - a).max() <= 1e-12 * np.abs(a).max()
+
+
+def test_a_formula_model_has_the_same_two_maps():
+    p = DoublePendulum()
+    q, v, a = np.array([0.3, -0.7]), np.array([1.1, 0.4]), np.array([-2.0, 0.5])
+    tau = p.inverse_dynamics(q, v, a)
+    assert np.allclose(tau, p.M(q) @ a + p.bias(q, v), rtol=0, atol=1e-14)
+    assert np.allclose(p.forward_dynamics(q, v, tau), a, rtol=0, atol=1e-12)
+    pin_model = NominalModel.from_mjcf(MJCF)   # and Pinocchio agrees with the formula
+    assert np.allclose(pin_model.inverse_dynamics(q, v, a), tau, rtol=0, atol=1e-9)

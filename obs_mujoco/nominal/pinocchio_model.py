@@ -41,7 +41,9 @@ class Mismatch:
 
 
 class NominalModel:
-    """``M(q)``, ``bias(q, v)`` = C(q, v) v + g(q) and ``gravity(q)`` from Pinocchio.
+    """``M(q)``, ``bias(q, v)`` = C(q, v) v + g(q) and ``gravity(q)`` from Pinocchio, and the
+    two dynamics maps computed by Pinocchio's recursive algorithms: ``inverse_dynamics`` (RNEA)
+    and ``forward_dynamics`` (ABA).
 
     Joint coordinates are in Pinocchio's order, which for the chains of this testbed is the
     MJCF order; :meth:`dof_names` lists them.
@@ -93,6 +95,14 @@ class NominalModel:
 
     def gravity(self, q: np.ndarray) -> np.ndarray:
         return pin.computeGeneralizedGravity(self.model, self.data, np.asarray(q, float)).copy()
+
+    def inverse_dynamics(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
+        """τ = M(q) a + C(q, v) v + g(q), by the recursive Newton-Euler algorithm."""
+        return pin.rnea(self.model, self.data, q, v, a).copy()
+
+    def forward_dynamics(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """q̈ = M(q)^-1 (τ - C(q, v) v - g(q)), by the articulated-body algorithm."""
+        return pin.aba(self.model, self.data, q, v, tau).copy()
 
 
 def _body_inertia(mj: mujoco.MjModel, b: int, scale: float) -> pin.Inertia:

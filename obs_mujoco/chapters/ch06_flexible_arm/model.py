@@ -204,7 +204,7 @@ def reference(t: float) -> np.ndarray:
 
 class LumpedArmDynamics:
     """(L1)-(L2): q' = omega + S d (kinematic d) and M(q) omega' + h + D omega + K q = S (tau
-    [+ d, torque variant]), with M, h from Pinocchio on the same MJCF."""
+    [+ d, torque variant]), the accelerations by Pinocchio's ABA on the same MJCF."""
 
     def __init__(self, p: ArmParams, nominal: NominalModel, kinematic: bool) -> None:
         self.p, self.nom, self.kinematic = p, nominal, kinematic
@@ -213,13 +213,16 @@ class LumpedArmDynamics:
         self.K = np.zeros(n)
         self.D[p.rigid], self.D[p.flexible] = p.D_r, p.D_f
         self.K[p.flexible] = p.K_f
-        self.S = np.zeros((n, 2))
-        self.S[p.rigid, [0, 1]] = 1.0
+        self.rigid = p.rigid   # S of (L1)-(L2): the inputs act on theta1, theta2
 
     def rhs(self, t: float, x: np.ndarray, u: np.ndarray, w: np.ndarray) -> np.ndarray:
         n = self.p.n
         q, v = x[:n], x[n:]
-        force = self.S @ (u if self.kinematic else u + w)
-        acc = np.linalg.solve(self.nom.M(q), force - self.nom.bias(q, v) - self.D * v - self.K * q)
-        qdot = v + self.S @ w if self.kinematic else v
-        return np.concatenate([qdot, acc])
+        out = np.empty(2 * n)
+        force = -self.D * v - self.K * q
+        force[self.rigid] += u if self.kinematic else u + w
+        out[n:] = self.nom.forward_dynamics(q, v, force)
+        out[:n] = v
+        if self.kinematic:
+            out[self.rigid] += w
+        return out

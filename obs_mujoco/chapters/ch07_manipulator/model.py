@@ -23,6 +23,7 @@ from ...errors import ModelError
 from ...plants import Perturbation
 from ...plants.composition import mjcf, planar_model, to_text
 from ...plants.mujoco_plant import generated_mjcf
+from ...robot import FormulaDynamics
 
 MODELS = ("consistent", "printed", "printed_literal_I")
 
@@ -61,7 +62,7 @@ class Arm3Params:
                                  f"got {getattr(self, name)}")
 
 
-class Arm3Formula:
+class Arm3Formula(FormulaDynamics):
     """B(q), C(q, q̇), g(q) of one formula model; ``bias(q, v) = C(q, v) v + g(q)`` is n(q, q̇)."""
 
     nv = 3

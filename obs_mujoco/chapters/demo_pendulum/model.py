@@ -6,13 +6,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...robot import FormulaDynamics
+
 MJCF = "demo_double_pendulum.xml"
 JOINTS = ("q1", "q2")
 Q0 = np.array([-np.pi / 2, 0.0])  # hanging straight down
 
 
 @dataclass(frozen=True)
-class DoublePendulum:
+class DoublePendulum(FormulaDynamics):
     """Two links in the vertical plane (gravity -y): link i has mass m_i, centre of mass at l_i
     from its joint, inertia I_i about it; a1 is the length of link 1. Same numbers as the MJCF."""
 
