@@ -33,6 +33,7 @@ from .outputs import save_run
 from .run import Run
 from .runner import complete
 from .scenario import Scenario
+from .signals import sample_reference
 from .wiring import wire_controller, wire_observer
 
 
@@ -82,12 +83,12 @@ class ScenarioEnv(dm_env.Environment):
         spec, n = self.spec, self._n
         self._rec = _Record(*(np.zeros((n, len(g))) for g in (spec.state, spec.y, spec.u,
                                                               spec.w)),
-                            R=np.zeros((n,) + self._r0.shape),
+                            R=sample_reference(self.rig.reference, self._t),
                             applied=np.zeros((n, len(spec.u))) if self.rig.actuators.active
                             else None)
         self._stepper = Stepper(self.rig, self._mwires, self._t, self._rec)
         self._y = self._stepper.start()
-        self._r = np.asarray(self.rig.reference(0.0), dtype=float)
+        self._r = self._rec.R[0]
         self.controller.reset(0.0, self._wire.pick_y(self._y), self._r)
         self._k, self._completed, self._failure, self._done = 0, 0, None, False
         self._signals: dict | None = None
@@ -112,7 +113,7 @@ class ScenarioEnv(dm_env.Environment):
                                 f"{', '.join(self.spec.u.names)} need ({len(self.spec.u)},)")
         k = self._k
         signals, self._signals = self._signals or {}, None
-        failure = self._stepper.apply(k, float(self._t[k]), self._y, self._r, u, signals)
+        failure = self._stepper.apply(k, float(self._t[k]), self._y, u, signals)
         self._completed = k + 1
         reward = self._reward(k)
         if failure is not None:
@@ -122,7 +123,8 @@ class ScenarioEnv(dm_env.Environment):
             self._done = True
             return dm_env.truncation(reward, self._observation())
         self._k = k + 1
-        self._y, self._r = self._stepper.measure(float(self._t[k + 1]))
+        self._y = self._stepper.measure(float(self._t[k + 1]))
+        self._r = self._rec.R[k + 1]
         return dm_env.transition(reward, self._observation())
 
     # ------------------------------------------------------------------ the episode as a run

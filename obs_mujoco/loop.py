@@ -28,9 +28,12 @@ from controllers.base import Controller, Observer
 from .errors import ModelError, ScenarioError, SimulationDiverged
 from .rig import Rig
 from .run import Run
+from .signals import sample_reference
 from .wiring import Wire, wire_controller, wire_observer
 
 Progress = Callable[[float], None]
+# the reductions of the per-step checks, called directly (the array methods add a Python layer)
+_sum, _max = np.add.reduce, np.maximum.reduce
 #: the largest run the loop allocates (bytes of the per-sample arrays); override with the
 #: environment variable OBS_MUJOCO_MAX_RUN_BYTES
 MAX_RUN_BYTES = 4 * 2 ** 30
@@ -108,8 +111,11 @@ def simulate(rig: Rig, controller: Controller, *, seed: int | np.random.SeedSequ
     if w0.shape != (len(spec.w),):
         raise ScenarioError(f"disturbance gives shape {w0.shape}, the plant's w channels "
                             f"({', '.join(spec.w.names) or 'none'}) need ({len(spec.w)},)")
-    rec = _Record(*(np.zeros((n, len(g))) for g in (spec.state, spec.y, spec.u, spec.w)),
-                  R=np.zeros((n,) + r0.shape),
+    R = sample_reference(rig.reference, t)
+    if R.shape[1:] != r0.shape:
+        raise ScenarioError(f"reference gives shape {R.shape[1:]} when sampled, {r0.shape} at "
+                            f"t = 0")
+    rec = _Record(*(np.zeros((n, len(g))) for g in (spec.state, spec.y, spec.u, spec.w)), R=R,
                   applied=np.zeros((n, len(spec.u))) if rig.actuators.active else None)
     done, failure = _run_loop(rig, controller, wire, order, list(zip(monitors, mwires)), t, rec,
                               progress)
@@ -150,21 +156,21 @@ class Stepper:
         self.x = rig.plant.state
         return y
 
-    def measure(self, tk: float) -> tuple[np.ndarray, np.ndarray]:
+    def measure(self, tk: float) -> np.ndarray:
         plant = self.rig.plant
-        y = plant.measure() if self.sensors is None else self.sensors(tk, plant.measure())
-        return y, self.rig.reference(tk)
+        return plant.measure() if self.sensors is None else self.sensors(tk, plant.measure())
 
-    def apply(self, k: int, tk: float, y: np.ndarray, r: np.ndarray, u: np.ndarray,
+    def apply(self, k: int, tk: float, y: np.ndarray, u: np.ndarray,
               signals: dict) -> SimulationDiverged | None:
+        """Record sample k (the reference row ``rec.R[k]`` was sampled before the loop)."""
         rec, rig = self.rec, self.rig
         _put_signals(rec, k, self.n, signals, self.monitors, tk, y, u)
         ua = rig.actuators(tk, u) if rec.applied is not None else u
         rec.X[k] = self.x
-        rec.Y[k], rec.U[k], rec.R[k], rec.W[k] = y, u, r, rig.disturbance(tk)
+        rec.Y[k], rec.U[k], rec.W[k] = y, u, rig.disturbance(tk)
         if rec.applied is not None:
             rec.applied[k] = ua
-        if not math.isfinite(u.sum()):
+        if not math.isfinite(_sum(u)):
             return SimulationDiverged(tk, rec.X[k], self.names, "controller output is not finite")
         if k == self.n - 1:
             return None
@@ -173,7 +179,7 @@ class Stepper:
         except SimulationDiverged as exc:
             return exc
         x = self.x = rig.plant.state
-        if not np.abs(x).max() <= rig.state_bound:  # also catches NaN
+        if not _max(np.abs(x)) <= rig.state_bound:  # also catches NaN
             reason = ("state is not finite" if not np.all(np.isfinite(x)) else
                       f"|state| exceeds the bound {rig.state_bound:g}")
             return SimulationDiverged(self.t[k + 1], x, self.names, reason)
@@ -185,20 +191,19 @@ def _run_loop(rig: Rig, ctrl: Controller, wire: Wire, order: np.ndarray | None,
               progress: Progress | None) -> tuple[int, SimulationDiverged | None]:
     """The sampled-data loop; returns the number of samples completed and the failure."""
     step = Stepper(rig, monitors, t, rec)
-    n, ysel, reference = len(t), wire.y, rig.reference
+    n, ysel, R = len(t), wire.y, rec.R
     y = step.start()
-    r = np.asarray(reference(0.0), dtype=float)
-    ctrl.reset(0.0, wire.pick_y(y), r)
+    ctrl.reset(0.0, wire.pick_y(y), R[0])
     report_every = max(1, n // 100)
     times = t.tolist()   # Python floats, cheaper per step than indexing the array
     for k in range(n):
         tk = times[k]
         if k:
-            y, r = step.measure(tk)
-        u = np.asarray(ctrl(tk, y if ysel is None else y[ysel], r), dtype=float)
+            y = step.measure(tk)
+        u = np.asarray(ctrl(tk, y if ysel is None else y[ysel], R[k]), dtype=float)
         if order is not None:
             u = u[order]
-        failure = step.apply(k, tk, y, r, u, ctrl.signals())
+        failure = step.apply(k, tk, y, u, ctrl.signals())
         if progress is not None and k % report_every == 0:
             progress(k / (n - 1) if n > 1 else 1.0)
         if failure is not None:

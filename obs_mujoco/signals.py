@@ -59,6 +59,11 @@ class Sinusoid:
     def __call__(self, t: float) -> np.ndarray:
         return self._gain * np.sin(self._w * t + self._p + self._quarter) + self._offset
 
+    def sample(self, t: np.ndarray) -> np.ndarray:
+        """The reference at every time of ``t`` at once, shape (len(t), order + 1, n)."""
+        arg = self._w * np.asarray(t, float)[:, None, None] + self._p + self._quarter
+        return self._gain * np.sin(arg) + self._offset
+
 
 @dataclass(frozen=True)
 class Constant:
@@ -76,6 +81,10 @@ class Constant:
     def __call__(self, t: float) -> np.ndarray:
         return self._out.copy()
 
+    def sample(self, t: np.ndarray) -> np.ndarray:
+        """The set-point at every time of ``t``, shape (len(t), order + 1, n)."""
+        return np.broadcast_to(self._out, (len(t),) + self._out.shape).copy()
+
 
 @dataclass(frozen=True)
 class Trajectory:
@@ -89,15 +98,28 @@ class Trajectory:
         return self.fn(t)
 
 
+def sample_reference(reference: object, t: np.ndarray) -> np.ndarray:
+    """``reference`` at every time of ``t``, shape (len(t), ...): in one vectorised call when it
+    has ``sample``, else one call per time (before the loop, not in it)."""
+    if hasattr(reference, "sample"):
+        return reference.sample(t)
+    return np.stack([np.asarray(reference(tk), dtype=float) for tk in t.tolist()])
+
+
 # ------------------------------------------------------------------------------- disturbances
 @dataclass(frozen=True)
 class Zero:
-    """No disturbance on any of the named channels."""
+    """No disturbance on any of the named channels (one read-only zero vector, shared)."""
 
     names: tuple[str, ...]
 
+    def __post_init__(self) -> None:
+        zero = np.zeros(len(self.names))
+        zero.flags.writeable = False
+        object.__setattr__(self, "_zero", zero)
+
     def __call__(self, t: float) -> np.ndarray:
-        return np.zeros(len(self.names))
+        return self._zero
 
 
 @dataclass(frozen=True)

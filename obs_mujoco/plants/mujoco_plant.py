@@ -384,7 +384,7 @@ class MujocoPlant(Plant):
                 if kinematic is not None:
                     d.qpos[:] += kinematic @ w(d.time - 0.5 * dt) * dt
         mujoco.mj_step1(m, d)
-        if d.warning.number[self._warn_slice].sum() != self._warn_sum:
+        if np.add.reduce(d.warning.number[self._warn_slice]) != self._warn_sum:
             self._raise_warning()
 
     def _apply_forces(self, w: Disturbance, t: float) -> None:
