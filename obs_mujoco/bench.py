@@ -16,8 +16,9 @@ from pathlib import Path
 from typing import Callable
 
 BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
-ORDER = ("loop_overhead", "recording_cost", "ode_step_ratio", "flexible_arm_ratio", "scaling",
-         "campaign_speedup")
+ORDER = ("plain_loop_ratio", "loop_overhead", "recording_cost", "ode_step_ratio",
+         "flexible_arm_ratio", "flexible_arm_ode_s", "scaling", "campaign_speedup",
+         "peak_memory_mb", "reproduce_all_s")
 
 
 def best_time(fn: Callable[[], object], repeat: int = 3) -> float:

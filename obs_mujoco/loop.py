@@ -64,8 +64,8 @@ class _Columns:
         for name, v in values.items():
             self.data[name][k] = v
 
-    def upto(self, n: int) -> dict[str, np.ndarray]:
-        return {name: a[:n].copy() for name, a in self.data.items()}
+    def upto(self, n: int, copy: bool = True) -> dict[str, np.ndarray]:
+        return {name: a[:n].copy() if copy else a[:n] for name, a in self.data.items()}
 
 
 @dataclass
@@ -119,7 +119,7 @@ def simulate(rig: Rig, controller: Controller, *, seed: int | np.random.SeedSequ
                   applied=np.zeros((n, len(spec.u))) if rig.actuators.active else None)
     done, failure = _run_loop(rig, controller, wire, order, list(zip(monitors, mwires)), t, rec,
                               progress)
-    run = _assemble(rig, controller, monitors, t[:done], rec, done)
+    run = _assemble(rig, controller, monitors, t[:done], rec, done, copy=False)
     run.meta.update(seed=root.entropy, Ts=rig.Ts, horizon=rig.horizon, diverged_at=None)
     if failure is not None:
         run.meta.update(diverged_at=failure.time, divergence=str(failure),
@@ -227,22 +227,25 @@ def _put_signals(rec: _Record, k: int, n: int, signals: dict,
 
 
 def _assemble(rig: Rig, ctrl: Controller, monitors: Sequence[Observer], t: np.ndarray,
-              rec: _Record, done: int) -> Run:
-    """Named arrays and units of the samples completed, ground truth computed from them."""
+              rec: _Record, done: int, copy: bool = True) -> Run:
+    """Named arrays and units of the samples completed, ground truth computed from them. With
+    ``copy=False`` the arrays are views of the record (the loop is over and drops it); an
+    episode that goes on recording asks for copies."""
     spec = rig.plant.spec
+    cols = (lambda A: A[:done].T.copy()) if copy else (lambda A: A[:done].T)  # noqa: E731
     arrays = {
-        "state": dict(zip(spec.state.names, rec.X[:done].T.copy())),
-        "y": dict(zip(spec.y.names, rec.Y[:done].T.copy())),
-        "u": dict(zip(spec.u.names, rec.U[:done].T.copy())),
-        "r": _reference_arrays(tuple(rig.reference.names), rec.R[:done]),
-        "w": dict(zip(spec.w.names, rec.W[:done].T.copy())),
-        "signals": rec.signals.upto(done) if rec.signals is not None else {},
+        "state": dict(zip(spec.state.names, cols(rec.X))),
+        "y": dict(zip(spec.y.names, cols(rec.Y))),
+        "u": dict(zip(spec.u.names, cols(rec.U))),
+        "r": _reference_arrays(tuple(rig.reference.names), rec.R[:done], copy),
+        "w": dict(zip(spec.w.names, cols(rec.W))),
+        "signals": rec.signals.upto(done, copy) if rec.signals is not None else {},
     }
     units = {g: dict(zip(grp.names, grp.units)) for g, grp in
              (("state", spec.state), ("y", spec.y), ("u", spec.u), ("w", spec.w))}
     units["signals"] = dict(ctrl.signal_units)
-    for m, cols in zip(monitors, rec.monitors):
-        for name, a in cols.upto(done).items():
+    for m, mcols in zip(monitors, rec.monitors):
+        for name, a in mcols.upto(done, copy).items():
             if f"{m.name}.{name}" in arrays["signals"]:
                 raise ModelError(f"monitor '{m.name}' records signal '{m.name}.{name}', which "
                                  f"the controller records too: rename the monitor")
@@ -260,18 +263,19 @@ def _assemble(rig: Rig, ctrl: Controller, monitors: Sequence[Observer], t: np.nd
     for name, a in truth.items():
         arrays["signals"][f"truth.{name}"] = a
     if rec.applied is not None:
-        for name, a in zip(spec.u.names, rec.applied[:done].T):
-            arrays["signals"][f"u_applied.{name}"] = a.copy()
+        for name, a in zip(spec.u.names, cols(rec.applied)):
+            arrays["signals"][f"u_applied.{name}"] = a
     return Run(t.copy(), arrays, units, {})
 
 
-def _reference_arrays(names: tuple[str, ...], R: np.ndarray) -> dict[str, np.ndarray]:
+def _reference_arrays(names: tuple[str, ...], R: np.ndarray,
+                      copy: bool = True) -> dict[str, np.ndarray]:
     """Reference value ``<name>`` and derivatives ``<name>_d<k>`` from R of shape (N, K+1, n)."""
     out = {}
     if R.ndim == 2:  # a reference without derivatives
         R = R[:, None, :]
     for j, name in enumerate(names):
-        out[name] = R[:, 0, j].copy()
-        for k in range(1, R.shape[1]):
-            out[f"{name}_d{k}"] = R[:, k, j].copy()
+        for k in range(R.shape[1]):
+            col = R[:, k, j]
+            out[name if k == 0 else f"{name}_d{k}"] = col.copy() if copy else col
     return out

@@ -19,7 +19,6 @@ from typing import Iterator
 from .errors import OutputError
 from .figures import plot_run
 from .loop import Progress
-from .recording import rrd_contents, series_entities, write_rrd
 from .rig import Setup
 from .run import MAX_POINTS, Run, kept_samples
 from .runner import run_scenario
@@ -58,6 +57,7 @@ def exclusive(out: Path) -> Iterator[None]:
 
 def verify_recording(path: Path, run: Run, points: int = MAX_POINTS) -> None:
     """Read the .rrd back: every series must be there with one row per recorded sample."""
+    from .recording import rrd_contents, series_entities
     rows = rrd_contents(path)
     expected = len(kept_samples(len(run.t), points))
     bad = {e: rows.get(e, 0) for e in series_entities(run) if rows.get(e, 0) != expected}
@@ -119,6 +119,7 @@ def write_run(run: Run, setup: Setup, name: str, out: Path, record: bool = True,
         points = max_points(run, record_hz)
         run.save(tmp, max_points=points)
         if record:
+            from .recording import write_rrd   # rerun only when a recording is written
             v = setup.view
             write_rrd(run, tmp / "run.rrd", setup.rig.plant, v.ghost, name=name,
                       paths=v.paths, scene=v.scene, max_points=points)

@@ -65,11 +65,11 @@ def test_2_an_interrupt_during_the_recording_keeps_the_old_run(tmp_path, monkeyp
     out = tmp_path / "run"
     run_to_dir(QUICK, out)
     before = (out / "run.npz").read_bytes()
-    import obs_mujoco.outputs as outputs
+    import obs_mujoco.recording as recording
 
     def interrupted(*a, **k):  # noqa: ANN002, ANN003, ANN202
         raise KeyboardInterrupt
-    monkeypatch.setattr(outputs, "write_rrd", interrupted)
+    monkeypatch.setattr(recording, "write_rrd", interrupted)
     with pytest.raises(KeyboardInterrupt):
         run_to_dir(QUICK.with_settings(duration=0.4), out)
     assert (out / "run.npz").read_bytes() == before and (out / "run.rrd").exists()
@@ -80,8 +80,9 @@ def test_2_a_killed_writer_leaves_the_old_run_and_the_next_run_cleans_up(tmp_pat
     out = tmp_path / "run"
     run_to_dir(QUICK, out)
     before = (out / "run.npz").read_bytes()
-    code = ("import os, signal, obs_mujoco.outputs as o; from obs_mujoco import Scenario;"
-            "o.write_rrd = lambda *a, **k: os.kill(os.getpid(), signal.SIGKILL);"
+    code = ("import os, signal, obs_mujoco.outputs as o, obs_mujoco.recording as rec;"
+            "from obs_mujoco import Scenario;"
+            "rec.write_rrd = lambda *a, **k: os.kill(os.getpid(), signal.SIGKILL);"
             f"o.run_to_dir(Scenario.make('demo.pendulum.ode', settings={{'duration': 0.4}}), "
             f"{str(out)!r})")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True)

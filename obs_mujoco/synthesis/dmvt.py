@@ -15,11 +15,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 from itertools import product
 
-import cvxpy as cp
 import numpy as np
 
+from ..lazy import lazy_import
 from ..errors import SynthesisInfeasible
 from .lmi import Certificate, solve, verify
+
+cp = lazy_import("cvxpy")   # loaded at the first synthesis
 
 TOL = 1e-7
 

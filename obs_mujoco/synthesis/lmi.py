@@ -5,13 +5,15 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-import cvxpy as cp
 import numpy as np
 
+from ..lazy import lazy_import
 from ..errors import ModelError, SynthesisInfeasible
 
+cp = lazy_import("cvxpy")   # loaded at the first synthesis
+
 SOLVERS = ("CLARABEL", "SCS")
-_OK = (cp.OPTIMAL, cp.OPTIMAL_INACCURATE)
+_OK = ("optimal", "optimal_inaccurate")   # cvxpy.OPTIMAL, cvxpy.OPTIMAL_INACCURATE
 
 
 @dataclass(frozen=True)

@@ -12,13 +12,15 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from functools import lru_cache
 
-import cvxpy as cp
 import numpy as np
 
+from ..lazy import lazy_import
 from ..errors import SynthesisInfeasible
 from .kronecker import (M_op, T_matrix, kron_power, matrix_power, monomials, polynomial_field,
                         selectors)
 from .lmi import Certificate, solve, sym
+
+cp = lazy_import("cvxpy")   # loaded at the first synthesis
 
 DEGREE = 3
 

@@ -20,11 +20,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from math import cos, sin
 
-import cvxpy as cp
 import numpy as np
 
+from ..lazy import lazy_import
 from ..errors import SynthesisInfeasible
 from .lmi import solve
+
+cp = lazy_import("cvxpy")   # loaded at the first synthesis
 
 EPS = 1e-7
 

@@ -9,11 +9,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import cvxpy as cp
 import numpy as np
 
+from ..lazy import lazy_import
 from ..errors import ModelError, SynthesisInfeasible
 from .lmi import Certificate, polytopic_observer_gains, solve, sym
+
+cp = lazy_import("cvxpy")   # loaded at the first synthesis
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,6 @@ from ...synthesis.uio import hinf_uio
 from .design import ALPHA, ALPHA_MAX, bank, pade_augmented, set_directions
 from .fdi import EFFECT_MIN
 from .model import SETS, Chaser, linear_model
-from .monte_carlo import MARGIN, MonteCarlo, fdi_table, run_monte_carlo
 
 P = Chaser()
 NOMINAL = Scenario("ch09.nominal")
@@ -148,17 +147,19 @@ def check_pattern(runs: dict[str, Run]) -> Outcome:
 
 # ------------------------------------------------------------------ Monte Carlo
 @lru_cache(maxsize=2)
-def _monte_carlo(folder: Path) -> MonteCarlo:
+def _monte_carlo(folder: Path) -> "MonteCarlo":  # noqa: F821
+    from .monte_carlo import run_monte_carlo   # pandas and Dask only when the study runs
     return run_monte_carlo(folder)
 
 
-def monte_carlo() -> MonteCarlo:
+def monte_carlo() -> "MonteCarlo":  # noqa: F821
     """The study, in the report folder of ``reproduce`` (a per-user folder otherwise)."""
     base = output_dir() or Path.home() / ".cache" / "obs_mujoco" / "campaigns"
     return _monte_carlo(Path(base) / "monte-carlo")
 
 
 def check_false_alarms(runs: dict[str, Run]) -> Outcome:
+    from .monte_carlo import MARGIN
     mc = monte_carlo()
     fa = int((mc.faults["scenario.false_alarm"] == 1.0).sum())
     cal = mc.calibration["scenario.glr_max"]
@@ -172,6 +173,7 @@ COUNTS = ("runs", "effective", "detected", "detected_10s", "isolated_correctly",
 
 
 def _row(kind: str) -> dict:
+    from .monte_carlo import fdi_table
     row = fdi_table(monte_carlo().faults).loc[kind].to_dict()
     return {k: int(v) if k in COUNTS else v for k, v in row.items()}
 
