@@ -134,6 +134,23 @@ class TimeFunction:
 
 
 @dataclass(frozen=True)
+class SineWave:
+    """``w_i(t) = amplitude_i sin(omega_i t)`` on the named channels."""
+
+    names: tuple[str, ...]
+    amplitude: tuple[float, ...]
+    omega: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        n = len(self.names)
+        object.__setattr__(self, "_a", _vector("amplitude", self.amplitude, n))
+        object.__setattr__(self, "_w", _vector("omega", self.omega, n))
+
+    def __call__(self, t: float) -> np.ndarray:
+        return self._a * np.sin(self._w * t)
+
+
+@dataclass(frozen=True)
 class Pulse:
     """A rectangular pulse of ``value`` on the named channels for ``t0 <= t < t0 + width``."""
 

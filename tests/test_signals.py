@@ -61,3 +61,13 @@ def test_sensor_noise_is_seeded_and_drift_grows():
     assert all(np.array_equal(p, q) for p, q in zip(ya, yb))
     clean = Sensors(faults=[SensorDrift(1, 1.0, 0.5)])
     assert clean(3.0, np.zeros(2))[1] == pytest.approx(1.0)
+
+
+def test_sine_wave_disturbance_is_amplitude_times_sine_per_channel():
+    from obs_mujoco.signals import SineWave
+    w = SineWave(("a", "b"), (0.1, -2.0), (1.0, 3.0))
+    for t in (0.0, 0.7, 12.3):
+        assert np.array_equal(w(t), np.array([0.1, -2.0]) * np.sin(np.array([1.0, 3.0]) * t))
+    assert w(np.pi / 6)[1] == pytest.approx(-2.0, rel=1e-15)
+    with pytest.raises(ScenarioError, match="omega"):
+        SineWave(("a",), (1.0,), (np.nan,))

@@ -213,16 +213,20 @@ class LumpedArmDynamics:
         self.K = np.zeros(n)
         self.D[p.rigid], self.D[p.flexible] = p.D_r, p.D_f
         self.K[p.flexible] = p.K_f
-        self.rigid = p.rigid   # S of (L1)-(L2): the inputs act on theta1, theta2
+        self.i1, self.i2 = (int(i) for i in p.rigid)   # S of (L1)-(L2): theta1, theta2
+        self.n = n
 
     def rhs(self, t: float, x: np.ndarray, u: np.ndarray, w: np.ndarray) -> np.ndarray:
-        n = self.p.n
+        n, i1, i2 = self.n, self.i1, self.i2
         q, v = x[:n], x[n:]
-        out = np.empty(2 * n)
         force = -self.D * v - self.K * q
-        force[self.rigid] += u if self.kinematic else u + w
+        f = u if self.kinematic else u + w
+        force[i1] += f[0]
+        force[i2] += f[1]
+        out = np.empty(2 * n)
         out[n:] = self.nom.forward_dynamics(q, v, force)
         out[:n] = v
         if self.kinematic:
-            out[self.rigid] += w
+            out[i1] += w[0]
+            out[i2] += w[1]
         return out

@@ -26,7 +26,7 @@ from ...plants import ForceChannel, MujocoPlant, OdePlant, PlantSpec, SignalGrou
 from ...rig import Rig, Setup, View
 from ...run import Run
 from ...scenario import ControllerDef, ScenarioDef, Setting, register
-from ...signals import Constant, TimeFunction, Trajectory, Zero
+from ...signals import Constant, SineWave, Trajectory, Zero
 from .model import ArmParams, LumpedArmDynamics, mjcf_file, reference, tip_deflection
 
 THETA0 = (0.1, 0.1)
@@ -62,7 +62,7 @@ def _initial(p: ArmParams, hold: bool) -> np.ndarray:
 def _disturbance(s: dict[str, Any]):  # type: ignore[no-untyped-def]
     if s["disturbance"] == "none" or s["hold"]:
         return Zero(W_NAMES)
-    return TimeFunction(W_NAMES, lambda t: np.full(2, 0.1 * np.sin(t)))     # (6.64)
+    return SineWave(W_NAMES, (0.1, 0.1), (1.0, 1.0))     # (6.64): d = 0.1 sin t on both links
 
 
 @dataclass(frozen=True)
