@@ -1,0 +1,110 @@
+"""Mutation testing of one module with mutmut, run on a scratch copy of the repository so that
+the checkout is never touched:
+
+    python tests/mutation.py obs_mujoco/metrics.py          # the module's mapped tests
+    python tests/mutation.py --list                          # the modules and their tests
+
+Each module is mutated against the tests that exercise it (the map below, never the bitwise
+golden-run test, which flags any change and so cannot tell a bug from an intended one). The
+score printed is killed / (killed + survived); timeouts count as killed, mutants no test reaches
+as survived. Survivors judged equivalent are listed with the reason in tests/MUTANTS.md.
+"""
+from __future__ import annotations
+
+import argparse
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+#: module (or glob) -> the test files that exercise it
+MAP = {
+    "obs_mujoco/metrics.py": ["tests/test_metrics.py", "tests/test_metrics_exact.py"],
+    "obs_mujoco/signals.py": ["tests/test_signals.py", "tests/test_loop.py"],
+    "obs_mujoco/loop.py": ["tests/test_loop.py", "tests/test_wiring.py", "tests/test_seed.py"],
+    "obs_mujoco/claims.py": ["tests/test_ch01.py", "tests/test_demo.py"],
+    "obs_mujoco/recording.py": ["tests/test_recording.py"],
+    "obs_mujoco/campaign.py": ["tests/test_campaign.py"],
+    "obs_mujoco/plants/*": ["tests/test_plants.py", "tests/test_loop.py"],
+    "obs_mujoco/nominal/*": ["tests/test_nominal.py"],
+    "obs_mujoco/synthesis/*": ["tests/test_synthesis.py", "tests/test_kronecker.py"],
+    "controllers/*": ["tests/test_observer.py", "tests/test_ch07.py", "tests/test_demo.py"],
+}
+COPY = ("obs_mujoco", "controllers", "assets", "tests", "examples", "benchmarks", "README.md",
+        "pyproject.toml", "constraints.txt")
+_RESULT = re.compile(r"^\s*(\S+): (\w[\w ]*)$")
+
+
+def config(module: str, tests: list[str]) -> str:
+    """The [tool.mutmut] table of the scratch copy."""
+    q = lambda items: "[" + ", ".join(f'"{x}"' for x in items) + "]"  # noqa: E731
+    return (f"\n[tool.mutmut]\nsource_paths = {q(['obs_mujoco', 'controllers'])}\n"
+            f"only_mutate = {q([module])}\n"
+            f"also_copy = {q(['assets/', 'README.md', 'examples/', 'benchmarks/'])}\n"
+            f"pytest_add_cli_args = {q(['-p', 'no:cacheprovider', '-m', 'not slow', '-q'])}\n"
+            f"pytest_add_cli_args_test_selection = {q(tests)}\n")
+
+
+def score(results: str) -> tuple[dict[str, int], list[str]]:
+    """Counts per status and the surviving mutants of ``mutmut results --all true``."""
+    counts: dict[str, int] = {}
+    survivors = []
+    for line in results.splitlines():
+        m = _RESULT.match(line)
+        if m:
+            counts[m.group(2)] = counts.get(m.group(2), 0) + 1
+            if m.group(2) in ("survived", "no tests"):
+                survivors.append(m.group(1))
+    return counts, survivors
+
+
+def run(module: str, children: int, show: bool) -> int:
+    tests = MAP[module]
+    with tempfile.TemporaryDirectory(prefix="obs-mutmut-") as tmp:
+        work = Path(tmp)
+        for item in COPY:
+            src = ROOT / item
+            (shutil.copytree if src.is_dir() else shutil.copy2)(src, work / item)
+        with open(work / "pyproject.toml", "a") as fh:
+            fh.write(config(module, tests))
+        mutmut = [sys.executable, "-m", "mutmut"]
+        subprocess.run(mutmut + ["run", "--max-children", str(children)], cwd=work, check=False)
+        out = subprocess.run(mutmut + ["results", "--all", "true"], cwd=work, text=True,
+                             capture_output=True, check=False).stdout
+        counts, survivors = score(out)
+        diffs = {name: subprocess.run(mutmut + ["show", name], cwd=work, text=True,
+                                      capture_output=True, check=False).stdout
+                 for name in survivors} if show else {}
+    killed = counts.get("killed", 0) + counts.get("timeout", 0)
+    total = killed + counts.get("survived", 0) + counts.get("no tests", 0)
+    print(f"{module}: {counts}; score {killed}/{total} = {killed / max(total, 1):.0%}")
+    for name in survivors:
+        print("  survived:", name)
+        if name in diffs:
+            print("\n".join("    " + line for line in diffs[name].splitlines()
+                            if line.startswith(("+", "-")) and not line.startswith(("+++", "---"))))
+    return 0
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("module", nargs="?", help="a key of the map (e.g. obs_mujoco/metrics.py)")
+    ap.add_argument("--list", action="store_true", help="print the modules and their tests")
+    ap.add_argument("--max-children", type=int, default=2, help="parallel mutant runs")
+    ap.add_argument("--show", action="store_true", help="print the diff of every survivor")
+    a = ap.parse_args()
+    if a.list or not a.module:
+        for k, v in MAP.items():
+            print(f"{k}: {' '.join(v)}")
+        return 0
+    if a.module not in MAP:
+        print(f"error: no test map for {a.module}; valid: {', '.join(MAP)}", file=sys.stderr)
+        return 2
+    return run(a.module, a.max_children, a.show)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
