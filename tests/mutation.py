@@ -23,7 +23,8 @@ ROOT = Path(__file__).resolve().parents[1]
 #: module (or glob) -> the test files that exercise it
 MAP = {
     "obs_mujoco/metrics.py": ["tests/test_metrics.py", "tests/test_metrics_exact.py"],
-    "obs_mujoco/signals.py": ["tests/test_signals.py", "tests/test_loop.py"],
+    "obs_mujoco/signals.py": ["tests/test_signals.py", "tests/test_signals_exact.py",
+                              "tests/test_loop.py"],
     "obs_mujoco/loop.py": ["tests/test_loop.py", "tests/test_wiring.py", "tests/test_seed.py"],
     "obs_mujoco/claims.py": ["tests/test_ch01.py", "tests/test_demo.py"],
     "obs_mujoco/recording.py": ["tests/test_recording.py"],
