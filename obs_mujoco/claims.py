@@ -25,8 +25,9 @@ TOLERANCE = 0.10
 
 
 def within(measured: float, book: float, tol: float = TOLERANCE) -> bool:
-    """|measured - book| <= tol |book|: a numeric claim's default criterion."""
-    return abs(measured - book) <= tol * abs(book)
+    """|measured - book| <= tol |book|: a numeric claim's default criterion (the bound itself
+    included, up to the rounding of the subtraction)."""
+    return abs(measured - book) <= tol * abs(book) * (1 + 1e-12)
 
 
 @dataclass(frozen=True)
