@@ -134,3 +134,23 @@ def test_an_observer_based_controller_hands_the_seed_to_its_observer():
         return float(run["signals/kf.x_hat"][0][0])
 
     assert run_with(1) == run_with(1) != run_with(2)
+
+
+def test_the_luenberger_monitor_predicts_with_u_k_and_its_residual_uses_u_k_minus_1():
+    """An input step at sample 3: the prediction to sample 4 moves by dt B u_3 at once, while
+    the residual of sample 3 is still formed with the input held before it (u_2 = 0)."""
+    from controllers.detector import ThresholdDetector
+    from controllers.luenberger import LuenbergerObserver
+    Z = np.zeros((2, 2))
+    B, D = np.array([1.0, 2.0]), np.array([0.5, 0.0])
+    obs = LuenbergerObserver(Z, B, Z, D, Z, 0.1, ThresholdDetector(np.ones(2), 0.0))
+    obs.reset(0.0, np.zeros(2))
+    u = [0.0, 0.0, 0.0, 1.0, 1.0]
+    states, residuals = [], []
+    for k, uk in enumerate(u):
+        obs.update(0.1 * k, np.zeros(2), np.array([uk]))
+        states.append(obs.x.copy())
+        residuals.append(obs.signals()["res_ay"])
+    assert np.array_equal(states[2], [0.0, 0.0])
+    assert np.allclose(states[3], 0.1 * B, rtol=0, atol=1e-15)       # u_3 drives the prediction
+    assert residuals[3] == 0.0 and residuals[4] == -0.5              # -D u_{k-1}
