@@ -11,6 +11,7 @@ written to a temporary file that is renamed when complete.
 """
 from __future__ import annotations
 
+import hashlib
 import os
 import re
 import shutil
@@ -132,7 +133,7 @@ def series_entities(run: Run) -> dict[str, tuple[str, str, np.ndarray]]:
     state equal to any, is recorded once, its label naming both (``y/q1 = state/q1 [rad]``);
     tracked and panel arrays always keep their own entity."""
     out: dict[str, tuple[str, str, np.ndarray]] = {}
-    owner: dict[tuple[str, bytes], tuple[str, str]] = {}
+    owner: dict[tuple[str, bytes], tuple[str, str]] = {}   # (unit, digest) -> (entity, group)
     shown = {p for pair in run.meta.get("tracking", []) for p in pair}
     shown |= set(run.meta.get("panels", []))
     order = sorted(((g, n) for g, arrs in run.arrays.items() for n in arrs),
@@ -144,9 +145,11 @@ def series_entities(run: Run) -> dict[str, tuple[str, str, np.ndarray]]:
         names = component_names(sname, cols.shape[1])
         for i, comp in enumerate(names):
             entity = f"plots/{group}/{sname}" + ("" if len(names) == 1 else f"/{comp}")
-            key = (unit, np.ascontiguousarray(cols[:, i]).tobytes())
+            column = np.ascontiguousarray(cols[:, i])
+            key = (unit, hashlib.blake2b(column, digest_size=16).digest())  # not a copy
             held = owner.get(key)
-            if held and f"{group}/{sname}" not in shown and group in ("state", held[1]):
+            if held and f"{group}/{sname}" not in shown and group in ("state", held[1]) \
+                    and np.array_equal(out[held[0]][2], column):
                 label, path, column = out[held[0]]
                 name, _, rest = label.partition(" [")
                 out[held[0]] = (f"{name} = {group}/{comp}" + (f" [{rest}" if rest
