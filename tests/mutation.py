@@ -2,6 +2,7 @@
 the checkout is never touched:
 
     python tests/mutation.py obs_mujoco/metrics.py          # the module's mapped tests
+    python tests/mutation.py obs_mujoco/synthesis/lmi.py    # one file of a mapped package
     python tests/mutation.py --list                          # the modules and their tests
 
 Each module is mutated against the tests that exercise it (the map below, never the bitwise
@@ -12,6 +13,7 @@ as survived. Survivors judged equivalent are listed with the reason in tests/MUT
 from __future__ import annotations
 
 import argparse
+import fnmatch
 import re
 import shutil
 import subprocess
@@ -63,8 +65,15 @@ def score(results: str) -> tuple[dict[str, int], list[str]]:
     return counts, survivors
 
 
+def tests_of(module: str) -> list[str] | None:
+    """The mapped tests of ``module``: its own entry, or that of the package glob holding it."""
+    if module in MAP:
+        return MAP[module]
+    return next((tests for key, tests in MAP.items() if fnmatch.fnmatch(module, key)), None)
+
+
 def run(module: str, children: int, show: bool) -> int:
-    tests = MAP[module]
+    tests = tests_of(module)
     with tempfile.TemporaryDirectory(prefix="obs-mutmut-") as tmp:
         work = Path(tmp)
         for item in COPY:
@@ -102,7 +111,7 @@ def main() -> int:
         for k, v in MAP.items():
             print(f"{k}: {' '.join(v)}")
         return 0
-    if a.module not in MAP:
+    if tests_of(a.module) is None:
         print(f"error: no test map for {a.module}; valid: {', '.join(MAP)}", file=sys.stderr)
         return 2
     return run(a.module, a.max_children, a.show)
