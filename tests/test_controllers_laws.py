@@ -510,3 +510,39 @@ def test_gain_scheduled_pi_of_the_nrel_baseline():
     int_e = beta0 / (GK * g.K_I)
     np.testing.assert_allclose(u, [GK * (g.K_P * 0.97 + g.K_I * int_e)], rtol=1e-13)
     assert pi.int_e == pytest.approx(int_e + 0.05 * 0.97)
+
+
+@pytest.mark.parametrize("form", ["book", "exact"])
+def test_tsmc_closes_the_loop_on_the_chained_benchmark_without_drift(form):
+    """The chained plant (5.1) + (5.3) with f = 0 and the book's disturbance (5.30), RK4 at the
+    control period 1 ms, oracle mode: x1 is within 3e-3 of its reference after 1 s and within
+    1e-5 after 2 s (the first channel's terminal surface), and the recursive surfaces sigma3,
+    sigma1 collapse."""
+    from functools import partial
+
+    from obs_mujoco.chapters.ch05_mobile_robot.model import (ChainedDynamics, ChainedReference,
+                                                             disturbance, drift)
+    h = 1e-3
+    ctrl = RecursiveTSMC(TSMCGains(form=form), h, ChainedReference(False, np.zeros(3)),
+                         partial(drift, on=False), disturbance)
+    x, dyn = np.array([1.0, 0.0, -1.0, 2.0, -1.0]), ChainedDynamics(False)
+    ctrl.reset(0.0, x, None)
+    rows = []
+    for k in range(3000):
+        t = k * h
+        v = ctrl(t, x, None)
+        f = lambda tt, xx: dyn.rhs(tt, xx, v, np.array([disturbance(tt)[0]]))  # noqa: E731
+        k1 = f(t, x)
+        k2 = f(t + h / 2, x + h / 2 * k1)
+        k3 = f(t + h / 2, x + h / 2 * k2)
+        k4 = f(t + h, x + h * k3)
+        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        s = ctrl.signals()
+        rows.append((t, s["x1e"], s["sigma1"], s["sigma3"]))
+    r = np.array(rows)
+    assert abs(r[0, 1]) == 1.0
+    assert np.abs(r[r[:, 0] >= 1.0, 1]).max() < 3e-3
+    assert np.abs(r[r[:, 0] >= 2.0, 1]).max() < 1e-5
+    assert np.abs(r[r[:, 0] >= 2.0, 3]).max() < 5e-3
+    late = np.abs(r[r[:, 0] >= 2.5, 2]).max()
+    assert late < 1e-3 < np.abs(r[:, 2]).max()
