@@ -34,8 +34,10 @@ MAP = {
     "obs_mujoco/campaign.py": ["tests/test_campaign.py"],
     "obs_mujoco/plants/*": ["tests/test_plants.py", "tests/test_loop.py"],
     "obs_mujoco/nominal/*": ["tests/test_nominal.py"],
-    "obs_mujoco/synthesis/*": ["tests/test_synthesis.py", "tests/test_kronecker.py"],
-    "controllers/*": ["tests/test_observer.py", "tests/test_ch07.py", "tests/test_demo.py"],
+    "obs_mujoco/synthesis/*": ["tests/test_synthesis.py", "tests/test_synthesis_paths.py",
+                               "tests/test_kronecker.py"],
+    "controllers/*": ["tests/test_controllers_joint.py", "tests/test_controllers_observers.py",
+                      "tests/test_controllers_laws.py", "tests/test_observer.py"],
 }
 COPY = ("obs_mujoco", "controllers", "assets", "tests", "examples", "benchmarks", "README.md",
         "pyproject.toml", "constraints.txt")
@@ -72,10 +74,13 @@ def tests_of(module: str) -> list[str] | None:
     return next((tests for key, tests in MAP.items() if fnmatch.fnmatch(module, key)), None)
 
 
-def run(module: str, children: int, show: bool) -> int:
+def run(module: str, children: int, show: bool, keep: Path | None) -> int:
     tests = tests_of(module)
+    if keep is not None and keep.exists():
+        print(f"error: {keep} exists; --keep needs a new folder", file=sys.stderr)
+        return 2
     with tempfile.TemporaryDirectory(prefix="obs-mutmut-") as tmp:
-        work = Path(tmp)
+        work = keep or Path(tmp)
         for item in COPY:
             src = ROOT / item
             (shutil.copytree if src.is_dir() else shutil.copy2)(src, work / item)
@@ -106,6 +111,8 @@ def main() -> int:
     ap.add_argument("--list", action="store_true", help="print the modules and their tests")
     ap.add_argument("--max-children", type=int, default=2, help="parallel mutant runs")
     ap.add_argument("--show", action="store_true", help="print the diff of every survivor")
+    ap.add_argument("--keep", type=Path, help="run in this new folder and keep it (then "
+                                              "'python -m mutmut show NAME' there)")
     a = ap.parse_args()
     if a.list or not a.module:
         for k, v in MAP.items():
@@ -114,7 +121,7 @@ def main() -> int:
     if tests_of(a.module) is None:
         print(f"error: no test map for {a.module}; valid: {', '.join(MAP)}", file=sys.stderr)
         return 2
-    return run(a.module, a.max_children, a.show)
+    return run(a.module, a.max_children, a.show, a.keep)
 
 
 if __name__ == "__main__":

@@ -96,6 +96,11 @@ def test_pd_without_gravity_keeps_a_steady_offset():
     np.testing.assert_allclose(e[-1, 0], -3.0 * np.sin(0.2 + e[-1, 0]) / 40.0, rtol=1e-3)
 
 
+def test_joint_error_tracking_needs_a_rate_per_position():
+    with pytest.raises(ValueError, match="^2 joint positions but 1 rates$"):
+        PDGravity(gravity, Q, ("v1",), U, PDGains())
+
+
 def test_pd_default_gains():
     assert PDGains() == PDGains(kp=20.0, kd=2.0)
 
@@ -262,20 +267,22 @@ def test_agsmc_book_gains():
 
 class LumpedNominal:
     """A nominal model of two hubs and two springs (joints in the order hub1, spring1, hub2,
-    spring2) with a configuration-dependent inertia and bias."""
+    spring2) with a configuration-dependent inertia and bias; the hubs' rows depend on the
+    spring states too, so a law that forgets to zero them is seen."""
 
     nv = 4
 
     def M(self, q: np.ndarray) -> np.ndarray:
         c = np.cos(q[2])
-        return np.array([[3.0 + c, 0.4, 0.8 + 0.5 * c, 0.1],
+        return np.array([[3.0 + c + 0.3 * np.cos(q[1]), 0.4, 0.8 + 0.5 * c, 0.1],
                          [0.4, 0.5, 0.2, 0.05],
                          [0.8 + 0.5 * c, 0.2, 1.2, 0.3],
                          [0.1, 0.05, 0.3, 0.4]])
 
     def bias(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        return np.array([0.3 * v[0] * v[2] + 2.0 * np.sin(q[0]), 0.1 * v[1] + 0.2 * q[0],
-                         -0.15 * v[0] ** 2, 0.05 * v[3] - 0.1 * q[2]])
+        return np.array([0.3 * v[0] * v[2] + 2.0 * np.sin(q[0]) + 0.2 * v[1] + 0.5 * q[3],
+                         0.1 * v[1] + 0.2 * q[0], -0.15 * v[0] ** 2 + 0.3 * v[3] * v[1],
+                         0.05 * v[3] - 0.1 * q[2]])
 
 
 RIGID, FLEX = np.array([0, 2]), np.array([1, 3])

@@ -42,11 +42,11 @@ def test_tracking_feedback_law_and_its_clip():
 
 
 def test_open_loop_profile_ignores_the_measurement():
-    ol = OpenLoopProfile(lambda t: [t, 2 * t], ("u1", "u2"))
+    ol = OpenLoopProfile(lambda t: [round(t), 2 * round(t)], ("u1", "u2"))
     ol.reset(0.0, np.zeros(3), None)
-    out = ol(1.5, np.array([9.0, 9.0, 9.0]), None)
-    assert out.dtype == float
-    np.testing.assert_array_equal(out, [1.5, 3.0])
+    out = ol(2.0, np.array([9.0, 9.0, 9.0]), None)
+    assert out.dtype == np.float64                   # an integer profile is a float input
+    np.testing.assert_array_equal(out, [2.0, 4.0])
     assert ol.commands == ("u1", "u2") and ol.reads == ()
 
 
@@ -67,6 +67,10 @@ def test_distributed_policy_without_filters_uses_the_measured_states():
                             ("u0", "u1", "u2"))
     y = np.array([0.1, 0.2, 0.3, 0.5, -0.1, 0.0])
     pol.reset(0.0, y, np.zeros((1, 2)))
+    assert pol.signals() == {}
+    assert pol.signal_units == {"x_hat": "pu", "eps_hat": "pu", "trace_Psi": "pu^2"}
+    assert pol.synthesis is None
+    assert DistributedPolicy(Chain(), K, None, (), (), synthesis={"a": 1}).synthesis == {"a": 1}
     x0 = np.array([1.0, 0.0])
     u = pol(0.0, y, x0[None, :])
     eps = Chain().errors(y.reshape(3, 2), x0)
@@ -202,9 +206,11 @@ class FixedInner:
 
     def reset(self, t0, y0, r0):
         self.seen.append(("reset", np.array(y0)))
+        self.started = (t0, r0)
 
     def __call__(self, t, x, r):
         self.seen.append(("call", np.array(x)))
+        self.when = (t, r)
         return np.array([0.4, -0.2])
 
     def signals(self):
@@ -215,8 +221,10 @@ def test_chained_torque_adapter_maps_v1_v2_to_wheel_torques_by_5_Ea():
     red, inner = Reduced(), FixedInner()
     ad = ChainedTorqueAdapter(inner, red)
     y = robot_y(0.3, -0.2, 0.4, 10.0, 6.0)
-    ad.reset(0.0, y, None)
-    tau = ad(0.0, y, None)
+    ad.reset(0.25, y, "r0")
+    assert inner.started == (0.25, "r0")
+    tau = ad(0.5, y, "r")
+    assert inner.when == (0.5, "r")
     v, om = red.r * 16.0 / 2, red.r * 4.0 / red.b
     c, s = cos(0.4), sin(0.4)
     x3 = 0.3 * s + 0.2 * c
@@ -242,19 +250,69 @@ def test_odometry_unwraps_the_heading_across_pi():
     assert inner.seen[-1][1][0] == pytest.approx(3.2, abs=1e-12)
 
 
-def test_torques_are_clipped_at_tau_max():
-    red = Reduced()
-    ctrl = KanayamaTracker(Circle(), red, 0.01, KanayamaGains(k_wheel=1e4))
+class Strong(Reduced):
+    """Reduced dynamics demanding far more than the motors give, in both directions."""
+
+    def torques(self, eta_dot, eta):
+        return np.array([1e3, -1e3])
+
+
+def test_torques_are_clipped_at_tau_max_both_ways():
+    assert TAU_MAX == 3.0
+    ctrl = KanayamaTracker(Circle(), Strong(), 0.01, KanayamaGains())
     y = robot_y(5.0, 5.0, 0.0, 0.0, 0.0)
     ctrl.reset(0.0, y, None)
-    assert np.abs(ctrl(0.0, y, None)).max() == TAU_MAX == 3.0
+    np.testing.assert_array_equal(ctrl(0.0, y, None), [3.0, -3.0])
+    ad = ChainedTorqueAdapter(FixedInner(), Strong())
+    ad.reset(0.0, y, None)
+    np.testing.assert_array_equal(ad(0.0, y, None), [3.0, -3.0])
+
+
+class Ramp(Circle):
+    """A reference whose inputs depend on time and which records when it is advanced."""
+
+    def inputs(self, t: float):
+        return np.array([0.5 + 0.1 * t, 0.1, 0.0]), np.array([0.2 * t, 0.3, 0.0])
+
+    def advance(self, t: float, h: float) -> None:
+        self.advanced = (t, h)
+        self.xd = self.xd + np.array([0.1, 0.2, 0.3])
+
+
+def test_kanayama_reads_the_reference_at_its_time_and_reports_chained_errors():
+    red = Reduced()
+    ref = Ramp()
+    ctrl = KanayamaTracker(ref, red, 0.02, KanayamaGains())
+    y = robot_y(0.1, -0.9, 0.2, 0.0, 0.0)
+    ctrl.reset(0.0, y, None)
+    ref.xd = np.array([0.1, 0.4, 0.8])
+    ctrl(2.0, y, None)
+    assert ref.advanced == (2.0, 0.02)
+    v_r = 0.4 + 0.8 * 0.7                                   # u2d + x3d u1d at t = 2
+    xr, yr, thr = from_chained(0.1, 0.4, 0.8)
+    c, s = cos(0.2), sin(0.2)
+    ey = -s * (xr - 0.1) + c * (yr + 0.9)
+    eth = thr - 0.2
+    out = ctrl.signals()
+    x = (0.2, 0.1 * c - 0.9 * s, 0.1 * s + 0.9 * c)         # to_chained of the pose
+    assert set(out) == {"e_x", "e_y", "e_th", "x1e", "x2e", "x3e", "ref_x", "ref_y"}
+    assert (out["x1e"], out["x2e"], out["x3e"]) == pytest.approx(
+        (x[0] - 0.1, x[1] - 0.4, x[2] - 0.8), abs=1e-14)
+    om = 0.7 + v_r * (20.0 * ey + 6.0 * sin(eth))
+    v = v_r * cos(eth) + 3.0 * out["e_x"]
+    eta = np.zeros(2)
+    want = np.clip(red.torques(30.0 * (red.wheel_rates(v, om) - eta), eta), -3, 3)
+    ctrl2 = KanayamaTracker(Ramp(), red, 0.02, KanayamaGains())
+    ctrl2.reset(0.0, y, None)
+    ctrl2.reference.xd = np.array([0.1, 0.4, 0.8])
+    np.testing.assert_allclose(ctrl2(2.0, y, None), want, rtol=1e-12)
 
 
 # ---- recursive terminal sliding mode (chapter 5) ------------------------------------------
 
 def test_sig_phi_sgn():
     assert sig(-8.0, 1 / 3) == pytest.approx(-2.0) and sig(0.0, 0.5) == 0.0
-    assert sig(4.0, 0.5) == pytest.approx(2.0)
+    assert sig(4.0, 0.5) == pytest.approx(2.0) and sig(1.0, 0.3) == 1.0
     assert (sgn(3.0), sgn(-0.1), sgn(0.0)) == (1.0, -1.0, 0.0)
     a, e = 5 / 9, 0.1
     for x in (-0.7, -0.01, 0.0, 0.2, 1.3):
@@ -269,7 +327,8 @@ def test_sig_phi_sgn():
 
 
 def test_tsmc_oracle_mode_needs_the_oracle():
-    with pytest.raises(ValueError, match="oracle"):
+    with pytest.raises(ValueError, match=r"^mode 'oracle' needs the true disturbance \(the "
+                                         r"oracle input\)$"):
         RecursiveTSMC(TSMCGains(mode="oracle"), 0.01, Circle(), lambda *a: (0, 0, 0), None)
     RecursiveTSMC(TSMCGains(mode="filter"), 0.01, Circle(), lambda *a: (0, 0, 0), None)
 
@@ -428,6 +487,24 @@ def test_magnetic_smc_constant_filter_time():
 
 # ---- thruster PID with bounded allocation (chapter 9) -------------------------------------
 
+def test_pid_allocation_every_fourth_sample_and_saturated_on_times():
+    J = np.array([100.0, 120.0, 80.0])
+    M = np.hstack([np.eye(6), -np.eye(6)])[:, :8]
+    ctrl = PIDAllocation(AttitudeGains(), J, M, lambda t: np.zeros(3), period=0.4, Ts=0.1,
+                         theta_names=("a", "b", "c"), rate_names=("p", "q", "r"),
+                         u_names=tuple(f"u{i}" for i in range(8)))
+    ctrl.reset(0.0, np.zeros(6), None)
+    assert ctrl.signals()["tau_c"].shape == (3,) and ctrl.signals()["F_ref"].shape == (3,)
+    y = np.array([-50.0, -50.0, -50.0, 0.0, 0.0, 0.0])     # a torque far beyond one thruster
+    first = ctrl(0.0, y, None)
+    assert first.max() == 1.0 and first.min() == 0.0
+    outs = [ctrl(0.1 * k, y * (1 + k), None) for k in range(1, 9)]
+    for u in outs[:3]:                                      # held over k = 1..3
+        np.testing.assert_array_equal(u, first)
+    # recomputed at k = 4 and k = 8 only: the integral holds the samples 0, 4 and 8
+    np.testing.assert_allclose(ctrl.integ, (y + 5 * y + 9 * y)[:3] * 0.4)
+
+
 def test_pid_allocation_gains_hold_and_bounds():
     J = np.array([100.0, 120.0, 80.0])
     rng = np.random.default_rng(4)
@@ -455,6 +532,12 @@ def test_pid_allocation_gains_hold_and_bounds():
         np.testing.assert_array_equal(ctrl(0.1 * k, y * 3, None), u0)
     ctrl(0.5, y, None)
     np.testing.assert_allclose(ctrl.integ, 2 * y[:3] * 0.5)
+    assert ctrl.reads == ("a", "b", "c", "p", "q", "r")
+    assert ctrl.signals()["F_ref"].tolist() == F(0.5).tolist()
+    big = ctrl(0.6, np.array([5.0, 5.0, 5.0, 1.0, 1.0, 1.0]), None)   # held: no recompute
+    np.testing.assert_array_equal(big, ctrl.u)
+    PIDAllocation(g, J, M, F, 1000.0000001, 1.0, ("a", "b", "c"), ("p", "q", "r"),
+                  tuple(f"u{i}" for i in range(8)))            # within 1e-9 of the period
     with pytest.raises(ValueError, match="0.55 s is not a multiple of 0.1 s"):
         PIDAllocation(g, J, M, F, 0.55, 0.1, ("a", "b", "c"), ("p", "q", "r"),
                       tuple(f"u{i}" for i in range(8)))
@@ -476,6 +559,7 @@ class TwoRules:
 
 def test_ts_v_law_is_feedforward_plus_feedback():
     law = TSvLaw(TwoRules(), np.array([[2.0], [4.0]]))
+    assert law.signals() == {"beta_FF": 0.0, "beta_FB": 0.0}
     u = law(0.0, np.array([0.1, 0.2]), None, {"v_hat": 14.0})
     h = np.array([0.75, 0.25])
     ff, fb = h @ [0.05, 0.3], -(h @ [2.0, 4.0]) * 0.1
@@ -494,7 +578,8 @@ def test_ts_integral_control_bumpless_start_and_integration():
     x_I = -0.175 / 0.65
     np.testing.assert_allclose(u, [-2.5 * 0.2 - 0.65 * x_I], rtol=1e-13)
     assert ctl.x_I == pytest.approx(x_I + 0.1 * 0.2)
-    assert ctl.signals()["v_hat_beta"] == pytest.approx(16.0)
+    assert ctl.signals() == pytest.approx({"beta_P": -2.5 * 0.2, "beta_int": -0.65 * x_I,
+                                           "v_hat_beta": 16.0, "x_I": x_I})
 
 
 def test_gain_scheduled_pi_of_the_nrel_baseline():
@@ -503,6 +588,7 @@ def test_gain_scheduled_pi_of_the_nrel_baseline():
     pi = GainScheduledPI(97.0, 0.05, g)
     beta0 = np.radians(5.0)
     pi.reset(0.0, np.array([0.0, beta0]), None)
+    assert pi.signals() == {"GK": pytest.approx(1 / (1 + 5.0 / 6.302336))}
     np.testing.assert_allclose(pi(0.0, np.array([0.0, beta0]), None), [beta0], rtol=1e-13)
     GK = 1 / (1 + 5.0 / 6.302336)
     assert pi.signals()["GK"] == pytest.approx(GK)
@@ -546,3 +632,116 @@ def test_tsmc_closes_the_loop_on_the_chained_benchmark_without_drift(form):
     assert np.abs(r[r[:, 0] >= 2.0, 3]).max() < 5e-3
     late = np.abs(r[r[:, 0] >= 2.5, 2]).max()
     assert late < 1e-3 < np.abs(r[:, 2]).max()
+
+
+class RecordingDrift:
+    """A drift using all six arguments, recording each call."""
+
+    def __init__(self) -> None:
+        self.calls = []
+
+    def __call__(self, x1, x2, u1, u2, v1, v2):
+        self.calls.append((x1, x2, u1, u2, v1, v2))
+        return 0.1 * x1 + 0.2 * x2, 0.3 * u1 + 0.4 * u2, 0.5 * v1 + 0.6 * v2
+
+
+def test_tsmc_evaluates_the_drift_at_the_plant_and_at_the_reference():
+    drift = RecordingDrift()
+    ref = Circle()
+    ctrl = RecursiveTSMC(TSMCGains(), 0.01, ref, drift, lambda t: (0.0, 0.0, 0.0))
+    y = np.array([0.1, 0.3, -0.9, 0.6, 0.2])
+    ctrl.reset(0.0, y, None)
+    ctrl.v2 = 0.7
+    ctrl(0.0, y, None)
+    v1 = ctrl.signals()["v1"]
+    assert drift.calls[0] == pytest.approx((0.1, 0.3, 0.6, 0.2, v1, 0.7))
+    xd = np.array([0.0, 0.0, 1.0])
+    u1d, u2d = ref.inputs(0.0)
+    assert drift.calls[1] == pytest.approx((xd[0], xd[1], u1d[0], u2d[0], u1d[1], u2d[1]))
+    out = ctrl.signals()
+    assert set(out) == {"x1e", "x2e", "x3e", "s", "sigma1", "sigma2", "sigma3", "S", "u1d",
+                        "u2d", "v1", "v2", "w", "d_hat", "d_F", "d_used", "x3_dot_hat"}
+    assert (out["u1d"], out["u2d"], out["v2"]) == (0.5, 0.0, 0.7)
+    assert (out["x2e"], out["x3e"]) == pytest.approx((0.3, -1.9))
+    f = 0.1 * 0.1 + 0.2 * 0.3
+    assert out["x3_dot_hat"] == pytest.approx(0.3 * 0.6 + f)
+    assert out["d_F"] == 0.0 and ctrl.dF.tolist() == [0.0, 0.0, 0.0]   # no filter in oracle
+
+
+@pytest.mark.parametrize("form", ["book", "exact"])
+def test_tsmc_recursive_surfaces_of_5_17_to_5_21(form):
+    """sigma1, sigma2 and sigma3 of one sample written out for both forms (README#g9)."""
+    drift = RecordingDrift()
+    g = TSMCGains(form=form, rho1=3.0, rho2=2.0)
+    d = (0.3, -0.1, 0.2)
+    ctrl = RecursiveTSMC(g, 0.01, Circle(), drift, lambda t: d)
+    y = np.array([0.1, 0.3, -0.9, 0.6, 0.2])
+    ctrl.reset(0.0, y, None)
+    ctrl.v2 = 0.7
+    ctrl(0.0, y, None)
+    out = ctrl.signals()
+    x1, x2, x3, u1, u2 = y
+    v1, v2 = out["v1"], 0.7
+    xd = np.array([0.0, 0.0, 1.0])
+    u1d, u2d = np.array([0.5, 0.0, 0.0]), np.zeros(3)
+    f, f1, _ = drift(x1, x2, u1, u2, v1, v2)
+    fd, fd1, _ = drift(*xd[:2], u1d[0], u2d[0], u1d[1], u2d[1])
+    x2e, x3e, x2e1, x2e2 = x2 - xd[1], x3 - xd[2], u2 - u2d[0], v2 - u2d[1]
+    if form == "book":
+        x3e1 = d[0] + f - fd + x2e * u1d[0]
+        x3e2 = d[1] + f1 - fd1 + x2e1 * u1d[0] + x2e * u1d[1]
+    else:
+        x3e1 = x2 * u1 - xd[1] * u1d[0] + f - fd + d[0]
+        x3e2 = u2 * u1 + x2 * v1 + f1 + d[1] - u2d[0] * u1d[0] - xd[1] * u1d[1] - fd1
+    s1, s1d, s1dd = x2e + x3e, x2e1 + x3e1, x2e2 + x3e2
+    q1 = phi(s1, 5 / 9, 1e-2)
+    s2 = s1d + 3.0 * q1[0]
+    s2d = s1dd + 3.0 * q1[1] * s1d
+    s3 = out["s"] + s2d + 2.0 * phi(s2, 5 / 7, 1e-2)[0]
+    assert out["sigma1"] == pytest.approx(s1, rel=1e-12)
+    assert out["sigma2"] == pytest.approx(s2, rel=1e-12)
+    assert out["sigma3"] == pytest.approx(s3, rel=1e-12)
+
+
+def test_tsmc_saturated_observer_switching():
+    """obs = sat: sw = clip(s / 0.01, -1, 1) inside the band (5.10)-(5.12)."""
+    g = TSMCGains(mode="filter", obs="sat", k=10.0, beta=2.0, eps_obs=3.0, z0_offset=0.004)
+    drift = lambda *a: (0.2, 0.0, 0.0)  # noqa: E731
+    ctrl = RecursiveTSMC(g, 0.01, Circle(), drift, None)
+    y = np.array([0.1, 0.3, -0.9, 0.6, 0.1])
+    ctrl.reset(0.0, y, None)
+    z0 = ctrl.z
+    ctrl(0.0, y, None)
+    s, sw, f = 0.004, 0.4, 0.2
+    d_hat = -10 * s - 2 * sw - 3 * s ** 0.6 - abs(f) * sw - f
+    assert ctrl.signals()["d_hat"] == pytest.approx(d_hat, rel=1e-12)
+    zdot = 0.3 * 0.6 - 2 * sw - 10 * s - abs(f) * sw - 3 * s ** 0.6
+    assert ctrl.z == pytest.approx(z0 + 0.01 * zdot, rel=1e-12)
+    for s0, want in ((0.05, 1.0), (-0.05, -1.0)):       # saturated outside the band
+        ctrl = RecursiveTSMC(TSMCGains(mode="filter", obs="sat", z0_offset=s0), 0.01, Circle(),
+                             drift, None)
+        ctrl.reset(0.0, y, None)
+        ctrl(0.0, y, None)
+        d_sat = -10 * s0 - 2 * want - 3 * sig(s0, 0.6) - 0.2 * want - 0.2
+        assert ctrl.signals()["d_hat"] == pytest.approx(d_sat, rel=1e-12)
+
+
+def test_tsmc_estimate_filter_is_third_order_from_the_gate():
+    """Once open, d_F follows F' = [F1, F2, wf^3 (d_hat - F0) - 3 wf^2 F1 - 3 wf F2] by forward
+    Euler, and the law uses D = F (d_used = F0)."""
+    h, wf = 0.001, 40.0
+    drift = lambda *a: (0.0, 0.0, 0.0)  # noqa: E731
+    ctrl = RecursiveTSMC(TSMCGains(mode="filter", gate=False), h, Circle(), drift, None)
+    y = np.array([0.0, 0.1, -0.9, 0.5, 0.0])
+    ctrl.reset(0.0, y, None)
+    F = np.zeros(3)
+    for k in range(30):
+        yk = y + 0.01 * np.sin(0.3 * k)
+        ctrl(k * h, yk, None)
+        out = ctrl.signals()
+        assert out["d_used"] == pytest.approx(F[0], abs=1e-12)
+        assert out["d_F"] == pytest.approx(F[0], abs=1e-12)
+        jerk = wf ** 3 * (out["d_hat"] - F[0]) - 3 * wf ** 2 * F[1] - 3 * wf * F[2]
+        F = F + h * np.array([F[1], F[2], jerk])
+        np.testing.assert_allclose(ctrl.dF, F, rtol=1e-10, atol=1e-12)
+    assert abs(F[2]) > 1.0                               # the filter's states did move

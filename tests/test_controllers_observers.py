@@ -48,6 +48,8 @@ def kalman(**kw) -> KalmanFilter:
 def test_kalman_correct_and_predict_by_the_book_equations():
     kf = kalman()
     kf.reset(0.0, np.zeros(1))
+    assert kf.signals() == {}
+    assert kf.signal_units == {"x_hat": "pu", "trace_Psi": "pu^2"}
     np.testing.assert_array_equal(kf.estimates()["x_hat"], [0.5, -0.5])
     y, u = np.array([0.8]), np.array([2.0])
     P, x = np.eye(2), np.array([0.5, -0.5])
@@ -299,18 +301,19 @@ def test_polynomial_observer_rate_is_1_5():
 def test_polynomial_observer_with_fewer_terms_pads_with_zeros_and_converges():
     """Linear terms only (A_1, L_1): the error obeys e' = (A_1 - L_1 C) e, matched by the
     matrix exponential over 2 s within the RK4 error."""
-    A1, C = np.array([[0.0, 1.0], [-1.0, -0.5]]), np.array([[1.0, 0.0]])
-    L1 = np.array([[3.0], [2.0]])
+    A1, C = np.array([[0.0, 1.0], [-1.0, -0.5]]), np.array([[1.0, 0.0], [0.0, 0.0]])
+    L1 = np.array([[3.0, 0.0], [2.0, 0.0]])       # two outputs (the second unused): p = 2
     B = np.array([[0.0], [1.0]])
-    obs = PolynomialObserver((A1,), B, C, (L1,), ("y",), ("u",), Ts=0.01,
+    obs = PolynomialObserver((A1,), B, C, (L1,), ("y", "y0"), ("u",), Ts=0.01,
                              x_hat0=np.array([1.0, -1.0]))
-    plant = PolynomialObserver((A1,), B, C, (np.zeros((2, 1)),), ("y",), ("u",), Ts=0.01)
+    assert obs.name == "obs" and obs.substeps == 1 and obs.h == 0.01
+    plant = PolynomialObserver((A1,), B, C, (np.zeros((2, 2)),), ("y", "y0"), ("u",), Ts=0.01)
     obs.reset(0.0, np.zeros(1))
     plant.reset(0.0, np.zeros(1))
     for k in range(200):
         u = np.array([np.cos(0.05 * k)])
         obs.update(0.0, C @ plant.x_hat, u)
-        plant.update(0.0, np.zeros(1), u)
+        plant.update(0.0, np.zeros(2), u)
     e = obs.x_hat - plant.x_hat
     np.testing.assert_allclose(e, expm(2.0 * (A1 - L1 @ C)) @ np.array([1.0, -1.0]),
                                atol=1e-3)
@@ -321,7 +324,8 @@ def test_decentralised_observer_splits_measurements_and_inputs():
     parts = [PolynomialObserver(A, B, C, L, ("y1",), ("u1",), 0.01, name="a"),
              PolynomialObserver(A, B, C, L, ("y2",), ("u2",), 0.01, np.array([0.1, 0.1]))]
     dec = DecentralizedObserver(parts)
-    assert dec.reads == ("y1", "y2") and dec.reads_u == ("u1", "u2")
+    assert dec.reads == ("y1", "y2") and dec.reads_u == ("u1", "u2") and dec.name == "obs"
+    assert DecentralizedObserver(parts, name="local").name == "local"
     alone = [PolynomialObserver(A, B, C, L, (n,), ("u",), 0.01, x0)
              for n, x0 in (("y", None), ("y", np.array([0.1, 0.1])))]
     dec.reset(0.0, np.zeros(2))
@@ -338,7 +342,8 @@ def test_decentralised_observer_splits_measurements_and_inputs():
 def test_polynomial_feedback_is_minus_sum_k_x_power_k():
     K = (np.array([[1.0, 2.0]]), np.array([[0.5, 0.0, 0.0, -1.0]]),
          np.array([[0.1] * 8]))
-    fb = PolynomialFeedback(K, ("x1", "x2"), ("u",))
+    fb = PolynomialFeedback(K, ("x1", "x2"), ("u",), synthesis={"gamma": 2.0})
+    assert fb.synthesis == {"gamma": 2.0}
     x = np.array([0.3, -0.7])
     want = -(K[0] @ x + K[1] @ kron_power(x, 2) + K[2] @ kron_power(x, 3))
     np.testing.assert_allclose(fb(0.0, x, None), want, rtol=1e-14)
@@ -371,7 +376,9 @@ def test_ts_wind_observer_rate_and_rk4(literal):
     ts = TwoRules()
     L = [np.array([1.0, 0.4]), np.array([1.5, 0.6])]
     obs = TSWindObserver(ts, L, tau=5.0, Ts=0.05, v_hat0=15.0, literal=literal)
+    assert TSWindObserver(ts, L, 5.0, 0.05, 15.0).literal is False
     obs.reset(0.0, np.zeros(2))
+    assert obs.signals() == {}
     assert obs.estimates() == {"dw_hat": 0.0, "v_hat": 15.0}
     x, dw, beta = np.array([0.1, 16.0]), 0.3, 0.2
     h = ts.weights(16.0)

@@ -3,6 +3,7 @@ same object as a monitor."""
 from math import exp
 
 import numpy as np
+import pytest
 
 from controllers.base import Controller, Observer, ObserverBased
 from obs_mujoco import simulate
@@ -154,3 +155,62 @@ def test_the_luenberger_monitor_predicts_with_u_k_and_its_residual_uses_u_k_minu
     assert np.array_equal(states[2], [0.0, 0.0])
     assert np.allclose(states[3], 0.1 * B, rtol=0, atol=1e-15)       # u_3 drives the prediction
     assert residuals[3] == 0.0 and residuals[4] == -0.5              # -D u_{k-1}
+
+
+class Recorder(Observer):
+    """An observer that records what it is given."""
+
+    name, reads, reads_u = "rec", ("a", "c"), ("u2",)
+    signal_units = {"x": "m"}
+
+    def __init__(self) -> None:
+        self.seen = []
+
+    def reset(self, t0, y0):
+        self.seen.append(("reset", t0, y0.copy()))
+
+    def estimates(self):
+        return {"x": 4.0}
+
+    def update(self, t, y, u):
+        self.seen.append(("update", t, y.copy(), u.copy()))
+
+    def signals(self):
+        return {"x": 5.0}
+
+
+def test_observer_based_hands_each_part_its_own_names():
+    """Law reads (b, a), observer reads (a, c) and input u2: the controller reads (b, a, c);
+    the law gets y in its own order with r and the estimates, the observer y_k and u_k."""
+    obs = Recorder()
+    law_calls = []
+
+    def law(t, y, r, est):
+        law_calls.append((t, y.copy(), r, est))
+        return [1, 2]                      # an integer list is a float input
+    ctrl = ObserverBased(obs, law, ("b", "a"), ("u1", "u2"), law_units={"k": "1"},
+                         law_signals=lambda: {"k": 3.0})
+    assert ctrl.reads == ("b", "a", "c") and ctrl.commands == ("u1", "u2")
+    assert ctrl.signal_units == {"rec.x": "m", "k": "1"}
+    y = np.array([10.0, 20.0, 30.0])
+    ctrl.reset(0.5, y, None)
+    assert obs.seen[0][0:2] == ("reset", 0.5)
+    np.testing.assert_array_equal(obs.seen[0][2], [20.0, 30.0])
+    u = ctrl(0.7, y, "r")
+    assert u.dtype == np.float64
+    np.testing.assert_array_equal(u, [1.0, 2.0])
+    (t, y_law, r, est), = law_calls
+    assert (t, r, est) == (0.7, "r", {"x": 4.0})
+    np.testing.assert_array_equal(y_law, [10.0, 20.0])
+    kind, t, y_obs, u_obs = obs.seen[1]
+    assert (kind, t) == ("update", 0.7)
+    np.testing.assert_array_equal(y_obs, [20.0, 30.0])
+    np.testing.assert_array_equal(u_obs, [2.0])
+    assert ctrl.signals() == {"rec.x": 5.0, "k": 3.0}
+    assert ObserverBased(Recorder(), law, ("b",), ("u2",)).signals() == {"rec.x": 5.0}
+
+
+def test_observer_based_refuses_an_observer_of_an_input_the_law_does_not_command():
+    with pytest.raises(ValueError, match=r"^observer 'rec' reads inputs \['u2'\] the law does "
+                                         r"not command$"):
+        ObserverBased(Recorder(), lambda *a: [0.0], ("b",), ("u1",))
