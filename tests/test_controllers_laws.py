@@ -397,12 +397,15 @@ def test_luenberger_update_by_its_equation():
     L = np.array([[2.0, 0.0], [0.1, 1.5]])
     obs = LuenbergerObserver(A, B, C, D, L, 0.01, ThresholdDetector(np.array([0.1, 0.1]), 0.0))
     obs.reset(0.0, np.zeros(2))
+    assert obs.signals() == {}
     x, u_prev = np.zeros(2), 0.0
     for t, y, u in ((0.01, np.array([0.5, 0.2]), 0.4), (0.02, np.array([0.4, 0.05]), -0.1)):
         assert obs.estimates() == {"vy_hat": x[0], "r_hat": x[1]}
         res = y - C @ x - D * u_prev
         obs.update(t, y, np.array([u]))
         s = obs.signals()
+        assert set(s) == {"vy_hat", "r_hat", "res_ay", "res_r", "alarm_a", "alarm_s"}
+        assert (s["vy_hat"], s["r_hat"]) == (x[0], x[1])         # the estimate of sample k
         np.testing.assert_allclose([s["res_ay"], s["res_r"]], res, rtol=1e-14)
         assert (s["alarm_a"], s["alarm_s"]) == tuple(float(abs(r) > 0.1) for r in res)
         x = x + 0.01 * (A @ x + B * u + L @ res)
@@ -470,6 +473,13 @@ def test_magnetic_smc_sample_by_sample(dob):
         np.testing.assert_allclose(out["s"], s, rtol=1e-12, atol=1e-18)
         assert out["kss"] == pytest.approx(kss, rel=1e-12)
         np.testing.assert_allclose(out["T_hat"], That, rtol=1e-10, atol=1e-18)
+        assert set(out) == {"s", "u_eq", "u_reach", "kss", "T_hat", "dob_on"}
+        u = out["u_eq"] + out["u_reach"]
+        B = y[7:10]
+        np.testing.assert_allclose(got, np.cross(B, u) / (B @ B), rtol=1e-12)   # (8.20)
+        np.testing.assert_allclose(out["u_reach"], -kss * np.sign(s) - g.ks * s, rtol=1e-12,
+                                   atol=1e-18)
+        assert out["u_eq"].shape == out["u_reach"].shape == (3,)
         assert out["dob_on"] == float(dob and t >= 0.5 * T)
         np.testing.assert_allclose(ctrl.state, st, rtol=1e-10, atol=1e-18)
     assert ctrl.kss_dob == pytest.approx(1.1 * 40.0 * 1e-9 / (40.0 - sqrt(3) * 2.0))

@@ -223,6 +223,9 @@ def test_uio_one_sample_by_its_equations():
         fl = fl + dt / (tau_e + dt) * (fhat - fl)
         obs.update(t, y, np.array([delta]))
         s = obs.signals()
+        assert set(s) == {"vy_hat", "r_hat", "fa_hat", "fs_hat", "fa_lp", "fs_lp", "alarm_a",
+                          "alarm_s"}
+        assert (s["vy_hat"], s["r_hat"]) == pytest.approx((X[0], X[1]), abs=1e-15)
         np.testing.assert_allclose([s["fa_hat"], s["fs_hat"]], fhat, rtol=1e-12, atol=1e-15)
         np.testing.assert_allclose([s["fa_lp"], s["fs_lp"]], fl, rtol=1e-12, atol=1e-15)
         assert (s["alarm_a"], s["alarm_s"]) == tuple(float(abs(v) > 0.05) for v in fl)
@@ -426,7 +429,8 @@ def test_uio_bank_residuals_by_9_51():
                 rng.standard_normal((n, 5)), 0.1 * rng.standard_normal((n, 3)))
                for name in ("a", "b")]
     bank = UIOBank(members, PadeFilter(0.5, 0.5, 1.0, 0.0), ("w1", "w2", "w3"), ("T1", "T2"))
-    assert set(bank.signal_units) == {"e_a", "norm_a", "e_b", "norm_b"}
+    assert bank.signal_units == {"e_a": "rad/s", "norm_a": "rad/s", "e_b": "rad/s",
+                                 "norm_b": "rad/s"}
     y0 = np.array([0.1, -0.2, 0.3])
     bank.reset(0.0, y0)
     x0 = np.r_[y0, 0.0, 0.0]

@@ -155,8 +155,8 @@ def test_solve_falls_through_solver_errors_and_reports_the_last():
     problem, _ = feasible_problem()
     assert solve(problem, "p", ("NO_SUCH", "CLARABEL")) == ("CLARABEL", "optimal")
     with pytest.raises(SynthesisInfeasible, match=r"'p' infeasible: solver status solver "
-                                                  r"error: The solver ALSO_MISSING is not installed. "
-                                                  r"\(ALSO_MISSING\)") as e:
+                       r"error: The solver ALSO_MISSING is not installed. \(ALSO_MISSING\)"
+                       ) as e:
         solve(feasible_problem()[0], "p", ("NO_SUCH", "ALSO_MISSING"))
     assert e.value.solver == "ALSO_MISSING"
 
