@@ -658,7 +658,7 @@ class RecordingDrift:
 def test_tsmc_evaluates_the_drift_at_the_plant_and_at_the_reference():
     drift = RecordingDrift()
     ref = Circle()
-    ctrl = RecursiveTSMC(TSMCGains(), 0.01, ref, drift, lambda t: (0.0, 0.0, 0.0))
+    ctrl = RecursiveTSMC(TSMCGains(gate=False), 0.01, ref, drift, lambda t: (0.0, 0.0, 0.0))
     y = np.array([0.1, 0.3, -0.9, 0.6, 0.2])
     ctrl.reset(0.0, y, None)
     ctrl.v2 = 0.7
@@ -678,13 +678,25 @@ def test_tsmc_evaluates_the_drift_at_the_plant_and_at_the_reference():
     assert out["d_F"] == 0.0 and ctrl.dF.tolist() == [0.0, 0.0, 0.0]   # no filter in oracle
 
 
+class Moving(Circle):
+    """A reference held at a state with inputs whose derivatives are all nonzero."""
+
+    def reset(self) -> None:
+        self.xd = np.array([0.05, 0.1, 0.9])
+
+    def inputs(self, t: float):
+        return np.array([0.5, 0.2, -0.1]), np.array([0.3, 0.4, 0.25])
+
+
 @pytest.mark.parametrize("form", ["book", "exact"])
-def test_tsmc_recursive_surfaces_of_5_17_to_5_21(form):
-    """sigma1, sigma2 and sigma3 of one sample written out for both forms (README#g9)."""
+def test_tsmc_recursive_surfaces_and_law_of_5_17_to_5_22(form):
+    """sigma1, sigma2, sigma3 and the law w of one sample written out for both forms: (5.22) as
+    printed (``book``) and (5.Ex) (``exact``), README#g9."""
     drift = RecordingDrift()
-    g = TSMCGains(form=form, rho1=3.0, rho2=2.0)
+    g = TSMCGains(form=form, rho1=3.0, rho2=2.0, delta=5.0, mu=1.5, k=10.0, beta=2.0,
+                  eps_obs=3.0, z0_offset=0.2)
     d = (0.3, -0.1, 0.2)
-    ctrl = RecursiveTSMC(g, 0.01, Circle(), drift, lambda t: d)
+    ctrl = RecursiveTSMC(g, 0.01, Moving(), drift, lambda t: d)
     y = np.array([0.1, 0.3, -0.9, 0.6, 0.2])
     ctrl.reset(0.0, y, None)
     ctrl.v2 = 0.7
@@ -692,10 +704,11 @@ def test_tsmc_recursive_surfaces_of_5_17_to_5_21(form):
     out = ctrl.signals()
     x1, x2, x3, u1, u2 = y
     v1, v2 = out["v1"], 0.7
-    xd = np.array([0.0, 0.0, 1.0])
-    u1d, u2d = np.array([0.5, 0.0, 0.0]), np.zeros(3)
-    f, f1, _ = drift(x1, x2, u1, u2, v1, v2)
-    fd, fd1, _ = drift(*xd[:2], u1d[0], u2d[0], u1d[1], u2d[1])
+    xd = np.array([0.05, 0.1, 0.9])
+    u1d, u2d = np.array([0.5, 0.2, -0.1]), np.array([0.3, 0.4, 0.25])
+    assert (out["u1d"], out["u2d"]) == (0.5, 0.3)
+    f, f1, f2 = drift(x1, x2, u1, u2, v1, v2)
+    fd, fd1, fd2 = drift(*xd[:2], u1d[0], u2d[0], u1d[1], u2d[1])
     x2e, x3e, x2e1, x2e2 = x2 - xd[1], x3 - xd[2], u2 - u2d[0], v2 - u2d[1]
     if form == "book":
         x3e1 = d[0] + f - fd + x2e * u1d[0]
@@ -707,10 +720,32 @@ def test_tsmc_recursive_surfaces_of_5_17_to_5_21(form):
     q1 = phi(s1, 5 / 9, 1e-2)
     s2 = s1d + 3.0 * q1[0]
     s2d = s1dd + 3.0 * q1[1] * s1d
-    s3 = out["s"] + s2d + 2.0 * phi(s2, 5 / 7, 1e-2)[0]
+    q2 = phi(s2, 5 / 7, 1e-2)
+    sobs = 0.2
+    s3 = sobs + s2d + 2.0 * q2[0]
+    assert out["s"] == pytest.approx(sobs)
     assert out["sigma1"] == pytest.approx(s1, rel=1e-12)
     assert out["sigma2"] == pytest.approx(s2, rel=1e-12)
     assert out["sigma3"] == pytest.approx(s3, rel=1e-12)
+    # the law: S' of the observer in oracle mode, T1, T2, the reaching term
+    zdot = x2 * u1 - 2.0 - 10.0 * sobs - abs(f) - 3.0 * sig(sobs, 3 / 5)
+    S_dot = zdot - (x2 * u1 + f + d[0])
+    T1 = 3.0 * (q1[2] * s1d ** 2 + q1[1] * s1dd)
+    T2 = 2.0 * q2[1] * s2d
+    reach = -5.0 * s3 - 1.5 * sig(s3, 3 / 5)
+    if form == "book":
+        w = (-2 * x2e1 * u1d[1] + u2d[2] - x2e2 * u1d[0] - x2e * u1d[2] + fd2 - d[2] - T1 - T2
+             - f2 - S_dot + reach)
+    else:
+        e1, e2 = x1 - xd[0], u1 - u1d[0]
+        ph1 = phi(e1, 3 / 5, 1e-2)
+        S = e2 + 5 * ph1[0]
+        v1dot = 15 * sig(S, 1 / 5) - 5 * (ph1[2] * e2 ** 2 + ph1[1] * (v1 - u1d[1])) + u1d[2]
+        K = (-u2d[2] + v2 * u1 + 2 * u2 * v1 + x2 * v1dot + f2 + d[2] - u2d[1] * u1d[0]
+             - 2 * u2d[0] * u1d[1] - xd[1] * u1d[2] - fd2)
+        w = -K - T1 - T2 - S_dot + reach
+    assert out["w"] == pytest.approx(w, rel=1e-12)
+    assert ctrl.v2 == pytest.approx(0.7 + 0.01 * w, rel=1e-12)
 
 
 def test_tsmc_saturated_observer_switching():
