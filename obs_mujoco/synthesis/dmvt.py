@@ -8,7 +8,9 @@ vertices.
 All problems are solved for the scaled model x_s = T⁻¹ x, T = diag(``scale``) (unscaled they make
 CLARABEL fail and SCS return points that violate the LMIs), and every solution is verified: the
 vertex matrices evaluated at the returned numbers must have eigenvalues ≤ ``tol``, and the
-closed-loop matrices at every (ρ, φ) vertex are checked independently.
+closed-loop matrices at every (ρ, φ) vertex are checked independently. The checked matrices
+include the Lyapunov matrices' lower bounds (a zero point satisfies the vertex blocks of the
+observer LMI trivially).
 """
 from __future__ import annotations
 
@@ -87,7 +89,8 @@ def state_feedback(model: DMVTModel, phi_lo: np.ndarray, phi_hi: np.ndarray,
                                                              for k in range(len(delta))])]])
     cons = [(M + M.T) / 2 << 0 for M in blocks.values()] + [P >> p_min * I]
     solver, status = solve(cp.Problem(cp.Minimize(cp.norm(Y, "fro")), cons), name, solvers)
-    worst = verify(name, solver, status, [M.value for M in blocks.values()], TOL)
+    worst = verify(name, solver, status,
+                   [M.value for M in blocks.values()] + [p_min * I - P.value], TOL)
     K = Y.value @ np.linalg.inv(P.value) @ np.diag(1 / model.scale)
     eig = np.array([np.linalg.eigvals(model.A(rho, phi) - model.B @ K)
                     for rho in rhos for phi in _corners(phi_lo, phi_hi)])
@@ -123,7 +126,7 @@ def observer(model: DMVTModel, phi_hi: np.ndarray, rhos: tuple[float, ...], beta
     cons = [(B + B.T) / 2 << 0 for B in blocks] + [Q >> np.eye(n)]
     problem = cp.Problem(cp.Minimize(cp.norm(X0, "fro") + cp.norm(X1, "fro")), cons)
     solver, status = solve(problem, name, solvers)
-    worst = verify(name, solver, status, [B.value for B in blocks], TOL)
+    worst = verify(name, solver, status, [B.value for B in blocks] + [np.eye(n) - Q.value], TOL)
     T = np.diag(model.scale)
     Qi = np.linalg.inv(Q.value)
     L0, L1 = T @ Qi @ X0.value.T, T @ Qi @ X1.value.T
@@ -172,7 +175,8 @@ def simultaneous(model: DMVTModel, phi_lo: np.ndarray, phi_hi: np.ndarray,
     cons = [(B + B.T) / 2 << 0 for B in blocks] + [P >> 1e-4 * I, Q >> 1e-4 * I]
     problem = cp.Problem(cp.Minimize(cp.norm(Y0, "fro") + cp.norm(X0, "fro")), cons)
     solver, status = solve(problem, name, solvers)
-    worst = verify(name, solver, status, [B.value for B in blocks], TOL)
+    worst = verify(name, solver, status, [B.value for B in blocks]
+                   + [1e-4 * I - P.value, 1e-4 * I - Q.value], TOL)
     T, Ti = np.diag(model.scale), np.diag(1 / model.scale)
     K = Y0.value @ np.linalg.inv(P.value) @ Ti
     Qi = np.linalg.inv(Q.value)
