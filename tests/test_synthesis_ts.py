@@ -1,0 +1,144 @@
+"""Chapter 2's Takagi-Sugeno syntheses checked independently of the solver: every pole in its
+LMI region, the attenuation level against a frequency sweep, the second (gain-optimising) step
+and its fallback, and the rejection of gains that fail the a-posteriori check."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from obs_mujoco.errors import SynthesisInfeasible
+from obs_mujoco.synthesis import ts_lmi
+from obs_mujoco.synthesis.ts_lmi import Region, neighbour_pairs, observer_design, pdc_design
+
+A = [np.array([[0.0, 1.0], [-1.0, -0.2]]), np.array([[0.0, 1.0], [-2.0, 0.1]]),
+     np.array([[0.0, 1.0], [-3.0, -0.1]])]
+B = [np.array([[0.0], [1.0]])] * 3
+D = [np.array([[0.0], [0.5]])] * 3
+C = np.array([[1.0, 0.0]])
+REGION = Region(0.5, 8.0, 0.6)
+
+
+def test_region_boundaries():
+    r = Region(1.0, 5.0, np.cos(np.pi / 4))
+    assert r.theta == pytest.approx(np.pi / 4)
+    assert r.contains(np.array([-1.0, -2.0 + 1.9j, -4.9]))
+    assert not r.contains(np.array([-0.99]), tol=0.0)          # right of -alpha
+    assert r.contains(np.array([-1.0]), tol=0.0)                # on the line
+    assert not r.contains(np.array([-5.01]), tol=0.0)           # outside the disk
+    assert r.contains(np.array([-5.0]), tol=0.0)
+    assert not r.contains(np.array([-2.0 + 2.1j]), tol=0.0)     # outside the cone
+    assert r.contains(np.array([-2.0 + 2.0j]), tol=1e-12)
+    assert r.contains(np.array([-0.99]), tol=0.02)              # the tolerance widens all three
+    assert r.contains(np.array([-5.01]), tol=0.02) and r.contains(np.array([-2 + 2.01j]), 0.02)
+    assert not r.contains(np.array([-2.0, -0.5]))              # every pole must be inside
+
+
+def test_neighbour_pairs():
+    assert neighbour_pairs(3, None) == [(i, j) for i in range(3) for j in range(3)]
+    assert neighbour_pairs(4, 0) == [(0, 0), (1, 1), (2, 2), (3, 3)]
+    assert neighbour_pairs(4, 1) == [(0, 0), (0, 1), (1, 0), (1, 1), (1, 2), (2, 1), (2, 2),
+                                     (2, 3), (3, 2), (3, 3)]
+
+
+def hinf(Acl: np.ndarray, Bd: np.ndarray) -> float:
+    w = np.concatenate([[0.0], np.logspace(-2, 3, 1500)])
+    return max(np.linalg.svd(np.linalg.solve(1j * x * np.eye(len(Acl)) - Acl, Bd),
+                             compute_uv=False)[0] for x in w)
+
+
+def test_pdc_design_places_poles_and_bounds_the_attenuation():
+    pairs, stable = neighbour_pairs(3, 1), [(0, 2), (2, 0)]
+    d = pdc_design(A, B, D, REGION, pairs, stable)
+    assert d.solver == "CLARABEL" and d.status == "optimal" and d.optimised
+    for i, j in pairs:
+        Acl = A[i] - B[i] @ d.gains[j]
+        assert REGION.contains(np.linalg.eigvals(Acl))
+        # (2.30): |x|_2 <= gamma |d|_2 for the first gains; the second step keeps Gamma within
+        # 1 % of gamma^2
+        assert hinf(A[i] - B[i] @ d.first[j], D[i]) <= d.gamma * (1 + 1e-5)
+        assert hinf(Acl, D[i]) <= 1.01 * d.gamma * (1 + 1e-5)
+    for i, j in stable:
+        assert np.linalg.eigvals(A[i] - B[i] @ d.gains[j]).real.max() < 0
+    np.testing.assert_allclose(np.sort_complex(d.poles), np.sort_complex(np.concatenate(
+        [np.linalg.eigvals(A[i] - B[i] @ d.gains[j]) for i, j in pairs])))
+    assert len(d.first_poles) == 2 * len(pairs)
+    assert max(hinf(A[i] - B[i] @ d.gains[j], D[i]) for i, j in pairs) > 0.5 * d.gamma
+
+
+def test_pdc_keeps_the_first_gains_when_the_second_step_fails(monkeypatch):
+    real = ts_lmi.solve
+
+    def failing_second(problem, name, solvers=None):
+        if name.endswith("step 2"):
+            raise SynthesisInfeasible(name, "infeasible", "CLARABEL")
+        return real(problem, name, solvers)
+    monkeypatch.setattr(ts_lmi, "solve", failing_second)
+    d = pdc_design(A, B, D, REGION, neighbour_pairs(3, 0), [])
+    assert not d.optimised
+    for k, k1 in zip(d.gains, d.first):
+        np.testing.assert_array_equal(k, k1)
+    np.testing.assert_array_equal(d.poles, d.first_poles)
+
+
+def test_pdc_rejects_first_gains_outside_the_region(monkeypatch):
+    monkeypatch.setattr(ts_lmi, "_control_poles", lambda *a: np.array([1.0]))
+    with pytest.raises(SynthesisInfeasible, match="'my PDC' infeasible: solver status optimal "
+                                                  "but the gains fail verification"):
+        pdc_design(A, B, D, REGION, neighbour_pairs(3, 0), [], name="my PDC")
+
+
+def test_pdc_rejects_first_gains_that_fail_the_stability_pairs(monkeypatch):
+    monkeypatch.setattr(ts_lmi, "_stable", lambda *a: False)
+    with pytest.raises(SynthesisInfeasible, match="fail verification"):
+        pdc_design(A, B, D, REGION, neighbour_pairs(3, 0), [(0, 1)])
+
+
+def test_stability_check_of_pairs():
+    monkey_K = [np.array([[0.0, 0.0]])] * 3
+    assert ts_lmi._stable(A, B, monkey_K, []) is True
+    assert ts_lmi._stable(A, B, monkey_K, [(0, 0)]) is True        # -0.1 +/- j
+    assert ts_lmi._stable(A, B, monkey_K, [(0, 0), (1, 1)]) is False
+
+
+def test_measurable_premise_observer_with_attenuation():
+    o = observer_design(A, C, REGION, None, D=D)
+    assert o.gamma is not None and o.gamma > 0 and o.optimised
+    worst = 0.0
+    for i in range(3):
+        F = A[i] - o.gains[i] @ C
+        assert REGION.contains(np.linalg.eigvals(F))
+        worst = max(worst, hinf(F, D[i]))                          # (2.38) on e
+    # the second step keeps Gamma within 1 %: gamma within 0.5 %
+    assert worst <= 1.005 * o.gamma and worst > 0.5 * o.gamma
+    assert len(o.poles) == 6
+
+
+def test_unmeasurable_premise_observer_meets_its_region_per_rule():
+    Q = np.diag([2.0, 1.0])
+    o = observer_design(A, C, Region(0.3, 20.0, 0.5), eps=0.5, Q=Q)
+    assert o.gamma is None
+    for i in range(3):
+        assert Region(0.3, 20.0, 0.5).contains(np.linalg.eigvals(A[i] - o.gains[i] @ C))
+    same = observer_design(A, C, Region(0.3, 20.0, 0.5), eps=0.5, Q=10 * Q)
+    for a, b in zip(o.gains, same.gains):                          # homogeneous in Q
+        np.testing.assert_allclose(a, b, rtol=1e-3, atol=1e-6)
+
+
+def test_observer_first_gains_outside_the_region_are_rejected():
+    tiny = Region(0.5, 0.6, 0.99)                                  # a region the poles miss
+    with pytest.raises(SynthesisInfeasible, match="'narrow' infeasible"):
+        observer_design(A, C, tiny, None, name="narrow")
+
+
+def test_observer_keeps_the_first_gains_when_the_second_step_fails(monkeypatch):
+    real = ts_lmi.solve
+
+    def failing_second(problem, name, solvers=None):
+        if name.endswith("step 2"):
+            raise SynthesisInfeasible(name, "infeasible", "CLARABEL")
+        return real(problem, name, solvers)
+    monkeypatch.setattr(ts_lmi, "solve", failing_second)
+    o = observer_design(A, C, REGION, None, D=D, name="obs")
+    assert not o.optimised
+    for L, L1 in zip(o.gains, o.first):
+        np.testing.assert_array_equal(L, L1)
