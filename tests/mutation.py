@@ -36,7 +36,8 @@ MAP = {
     "obs_mujoco/nominal/*": ["tests/test_nominal.py"],
     "obs_mujoco/synthesis/*": ["tests/test_synthesis.py", "tests/test_synthesis_paths.py",
                                "tests/test_synthesis_uio.py", "tests/test_synthesis_dmvt.py",
-                               "tests/test_synthesis_taylor_game.py", "tests/test_kronecker.py"],
+                               "tests/test_synthesis_taylor_game.py", "tests/test_synthesis_ts.py",
+                               "tests/test_synthesis_polynomial.py", "tests/test_kronecker.py"],
     "controllers/*": ["tests/test_controllers_joint.py", "tests/test_controllers_observers.py",
                       "tests/test_controllers_laws.py", "tests/test_observer.py"],
 }

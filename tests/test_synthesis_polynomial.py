@@ -1,0 +1,173 @@
+"""Chapter 1's polynomial syntheses checked without the solver's word: the augmented system
+against the plant and observer written out, the interconnection operators, the decay-rate
+gains (poles, block structure, rejection), and the analysis certificate sampled along V'."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from obs_mujoco.errors import SynthesisInfeasible
+from obs_mujoco.synthesis import polynomial as poly
+from obs_mujoco.synthesis.kronecker import kron_power, polynomial_field
+from obs_mujoco.synthesis.polynomial import (PolyGains, PolySystem, analysis, augmented,
+                                             augmented_rate, check_certificate, decay_feedback,
+                                             decay_observer, decentralized, isolated,
+                                             lyapunov_rate, theorem1)
+
+RNG = np.random.default_rng(11)
+N = 4
+PARTS = [np.array([0, 1]), np.array([2, 3])]
+
+
+def sym_coeffs(n: int, k: int, rng) -> np.ndarray:
+    """Random A_k with the symmetric Kronecker structure (invariant under factor swaps)."""
+    from itertools import permutations
+    raw = rng.standard_normal((n,) + (n,) * k) * 0.3
+    out = np.zeros_like(raw)
+    perms = list(permutations(range(1, k + 1)))
+    for p in perms:
+        out += np.transpose(raw, (0,) + p)
+    return (out / len(perms)).reshape(n, n ** k)
+
+
+A_FULL = (RNG.standard_normal((N, N)) * 0.5, sym_coeffs(N, 2, RNG), sym_coeffs(N, 3, RNG))
+B2 = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 0.0], [0.0, 1.0]])
+C2 = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]])
+
+
+def test_isolated_and_decentralised_models_keep_own_monomials_only():
+    x = RNG.standard_normal(N)
+    for k in (1, 2, 3):
+        Ak = A_FULL[k - 1]
+        AD = decentralized(Ak, PARTS, k)
+        want = np.zeros(N)
+        for idx in PARTS:
+            xi = np.zeros(N)
+            xi[idx] = x[idx]
+            want[idx] = (Ak @ kron_power(xi, k))[idx]
+            np.testing.assert_allclose(isolated(Ak, idx, k) @ kron_power(x[idx], k),
+                                       (Ak @ kron_power(xi, k))[idx], rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(AD @ kron_power(x, k), want, rtol=1e-12, atol=1e-14)
+
+
+def test_augmented_system_is_the_plant_and_observer_written_out():
+    """Z = [X; eps]: X' = Σ A_k X^[k] - B Σ K_k X̂^[k],  X̂' = Σ A^D_k X̂^[k] + B U
+    + Σ L_k (Y^[k] - (C X̂)^[k]), eps' = X' - X̂' (decentralised model, nonzero gains)."""
+    sys = PolySystem(A_FULL, B2, C2)
+    AD = tuple(decentralized(A_FULL[k - 1], PARTS, k) for k in (1, 2, 3))
+    K = tuple(RNG.standard_normal((2, N ** k)) * 0.2 for k in (1, 2, 3))
+    L = tuple(RNG.standard_normal((N, 2 ** k)) * 0.2 for k in (1, 2, 3))
+    AA = augmented(sys, PolyGains(K, L), AD)
+    X, Xh = RNG.standard_normal(N), RNG.standard_normal(N)
+    U = -polynomial_field(list(K), Xh)
+    Xd = polynomial_field(list(A_FULL), X) + B2 @ U
+    Y = C2 @ X
+    Xhd = (polynomial_field(list(AD), Xh) + B2 @ U
+           + sum(Lk @ (kron_power(Y, k) - kron_power(C2 @ Xh, k))
+                 for k, Lk in enumerate(L, start=1)))
+    Z = np.concatenate([X, X - Xh])
+    np.testing.assert_allclose(augmented_rate(AA, Z), np.concatenate([Xd, Xd - Xhd]),
+                               rtol=1e-10, atol=1e-12)
+    # centralised by default
+    AAc = augmented(sys, PolyGains(K, L))
+    Xhd_c = Xhd - polynomial_field(list(AD), Xh) + polynomial_field(list(A_FULL), Xh)
+    np.testing.assert_allclose(augmented_rate(AAc, Z), np.concatenate([Xd, Xd - Xhd_c]),
+                               rtol=1e-10, atol=1e-12)
+
+
+def test_zero_gains_have_the_shapes_of_1_5_and_1_7():
+    g = PolyGains.zero(PolySystem(A_FULL, B2, C2))
+    assert [k.shape for k in g.K] == [(2, 4), (2, 16), (2, 64)]
+    assert [l.shape for l in g.L] == [(4, 2), (4, 4), (4, 8)]
+    assert not any(k.any() for k in g.K + g.L)
+
+
+A_WEAK = np.array([[0.0, 1.0, 0.1, 0.0], [1.0, 0.0, 0.0, 0.1], [0.1, 0.0, 0.0, 1.0],
+                   [0.0, 0.1, 1.0, 0.0]])   # two unstable subsystems, weakly coupled
+
+
+def test_decay_feedback_places_every_mode_and_keeps_the_block_structure():
+    A = A_WEAK
+    K, cert = decay_feedback(A, B2, 0.7, parts=((2, 1), (2, 1)))
+    assert np.linalg.eigvals(A - B2 @ K).real.max() < -0.7
+    assert not K[0, 2:].any() and not K[1, :2].any()              # u_i sees its own states
+    assert cert.margin == pytest.approx(-0.7 - np.linalg.eigvals(A - B2 @ K).real.max())
+    Q = cert.extra["Q"]
+    assert not Q[:2, 2:].any() and np.linalg.eigvalsh(Q).min() >= 1 - 1e-3   # solver tolerance
+    K2, cert2 = decay_feedback(A, B2, 0.7, q_max=50.0)
+    assert np.linalg.eigvals(A - B2 @ K2).real.max() < -0.7
+    assert np.linalg.eigvalsh(cert2.extra["Q"]).max() <= 50 * (1 + 1e-6)
+
+
+def test_decay_observer_places_every_mode():
+    AD = A_WEAK
+    for per_block in (False, True):
+        L, cert = decay_observer(AD, C2, 0.9, parts=((2, 1), (2, 1)), per_block=per_block)
+        assert np.linalg.eigvals(AD - L @ C2).real.max() < -0.9
+        assert not L[:2, 1].any() and not L[2:, 0].any()           # local outputs only
+        assert np.linalg.eigvalsh(cert.extra["Po"]).max() <= 1e3 * (1 + 1e-6)
+
+
+def test_a_gain_short_of_the_rate_is_rejected(monkeypatch):
+    real = poly.solve
+
+    def solve_then_zero(problem, name, solvers=None):
+        out = real(problem, name, solvers)
+        for v in problem.variables():
+            if not v.attributes["symmetric"]:
+                v.value = np.zeros(v.shape)
+        return out
+    monkeypatch.setattr(poly, "solve", solve_then_zero)
+    A = np.array([[0.5, 0.0], [0.0, -1.0]])
+    with pytest.raises(SynthesisInfeasible, match=r"'decay-rate 0.5 state feedback' infeasible:"
+                       r" solver status optimal but the gain fails verification \(max Re\(eig\)"
+                       r" 0.5 > -0.5\)"):
+        decay_feedback(A, np.eye(2), 0.5)
+    with pytest.raises(SynthesisInfeasible, match=r"'decay-rate 0.5 observer'.*max Re\(eig\) "
+                                                  r"0.5 > -0.5"):
+        decay_observer(A, np.eye(2), 0.5)
+
+
+def cubic_damped(n: int = 2) -> PolySystem:
+    """x' = A1 x - x∘x∘x + u, y = x: stable, with a negative quartic Lyapunov rate."""
+    A1 = np.array([[-1.0, 0.5], [-0.5, -1.0]])
+    A3 = np.zeros((n, n ** 3))
+    for i in range(n):
+        A3[i, i * n * n + i * n + i] = -1.0
+    return PolySystem((A1, np.zeros((n, n * n)), A3), np.eye(n), np.eye(n))
+
+
+def test_analysis_certifies_a_stable_cubic_loop_and_V_dot_is_negative():
+    sys = cubic_damped()
+    AA = augmented(sys, PolyGains.zero(sys))
+    r = check_certificate(analysis(AA), "cubic loop")
+    assert -1 <= r.margin < 0 and r.solver == "CLARABEL"
+    P = r.values["P"]
+    assert np.linalg.eigvalsh(P).min() >= 1 - 1e-6
+    Z = RNG.standard_normal((500, 4)) * np.array([[0.1], [1.0], [5.0], [0.01]])[
+        RNG.integers(0, 4, 500)]
+    assert lyapunov_rate(AA, P, Z).max() < 0                       # sampled V' < 0
+
+
+def test_an_unstable_loop_has_no_certificate():
+    sys = cubic_damped()
+    unstable = PolySystem((sys.A[0] + 2 * np.eye(2),) + sys.A[1:], sys.B, sys.C)
+    r = analysis(augmented(unstable, PolyGains.zero(unstable)))
+    assert r.margin >= 0
+    with pytest.raises(SynthesisInfeasible, match=r"'open loop' infeasible: solver status "
+                                                  r"optimal with margin t\* = .* >= 0 \(no "
+                                                  r"certificate\)"):
+        check_certificate(r, "open loop")
+
+
+def test_theorem1_unpacks_its_gains():
+    sys = cubic_damped()
+    r = theorem1(sys, gains="zero")
+    for k, shape in ((1, (2, 2)), (2, (2, 4)), (3, (2, 8))):
+        assert r.values[f"K{k}"].shape == shape and not r.values[f"K{k}"].any()
+    assert "gK" not in r.values and r.values["mu_k"] > 0
+    free = theorem1(sys, slack=True)
+    assert free.margin <= r.margin + 1e-6                          # free gains can only help
+    assert free.values["K1"].shape == (2, 2) and free.values["L3"].shape == (2, 8)
+    np.testing.assert_allclose(free.values["K1"].ravel(),
+                               free.values["gK"][:4] / free.values["mu_k"], rtol=1e-12)
