@@ -32,7 +32,8 @@ MAP = {
                              "tests/test_demo.py"],
     "obs_mujoco/recording.py": ["tests/test_recording.py"],
     "obs_mujoco/campaign.py": ["tests/test_campaign.py"],
-    "obs_mujoco/plants/*": ["tests/test_plants.py", "tests/test_loop.py"],
+    "obs_mujoco/plants/*": ["tests/test_plants.py", "tests/test_plants_exact.py",
+                            "tests/test_mujoco_plant_exact.py", "tests/test_loop.py"],
     "obs_mujoco/nominal/*": ["tests/test_nominal.py"],
     "obs_mujoco/synthesis/*": ["tests/test_synthesis.py", "tests/test_synthesis_paths.py",
                                "tests/test_synthesis_uio.py", "tests/test_synthesis_dmvt.py",
@@ -76,8 +77,9 @@ def tests_of(module: str) -> list[str] | None:
     return next((tests for key, tests in MAP.items() if fnmatch.fnmatch(module, key)), None)
 
 
-def run(module: str, children: int, show: bool, keep: Path | None) -> int:
-    tests = tests_of(module)
+def run(module: str, children: int, show: bool, keep: Path | None,
+        tests: list[str] | None = None) -> int:
+    tests = tests or tests_of(module)
     if keep is not None and keep.exists():
         print(f"error: {keep} exists; --keep needs a new folder", file=sys.stderr)
         return 2
@@ -113,6 +115,8 @@ def main() -> int:
     ap.add_argument("--list", action="store_true", help="print the modules and their tests")
     ap.add_argument("--max-children", type=int, default=2, help="parallel mutant runs")
     ap.add_argument("--show", action="store_true", help="print the diff of every survivor")
+    ap.add_argument("--tests", nargs="+", help="run these test files instead of the map's "
+                                               "(e.g. to score the map before new tests)")
     ap.add_argument("--keep", type=Path, help="run in this new folder and keep it (then "
                                               "'python -m mutmut show NAME' there)")
     a = ap.parse_args()
@@ -123,7 +127,7 @@ def main() -> int:
     if tests_of(a.module) is None:
         print(f"error: no test map for {a.module}; valid: {', '.join(MAP)}", file=sys.stderr)
         return 2
-    return run(a.module, a.max_children, a.show, a.keep)
+    return run(a.module, a.max_children, a.show, a.keep, a.tests)
 
 
 if __name__ == "__main__":
