@@ -1,0 +1,276 @@
+"""Exact answers of the sampled-data loop on a scalar plant x' = u + w: what each sample records
+(state before the step, sensed y, commanded and applied u, w at t_k, the reference rows), the
+order of controller, monitor, actuators and plant, the last sample, every divergence reason, the
+size limit, and the naming of references, monitor signals and ground truth."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from controllers.base import Controller, Observer
+from obs_mujoco import simulate
+from obs_mujoco.errors import ModelError, ScenarioError, SimulationDiverged
+from obs_mujoco.loop import _reference_arrays, preflight, seed_random_elements
+from obs_mujoco.plants import OdePlant, PlantSpec, SignalGroup
+from obs_mujoco.rig import Rig
+from obs_mujoco.signals import (Actuators, Constant, GaussianNoise, Saturation, Sensors,
+                                TimeFunction)
+
+TS = 0.1
+
+
+def plant(x0: float = 1.0, truth=None) -> OdePlant:
+    spec = PlantSpec(u=SignalGroup.of(("u",), "N"), w=SignalGroup.of(("w",), "N"),
+                     y=SignalGroup.of(("y",), "m"), state=SignalGroup.of(("x",), "m"),
+                     truth=SignalGroup.of(("twice",), "m") if truth else SignalGroup((), ()))
+    return OdePlant(spec, lambda t, x, u, w: u + w, lambda t, x, u: 10 * x, [x0], TS,
+                    truth=truth)
+
+
+class Ramp:
+    """r = [t, 1] with its derivative row."""
+
+    names = ("p",)
+
+    def __call__(self, t: float) -> np.ndarray:
+        return np.array([[t], [1.0]])
+
+
+class Log(Controller):
+    """u_k = 1 + k; records what it is given."""
+
+    reads, commands = ("y",), ("u",)
+    signal_units = {"k": "1", "pair": "m"}
+
+    def __init__(self, out=None) -> None:
+        self.seen, self.out = [], out
+
+    def reset(self, t0, y0, r0):
+        self.seen.append(("reset", t0, float(y0[0]), r0.tolist()))
+        self.k = 0
+
+    def __call__(self, t, y, r):
+        self.seen.append((round(t, 12), float(y[0]), r.tolist()))
+        self.k += 1
+        return np.array([float(self.k)]) if self.out is None else self.out(t)
+
+    def signals(self):
+        return {"k": float(self.k), "pair": np.array([self.k, -self.k])}
+
+
+class Monitor(Observer):
+    name, reads, reads_u = "mon", ("y",), ("u",)
+    signal_units = {"last_u": "N"}
+
+    def __init__(self) -> None:
+        self.seen = []
+
+    def reset(self, t0, y0):
+        self.seen.append(("reset", float(y0[0])))
+
+    def estimates(self):
+        return {}
+
+    def update(self, t, y, u):
+        self.seen.append((round(t, 12), float(y[0]), float(u[0])))
+        self.u = float(u[0])
+
+    def signals(self):
+        return {"last_u": self.u, "bare": 1.0}
+
+
+def rig(**kw) -> Rig:
+    args = dict(plant=plant(), Ts=TS, horizon=0.3, reference=Ramp(),
+                disturbance=TimeFunction(("w",), lambda t: np.array([2.0 * t])))
+    return Rig(**(args | kw))
+
+
+def test_each_sample_records_the_state_before_its_step_and_the_held_input():
+    ctrl, mon = Log(), Monitor()
+    run = simulate(rig(), ctrl, monitors=[mon])
+    np.testing.assert_allclose(run.t, [0.0, 0.1, 0.2, 0.3])
+    # x' = u + 2t, u_k = k + 1 held: x_{k+1} = x_k + 0.1 u_k + (t_{k+1}^2 - t_k^2)
+    x = [1.0]
+    for k in range(3):
+        x.append(x[-1] + TS * (k + 1) + ((k + 1) ** 2 - k ** 2) * TS ** 2)
+    np.testing.assert_allclose(run["state/x"], x, rtol=1e-12)
+    np.testing.assert_allclose(run["y/y"], 10 * np.array(x), rtol=1e-12)
+    np.testing.assert_array_equal(run["u/u"], [1.0, 2.0, 3.0, 4.0])
+    np.testing.assert_allclose(run["w/w"], [0.0, 0.2, 0.4, 0.6], atol=1e-15)
+    np.testing.assert_allclose(run["r/p"], run.t)
+    np.testing.assert_array_equal(run["r/p_d1"], [1.0] * 4)
+    assert ctrl.seen[0] == ("reset", 0.0, 10.0, [[0.0], [1.0]])
+    assert [s[0] for s in ctrl.seen[1:]] == [0.0, 0.1, 0.2, 0.3]
+    np.testing.assert_allclose([s[1] for s in ctrl.seen[1:]], run["y/y"], rtol=1e-15)
+    assert mon.seen[0] == ("reset", 10.0)
+    assert [(s[0], s[2]) for s in mon.seen[1:]] == [(0.0, 1.0), (0.1, 2.0), (0.2, 3.0),
+                                                     (0.3, 4.0)]
+    np.testing.assert_array_equal(run["signals/k"], [1.0, 2.0, 3.0, 4.0])
+    np.testing.assert_array_equal(run["signals/pair"], [[1, -1], [2, -2], [3, -3], [4, -4]])
+    np.testing.assert_array_equal(run["signals/mon.last_u"], [1.0, 2.0, 3.0, 4.0])
+    assert run.units["signals"]["mon.last_u"] == "N" and "mon.bare" not in run.units["signals"]
+    assert run.units["signals"]["k"] == "1" and run.units["state"] == {"x": "m"}
+    assert run.units["u"] == {"u": "N"} and run.units["y"] == {"y": "m"}
+    assert run.meta["Ts"] == TS and run.meta["horizon"] == 0.3 and run.meta["diverged_at"] is None
+    assert run.meta["seed"] == 0
+    assert not any(k.startswith("u_applied") for k in run.arrays["signals"])
+
+
+def test_the_plant_is_not_advanced_after_the_last_sample():
+    r = rig()
+    simulate(r, Log())
+    assert r.plant.time == pytest.approx(0.3)
+
+
+def test_actuators_act_between_the_command_and_the_plant():
+    r = rig(actuators=Actuators(Saturation(np.array([-1.0]), np.array([2.5]))))
+    run = simulate(r, Log())
+    np.testing.assert_array_equal(run["u/u"], [1.0, 2.0, 3.0, 4.0])
+    np.testing.assert_array_equal(run["signals/u_applied.u"], [1.0, 2.0, 2.5, 2.5])
+    x3 = 1.0 + TS * (1 + 2 + 2.5) + 9 * TS ** 2
+    assert run["state/x"][-1] == pytest.approx(x3, rel=1e-12)
+
+
+def test_sensors_act_on_every_measurement_including_the_first():
+    noise = GaussianNoise(np.array([0.5]))
+    r = rig(sensors=Sensors(noise=noise))
+    ctrl = Log()
+    run = simulate(r, ctrl, seed=3)
+    assert ctrl.seen[0][2] == pytest.approx(run["y/y"][0])
+    assert run["y/y"][0] != 10.0 and abs(run["y/y"][0] - 10.0) < 5.0
+    assert np.all(run["y/y"] != 10 * run["state/x"])          # every sample is noisy
+
+
+def test_a_non_finite_command_stops_at_its_sample():
+    r = rig(horizon=1.0)
+    out = lambda t: np.array([np.nan if t >= 0.25 else 1.0])  # noqa: E731
+    with pytest.raises(SimulationDiverged, match="controller output is not finite") as e:
+        simulate(r, Log(out))
+    run = e.value.run
+    assert e.value.time == pytest.approx(0.3) and len(run.t) == 4
+    assert math.isnan(run["u/u"][-1]) and run.meta["diverged_at"] == pytest.approx(0.3)
+    assert run.meta["diverged_state"] == {"x": pytest.approx(run["state/x"][-1])}
+
+
+def test_a_state_beyond_its_bound_stops_at_the_next_sample():
+    r = rig(horizon=1.0, state_bound=1.25)
+    run = simulate(r, Log(), raise_on_divergence=False)
+    # x1 = 1.11, x2 = 1.34 > 1.25: the run holds samples 0..1 and stops at t = 0.2
+    assert run.meta["diverged_at"] == pytest.approx(0.2) and len(run.t) == 2
+    assert "|state| exceeds the bound 1.25" in run.meta["divergence"]
+    assert simulate(rig(horizon=1.0, state_bound=1e9), Log()).meta["diverged_at"] is None
+
+
+def test_a_state_that_turns_nan_is_named_so():
+    p = OdePlant(plant().spec, lambda t, x, u, w: np.array([np.nan if t > 0.15 else 0.0]),
+                 lambda t, x, u: x, [1.0], TS)
+    run = simulate(rig(plant=p, horizon=1.0), Log(), raise_on_divergence=False)
+    assert "state is not finite" in run.meta["divergence"]
+    assert run.meta["diverged_at"] == pytest.approx(0.2)
+
+
+def test_progress_is_reported_from_zero_to_one():
+    seen = []
+    simulate(rig(horizon=10.0), Log(), progress=seen.append)
+    assert seen[0] == 0.0 and seen[-1] == 1.0 and seen == sorted(seen)
+    assert 90 <= len(seen) <= 102                               # about every hundredth sample
+
+
+def test_disturbance_and_reference_shapes_are_checked():
+    bad_w = rig(disturbance=TimeFunction(("a", "b"), lambda t: np.zeros(2)))
+    with pytest.raises(ScenarioError, match=r"^disturbance gives shape \(2,\), the plant's w "
+                                            r"channels \(w\) need \(1,\)$"):
+        simulate(bad_w, Log())
+
+    class Growing:
+        names = ("p",)
+
+        def __call__(self, t):
+            return np.zeros((1, 1)) if t == 0 else np.zeros((2, 1))
+
+        def sample(self, t):
+            return np.zeros((len(t), 2, 1))
+    with pytest.raises(ScenarioError, match=r"^reference gives shape \(2, 1\) when sampled, "
+                                            r"\(1, 1\) at t = 0$"):
+        simulate(rig(reference=Growing()), Log())
+
+
+def test_preflight_refuses_a_run_larger_than_the_limit(monkeypatch):
+    r = rig(horizon=1000.0)
+    assert preflight(r, np.zeros((2, 1))) == 10001
+    monkeypatch.setenv("OBS_MUJOCO_MAX_RUN_BYTES", "1000000")
+    with pytest.raises(ScenarioError, match=r"^horizon 1000 s at a control period of 0.1 s is "
+                                            r"1e\+04 samples, about 0.00156 GiB of arrays; the "
+                                            r"limit is 0.000931 GiB: shorten --duration$"):
+        preflight(r, np.zeros((2, 1)))
+    monkeypatch.setenv("OBS_MUJOCO_MAX_RUN_BYTES", str(3.0 * 8 * 10001 * 7))
+    assert preflight(r, np.zeros((2, 1))) == 10001               # exactly at the limit
+
+
+def test_reference_arrays_name_value_and_derivatives():
+    R = np.arange(12.0).reshape(2, 3, 2)
+    out = _reference_arrays(("a", "b"), R)
+    assert list(out) == ["a", "a_d1", "a_d2", "b", "b_d1", "b_d2"]
+    np.testing.assert_array_equal(out["b_d2"], R[:, 2, 1])
+    out2 = _reference_arrays(("a",), np.array([[1.0], [2.0]]))
+    assert list(out2) == ["a"] and out2["a"].tolist() == [1.0, 2.0]
+    view = _reference_arrays(("a", "b"), R, copy=False)
+    assert np.shares_memory(view["a"], R) and not np.shares_memory(out["a"], R)
+
+
+def test_a_monitor_clashing_with_a_controller_signal_is_refused():
+    class Clash(Log):
+        def signals(self):
+            return {"mon.last_u": 0.0}
+    with pytest.raises(ModelError, match=r"^monitor 'mon' records signal 'mon.last_u', which the "
+                                         r"controller records too: rename the monitor$"):
+        simulate(rig(), Clash(), monitors=[Monitor()])
+
+
+def test_ground_truth_of_the_plant_and_of_the_rig():
+    twice = lambda t, X, U, W: {"twice": 2 * X[:, 0]}  # noqa: E731
+    r = rig(plant=plant(truth=twice), truth={"clock": lambda t: 3 * t})
+    run = simulate(r, Log())
+    np.testing.assert_allclose(run["signals/truth.twice"], 2 * run["state/x"])
+    np.testing.assert_allclose(run["signals/truth.clock"], 3 * run.t)
+    assert run.units["signals"]["truth.twice"] == "m"
+    wrong = rig(plant=plant(truth=lambda t, X, U, W: {"other": X[:, 0]}))
+    with pytest.raises(ModelError, match=r"^plant ground truth gives \['other'\], its spec "
+                                         r"declares \['twice'\]$"):
+        simulate(wrong, Log())
+
+
+def test_the_plant_truth_sees_the_applied_input():
+    seen = {}
+
+    def truth(t, X, U, W):
+        seen["U"], seen["W"] = U.copy(), W.copy()
+        return {"twice": 2 * X[:, 0]}
+    r = rig(plant=plant(truth=truth), actuators=Actuators(Saturation(np.array([0.0]),
+                                                                     np.array([2.0]))))
+    simulate(r, Log())
+    np.testing.assert_array_equal(seen["U"][:, 0], [1.0, 2.0, 2.0, 2.0])
+    np.testing.assert_allclose(seen["W"][:, 0], [0.0, 0.2, 0.4, 0.6], atol=1e-15)
+
+
+class Drawing:
+    def __init__(self):
+        self.seeds = []
+
+    def reseed(self, seed):
+        self.seeds.append(seed)
+
+
+def test_one_seed_sequence_spawns_one_child_per_random_element_in_order():
+    noise = GaussianNoise(np.array([0.1]))
+    r = rig(sensors=Sensors(noise=noise))
+    ctrl, mon, plain = Drawing(), Drawing(), object()
+    root = seed_random_elements(r, 7, (ctrl, plain, mon))
+    children = np.random.SeedSequence(7).spawn(3)
+    assert root.entropy == 7
+    assert [c.spawn_key for c in (ctrl.seeds[0], mon.seeds[0])] == [children[1].spawn_key,
+                                                                     children[2].spawn_key]
+    given = np.random.SeedSequence(9)
+    assert seed_random_elements(r, given) is given
