@@ -35,7 +35,7 @@ MAP = {
     "obs_mujoco/campaign.py": ["tests/test_campaign.py"],
     "obs_mujoco/plants/*": ["tests/test_plants.py", "tests/test_plants_exact.py",
                             "tests/test_mujoco_plant_exact.py", "tests/test_loop.py"],
-    "obs_mujoco/nominal/*": ["tests/test_nominal.py"],
+    "obs_mujoco/nominal/*": ["tests/test_nominal.py", "tests/test_nominal_exact.py"],
     "obs_mujoco/synthesis/*": ["tests/test_synthesis.py", "tests/test_synthesis_paths.py",
                                "tests/test_synthesis_uio.py", "tests/test_synthesis_dmvt.py",
                                "tests/test_synthesis_taylor_game.py", "tests/test_synthesis_ts.py",

@@ -1,0 +1,144 @@
+"""Exact answers of the Pinocchio nominal model and its cross-checks on models with every joint
+type: the velocity map of ball and free joints (kinetic energy equal in both libraries), the
+consistency check and its refusals, the dof permutation, per-body and payload mismatches."""
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from obs_mujoco.errors import ModelError
+from obs_mujoco.nominal import Mismatch, NominalModel, cross_check
+from obs_mujoco.nominal.cross_check import _joint_maps, consistency, dof_permutation
+from obs_mujoco.plants import load_model
+
+ALL_JOINTS = """<mujoco model="all"><option gravity="0 0 -9.81"/>
+<worldbody>
+  <body name="base" pos="0 0 1"><freejoint name="free"/>
+    <inertial pos="0.1 0 0" quat="0.9 0.1 0.2 0.3" mass="3" diaginertia="0.3 0.2 0.4"/>
+    <body name="rod" pos="0.2 0 0"><joint name="slide" type="slide" axis="1 0 0"/>
+      <inertial pos="0 0.1 0" mass="1" diaginertia="0.05 0.04 0.03"/>
+      <body name="arm" pos="0 0.3 0"><joint name="hinge" type="hinge" axis="0 1 1"/>
+        <inertial pos="0.2 0 0" mass="0.7" diaginertia="0.02 0.03 0.04"/>
+        <body name="wrist" pos="0.4 0 0"><joint name="ball" type="ball"/>
+          <inertial pos="0 0 0.1" mass="0.4" diaginertia="0.01 0.02 0.02"/>
+        </body></body></body></body>
+</worldbody></mujoco>"""
+
+CHAIN = """<mujoco model="chain"><option gravity="0 -9.81 0"/>
+<worldbody>
+  <body name="a"><joint name="j1" type="hinge" axis="0 0 1"/>
+    <inertial pos="0.5 0 0" mass="1" diaginertia="0.1 0.1 0.1"/>
+    <body name="b" pos="1 0 0"><joint name="j2" type="slide" axis="1 0 0"/>
+      <inertial pos="0.2 0 0" mass="0.5" diaginertia="0.01 0.02 0.03"/>
+      <body name="tool" pos="0.3 0 0">
+        <inertial pos="0 0 0" mass="0.2" diaginertia="0.001 0.001 0.001"/></body>
+    </body></body>
+</worldbody></mujoco>"""
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    d = tmp_path_factory.mktemp("mjcf")
+    out = {}
+    for name, text in (("all", ALL_JOINTS), ("chain", CHAIN)):
+        (d / f"{name}.xml").write_text(text)
+        out[name] = d / f"{name}.xml"
+    return out
+
+
+def test_every_joint_type_has_the_same_kinetic_energy_in_both_libraries(files):
+    """qvel (MuJoCo) -> v = T qvel (Pinocchio): ½ qvel' M_mj qvel = ½ v' M_pin v."""
+    mj, nom = load_model(files["all"]), NominalModel.from_mjcf(files["all"])
+    assert nom.nv == mj.nv == 6 + 1 + 1 + 3
+    assert nom.dof_names() == ["free", "slide", "hinge", "ball"]
+    rng = np.random.default_rng(5)
+    d = mujoco.MjData(mj)
+    M = np.zeros((mj.nv, mj.nv))
+    for _ in range(4):
+        qpos, q, T = _joint_maps(mj, nom, rng)
+        assert abs(np.linalg.norm(qpos[3:7]) - 1) < 1e-12 and abs(np.linalg.norm(q[3:7]) - 1) < 1e-12
+        np.testing.assert_array_equal(q[3:7], np.r_[qpos[4:7], qpos[3]])     # w last
+        np.testing.assert_array_equal(q[:3], qpos[:3])
+        d.qpos[:] = qpos
+        mujoco.mj_forward(mj, d)
+        mujoco.mj_fullM(mj, d, M)
+        qvel = rng.standard_normal(mj.nv)
+        v = T @ qvel
+        assert 0.5 * qvel @ M @ qvel == pytest.approx(0.5 * v @ nom.M(q) @ v, rel=1e-10)
+        np.testing.assert_allclose(T[6:, 6:], np.eye(5))                   # 1-dof and ball
+        np.testing.assert_allclose(T[3:6, 3:6], np.eye(3))                 # free angular
+        R = T[:3, :3].T
+        np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-12)         # a rotation
+    assert consistency(mj, nom) < 1e-8
+
+
+def test_consistency_refuses_a_different_mass_or_inertia(files):
+    mj, nom = load_model(files["all"]), NominalModel.from_mjcf(files["all"])
+    mj.body_mass[2] += 0.01
+    with pytest.raises(ModelError, match=r"moving mass 5.1 kg differs from MuJoCo's 5.11 kg$"):
+        consistency(mj, nom)
+    mj.body_mass[2] -= 0.01
+    mj.body_inertia[3] *= 1.5
+    with pytest.raises(ModelError, match="mass matrix differs from MuJoCo's by"):
+        consistency(mj, nom)
+
+
+def test_dof_permutation_and_cross_check_on_a_hinge_and_slide_chain(files):
+    mj, nom = load_model(files["chain"]), NominalModel.from_mjcf(files["chain"])
+    np.testing.assert_array_equal(dof_permutation(mj, nom), [0, 1])
+    res = cross_check(mj, nom, samples=30, seed=2)
+    assert res.samples == 30
+    assert res.max_M < 1e-10 and res.max_bias < 1e-10 and res.max_gravity < 1e-10
+    mj.body_mass[2] *= 1.1                                             # the plant differs
+    res = cross_check(mj, nom, samples=30, seed=2)
+    assert res.max_M > 1e-3 and res.max_gravity > 1e-2 and res.max_bias > 1e-2
+
+
+def test_cross_check_supports_one_dof_joints_only(files):
+    mj, nom = load_model(files["all"]), NominalModel.from_mjcf(files["all"])
+    with pytest.raises(ModelError, match="cross_check supports hinge and slide joints, joint "
+                                         "'free' is not one"):
+        dof_permutation(mj, nom)
+
+
+def test_a_joint_missing_from_mujoco_is_named(files):
+    nom = NominalModel.from_mjcf(files["chain"])
+    other = mujoco.MjModel.from_xml_string(CHAIN.replace('name="j2"', 'name="k2"'))
+    with pytest.raises(ModelError, match="Pinocchio joint 'j2' not in the MuJoCo model"):
+        dof_permutation(other, nom)
+    with pytest.raises(ModelError, match="Pinocchio joint 'j2' not in the MuJoCo model"):
+        _joint_maps(other, nom, np.random.default_rng(0))
+    extra = mujoco.MjModel.from_xml_string(CHAIN.replace(
+        '<body name="tool" pos="0.3 0 0">', '<body name="tool" pos="0.3 0 0">'
+        '<joint name="j3" type="hinge"/>'))
+    with pytest.raises(ModelError, match="Pinocchio has 2 dofs, MuJoCo 3"):
+        dof_permutation(extra, nom)
+
+
+def test_body_scale_and_payload_change_only_what_they_name(files):
+    nom = NominalModel.from_mjcf(files["chain"])
+    q, v = np.array([0.4, 0.1]), np.array([0.3, -0.2])
+    # the tool is welded to b: scaling it changes the second joint's inertia by its share
+    tool = NominalModel.from_mjcf(files["chain"], Mismatch(body_scale={"tool": 2.0}))
+    dM = tool.M(q) - nom.M(q)
+    assert dM[1, 1] == pytest.approx(0.2, rel=1e-10)                  # slide: + m_tool
+    assert dM[0, 0] > 0.2 * (0.1 + 0.3) ** 2 and abs(dM[0, 1]) < 1e-12
+    both = NominalModel.from_mjcf(files["chain"], Mismatch(mass_scale=0.5,
+                                                           body_scale={"tool": 2.0}))
+    np.testing.assert_allclose(both.M(q), 0.5 * tool.M(q), rtol=1e-12)
+    np.testing.assert_allclose(both.bias(q, v), 0.5 * tool.bias(q, v), rtol=1e-12)
+    # a 0.3 kg point at the tool's centre of mass: 1.5 times the mass the scaling added, without
+    # its rotational inertia (izz = 0.001 about the hinge axis)
+    load = NominalModel.from_mjcf(files["chain"], Mismatch(payload=("tool", 0.3, (0.0, 0, 0))))
+    np.testing.assert_allclose(load.M(q) - nom.M(q), 1.5 * (dM - np.diag([0.001, 0.0])),
+                               rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(load.gravity(q) - nom.gravity(q),
+                               1.5 * (tool.gravity(q) - nom.gravity(q)), rtol=1e-9)
+    with pytest.raises(ModelError, match=r"no body named 'hand' in the Pinocchio model"):
+        NominalModel.from_mjcf(files["chain"], Mismatch(payload=("hand", 0.1, (0, 0, 0))))
+    with pytest.raises(ModelError, match="payload mass must be >= 0, got -0.1"):
+        Mismatch(payload=("tool", -0.1, (0, 0, 0)))
+    with pytest.raises(ModelError, match="mismatch scale for tool must be > 0, got 0"):
+        Mismatch(body_scale={"tool": 0.0})
+    assert Mismatch().is_identity and not Mismatch(payload=("tool", 0.0, (0, 0, 0))).is_identity
