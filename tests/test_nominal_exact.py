@@ -57,7 +57,8 @@ def test_every_joint_type_has_the_same_kinetic_energy_in_both_libraries(files):
     M = np.zeros((mj.nv, mj.nv))
     for _ in range(4):
         qpos, q, T = _joint_maps(mj, nom, rng)
-        assert abs(np.linalg.norm(qpos[3:7]) - 1) < 1e-12 and abs(np.linalg.norm(q[3:7]) - 1) < 1e-12
+        assert abs(np.linalg.norm(qpos[3:7]) - 1) < 1e-12
+        assert abs(np.linalg.norm(q[3:7]) - 1) < 1e-12
         np.testing.assert_array_equal(q[3:7], np.r_[qpos[4:7], qpos[3]])     # w last
         np.testing.assert_array_equal(q[:3], qpos[:3])
         d.qpos[:] = qpos
