@@ -240,6 +240,7 @@ def rerun_cli() -> str:
     return found
 
 
+_ANSI = re.compile(r"\x1b\[[0-9;]*m")
 _CHUNK = re.compile(r"with (\d+) rows .* - (/\S+) - data columns: \[([^\]]*)\]")
 _STORE = re.compile(r"StoreId\(\s*(Recording|Blueprint),\s*\"([^\"]+)\",\s*\"([^\"]+)\"")
 #: the temporal data a run records (the static names, colours and shapes are not counted)
@@ -250,8 +251,11 @@ def _print(path: str | Path) -> str:
     env = dict(os.environ, RERUN_ANALYTICS="0")
     out = subprocess.run([rerun_cli(), "rrd", "print", str(path)], capture_output=True,
                          text=True, env=env, check=False)
-    if out.returncode != 0:
-        raise ObsMujocoError(f"rerun rrd print failed on {path}: {out.stderr.strip()}")
+    # rerun 0.41 exits with 0 on a file it cannot open and says so on stderr
+    errors = [line for line in out.stderr.splitlines() if "ERROR" in line]
+    if out.returncode != 0 or errors:
+        said = (errors or out.stderr.strip().splitlines() or ["no message"])[-1]
+        raise ObsMujocoError(f"rerun rrd print failed on {path}: {_ANSI.sub('', said).strip()}")
     return out.stdout
 
 

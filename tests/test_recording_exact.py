@@ -1,0 +1,200 @@
+"""Exact answers of the rerun recording on synthetic runs: which series get an entity and which
+are merged (and named) into another, component names, body poses against MuJoCo, every geometry
+type, the ghost and paths, the kept samples, the blueprint's views, and the file's stores."""
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+import rerun.blueprint as rrb
+
+from obs_mujoco.errors import ObsMujocoError
+from obs_mujoco.plants import MujocoPlant
+from obs_mujoco import recording as recmod
+from obs_mujoco.recording import (blueprint, body_poses, component_names, rrd_contents,
+                                  rrd_stores, series_entities, write_rrd)
+from obs_mujoco.run import Run
+
+T = np.linspace(0.0, 1.0, 11)
+
+
+def run_of(arrays, units=None, meta=None) -> Run:
+    return Run(T.copy(), arrays, units or {}, meta or {})
+
+
+def test_component_names():
+    assert component_names("s", 1) == ["s"]
+    assert component_names("s", 3) == ["s1", "s2", "s3"]
+
+
+def test_series_entities_merge_equal_columns_of_one_unit_and_name_both():
+    """Tracked arrays come first and keep their entity; an equal column (same unit) of the same
+    group, or a state, is merged into the entity listed first and named in its label; other
+    groups, other units and vector components stay apart."""
+    x = np.sin(T)
+    run = run_of({"state": {"q": x.copy(), "v": np.cos(T)},
+                  "y": {"q": x.copy(), "other": x.copy(), "scaled": 2 * x},
+                  "u": {"tau": x.copy()},
+                  "r": {"qd": x.copy(), "qd_d1": x.copy()},
+                  "signals": {"e": np.column_stack([x, 3 * x]), "same": x.copy()}},
+                 units={"state": {"q": "rad", "v": "rad/s"},
+                        "y": {"q": "rad", "other": "rad", "scaled": "rad"},
+                        "u": {"tau": "rad"}, "r": {"qd": "rad", "qd_d1": "rad"},
+                        "signals": {"e": "rad", "same": "m"}},
+                 meta={"tracking": [["y/q", "r/qd"]]})
+    ent = series_entities(run)
+    assert {e: lab for e, (lab, _, _) in ent.items()} == {
+        "plots/y/q": "y/q = y/other = state/q [rad]",
+        "plots/r/qd": "r/qd [rad]",
+        "plots/y/scaled": "y/scaled [rad]",
+        "plots/r/qd_d1": "r/qd_d1 [rad]",
+        "plots/u/tau": "u/tau [rad]",
+        "plots/signals/e/e1": "signals/e1 [rad]",
+        "plots/signals/e/e2": "signals/e2 [rad]",
+        "plots/signals/same": "signals/same [m]",
+        "plots/state/v": "state/v [rad/s]"}
+    assert list(ent)[:2] == ["plots/y/q", "plots/r/qd"]           # tracked first
+    assert ent["plots/signals/e/e2"][1] == "signals/e"
+    np.testing.assert_array_equal(ent["plots/signals/e/e2"][2], 3 * x)
+    np.testing.assert_array_equal(ent["plots/y/q"][2], x)
+
+
+def test_equal_digests_are_confirmed_sample_by_sample():
+    """Columns are merged only when equal (a digest collision cannot merge them)."""
+    a, b = np.sin(T), np.sin(T) + 1e-15 * (T > 0.5)
+    run = run_of({"y": {"a": a, "b": b}}, {"y": {"a": "m", "b": "m"}})
+    assert set(series_entities(run)) == {"plots/y/a", "plots/y/b"}
+
+
+def test_unitless_series_have_bare_labels_and_panels_keep_their_entity():
+    x = np.cos(T)
+    run = run_of({"signals": {"a": x.copy(), "b": x.copy()}}, meta={"panels": ["signals/b"]})
+    labels = {e: lab for e, (lab, _, _) in series_entities(run).items()}
+    assert labels == {"plots/signals/b": "signals/b = signals/a"}      # the panel owns it
+    merged = run_of({"signals": {"a": x.copy(), "b": x.copy()}})
+    assert {e: lab for e, (lab, _, _) in series_entities(merged).items()} == {
+        "plots/signals/a": "signals/a = signals/b"}
+
+
+SCENE = """<mujoco><option timestep="0.01" gravity="0 0 0"/>
+<worldbody><geom name="floor" type="plane" size="0 0 0.1"/>
+  <geom name="post" type="box" size="0.1 0.2 0.3" pos="1 0 0"/>
+  <body name="link"><joint name="j" type="hinge" axis="0 0 1"/>
+    <geom name="cap" type="capsule" size="0.05 0.2" pos="0.2 0 0"/>
+    <geom name="cyl" type="cylinder" size="0.05 0.1"/>
+    <geom name="ball" type="sphere" size="0.07" pos="0.4 0 0"/>
+    <geom name="egg" type="ellipsoid" size="0.05 0.06 0.07"/>
+    <body name="tip" pos="0.5 0 0"><joint name="k" type="hinge" axis="0 0 1"/>
+      <geom name="slab" type="box" size="0.05 0.02 0.01" rgba="1 0 0 1"/></body>
+  </body></worldbody>
+<actuator><motor name="m" joint="j"/></actuator></mujoco>"""
+
+
+def scene_run(plant: MujocoPlant, n: int = 11) -> Run:
+    t = np.linspace(0, 1, n)
+    return Run(t, {"state": {"j": t.copy(), "k": -t, "j_vel": np.ones(n), "k_vel": -np.ones(n)},
+                   "u": {"m": np.zeros(n)}, "r": {"jd": 0.5 * t},
+                   "signals": {"px": np.cos(t), "py": np.sin(t)}},
+               {"state": {"j": "rad", "k": "rad"}, "u": {"m": "N*m"}}, {})
+
+
+def test_body_poses_are_those_of_mujoco():
+    m = mujoco.MjModel.from_xml_string(SCENE)
+    qpos = np.array([[0.0, 0.0], [0.5, -0.3], [2.0, 1.0]])
+    pos, quat = body_poses(m, qpos)
+    assert pos.shape == (3, m.nbody, 3) and quat.shape == (3, m.nbody, 4)
+    d = mujoco.MjData(m)
+    for k, q in enumerate(qpos):
+        d.qpos[:] = q
+        mujoco.mj_forward(m, d)
+        np.testing.assert_allclose(pos[k], d.xpos, atol=1e-15)
+        np.testing.assert_allclose(quat[k], d.xquat, atol=1e-15)
+    assert recmod._xyzw(np.array([1.0, 2.0, 3.0, 4.0])).tolist() == [2.0, 3.0, 4.0, 1.0]
+
+
+def test_the_scene_ghost_and_paths_are_recorded(tmp_path):
+    plant = MujocoPlant("scene", xml=SCENE)
+    run = scene_run(plant)
+    path = write_rrd(run, tmp_path / "s.rrd", plant, ghost={"j": "r/jd"}, name="a b/c",
+                     paths={"trail": ("signals/px", "signals/py")})
+    rows, stores = rrd_contents(path), rrd_stores(path)
+    assert rows["world/link"] == rows["world/tip"] == 11
+    assert rows["world/reference/link"] == rows["world/reference/tip"] == 11
+    geoms = {"world/static/floor", "world/static/post", "world/link/cap", "world/link/cyl",
+             "world/link/ball", "world/link/egg", "world/tip/slab"}
+    assert geoms <= stores["static"]
+    # the ghost moves bodies only: no world-fixed geometry under the reference
+    assert "world/reference/static/floor" not in stores["static"]
+    assert {"world/reference/link/cap", "world/reference/tip/slab"} <= stores["static"]
+    assert "world/paths/trail" in stores["static"]
+    (app, _), = stores["Recording"]
+    assert app == "obs_mujoco_a_b_c"
+    assert rows["plots/u/m"] == 11 and "plots/u/m" in stores["series"]
+    assert not list(tmp_path.glob(".*partial"))
+
+
+def test_the_ghost_pose_follows_its_reference_array():
+    plant = MujocoPlant("scene", xml=SCENE)
+    run = scene_run(plant)
+    real = recmod._qpos_of(run, plant, None)
+    ghost = recmod._qpos_of(run, plant, {"j": "r/jd"})
+    np.testing.assert_array_equal(real[:, 0], run["state/j"])
+    np.testing.assert_array_equal(ghost[:, 0], run["r/jd"])
+    np.testing.assert_array_equal(ghost[:, 1], run["state/k"])
+    np.testing.assert_array_equal(real[:, 0], run["state/j"])       # the real pose untouched
+
+
+def test_a_long_run_keeps_every_kth_sample_and_the_last(tmp_path):
+    plant = MujocoPlant("scene", xml=SCENE)
+    run = scene_run(plant, n=101)
+    rows = rrd_contents(write_rrd(run, tmp_path / "k.rrd", plant, max_points=10))
+    assert rows["world/link"] == 10 and rows["plots/u/m"] == 10
+    rows = rrd_contents(write_rrd(run, tmp_path / "all.rrd", plant))
+    assert rows["world/link"] == 101
+
+
+def test_an_ode_run_can_replay_a_scene(tmp_path):
+    t = np.linspace(0, 1, 6)
+    run = Run(t, {"state": {"a": t, "b": -t}}, {}, {})
+    scene = ("demo_double_pendulum.xml", lambda r: np.column_stack([r["state/a"],
+                                                                    r["state/b"]]))
+    rows, stores = (lambda p: (rrd_contents(p), rrd_stores(p)))(
+        write_rrd(run, tmp_path / "o.rrd", None, scene=scene))
+    assert rows["world/link1"] == 6 and rows["world/link2"] == 6
+    assert any(s.startswith("world/link1/") for s in stores["static"])
+
+
+def views(bp: rrb.Blueprint) -> list:
+    """The space views of a blueprint, depth first."""
+    out, stack = [], [bp.root_container]
+    while stack:
+        c = stack.pop(0)
+        if isinstance(c, rrb.SpaceView if hasattr(rrb, "SpaceView") else rrb.View):
+            out.append(c)
+        stack += list(getattr(c, "contents", []) or [])
+    return out
+
+
+def test_blueprint_lays_out_scene_tracking_inputs_panels_and_signals():
+    run = run_of({}, meta={"tracking": [["y/q1", "r/q1d"]], "panels": ["signals/d_hat"]})
+    names = [v.name for v in views(blueprint(run, scene=True))]
+    assert names == ["scene", "y/q1 and r/q1d", "inputs", "signals/d_hat",
+                     "controller and monitor signals"]
+    flat = [v.name for v in views(blueprint(run, scene=False))]
+    assert flat == names[1:]
+
+
+def test_rerun_cli_missing_is_a_clear_error(monkeypatch, tmp_path):
+    monkeypatch.setattr(recmod.sys, "executable", str(tmp_path / "python"))
+    monkeypatch.setattr(recmod.shutil, "which", lambda name: None)
+    with pytest.raises(ObsMujocoError, match="the rerun command-line tool is not installed"):
+        recmod.rerun_cli()
+
+
+def test_a_file_rerun_cannot_open_is_reported_by_name(tmp_path):
+    gone = tmp_path / "gone.rrd"
+    with pytest.raises(ObsMujocoError, match=f"^rerun rrd print failed on {gone}: .*couldn't "
+                                             f"open"):
+        rrd_contents(gone)
+    with pytest.raises(ObsMujocoError, match="rerun rrd print failed"):
+        rrd_stores(gone)
