@@ -190,8 +190,9 @@ def write_rrd(run: Run, path: str | Path, plant: object | None = None,
     strips on ``world/paths/<name>``; ``scene`` (MJCF file, run -> qpos) gives an ODE plant a
     3-D view, replayed kinematically. Every series keeps at most ``max_points`` samples (every
     k-th and the last, :func:`~obs_mujoco.run.kept_samples`), and a series equal to another is
-    recorded once (:func:`series_entities`). The application id is the scenario's, the recording id unique to this file, so that
-    several runs of one scenario open side by side as separate recordings."""
+    recorded once (:func:`series_entities`). The application id is the scenario's, the
+    recording id unique to this file, so that several runs of one scenario open side by side as
+    separate recordings."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.partial")
