@@ -32,7 +32,7 @@ MAP = {
     "obs_mujoco/claims.py": ["tests/test_claims_rule.py", "tests/test_ch01.py",
                              "tests/test_demo.py"],
     "obs_mujoco/recording.py": ["tests/test_recording.py", "tests/test_recording_exact.py"],
-    "obs_mujoco/campaign.py": ["tests/test_campaign.py"],
+    "obs_mujoco/campaign.py": ["tests/test_campaign.py", "tests/test_campaign_exact.py"],
     "obs_mujoco/plants/*": ["tests/test_plants.py", "tests/test_plants_exact.py",
                             "tests/test_mujoco_plant_exact.py", "tests/test_loop.py"],
     "obs_mujoco/nominal/*": ["tests/test_nominal.py", "tests/test_nominal_exact.py"],
