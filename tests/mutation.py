@@ -31,8 +31,19 @@ MAP = {
                            "tests/test_seed.py"],
     "obs_mujoco/claims.py": ["tests/test_claims_rule.py", "tests/test_ch01.py",
                              "tests/test_demo.py"],
-    "obs_mujoco/recording.py": ["tests/test_recording.py", "tests/test_recording_exact.py"],
-    "obs_mujoco/campaign.py": ["tests/test_campaign.py", "tests/test_campaign_exact.py"],
+    # the per-chapter recordings and the Dask end-to-end runs take minutes per mutant: left to
+    # the default suite
+    "obs_mujoco/recording.py": ["tests/test_recording_exact.py"] + [
+        f"tests/test_recording.py::{t}" for t in (
+            "test_rrd_has_the_scene_every_named_series_and_a_blueprint",
+            "test_ode_runs_record_time_series_only", "test_kept_samples_is_every_kth_and_the_last",
+            "test_long_runs_are_recorded_every_kth_sample",
+            "test_identical_series_are_recorded_once_and_named_together")],
+    "obs_mujoco/campaign.py": ["tests/test_campaign_exact.py"] + [
+        f"tests/test_campaign.py::{t}" for t in (
+            "test_vary_specifications_parse", "test_combinations_grid_times_draws_reproducible",
+            "test_points_are_validated_up_front", "test_outcome_rates_count_divergence",
+            "test_load_results_of_an_empty_folder_is_empty")],
     "obs_mujoco/plants/*": ["tests/test_plants.py", "tests/test_plants_exact.py",
                             "tests/test_mujoco_plant_exact.py", "tests/test_loop.py"],
     "obs_mujoco/nominal/*": ["tests/test_nominal.py", "tests/test_nominal_exact.py"],
