@@ -160,6 +160,18 @@ def test_smc_law_at_a_sample():
     assert not ctrl.signals()["s"].any()
 
 
+def test_smc_switching_term_is_zero_on_the_surface():
+    g = SMCGains(lam=2.0, k=1.5, K=0.7)
+    ctrl = SlidingModeControl(inertia, bias, Q, V, U, g)
+    y = np.concatenate([R[0], R[1]]) + np.array([0.0, 0.1, 0.0, 0.0])   # joint 1 on s = 0
+    ctrl.reset(0.0, y, R)
+    u = ctrl(0.0, y, R)
+    s = np.array([0.0, 0.2])
+    want = bias(y[:2], y[2:]) - inertia(y[:2]) @ (-R[2] + 1.5 * s + 0.7 * np.sign(s))
+    assert np.all(np.isfinite(u))
+    np.testing.assert_allclose(u, want, rtol=0, atol=1e-14)
+
+
 def test_smc_reaches_the_surface_in_finite_time_despite_a_bounded_disturbance():
     """ṡ = M⁻¹d - k s - K sgn(s): with K above the bound of M⁻¹d, s reaches a band of the order
     of K Ts and stays there; the tracking error then decays at rate lam."""
@@ -377,6 +389,46 @@ def test_composite_control_law_and_observer_over_two_samples(variant):
         theta, omega = y[:4][RIGID], y[4:][RIGID]
         p = decay * p + (1 - decay) * (-(8.0 * theta + omega))
         np.testing.assert_allclose(ctrl.p, p, rtol=1e-12)
+
+
+def test_composite_fast_inverse_of_a_non_square_coupling():
+    """Three spring coordinates and two hubs: Hbar21 is 3 x 2, so the energy-weighted least
+    squares and the pseudo-inverse differ, each as written in README#g19."""
+    from controllers.ndo_smc_backstepping import CompositeFlexibleControl, CompositeGains
+    rng = np.random.default_rng(8)
+    Araw = rng.standard_normal((5, 5))
+    M5 = Araw @ Araw.T + 5 * np.eye(5)
+
+    class Five:
+        nv = 5
+
+        def M(self, q):
+            return M5
+
+        def bias(self, q, v):
+            return 0.1 * np.arange(5.0)
+    rigid, flex = np.array([0, 3]), np.array([1, 2, 4])
+    K_f = np.array([30.0, 40.0, 50.0])
+    names = tuple(f"q{i}" for i in range(5)), tuple(f"v{i}" for i in range(5))
+    y = np.array([0.1, 0.01, -0.02, 0.2, 0.03, 0.0, 0.1, -0.1, 0.0, 0.2])
+    out = {}
+    for inverse in ("energy_lsq", "pinv"):
+        ctrl = CompositeFlexibleControl(Five(), rigid, flex, K_f, np.zeros(2), *names,
+                                        ("t1", "t2"), 0.001, CompositeGains(fast_inverse=inverse))
+        ctrl.reset(0.0, y, RF)
+        ctrl(0.0, y, RF)
+        out[inverse] = ctrl.signals()["tau_f"].copy()
+        H = np.linalg.inv(M5)
+        H21, H22 = H[np.ix_(flex, rigid)], H[np.ix_(flex, flex)]
+        sig = ctrl.signals()
+        eps = ctrl.eps
+        w = (H22 @ (K_f * sig["z1"]) - (100.0 / eps) * sig["z1"]
+             - (20.0 / np.sqrt(eps)) * y[5:][flex])
+        W = np.linalg.inv(H22)
+        want = (np.linalg.solve(H21.T @ W @ H21, H21.T @ W @ w) if inverse == "energy_lsq"
+                else np.linalg.pinv(H21) @ w)
+        np.testing.assert_allclose(out[inverse], want, rtol=1e-10)
+    assert np.abs(out["energy_lsq"] - out["pinv"]).max() > 1e-3
 
 
 def test_ndo_estimates_a_constant_kinematic_disturbance():

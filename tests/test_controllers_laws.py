@@ -257,6 +257,19 @@ class Strong(Reduced):
         return np.array([1e3, -1e3])
 
 
+def test_a_second_reset_takes_the_heading_afresh():
+    """After a run that wound the heading past 2 pi, a reset reads the new heading as it is."""
+    for make in (lambda: ChainedTorqueAdapter(FixedInner(), Reduced()),
+                 lambda: KanayamaTracker(Circle(), Reduced(), 0.01, KanayamaGains())):
+        ctrl = make()
+        ctrl.reset(0.0, robot_y(0, 0, 0.0, 0, 0), None)
+        for th in np.linspace(0.0, 6.0, 13):
+            ctrl(0.0, robot_y(0, 0, th, 0, 0), None)
+        assert ctrl.odometry.theta == pytest.approx(6.0)
+        ctrl.reset(0.0, robot_y(0, 0, 0.1, 0, 0), None)
+        assert ctrl.odometry.theta == pytest.approx(0.1)
+
+
 def test_torques_are_clipped_at_tau_max_both_ways():
     assert TAU_MAX == 3.0
     ctrl = KanayamaTracker(Circle(), Strong(), 0.01, KanayamaGains())
@@ -282,7 +295,8 @@ class Ramp(Circle):
 def test_kanayama_reads_the_reference_at_its_time_and_reports_chained_errors():
     red = Reduced()
     ref = Ramp()
-    ctrl = KanayamaTracker(ref, red, 0.02, KanayamaGains())
+    gains = KanayamaGains(k_wheel=1.0)                      # torques below the limit
+    ctrl = KanayamaTracker(ref, red, 0.02, gains)
     y = robot_y(0.1, -0.9, 0.2, 0.0, 0.0)
     ctrl.reset(0.0, y, None)
     ref.xd = np.array([0.1, 0.4, 0.8])
@@ -301,8 +315,9 @@ def test_kanayama_reads_the_reference_at_its_time_and_reports_chained_errors():
     om = 0.7 + v_r * (20.0 * ey + 6.0 * sin(eth))
     v = v_r * cos(eth) + 3.0 * out["e_x"]
     eta = np.zeros(2)
-    want = np.clip(red.torques(30.0 * (red.wheel_rates(v, om) - eta), eta), -3, 3)
-    ctrl2 = KanayamaTracker(Ramp(), red, 0.02, KanayamaGains())
+    want = red.torques(1.0 * (red.wheel_rates(v, om) - eta), eta)
+    assert np.abs(want).max() < 3.0
+    ctrl2 = KanayamaTracker(Ramp(), red, 0.02, gains)
     ctrl2.reset(0.0, y, None)
     ctrl2.reference.xd = np.array([0.1, 0.4, 0.8])
     np.testing.assert_allclose(ctrl2(2.0, y, None), want, rtol=1e-12)
@@ -688,18 +703,21 @@ class Moving(Circle):
         return np.array([0.5, 0.2, -0.1]), np.array([0.3, 0.4, 0.25])
 
 
-@pytest.mark.parametrize("form", ["book", "exact"])
-def test_tsmc_recursive_surfaces_and_law_of_5_17_to_5_22(form):
+@pytest.mark.parametrize("form,mode", [("book", "oracle"), ("exact", "oracle"),
+                                       ("book", "filter"), ("exact", "filter")])
+def test_tsmc_recursive_surfaces_and_law_of_5_17_to_5_22(form, mode):
     """sigma1, sigma2, sigma3 and the law w of one sample written out for both forms: (5.22) as
     printed (``book``) and (5.Ex) (``exact``), README#g9."""
     drift = RecordingDrift()
     g = TSMCGains(form=form, rho1=3.0, rho2=2.0, delta=5.0, mu=1.5, k=10.0, beta=2.0,
-                  eps_obs=3.0, z0_offset=0.2)
+                  eps_obs=3.0, z0_offset=0.2, mode=mode, gate=False)
     d = (0.3, -0.1, 0.2)
-    ctrl = RecursiveTSMC(g, 0.01, Moving(), drift, lambda t: d)
+    ctrl = RecursiveTSMC(g, 0.01, Moving(), drift, (lambda t: d) if mode == "oracle" else None)
     y = np.array([0.1, 0.3, -0.9, 0.6, 0.2])
     ctrl.reset(0.0, y, None)
     ctrl.v2 = 0.7
+    if mode == "filter":                        # the filter's states: the law's D, D', D''
+        ctrl.dF = np.array(d)
     ctrl(0.0, y, None)
     out = ctrl.signals()
     x1, x2, x3, u1, u2 = y
@@ -729,7 +747,8 @@ def test_tsmc_recursive_surfaces_and_law_of_5_17_to_5_22(form):
     assert out["sigma3"] == pytest.approx(s3, rel=1e-12)
     # the law: S' of the observer in oracle mode, T1, T2, the reaching term
     zdot = x2 * u1 - 2.0 - 10.0 * sobs - abs(f) - 3.0 * sig(sobs, 3 / 5)
-    S_dot = zdot - (x2 * u1 + f + d[0])
+    d_hat = -10.0 * sobs - 2.0 - 3.0 * sig(sobs, 3 / 5) - abs(f) - f
+    S_dot = zdot - (x2 * u1 + f + d[0]) if mode == "oracle" else d_hat - d[0]
     T1 = 3.0 * (q1[2] * s1d ** 2 + q1[1] * s1dd)
     T2 = 2.0 * q2[1] * s2d
     reach = -5.0 * s3 - 1.5 * sig(s3, 3 / 5)
@@ -769,6 +788,12 @@ def test_tsmc_saturated_observer_switching():
         ctrl(0.0, y, None)
         d_sat = -10 * s0 - 2 * want - 3 * sig(s0, 0.6) - 0.2 * want - 0.2
         assert ctrl.signals()["d_hat"] == pytest.approx(d_sat, rel=1e-12)
+    sign = RecursiveTSMC(TSMCGains(mode="filter", obs="sign", z0_offset=0.004), 0.01, Circle(),
+                         drift, None)                     # obs = sign: sgn(s) inside the band too
+    sign.reset(0.0, y, None)
+    sign(0.0, y, None)
+    d_sign = -10 * 0.004 - 2 * 1.0 - 3 * 0.004 ** 0.6 - 0.2 * 1.0 - 0.2
+    assert sign.signals()["d_hat"] == pytest.approx(d_sign, rel=1e-12)
 
 
 def test_tsmc_estimate_filter_is_third_order_from_the_gate():

@@ -164,6 +164,24 @@ def test_lpv_observer_integrates_rk4_substeps_with_inputs_held():
     np.testing.assert_array_equal(obs.estimates()["x_hat"], [0.4, 0.9])
 
 
+def test_lpv_observer_splits_outputs_from_the_measured_input():
+    """Two measured outputs and q_c last: y[:-1] are the outputs, y[-1] is q_c; 10 substeps by
+    default."""
+    m = LPVModel(A0=-np.eye(3), A1=np.zeros((3, 3)), B=np.zeros((3, 1)), E=np.array([1.0, 0, 0]),
+                 G=np.zeros((3, 1)), H=np.zeros((1, 3)), gamma=lambda th: th,
+                 C=np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]))
+    obs = LPVObserver(m, np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 2.0]]), np.zeros((3, 2)),
+                      np.zeros(3), 0.1, ("y1", "y2"), "qc", ("u",))
+    assert obs.n == 10 and obs.h == pytest.approx(0.01)
+    assert obs.reads == ("y1", "y2", "qc")
+    obs.reset(0.0, np.zeros(3))
+    obs.update(0.0, np.array([0.5, 0.25, 3.0]), np.zeros(1))
+    x = obs.estimates()["x_hat"]
+    # x1' = -x1 + qc, x2' = -x2 + (y1 - x2), x3' = -x3 + 2 (y2 - x3): exact first-order steps
+    np.testing.assert_allclose(x, [3.0 * (1 - np.exp(-0.1)), 0.25 * (1 - np.exp(-0.2)),
+                                   (0.5 / 3) * (1 - np.exp(-0.3))], rtol=1e-8)
+
+
 def test_lpv_observer_converges_on_the_plant_it_models():
     """The plant is the observer's own model at L = 0: the estimate error decays."""
     m = lpv_model()
@@ -204,7 +222,7 @@ def uio_parts():
 
 def test_uio_one_sample_by_its_equations():
     design, model = uio_parts()
-    det = ThresholdDetector(np.array([0.05, 0.05]), t_start=0.0)
+    det = ThresholdDetector(np.array([0.05, 10.0]), t_start=0.0)   # channel 2 never alarms
     dt, tau_e = 0.01, 0.1
     obs = LPVUnknownInputObserver(design, model, dt, np.array([0.1, 0.2, 0.3, 0.4]), tau_e, det)
     obs.reset(0.0, np.zeros(3))
@@ -228,7 +246,7 @@ def test_uio_one_sample_by_its_equations():
         assert (s["vy_hat"], s["r_hat"]) == pytest.approx((X[0], X[1]), abs=1e-15)
         np.testing.assert_allclose([s["fa_hat"], s["fs_hat"]], fhat, rtol=1e-12, atol=1e-15)
         np.testing.assert_allclose([s["fa_lp"], s["fs_lp"]], fl, rtol=1e-12, atol=1e-15)
-        assert (s["alarm_a"], s["alarm_s"]) == tuple(float(abs(v) > 0.05) for v in fl)
+        assert (s["alarm_a"], s["alarm_s"]) == (float(abs(fl[0]) > 0.05), 0.0)
         decay = np.exp(-np.array([10.0, 8.0]) * dt)
         z_next = decay * z + (1 - decay) * y[:2]                           # (R10.8)
         TB = (design.T @ model.Bbar)[:, 0]
@@ -320,6 +338,19 @@ def test_polynomial_observer_with_fewer_terms_pads_with_zeros_and_converges():
     e = obs.x_hat - plant.x_hat
     np.testing.assert_allclose(e, expm(2.0 * (A1 - L1 @ C)) @ np.array([1.0, -1.0]),
                                atol=1e-3)
+
+
+def test_polynomial_observer_pads_injections_by_the_number_of_outputs():
+    """Three states, two outputs, linear terms only: the missing L_2, L_3 are zeros of
+    n x p^2 and n x p^3 (the output count, not the state count)."""
+    A1 = -np.eye(3)
+    C = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    L1 = np.array([[1.0, 0.0], [0.0, 1.0], [0.5, 0.5]])
+    obs = PolynomialObserver((A1,), np.zeros((3, 1)), C, (L1,), ("a", "b"), ("u",), Ts=0.01)
+    obs.reset(0.0, np.zeros(2))
+    obs.update(0.0, np.array([1.0, 2.0]), np.zeros(1))
+    rate = L1 @ np.array([1.0, 2.0])                            # at x̂ = 0
+    np.testing.assert_allclose(obs.x_hat, 0.01 * rate, rtol=2e-2)
 
 
 def test_decentralised_observer_splits_measurements_and_inputs():

@@ -210,6 +210,16 @@ def test_observer_based_hands_each_part_its_own_names():
     assert ObserverBased(Recorder(), law, ("b",), ("u2",)).signals() == {"rec.x": 5.0}
 
 
+def test_an_observer_reading_no_input_and_no_measurement_composes():
+    class Silent(Recorder):
+        reads, reads_u = (), ()
+    obs = Silent()
+    ctrl = ObserverBased(obs, lambda t, y, r, est: [1.0], ("b",), ("u1",))
+    ctrl.reset(0.0, np.array([3.0]), None)
+    np.testing.assert_array_equal(ctrl(0.0, np.array([3.0]), None), [1.0])
+    assert obs.seen[0][2].shape == (0,) and obs.seen[1][3].shape == (0,)
+
+
 def test_observer_based_refuses_an_observer_of_an_input_the_law_does_not_command():
     with pytest.raises(ValueError, match=r"^observer 'rec' reads inputs \['u2'\] the law does "
                                          r"not command$"):
