@@ -1,5 +1,7 @@
 """Peak memory: the resident set of a fresh process that runs a 3-orbit ch08.s2 (178,171
-samples at 0.1 s) and keeps its Run, in MB."""
+samples at 0.1 s) and keeps its Run, in MB. The process is run twice and the second is
+reported: the first may compile the numba kernels (LLVM holds a few hundred MB while it does),
+which is the compiler's memory, not the run's; both are printed."""
 import subprocess
 import sys
 
@@ -9,11 +11,17 @@ CHILD = ("import resource; from obs_mujoco import Scenario, run_scenario; "
          "print(len(run.t), resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
 
 
-def measure() -> tuple[float, str]:
+def _child() -> tuple[int, float]:
     out = subprocess.run([sys.executable, "-c", CHILD], capture_output=True, text=True,
                          check=True).stdout.split()
-    samples, kb = int(out[-2]), int(out[-1])
-    return kb / 1024, f"{samples} samples; ru_maxrss {kb / 1024:.0f} MB (imports included)"
+    return int(out[-2]), int(out[-1]) / 1024
+
+
+def measure() -> tuple[float, str]:
+    _, first = _child()
+    samples, mb = _child()
+    return mb, (f"{samples} samples; ru_maxrss {mb:.0f} MB with the numba cache warm "
+                f"(first process, which may compile it: {first:.0f} MB); imports included")
 
 
 if __name__ == "__main__":
