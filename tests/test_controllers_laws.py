@@ -38,7 +38,10 @@ def test_tracking_feedback_law_and_its_clip():
     assert fb.signals()["rho"] == pytest.approx(want.sum(), rel=1e-15)
     np.testing.assert_allclose(fb(0.0, np.array([3.0, 5.0]), None), [0.05, 0.05])  # clipped
     np.testing.assert_allclose(fb.from_estimates(0.0, None, None, {"x_hat": x}), want)
-    assert TrackingFeedback(K, [0, 0], [0, 0], ("a", "b"), ("u", "v")).u_min == 0.0
+    plain = TrackingFeedback(K, [0, 0], [0, 0], ("a", "b"), ("u", "v"))
+    assert plain.u_min == 0.0 and plain.synthesis is None
+    assert TrackingFeedback(K, [0, 0], [0, 0], ("a",), ("u",),
+                            synthesis={"K": "Theorem 1"}).synthesis == {"K": "Theorem 1"}
 
 
 def test_open_loop_profile_ignores_the_measurement():
