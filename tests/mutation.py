@@ -66,7 +66,10 @@ def config(module: str, tests: list[str]) -> str:
             f"only_mutate = {q([module])}\n"
             f"also_copy = {q(['assets/', 'README.md', 'examples/', 'benchmarks/'])}\n"
             f"pytest_add_cli_args = {q(['-p', 'no:cacheprovider', '-m', 'not slow', '-q'])}\n"
-            f"pytest_add_cli_args_test_selection = {q(tests)}\n")
+            f"pytest_add_cli_args_test_selection = {q(tests)}\n"
+            # a mutant that runs four times longer than the tests did counts as a timeout
+            # (killed); mutmut's default of 15 lets a mutated solver loop for minutes
+            f"timeout_multiplier = 4.0\n")
 
 
 def score(results: str) -> tuple[dict[str, int], list[str]]:

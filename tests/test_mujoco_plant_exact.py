@@ -230,3 +230,150 @@ def test_generated_text_errors_name_the_generator():
     with pytest.raises(ModelError, match="^MJCF generated for gen: <geom> mass=-1"):
         MujocoPlant("gen", xml='<mujoco><worldbody><geom size="1" mass="-1"/></worldbody>'
                                '</mujoco>')
+
+
+def test_the_warning_log_keeps_the_last_twenty_messages():
+    before = list(mp.WARNING_LOG)
+    try:
+        for i in range(25):
+            mp._on_warning(f"m{i}")
+        assert mp.WARNING_LOG == [f"m{i}" for i in range(5, 25)]
+    finally:
+        mp.WARNING_LOG[:] = before
+
+
+def test_a_relative_path_that_exists_is_used_as_given(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "local.xml").write_text(SCENE)
+    assert mp.mjcf_path("local.xml") == mp.Path("local.xml")
+    p = MujocoPlant("local.xml")
+    assert p.model_files == model_files("local.xml") and len(p.model_files) == 1
+    assert plant().model_files == {}                      # generated text has no files
+
+
+def test_mujoco_refusals_name_the_file_or_generator(tmp_path):
+    with pytest.raises(ModelError, match=r"^malformed MJCF generated for gen: "):
+        MujocoPlant("gen", xml='<mujoco><worldbody><geom type="nosuch"/></worldbody></mujoco>')
+    bad = tmp_path / "bad.xml"
+    bad.write_text('<mujoco><worldbody><geom type="nosuch"/></worldbody></mujoco>')
+    with pytest.raises(ModelError, match=f"^malformed MJCF file {bad}: "):
+        MujocoPlant(bad)
+    (tmp_path / "part.xml").write_text('<mujoco><include file="deep.xml"/></mujoco>')
+    (tmp_path / "deep.xml").write_text('<mujoco><worldbody><geom size="1" mass="-1"/>'
+                                       '</worldbody></mujoco>')
+    main = tmp_path / "main.xml"
+    main.write_text('<mujoco><include file="part.xml"/></mujoco>')
+    with pytest.raises(ModelError, match=f"^MJCF file {tmp_path / 'deep.xml'}: <geom> mass=-1"):
+        MujocoPlant(main)
+
+
+def test_autoreset_is_disabled_without_losing_the_models_own_flags():
+    xml = SCENE.replace('<option timestep="0.001" gravity="0 0 0"/>',
+                        '<option timestep="0.001" gravity="0 0 0"><flag contact="disable"/>'
+                        '</option>')
+    p = MujocoPlant("flags", xml=xml, physics_dt=1e-7)
+    flags = int(p.model.opt.disableflags)
+    assert flags & int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
+    assert flags & int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+    assert p.model.opt.timestep == 1e-7
+
+
+def test_a_warning_stops_the_run_with_mujocos_message():
+    from obs_mujoco.errors import SimulationDiverged
+    p = plant(actuators=["push"])
+    with pytest.raises(SimulationDiverged) as e:
+        p.advance(np.array([1e300]), lambda t: np.zeros(0), 0.001)
+    assert mp.WARNING_LOG and mp.WARNING_LOG[-1].strip() in str(e.value)
+    assert "mjWARN_BADCTRL in scene: " in str(e.value)
+
+
+def test_no_actuators_and_no_sensors():
+    p = plant(actuators=[], sensors=[])
+    p.advance(np.zeros(0), lambda t: np.zeros(0), 0.002)
+    assert p.measure().shape == (0,) and p.spec.u.names == () and p.spec.y.names == ()
+
+
+def test_a_force_channel_and_a_force_perturbation_add_up():
+    s = Spring(8.0)
+    p = plant(disturbances=[ForceChannel("tq", "qfrc:hinge", "N*m")], perturbations=[s],
+              qpos0=[0, 0.1, 1, 0, 0, 0, 3, 0, 0, 1, 0, 0, 0])
+    p.advance(np.zeros(3), lambda t: np.array([2.0]), 0.001)
+    assert p.data.qfrc_applied[1] == pytest.approx(2.0 - 8.0 * 0.1, rel=1e-12)
+
+
+@pytest.mark.parametrize("integrator", ["Euler", "RK4", "implicitfast"])
+def test_the_plant_steps_exactly_as_mj_step(integrator):
+    xml = SCENE.replace('gravity="0 0 0"', f'gravity="0 0 -9.81" integrator="{integrator}"')
+    p = MujocoPlant("scene", xml=xml, qvel0=[0.5, 1.0] + [0.0] * 9)
+    m = mujoco.MjModel.from_xml_string(xml)
+    d = mujoco.MjData(m)
+    d.qvel[:2] = [0.5, 1.0]
+    mujoco.mj_forward(m, d)
+    for _ in range(3):
+        p.advance(np.array([0.3, -0.2, 0.1]), lambda t: np.zeros(0), 0.005)
+        d.ctrl[:] = [0.3, -0.2, 0.1]
+        for _ in range(5):
+            mujoco.mj_step(m, d)
+    np.testing.assert_array_equal(p.state, np.concatenate([d.qpos, d.qvel]))
+    # the position- and velocity-stage sensors are those of the state reached (the acceleration
+    # stage ones, accelerometer, force and torque, are left from the last physics step)
+    mujoco.mj_forward(m, d)
+    stage = [i for s in range(m.nsensor) if m.sensor_needstage[s] != mujoco.mjtStage.mjSTAGE_ACC
+             for i in range(m.sensor_adr[s], m.sensor_adr[s] + m.sensor_dim[s])]
+    assert len(stage) > 20
+    np.testing.assert_allclose(p.measure()[stage], d.sensordata[stage], rtol=0, atol=1e-12)
+
+
+class Clock(Perturbation):
+    """Records the model, time and data it is given; reports qpos and qvel widths."""
+
+    names, units, adds_force = ("width",), ("1",), False
+
+    def __init__(self) -> None:
+        self.times, self.models = [], []
+
+    def apply(self, model, data, t):
+        self.times.append(t)
+        self.models.append(model)
+
+    def truth(self, t, qpos, qvel):
+        return {"width": np.full(len(t), 100 * qpos.shape[1] + qvel.shape[1]) + t}
+
+
+def test_perturbations_get_the_model_the_substep_time_and_split_arrays():
+    c = Clock()
+    p = plant(perturbations=[c])
+    p.advance(np.zeros(3), lambda t: np.zeros(0), 0.003)
+    np.testing.assert_allclose(c.times, [0.0, 0.001, 0.002], atol=1e-15)
+    assert all(m is p.model for m in c.models)
+    t = np.array([0.5, 1.5])
+    out = p.truth(t, np.zeros((2, 13 + 11)), np.zeros((2, 3)), np.zeros((2, 0)))
+    np.testing.assert_array_equal(out["width"], [100 * 13 + 11 + 0.5, 100 * 13 + 11 + 1.5])
+
+
+def test_joint_setters_touch_only_the_joints_dofs_and_masses_scale_inertia():
+    p = plant()
+    p.set_joint_frictionloss("socket", 0.2)
+    np.testing.assert_array_equal(p.model.dof_frictionloss, [0, 0, 0.2, 0.2, 0.2] + [0] * 6)
+    p.set_joint_damping("hinge", 0.4)
+    np.testing.assert_array_equal(p.model.dof_damping, [0, 0.4] + [0] * 9)
+    with pytest.raises(ModelError, match="^scene: no joint named 'elbow'$"):
+        p.set_joint_damping("elbow", 0.1)
+    with pytest.raises(ModelError, match="^scene: no joint named 'elbow'$"):
+        plant(disturbances=[ForceChannel("d", "qpos:elbow", "m/s")])
+    p.set_body_mass("cart", 3.0)                              # from 2 kg: inertia x 1.5
+    np.testing.assert_allclose(p.model.body_inertia[p.body_id("cart")], [0.15] * 3)
+    with pytest.raises(ModelError, match="must be > 0, got 0"):
+        p.set_body_mass("cart", 0.0)
+    light = MujocoPlant("light", xml=SCENE.replace(
+        '<site name="tip" pos="1 0 0"/>', '<site name="tip" pos="1 0 0"/><body name="tag"/>'))
+    light.set_body_mass("tag", 0.5)                           # a massless body gets a mass
+    assert light.body_mass("tag") == 0.5
+    assert np.all(np.isfinite(light.model.body_inertia[light.body_id("tag")]))
+
+
+def test_a_body_name_with_a_colon_takes_a_wrench():
+    xml = SCENE.replace('name="puck"', 'name="robot:puck"')
+    p = MujocoPlant("colon", xml=xml, disturbances=[ForceChannel("f", "xfrc:robot:puck:fx", "N")])
+    p.advance(np.zeros(3), lambda t: np.array([1.0]), 0.001)
+    assert p.data.xfrc_applied[p.body_id("robot:puck"), 0] == 1.0

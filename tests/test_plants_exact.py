@@ -210,7 +210,13 @@ def el(xml: str) -> ET.Element:
     ('<inertial mass="1" fullinertia="1 1 1 2 0 0"/>',
      r"<inertial> fullinertia='1 1 1 2 0 0' is not a physical inertia \(principal moments"),
     ('<inertial mass="1" fullinertia="1 1 1"/>',
-     r"<inertial> fullinertia='1 1 1' is not a physical"),
+     r"<inertial> fullinertia='1 1 1' is not a physical inertia \(principal moments \[1\. 1\. "
+     r"1\.\]\)$"),
+    ('<inertial mass="1" fullinertia="1 1 0 0 0 0"/>', r"<inertial> fullinertia='1 1 0 0 0 0'"),
+    ('<inertial mass="1" fullinertia="1 1 3 0.1234567891 0 0"/>',
+     r"<inertial> fullinertia='1 1 3 0.1234567891 0 0' is not a physical inertia \(principal "
+     r"moments \[0\.876543 1\.123457 3\.      \]\)$"),
+    ('<geom size="auto" fromto="0 0 0 nan 0 0"/>', r"<geom> fromto='0 0 0 nan 0 0' is not finite"),
     ('<inertial mass="1" fullinertia="1 1 3 0 0 0"/>', r"<inertial> fullinertia='1 1 3 0 0 0'"),
     ('<option timestep="1e-8"/>', r"<option> timestep=1e-8 must be >= 1e-07 s"),
     ('<option timestep="0"/>', r"<option> timestep=0 must be >= 1e-07 s"),
@@ -223,7 +229,8 @@ def test_each_validation_rule_names_the_element(xml, message):
 @pytest.mark.parametrize("xml", [
     '<geom mass="0" density="0" size="1 2"/>', '<inertial mass="1" diaginertia="1 1 2"/>',
     '<inertial mass="1" fullinertia="2 2 2 0.5 0 0"/>', '<option timestep="1e-7"/>',
-    '<geom size="auto"/>', '<body name="b"/>', '<option gravity="0 0 -9.81"/>'])
+    '<geom size="auto"/>', '<body name="b"/>', '<option gravity="0 0 -9.81"/>',
+    '<inertial mass="1" fullinertia="0.5 0.5 0.5 0 0 0"/>', '<custom timestep="0"/>'])
 def test_valid_elements_pass(xml):
     check_element(el(xml), "MJCF file f.xml")
 
@@ -255,6 +262,13 @@ def test_check_compiled_refuses_non_physical_bodies_and_steps():
     with pytest.raises(ModelError, match="not physical"):
         check_compiled(m, "MJCF file x.xml")
     m.body_inertia[1] = [1.0, 1.0, 1.0]
+    m.opt.timestep = 1e-7
+    check_compiled(m, "MJCF file x.xml")                      # the bound itself
+    static = mujoco.MjModel.from_xml_string(
+        '<mujoco><worldbody><body name="tag"/><body name="b"><joint type="hinge"/>'
+        '<inertial pos="0 0 0" mass="1" diaginertia="1 1 1"/></body></worldbody></mujoco>')
+    assert static.body_mass[1] == 0.0
+    check_compiled(static, "MJCF file s.xml")                 # a massless static body is fine
     m.opt.timestep = 1e-8
     with pytest.raises(ModelError, match=r"^MJCF file x.xml: timestep 1e-08 must be >= 1e-07 s$"):
         check_compiled(m, "MJCF file x.xml")
@@ -285,3 +299,110 @@ def test_planar_model_defaults_and_field_comparison():
     nearly = mujoco.MjModel.from_xml_string(text)
     nearly.body_mass[1] *= 1 + 1e-12
     assert field_mismatches(m, nearly) == [] and field_mismatches(m, nearly, rtol=1e-14) != []
+
+
+# ---- the ODE plant's arguments, one by one --------------------------------------------------
+
+def test_rk4_stages_are_evaluated_at_their_times():
+    """x' = t^3 is integrated exactly by RK4 only with the stages at t, t + h/2 (twice), t + h:
+    x(T) = T^4 / 4 for any step."""
+    plant = OdePlant(scalar_spec(0), lambda t, x, u, w: np.array([t ** 3]),
+                     lambda t, x, u: x, [0.0], 0.05)
+    plant.advance(np.zeros(1), Zero(()), 0.2)
+    assert plant.state[0] == pytest.approx(0.2 ** 4 / 4, rel=1e-12)
+
+
+def test_the_output_map_gets_time_state_and_the_held_input():
+    seen = []
+    out = lambda t, x, u: (seen.append((t, x.copy(), u.copy())), [1, 2])[1]  # noqa: E731
+    plant = OdePlant(scalar_spec(0), lambda t, x, u, w: np.zeros(1), out, [3], 0.1)
+    y = plant.measure()                                          # before any advance
+    assert y.dtype == np.float64 and y.tolist() == [1.0, 2.0]
+    assert plant.state.dtype == np.float64                      # an integer x0 is a float state
+    assert seen[0][0] == 0.0 and seen[0][2].tolist() == [0.0]
+    plant.advance(np.array([0.5]), Zero(()), 0.1)
+    plant.measure()
+    assert seen[-1][0] == pytest.approx(0.1) and seen[-1][2].tolist() == [0.5]
+    assert (plant.rtol, plant.atol) == (1e-8, 1e-10)
+    OdePlant(scalar_spec(0), lambda t, x, u, w: x, out, [0.0], MIN_TIMESTEP)   # the bound itself
+
+
+def test_truth_gets_the_arrays_it_is_given():
+    got = {}
+
+    def truth(t, X, U, W):
+        got.update(t=t, X=X, U=U, W=W)
+        return {"k": t}
+    for plant in (OdePlant(scalar_spec(0), lambda t, x, u, w: x, lambda t, x, u: x, [0.0], 0.1,
+                           truth=truth),
+                  DiscretePlant(scalar_spec(0), lambda k, x, u, w: x, lambda k, x: x, [0.0], 0.1,
+                                truth=truth)):
+        args = [np.full(2, v) for v in (1.0, 2.0, 3.0, 4.0)]
+        assert plant.truth(*args) == {"k": args[0]}
+        assert [got[k][0] for k in "tXUW"] == [1.0, 2.0, 3.0, 4.0]
+
+
+def test_the_stiff_solver_gets_its_method_tolerances_step_time_and_w(monkeypatch):
+    from obs_mujoco.plants import ode
+    calls = []
+    real = ode.solve_ivp
+
+    def spy(f, span, x0, **kw):
+        calls.append(kw)
+        return real(f, span, x0, **kw)
+    monkeypatch.setattr(ode, "solve_ivp", spy)
+    plant = OdePlant(scalar_spec(), lambda t, x, u, w: np.array([t + w[0] - x[0]]),
+                     lambda t, x, u: x, [0.0], 0.02, method="Radau", rtol=1e-9, atol=1e-11)
+    plant.advance(np.zeros(1), lambda t: np.array([2 * t]), 0.1)
+    assert calls[0] == {"method": "Radau", "rtol": 1e-9, "atol": 1e-11, "max_step": 0.02}
+    # x' = 3t - x, x(0) = 0: x = 3 (t - 1 + e^-t)
+    assert plant.state[0] == pytest.approx(3 * (0.1 - 1 + math.exp(-0.1)), rel=1e-7)
+    unbounded = OdePlant(scalar_spec(), lambda t, x, u, w: -x, lambda t, x, u: x, [1.0],
+                         math.inf, method="LSODA")
+    unbounded.advance(np.zeros(1), lambda t: np.zeros(1), 0.1)
+    assert calls[-1]["max_step"] == math.inf
+    measured = OdePlant(scalar_spec(), lambda t, x, u, w: -x, lambda t, x, u: u.copy(), [1.0],
+                        0.1, method="BDF")
+    measured.advance(np.array([0.7]), lambda t: np.zeros(1), 0.1)
+    assert measured.measure().tolist() == [0.7]                 # the held input after a period
+
+
+def test_compiled_rhs_without_renormalisation_and_its_held_input():
+    params = np.array([3.0])
+    spec = PlantSpec(SignalGroup.of(("u",), "1"), SignalGroup.of((), "1"),
+                     SignalGroup.of(("a", "b", "c", "d"), "1"),
+                     SignalGroup.of(("q0", "q1", "q2", "q3"), "1"))
+    x0 = np.array([1.0, 0.0, 0.0, 0.0])
+    plant = OdePlant(spec, CompiledRhs(_spin, params), lambda t, x, u: np.r_[x[:3], u],
+                     x0, 0.05)
+    plant.advance(np.array([47.0]), Zero(()), 1.0)
+    assert abs(np.linalg.norm(plant.state) - 1.0) > 1e-6          # not renormalised
+    assert plant.measure()[3] == 47.0
+    assert plant.time == pytest.approx(1.0)
+
+
+def test_error_messages_name_the_integration_step_and_the_inputs():
+    plant = OdePlant(scalar_spec(0), lambda t, x, u, w: x, lambda t, x, u: x, [0.0], 0.004)
+    with pytest.raises(ModelError, match=r"^integration step=0.004 does not divide the control "
+                                         r"period Ts=0.01"):
+        plant.advance(np.zeros(1), Zero(()), 0.01)
+    two = PlantSpec(SignalGroup.of(("u1", "u2"), "1"), SignalGroup.of((), "1"),
+                    SignalGroup.of(("y",), "1"), SignalGroup.of(("x",), "1"))
+    p2 = OdePlant(two, lambda t, x, u, w: x, lambda t, x, u: x, [0.0], 0.01)
+    with pytest.raises(ModelError, match=r"^input has shape \(1,\), plant expects \(2,\) for "
+                                         r"u1, u2$"):
+        p2.advance(np.zeros(1), Zero(()), 0.01)
+    p2.advance([1, 2], Zero(()), 0.01)                           # an integer list is accepted
+    assert p2._u.dtype == np.float64
+
+
+def test_discrete_plant_values_are_floats():
+    plant = DiscretePlant(scalar_spec(0), lambda k, x, u, w: [int(k) + 1],
+                          lambda k, x: [int(x[0])], [2], 0.5)
+    assert plant.state.dtype == np.float64 and plant.measure().dtype == np.float64
+    plant.advance(np.zeros(1), Zero(()), 0.5)
+    assert plant.state.dtype == np.float64 and plant.state.tolist() == [1.0]
+    long = DiscretePlant(scalar_spec(0), lambda k, x, u, w: x, lambda k, x: x, [0.0], 1000.0)
+    long.advance(np.zeros(1), Zero(()), 1000.0 + 1e-10)         # 1e-13 relative: rounding
+    with pytest.raises(ModelError, match="is stepped with"):
+        long.advance(np.zeros(1), Zero(()), 1000.0 + 1e-6)       # 1e-9 relative: refused

@@ -279,7 +279,7 @@ class MujocoPlant(Plant):
                 jid = self._id(mujoco.mjtObj.mjOBJ_JOINT, rest, "joint")
                 Wq[int(m.jnt_dofadr[jid]), i] = 1.0
             elif kind == "xfrc":
-                body, _, comp = rest.partition(":")
+                body, _, comp = rest.rpartition(":")    # a body name may hold ":"
                 if comp not in _XFRC:
                     raise ModelError(f"disturbance '{ch.name}': component '{comp}' not in "
                                      f"{', '.join(_XFRC)}")
@@ -358,7 +358,8 @@ class MujocoPlant(Plant):
         Sensors are read at the state reached, not one physics step behind it: with Euler and
         implicit integrators the steps are split (``mj_step2`` then ``mj_step1``), so that each
         step's position and velocity stage is computed once; RK4 steps whole and then refreshes
-        the sensors with ``mj_step1``."""
+        the sensors with ``mj_step1``. Acceleration-stage sensors (accelerometer, force, torque)
+        keep the values of the last physics step's acceleration stage."""
         u = self.check_input(u)
         m, d = self.model, self.data
         if Ts != self._period[0]:
