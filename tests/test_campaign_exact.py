@@ -57,7 +57,7 @@ def test_a_failing_point_is_an_error_row(monkeypatch):
     assert row["status"] == "error"
     assert row["message"] == ("synthesis 'design' infeasible: solver status infeasible "
                               "(CLARABEL)")
-    assert row["wall_time"] >= 0 and "units" not in row
+    assert 0 <= row["wall_time"] < 60 and "units" not in row
 
 
 def test_a_diverged_point_keeps_its_time_and_reason(monkeypatch):
@@ -65,11 +65,22 @@ def test_a_diverged_point_keeps_its_time_and_reason(monkeypatch):
     run = Run(t, {"u": {"tau": t}}, {"u": {"tau": "N*m"}},
               {"diverged_at": 0.7, "divergence": "state is not finite",
                "metrics": {"input": {"rms": 0.5, "peak": None}}})
-    monkeypatch.setattr(campaign, "run_scenario", lambda sc, raise_on_divergence: run)
-    row = evaluate_point(Scenario.make("demo.pendulum.ode", settings=FAST))
+    from obs_mujoco.errors import SimulationDiverged
+
+    def fake(sc, raise_on_divergence):
+        if raise_on_divergence is not False:
+            raise SimulationDiverged(0.7, np.zeros(1), ["x"], "state is not finite", run)
+        return run
+    monkeypatch.setattr(campaign, "run_scenario", fake)
+    sc = Scenario.make("demo.pendulum.ode", "pd_gravity", settings=FAST)
+    row = evaluate_point(sc)
     assert row["status"] == "diverged" and row["message"] == "state is not finite"
     assert row["diverged_at"] == 0.7 and row["input.rms"] == 0.5
-    assert math.isnan(row["input.peak"])
+    assert math.isnan(row["input.peak"]) and row["controller"] == "pd_gravity"
+    assert 0 <= row["wall_time"] < 60
+    del run.meta["divergence"], run.meta["metrics"]           # no reason given, no metrics
+    row = evaluate_point(sc)
+    assert row["message"] == "" and any(k.startswith("input.") for k in row)
 
 
 def test_metric_units_follow_the_signal():
@@ -81,6 +92,9 @@ def test_metric_units_follow_the_signal():
         "y/q.iae": "rad*s", "y/q.ise": "(rad)^2*s", "y/q.itae": "rad*s^2", "y/q.rms": "rad",
         "y/q.settling_time": "s", "y/q.odd": "rad", "input.energy": "(N)^2*s",
         "input.peak": "N", "input.total_variation": "N", "y/none.rms": ""}
+    assert metric_units(run, {"y/none": {"iae": 1}, "z/q": {"rms": 1}}) == {"y/none.iae": "",
+                                                                           "z/q.rms": ""}
+    assert metric_units(Run(t, {}, {}, {}), {"input": {"rms": 1}}) == {"input.rms": "mixed"}
     mixed = Run(t, {}, {"u": {"a": "N", "b": "N*m"}}, {})
     assert metric_units(mixed, {"input": {"max": 1, "final": 1}}) == {"input.max": "mixed",
                                                                       "input.final": "mixed"}
@@ -91,6 +105,8 @@ def test_parts_are_read_back_and_damaged_ones_are_dropped(tmp_path):
     results.mkdir()
     campaign._write_part(results, {"key": "a1", "x": 1.0})
     assert (results / "a1.parquet").is_file() and not list(results.glob(".*"))
+    import pyarrow.parquet as pq
+    assert pq.read_schema(results / "a1.parquet").names == ["key", "x"]   # no index column
     (results / "b2.parquet").write_bytes(b"torn")
     pd.DataFrame([{"key": "c3"}, {"key": "c4"}]).to_parquet(results / "c3.parquet")
     assert done_keys(tmp_path) == {"a1"}
@@ -122,26 +138,53 @@ def test_a_folder_is_bound_to_one_specification(tmp_path):
                                             r"\['mass'\] asked\); choose another --out$"):
         bind(out, other)
     assert json.loads((out / "campaign.json").read_text()) == json.loads(json.dumps(spec))
+    assert (out / "campaign.json").read_text().startswith('{\n  "points": [')
+    assert "versions" in spec
+    nested = tmp_path / "a" / "b"
+    bind(nested, {"k": 1, "where": tmp_path})                 # parents made, a path as text
+    assert json.loads((nested / "campaign.json").read_text())["where"] == str(tmp_path)
+    with pytest.raises(ScenarioError, match=r"\(extra: None here, 2 asked; k: 1 here, 3 asked\)"):
+        bind(nested, {"k": 3, "where": str(tmp_path), "extra": 2})
+    (tmp_path / "empty").mkdir()
+    bind(tmp_path / "empty", {"k": 1})                        # an existing empty folder
+
+
+def pq_names(path) -> list[str]:
+    import pyarrow.parquet as pq
+    return pq.read_schema(path).names
+
+
+def test_points_with_equal_settings_keep_their_order(tmp_path):
+    results = tmp_path / "results"
+    results.mkdir()
+    for key, m in (("p1", 2.0), ("p2", 1.0)):
+        pd.DataFrame([{"key": key, "setting.seed": 0, "m": m}]).to_parquet(
+            results / f"{key}.parquet", index=False)
+    assert load_results(tmp_path)["key"].tolist() == ["p1", "p2"]   # not sorted by metrics
 
 
 def test_unify_and_load_results_give_one_sorted_table(tmp_path):
     results = tmp_path / "results"
     results.mkdir()
-    rows = [{"key": "a", "status": "done", "setting.seed": 1, "setting.push": 1.0, "m": 1.0},
-            {"key": "b", "status": "done", "setting.seed": 0, "setting.push": 2.0, "m": 2.0},
-            {"key": "c", "status": "error", "setting.seed": 0, "setting.push": 3.0}]
+    rows = [{"key": "a", "status": "done", "setting.push": 1.0, "setting.seed": 1, "m": 1.0},
+            {"key": "b", "status": "done", "setting.push": 3.0, "setting.seed": 0, "m": 2.0},
+            {"key": "c", "status": "error", "setting.push": 2.0, "setting.seed": 0}]
     for r in rows:
         pd.DataFrame([r]).to_parquet(results / f"{r['key']}.parquet", index=False)
     unify(results)
     for r in rows:
         part = pd.read_parquet(results / f"{r['key']}.parquet")
-        assert list(part.columns) == ["key", "status", "setting.seed", "setting.push", "m"]
+        assert list(part.columns) == ["key", "status", "setting.push", "setting.seed", "m"]
+        assert "__index_level_0__" not in pq_names(results / f"{r['key']}.parquet")
     assert math.isnan(pd.read_parquet(results / "c.parquet")["m"].iloc[0])
     (tmp_path / "campaign.json").write_text(json.dumps({"varied": ["push"]}))
     table = load_results(tmp_path)
-    assert table["key"].tolist() == ["a", "b", "c"]              # by push, then seed
+    assert table["key"].tolist() == ["a", "c", "b"]              # by push, then seed
+    assert list(table.index) == [0, 1, 2] and "index" not in table
+    (tmp_path / "campaign.json").write_text("{}")
+    assert load_results(tmp_path)["key"].tolist() == ["c", "b", "a"]   # by seed, then push
     (tmp_path / "campaign.json").unlink()
-    assert load_results(tmp_path)["key"].tolist() == ["b", "c", "a"]   # by seed, then push
+    assert load_results(tmp_path)["key"].tolist() == ["c", "b", "a"]
     assert load_results(tmp_path / "empty").empty
 
 
@@ -166,3 +209,20 @@ def test_a_finished_campaign_reruns_nothing(tmp_path, monkeypatch):
     seen = []
     table = run_campaign(todo, out, on_done=lambda r, n: seen.append(r))
     assert seen == [] and table["key"].tolist() == [row["key"]]
+
+
+def test_a_small_campaign_on_a_local_cluster(tmp_path):
+    """Two points on one local worker: each row written as its part, reported once with the
+    number pending, the table sorted by the varied setting; a second call reruns nothing."""
+    todo = points("demo.pendulum.ode", "pd_gravity", [{"push": 2.0}, {"push": 1.0}], [0], FAST)
+    seen = []
+    table = run_campaign(todo, tmp_path / "c", workers=1, varied=["push"],
+                         on_done=lambda row, pending: seen.append((row["key"], pending)))
+    keys = {point_key(p) for p in todo}
+    assert {k for k, _ in seen} == keys and all(n == 2 for _, n in seen)
+    assert {p.stem for p in (tmp_path / "c" / "results").glob("*.parquet")} == keys
+    assert table["setting.push"].tolist() == [1.0, 2.0] and set(table["status"]) == {"done"}
+    assert json.loads((tmp_path / "c" / "campaign.json").read_text())["varied"] == ["push"]
+    again = run_campaign(todo, tmp_path / "c", workers=1, varied=["push"],
+                         on_done=lambda row, pending: seen.append("rerun"))
+    assert "rerun" not in seen and again.equals(table)
