@@ -143,3 +143,70 @@ def test_body_scale_and_payload_change_only_what_they_name(files):
     with pytest.raises(ModelError, match="mismatch scale for tool must be > 0, got 0"):
         Mismatch(body_scale={"tool": 0.0})
     assert Mismatch().is_identity and not Mismatch(payload=("tool", 0.0, (0, 0, 0))).is_identity
+
+
+def test_consistency_tolerances_scale_with_the_mass_and_the_matrix(files):
+    mj, nom = load_model(files["all"]), NominalModel.from_mjcf(files["all"])
+    total = float(mj.body_mass[1:].sum())                      # 5.1 kg: tolerance 5.1e-8 kg
+    mj.body_mass[2] += 3e-8
+    consistency(mj, nom)                                       # inside tol * mass
+    mj.body_mass[2] += 3e-8
+    with pytest.raises(ModelError, match="moving mass"):
+        consistency(mj, nom)                                   # 6e-8 > 5.1e-8
+    mj.body_mass[2] -= 6e-8
+    light_mj, light = load_model(files["chain"]), NominalModel.from_mjcf(files["chain"])
+    assert float(light_mj.body_mass[1:].sum()) == pytest.approx(1.7)   # tolerance 1.7e-8 kg
+    light_mj.body_mass[2] += 1.85e-8                           # above 1.7e-8, below 2e-8
+    with pytest.raises(ModelError, match="moving mass"):
+        consistency(light_mj, light)
+    assert total > 2
+    d = mujoco.MjData(mj)
+    mujoco.mj_forward(mj, d)
+    worst = consistency(mj, nom)
+    assert worst == consistency(mj, nom)                        # the same states every call
+    mj.body_inertia[4] += 5e-8                                 # |M| > 1: a gap within tol |M|
+    assert consistency(mj, nom) > worst
+
+
+def test_a_massive_body_welded_to_the_world_is_not_moving_mass(tmp_path):
+    """A 5 kg stand fixed to the world after the chain: MuJoCo's moving mass leaves it out, as
+    Pinocchio does. Placed before the chain, Pinocchio's parser reads only that first tree (no
+    joint at all): the consistency check refuses the model, naming the masses."""
+    after = tmp_path / "after.xml"
+    after.write_text(CHAIN.replace('</worldbody>', '<body name="stand" pos="0 0 -1"><inertial '
+                                   'pos="0 0 0" mass="5" diaginertia="1 1 1"/></body>'
+                                   '</worldbody>'))
+    nom = NominalModel.from_mjcf(after)
+    assert nom.nv == 2 and consistency(load_model(after), nom) < 1e-8
+    first = tmp_path / "first.xml"
+    first.write_text(CHAIN.replace('<worldbody>', '<worldbody><body name="stand" pos="0 0 -1">'
+                                   '<inertial pos="0 0 0" mass="5" diaginertia="1 1 1"/>'
+                                   '</body>'))
+    with pytest.raises(ModelError, match=f"^{first}: Pinocchio's moving mass 0 kg differs from "
+                                         f"MuJoCo's 1.7 kg$"):
+        NominalModel.from_mjcf(first)
+
+
+def test_cross_check_samples_are_seeded_and_span_the_ranges(files):
+    """The sampled states are reproducible for a seed and differ between seeds; the result is
+    that of the states drawn as stated (|q| <= q_range, |v| <= v_range)."""
+    mj, nom = load_model(files["chain"]), NominalModel.from_mjcf(files["chain"])
+    mj.body_mass[2] *= 1.2
+    a = cross_check(mj, nom, samples=25, seed=4)
+    assert a == cross_check(mj, nom, samples=25, seed=4)
+    assert a != cross_check(mj, nom, samples=25, seed=5)
+    rng = np.random.default_rng(4)
+    d = mujoco.MjData(mj)
+    worst = np.zeros(3)
+    M = np.zeros((2, 2))
+    for _ in range(25):
+        q, v = rng.uniform(-np.pi, np.pi, 2), rng.uniform(-2.0, 2.0, 2)
+        d.qpos[:], d.qvel[:] = q, v
+        mujoco.mj_forward(mj, d)
+        mujoco.mj_fullM(mj, d, M)
+        bias = d.qfrc_bias.copy()
+        d.qvel[:] = 0
+        mujoco.mj_forward(mj, d)
+        worst = np.maximum(worst, [np.abs(nom.M(q) - M).max(), np.abs(nom.bias(q, v) - bias).max(),
+                                   np.abs(nom.gravity(q) - d.qfrc_bias).max()])
+    assert (a.max_M, a.max_bias, a.max_gravity) == pytest.approx(tuple(worst), rel=1e-12)

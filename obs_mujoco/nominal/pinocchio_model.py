@@ -1,7 +1,9 @@
 """Nominal rigid-body model from Pinocchio, built from the plant's own MJCF file.
 
 The controller's model comes from here, never from the MuJoCo plant's internals. Pinocchio's
-MJCF parser ignores ``<option gravity>``, so the gravity of the MJCF is copied in by hand.
+MJCF parser ignores ``<option gravity>``, so the gravity of the MJCF is copied in by hand. It
+also reads only the first body tree of ``<worldbody>``: a model with another tree before the
+robot is refused by the consistency check (the moving masses differ).
 """
 from __future__ import annotations
 
