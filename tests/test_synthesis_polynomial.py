@@ -171,3 +171,26 @@ def test_theorem1_unpacks_its_gains():
     assert free.values["K1"].shape == (2, 2) and free.values["L3"].shape == (2, 8)
     np.testing.assert_allclose(free.values["K1"].ravel(),
                                free.values["gK"][:4] / free.values["mu_k"], rtol=1e-12)
+
+
+def test_gram_diagonal_is_the_quartic_rate_along_each_axis():
+    """At Z = c e_j only z_j^2 of the reduced quadratic basis is nonzero, so the quartic Gram
+    block's diagonal entry at z_j^2 is the quartic part of V' = 2 Z^T P 𝔸3 Z^[3] along e_j:
+    2 e_j^T P 𝔸3 e_j^[3]."""
+    from obs_mujoco.synthesis.polynomial import gram_diagonal
+    sys = cubic_damped()
+    rng = np.random.default_rng(21)
+    K = tuple(rng.standard_normal((2, 2 ** k)) * 0.3 for k in (1, 2, 3))
+    L = tuple(rng.standard_normal((2, 2 ** k)) * 0.3 for k in (1, 2, 3))
+    AA = augmented(sys, PolyGains(K, L))
+    q = AA[0].shape[0]
+    Araw = rng.standard_normal((q, q))
+    P = Araw @ Araw.T + np.eye(q)
+    diag = gram_diagonal(AA, P)
+    assert diag.shape == (q,)
+    for j in range(q):
+        e = np.eye(q)[j]
+        assert diag[j] == pytest.approx(2 * e @ P @ AA[2] @ kron_power(e, 3), rel=1e-12,
+                                        abs=1e-12)
+    plain = gram_diagonal(augmented(sys, PolyGains.zero(sys)), np.eye(q))
+    np.testing.assert_allclose(plain, [-2.0, -2.0, -2.0, -2.0])   # the cubic damping, P = I
