@@ -52,6 +52,7 @@ class Log(Controller):
         self.k = 0
 
     def __call__(self, t, y, r):
+        assert y.shape == (1,), y.shape
         self.seen.append((round(t, 12), float(y[0]), r.tolist()))
         self.k += 1
         return np.array([float(self.k)]) if self.out is None else self.out(t)
@@ -68,6 +69,7 @@ class Monitor(Observer):
         self.seen = []
 
     def reset(self, t0, y0):
+        assert t0 == 0.0
         self.seen.append(("reset", float(y0[0])))
 
     def estimates(self):
@@ -113,6 +115,7 @@ def test_each_sample_records_the_state_before_its_step_and_the_held_input():
     assert run.units["signals"]["mon.last_u"] == "N" and "mon.bare" not in run.units["signals"]
     assert run.units["signals"]["k"] == "1" and run.units["state"] == {"x": "m"}
     assert run.units["u"] == {"u": "N"} and run.units["y"] == {"y": "m"}
+    assert run.units["w"] == {"w": "N"}
     assert run.meta["Ts"] == TS and run.meta["horizon"] == 0.3 and run.meta["diverged_at"] is None
     assert run.meta["seed"] == 0
     assert not any(k.startswith("u_applied") for k in run.arrays["signals"])
@@ -151,6 +154,8 @@ def test_a_non_finite_command_stops_at_its_sample():
     run = e.value.run
     assert e.value.time == pytest.approx(0.3) and len(run.t) == 4
     assert math.isnan(run["u/u"][-1]) and run.meta["diverged_at"] == pytest.approx(0.3)
+    assert all(len(a) == 4 for g in run.arrays.values() for a in g.values())
+    assert "s (controller output is not finite); state: x=" in run.meta["divergence"]
     assert run.meta["diverged_state"] == {"x": pytest.approx(run["state/x"][-1])}
 
 
@@ -161,21 +166,30 @@ def test_a_state_beyond_its_bound_stops_at_the_next_sample():
     assert run.meta["diverged_at"] == pytest.approx(0.2) and len(run.t) == 2
     assert "|state| exceeds the bound 1.25" in run.meta["divergence"]
     assert simulate(rig(horizon=1.0, state_bound=1e9), Log()).meta["diverged_at"] is None
+    free = simulate(rig(horizon=0.3), Log())
+    at = float(np.abs(free["state/x"]).max())
+    assert simulate(rig(horizon=0.3, state_bound=at), Log()).meta["diverged_at"] is None
 
 
 def test_a_state_that_turns_nan_is_named_so():
     p = OdePlant(plant().spec, lambda t, x, u, w: np.array([np.nan if t > 0.15 else 0.0]),
                  lambda t, x, u: x, [1.0], TS)
-    run = simulate(rig(plant=p, horizon=1.0), Log(), raise_on_divergence=False)
-    assert "state is not finite" in run.meta["divergence"]
+    run = simulate(rig(plant=p, horizon=1.0), Log(), monitors=[Monitor()],
+                   raise_on_divergence=False)
+    assert "s (state is not finite); state: x=nan" in run.meta["divergence"]
+    assert all(len(a) == len(run.t) for g in run.arrays.values() for a in g.values())
     assert run.meta["diverged_at"] == pytest.approx(0.2)
 
 
 def test_progress_is_reported_from_zero_to_one():
+    """Every n // 100 samples (201 samples: every second), k / (n - 1), then 1.0; a run of one
+    sample reports 1.0."""
     seen = []
-    simulate(rig(horizon=10.0), Log(), progress=seen.append)
-    assert seen[0] == 0.0 and seen[-1] == 1.0 and seen == sorted(seen)
-    assert 90 <= len(seen) <= 102                               # about every hundredth sample
+    simulate(rig(horizon=20.0), Log(), progress=seen.append)
+    assert seen == pytest.approx([k / 200 for k in range(0, 201, 2)] + [1.0])
+    one = []
+    simulate(rig(horizon=0.01), Log(), progress=one.append)
+    assert one == [1.0, 1.0]
 
 
 def test_disturbance_and_reference_shapes_are_checked():
@@ -183,6 +197,16 @@ def test_disturbance_and_reference_shapes_are_checked():
     with pytest.raises(ScenarioError, match=r"^disturbance gives shape \(2,\), the plant's w "
                                             r"channels \(w\) need \(1,\)$"):
         simulate(bad_w, Log())
+    two = OdePlant(PlantSpec(SignalGroup.of(("u",), "N"), SignalGroup.of(("a", "b"), "N"),
+                             SignalGroup.of(("y",), "m"), SignalGroup.of(("x",), "m")),
+                   lambda t, x, u, w: u, lambda t, x, u: x, [0.0], TS)
+    with pytest.raises(ScenarioError, match=r"channels \(a, b\) need \(2,\)$"):
+        simulate(rig(plant=two, disturbance=TimeFunction(("w",), lambda t: np.zeros(1))), Log())
+    none = OdePlant(PlantSpec(SignalGroup.of(("u",), "N"), SignalGroup((), ()),
+                              SignalGroup.of(("y",), "m"), SignalGroup.of(("x",), "m")),
+                    lambda t, x, u, w: u, lambda t, x, u: x, [0.0], TS)
+    with pytest.raises(ScenarioError, match=r"channels \(none\) need \(0,\)$"):
+        simulate(rig(plant=none), Log())
 
     class Growing:
         names = ("p",)
@@ -274,3 +298,47 @@ def test_one_seed_sequence_spawns_one_child_per_random_element_in_order():
                                                                      children[2].spawn_key]
     given = np.random.SeedSequence(9)
     assert seed_random_elements(r, given) is given
+
+
+def test_sensor_and_actuator_faults_see_the_sample_time():
+    from obs_mujoco.signals import LossOfEffectiveness, SensorDrift
+    r = rig(horizon=0.3, sensors=Sensors(faults=[SensorDrift(0, 0.0, 5.0)]),
+            actuators=Actuators(faults=[LossOfEffectiveness(0, 0.15, 0.5)]))
+    ctrl = Log()
+    run = simulate(r, ctrl)
+    np.testing.assert_allclose(run["y/y"], 10 * run["state/x"] + 5.0 * run.t, rtol=1e-12)
+    np.testing.assert_array_equal(run["signals/u_applied.u"], [1.0, 2.0, 1.5, 2.0])
+    assert ctrl.seen[0][2] == 10.0                             # y_0 drifted by 5 * 0
+
+
+def test_preflight_counts_every_column(monkeypatch):
+    """3 * 8 bytes * samples * columns, the inputs twice (commanded and applied), one column at
+    least."""
+    from types import SimpleNamespace
+    spec = PlantSpec(SignalGroup.of(("u1", "u2", "u3"), "N"), SignalGroup((), ()),
+                     SignalGroup((), ()), SignalGroup((), ()))
+    fake = SimpleNamespace(plant=SimpleNamespace(spec=spec), horizon=0.9, Ts=0.1)
+    bare = SimpleNamespace(plant=SimpleNamespace(spec=PlantSpec(*(SignalGroup((), ()),) * 4)),
+                           horizon=0.9, Ts=0.1)
+    for rig_, columns in ((fake, 6), (bare, 1)):
+        monkeypatch.setenv("OBS_MUJOCO_MAX_RUN_BYTES", str(3.0 * 8 * 10 * columns))
+        assert preflight(rig_, np.zeros(0)) == 10
+        monkeypatch.setenv("OBS_MUJOCO_MAX_RUN_BYTES", str(3.0 * 8 * 10 * columns - 1))
+        with pytest.raises(ScenarioError):
+            preflight(rig_, np.zeros(0))
+
+
+def test_an_assembled_run_is_a_copy_unless_asked_for_views():
+    from obs_mujoco.loop import _assemble, _Columns, _Record
+    r = rig()
+    n = 3
+    rec = _Record(X=np.zeros((n, 1)), Y=np.zeros((n, 1)), U=np.zeros((n, 1)), W=np.zeros((n, 1)),
+                  R=np.zeros((n, 2, 1)), applied=None, signals=_Columns(n, {"k": 0.0}))
+    t = np.arange(n) * TS
+    copied = _assemble(r, Log(), [], t[:2], rec, 2)
+    viewed = _assemble(r, Log(), [], t[:2], rec, 2, copy=False)
+    rec.X[0], rec.R[0, 0, 0], rec.signals.data["k"][0] = 5.0, 6.0, 7.0
+    assert copied["state/x"][0] == 0.0 and copied["r/p"][0] == 0.0
+    assert copied["signals/k"][0] == 0.0 and len(copied["signals/k"]) == 2
+    assert viewed["state/x"][0] == 5.0 and viewed["r/p"][0] == 6.0 and viewed["signals/k"][0] == 7.0
+    assert copied.meta == {}
