@@ -12,7 +12,7 @@ from obs_mujoco.errors import SynthesisInfeasible
 from obs_mujoco.synthesis import dmvt
 from obs_mujoco.synthesis.dmvt import DMVTModel, observer, simultaneous, state_feedback
 
-MODEL = DMVTModel(A0=np.array([[-1.0, 1.0], [0.0, 0.5]]), A1=np.array([[0.0, 0.0], [0.0, -0.2]]),
+MODEL = DMVTModel(A0=np.array([[-1.0, 1.0], [0.0, 0.5]]), A1=np.array([[0.0, 0.0], [0.0, 1.0]]),
                   B=np.array([[0.0], [1.0]]), G=np.array([[0.0], [1.0]]),
                   h=np.array([[1.0, 0.0]]), owner=(0,), C=np.array([[1.0, 0.0]]),
                   scale=np.array([2.0, 0.5]))
@@ -52,6 +52,7 @@ def test_theorem1_state_feedback_bounds_the_gain_at_every_frozen_point():
     K, cert = state_feedback(MODEL, LO, HI, RHOS, mu)
     T, Ti = np.diag(MODEL.scale), np.diag(1 / MODEL.scale)
     assert K.shape == (1, 2) and cert.extra["mu"] == mu and cert.margin >= -dmvt.TOL
+    assert (cert.solver, cert.status) == ("CLARABEL", "optimal")
     worst = 0.0
     for rho, phi in frozen():
         Acl = MODEL.A(rho, phi) - MODEL.B @ K
@@ -70,6 +71,9 @@ def test_theorem2_observer_decays_at_half_beta():
         F = MODEL.A(rho, phi) - (L0 + rho * L1) @ MODEL.C
         assert np.linalg.eigvals(F).real.max() <= -beta / 2 + 1e-6
     assert cert.extra == {"beta": beta} and cert.eigenvalues.real.max() < 0
+    assert cert.margin >= -dmvt.TOL and (cert.solver, cert.status) == ("CLARABEL", "optimal")
+    (_, _), scs = observer(MODEL, HI, RHOS, beta, solvers=("SCS",))
+    assert scs.solver == "SCS"
 
 
 def test_theorem3_simultaneous_design_stabilises_the_augmented_system():
@@ -81,13 +85,22 @@ def test_theorem3_simultaneous_design_stabilises_the_augmented_system():
             Aug = np.block([[MODEL.A(rho, phi) - BK, BK],
                             [np.zeros((n, n)), MODEL.A(rho, phi_o) - (L0 + rho * L1) @ MODEL.C]])
             assert np.linalg.eigvals(Aug).real.max() < 0
-    assert cert.extra == {"mu": 25.0, "eps": 2.0}
+    assert cert.extra == {"mu": 25.0, "eps": 2.0} and cert.margin >= -dmvt.TOL
+    assert (cert.solver, cert.status) == ("CLARABEL", "optimal")
     assert cert.eigenvalues.shape == (2 * 2 * 2, 4)
 
 
 def test_an_unreachable_level_is_infeasible_with_the_name():
     with pytest.raises(SynthesisInfeasible, match="'tight' infeasible"):
         state_feedback(MODEL, LO, HI, RHOS, 1e-3, name="tight")
+    with pytest.raises(SynthesisInfeasible, match="^synthesis 'Theorem 1 state feedback' "
+                                                  "infeasible"):
+        state_feedback(MODEL, LO, HI, RHOS, 1e-3)
+    with pytest.raises(SynthesisInfeasible, match="^synthesis 'Theorem 2 observer' infeasible"):
+        observer(MODEL, HI, RHOS, 1e3)
+    with pytest.raises(SynthesisInfeasible, match="^synthesis 'Theorem 3 simultaneous' "
+                                                  "infeasible"):
+        simultaneous(MODEL, LO, HI, HI, RHOS, 1e-3, 2.0)
 
 
 @pytest.mark.parametrize("design", ["state_feedback", "observer", "simultaneous"])
@@ -130,5 +143,5 @@ def test_verified_numbers_whose_vertex_system_is_unstable_are_rejected(monkeypat
             "observer": lambda: observer(MODEL, HI, RHOS, 0.8),
             "simultaneous": lambda: simultaneous(MODEL, LO, HI, HI, RHOS, 25.0, 2.0)}[design]
     with pytest.raises(SynthesisInfeasible, match=f"optimal and verified, but {message} "
-                                                  r"\(max Re 0.781\)"):
+                                                  r"\(max Re [0-9.]+\) \(CLARABEL\)$"):
         call()

@@ -142,3 +142,26 @@ def test_observer_keeps_the_first_gains_when_the_second_step_fails(monkeypatch):
     assert not o.optimised
     for L, L1 in zip(o.gains, o.first):
         np.testing.assert_array_equal(L, L1)
+
+
+def test_default_names_and_the_solver_choice():
+    tiny = Region(2.0, 1.0, 0.7)                             # Re < -2 inside |lambda| < 1: empty
+    with pytest.raises(SynthesisInfeasible, match="^synthesis 'TS observer' infeasible"):
+        observer_design(A, C, tiny, None)
+    with pytest.raises(SynthesisInfeasible, match="^synthesis 'PDC design' infeasible"):
+        pdc_design(A, B, D, tiny, neighbour_pairs(3, 0), [])
+    # the solvers asked for are the ones used: SCS's looser point fails the pole check here
+    with pytest.raises(SynthesisInfeasible, match=r"'TS observer' infeasible: solver status "
+                                                  r"optimal but the gains fail verification "
+                                                  r"\(SCS\)$"):
+        observer_design(A, C, REGION, None, solvers=("SCS",))
+
+
+def test_the_decay_lmi_is_imposed_when_alpha_is_positive():
+    """A PDC design for a region with alpha = 2: every pole left of -2 (without the decay LMI
+    only the disk and the cone would hold)."""
+    fast = Region(2.0, 20.0, 0.5)
+    d = pdc_design(A, B, D, fast, neighbour_pairs(3, 0), [])
+    assert d.poles.real.max() <= -2.0 + 1e-6
+    slow_obs = observer_design(A, C, Region(1.5, 20.0, 0.5), None)
+    assert slow_obs.poles.real.max() <= -1.5 + 1e-6
