@@ -198,3 +198,119 @@ def test_a_file_rerun_cannot_open_is_reported_by_name(tmp_path):
         rrd_contents(gone)
     with pytest.raises(ObsMujocoError, match="rerun rrd print failed"):
         rrd_stores(gone)
+
+
+class Capture:
+    """A recording stream that keeps what is logged."""
+
+    def __init__(self) -> None:
+        self.logged = {}
+
+    def log(self, path, obj, static=False):
+        assert static
+        self.logged.setdefault(path, []).append(obj)
+
+
+def values(batch) -> list:
+    return batch.as_arrow_array().to_pylist()
+
+
+def rgba(r, g, b, a) -> int:
+    return (r << 24) | (g << 16) | (b << 8) | a
+
+
+def test_every_geometry_type_is_logged_with_its_size_pose_and_colour():
+    xml = SCENE.replace('<geom name="egg" type="ellipsoid" size="0.05 0.06 0.07"/>',
+                        '<geom name="egg" type="ellipsoid" size="0.05 0.06 0.07" '
+                        'rgba="0 0.5 1 0.5" pos="0.1 0.2 0.3" euler="0 0 90"/>')
+    m = mujoco.MjModel.from_xml_string(xml)
+    cap = Capture()
+    recmod._log_geometry(cap, m, "world")
+    by_name = {path.rsplit("/", 1)[1]: objs for path, objs in cap.logged.items()}
+    assert set(cap.logged) == {"world/static/floor", "world/static/post", "world/link/cap",
+                               "world/link/cyl", "world/link/ball", "world/link/egg",
+                               "world/tip/slab"}
+    pose, shape = by_name["egg"]
+    assert values(pose.translation) == [pytest.approx([0.1, 0.2, 0.3])]
+    np.testing.assert_allclose(values(pose.quaternion)[0], [0, 0, np.sqrt(0.5), np.sqrt(0.5)],
+                               atol=1e-6)                      # x, y, z, w
+    assert values(shape.half_sizes) == [pytest.approx([0.05, 0.06, 0.07])]
+    assert values(shape.colors) == [rgba(0, 127, 255, 127)]
+    _, capsule = by_name["cap"]
+    assert values(capsule.lengths) == [pytest.approx(0.4)] and values(capsule.radii) == [
+        pytest.approx(0.05)]
+    assert values(capsule.translations) == [pytest.approx([0, 0, -0.2])]
+    _, cyl = by_name["cyl"]
+    assert values(cyl.lengths) == [pytest.approx(0.2)] and values(cyl.radii) == [
+        pytest.approx(0.05)]
+    _, ball = by_name["ball"]
+    assert values(ball.half_sizes) == [pytest.approx([0.07] * 3)]
+    _, floor = by_name["floor"]
+    assert values(floor.half_sizes) == [pytest.approx([5.0, 5.0, 1e-3])]   # an infinite plane
+    _, post = by_name["post"]
+    assert values(post.half_sizes) == [pytest.approx([0.1, 0.2, 0.3])]
+    _, slab = by_name["slab"]
+    assert values(slab.colors) == [rgba(255, 0, 0, 255)]
+    ghost = Capture()
+    recmod._log_geometry(ghost, m, "world/reference", alpha=0.25)
+    assert not any("static" in p for p in ghost.logged)          # bodies only
+    assert values(ghost.logged["world/reference/tip/slab"][1].colors) == [rgba(255, 0, 0, 63)]
+
+
+def test_a_finite_plane_and_a_mesh_like_geom():
+    xml = ('<mujoco><worldbody><geom name="deck" type="plane" size="2 3 0.1"/>'
+           '<body name="b"><joint type="hinge"/><geom name="hull" type="hfield" size="1"/>'
+           '<inertial pos="0 0 0" mass="1" diaginertia="1 1 1"/></body></worldbody>'
+           '<asset><hfield name="h" nrow="2" ncol="2" size="1 1 0.1 0.1"/></asset></mujoco>')
+    try:
+        m = mujoco.MjModel.from_xml_string(xml.replace('type="hfield" size="1"',
+                                                       'type="hfield" hfield="h"'))
+    except ValueError:
+        pytest.skip("hfield not available")
+    cap = Capture()
+    recmod._log_geometry(cap, m, "world")
+    assert values(cap.logged["world/static/deck"][1].half_sizes) == [pytest.approx([2, 3, 1e-3])]
+    box = cap.logged["world/b/hull"][1]
+    aabb = m.geom_aabb[1]
+    assert values(box.centers) == [pytest.approx(aabb[:3])]
+    assert values(box.half_sizes) == [pytest.approx(aabb[3:])]
+
+
+def test_unnamed_bodies_and_geoms_get_positional_names():
+    xml = ('<mujoco><worldbody><body><joint type="hinge"/><geom size="0.1"/></body>'
+           '</worldbody></mujoco>')
+    m = mujoco.MjModel.from_xml_string(xml)
+    cap = Capture()
+    recmod._log_geometry(cap, m, "world")
+    assert set(cap.logged) == {"world/body1/geom0"}
+
+
+def test_blueprint_views_show_their_entities():
+    run = run_of({}, meta={"tracking": [["y/q1", "r/q1d"]], "panels": ["signals/d_hat"]})
+    bp = blueprint(run, scene=True)
+    root = bp.root_container
+    assert isinstance(root, rrb.Horizontal) and list(root.column_shares) == [2, 3]
+    scene, grid = root.contents
+    assert (scene.name, scene.origin) == ("scene", "world")
+    tracked, inputs, panel, signals = grid.contents
+    assert list(tracked.contents) == ["plots/y/q1/**", "plots/r/q1d/**"]
+    assert inputs.origin == "plots/u" and signals.origin == "plots/signals"
+    assert list(panel.contents) == ["plots/signals/d_hat/**"]
+    assert bp.collapse_panels is True
+    flat = blueprint(run, scene=False)
+    assert isinstance(flat.root_container, rrb.Grid)
+
+
+def test_the_file_holds_view_coordinates_path_strips_and_coloured_named_series(tmp_path):
+    import subprocess
+    plant = MujocoPlant("scene", xml=SCENE)
+    path = write_rrd(scene_run(plant, 3), tmp_path / "v.rrd", plant,
+                     paths={"trail": ("signals/px", "signals/py")})
+    text = subprocess.run([recmod.rerun_cli(), "rrd", "print", "-v", str(path)],
+                          capture_output=True, text=True, env=dict(recmod.os.environ,
+                                                                   RERUN_ANALYTICS="0")).stdout
+    assert "- /world - data columns: [/world@ViewCoordinates:xyz]" in text
+    assert ("/world/paths/trail@LineStrips3D:radii /world/paths/trail@LineStrips3D:strips"
+            in text)
+    for entity in ("/plots/u/m", "/plots/r/jd", "/plots/state/j"):
+        assert (f"{entity}@SeriesLines:colors {entity}@SeriesLines:names" in text), entity
