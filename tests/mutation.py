@@ -7,8 +7,8 @@ the checkout is never touched:
 
 Each module is mutated against the tests that exercise it (the map below, never the bitwise
 golden-run test, which flags any change and so cannot tell a bug from an intended one). The
-score printed is killed / (killed + survived); timeouts count as killed, mutants no test reaches
-as survived. Survivors judged equivalent are listed with the reason in tests/MUTANTS.md.
+score printed is killed / (killed + survived); timeouts and crashes (a mutant that segfaults
+Pinocchio or MuJoCo fails its tests) count as killed, mutants no test reaches as survived. Survivors judged equivalent are listed with the reason in tests/MUTANTS.md.
 """
 from __future__ import annotations
 
@@ -113,7 +113,7 @@ def run(module: str, children: int, show: bool, keep: Path | None,
         diffs = {name: subprocess.run(mutmut + ["show", name], cwd=work, text=True,
                                       capture_output=True, check=False).stdout
                  for name in survivors} if show else {}
-    killed = counts.get("killed", 0) + counts.get("timeout", 0)
+    killed = counts.get("killed", 0) + counts.get("timeout", 0) + counts.get("segfault", 0)
     total = killed + counts.get("survived", 0) + counts.get("no tests", 0)
     print(f"{module}: {counts}; score {killed}/{total} = {killed / max(total, 1):.0%}")
     for name in survivors:
