@@ -222,7 +222,7 @@ def uio_parts():
 
 def test_uio_one_sample_by_its_equations():
     design, model = uio_parts()
-    det = ThresholdDetector(np.array([0.05, 10.0]), t_start=0.0)   # channel 2 never alarms
+    det = ThresholdDetector(np.array([1e-9, 10.0]), t_start=0.0)    # channel 1 alarms, 2 never
     dt, tau_e = 0.01, 0.1
     obs = LPVUnknownInputObserver(design, model, dt, np.array([0.1, 0.2, 0.3, 0.4]), tau_e, det)
     obs.reset(0.0, np.zeros(3))
@@ -246,7 +246,7 @@ def test_uio_one_sample_by_its_equations():
         assert (s["vy_hat"], s["r_hat"]) == pytest.approx((X[0], X[1]), abs=1e-15)
         np.testing.assert_allclose([s["fa_hat"], s["fs_hat"]], fhat, rtol=1e-12, atol=1e-15)
         np.testing.assert_allclose([s["fa_lp"], s["fs_lp"]], fl, rtol=1e-12, atol=1e-15)
-        assert (s["alarm_a"], s["alarm_s"]) == (float(abs(fl[0]) > 0.05), 0.0)
+        assert (s["alarm_a"], s["alarm_s"]) == (float(t > 0.0), 0.0)   # after t_start
         decay = np.exp(-np.array([10.0, 8.0]) * dt)
         z_next = decay * z + (1 - decay) * y[:2]                           # (R10.8)
         TB = (design.T @ model.Bbar)[:, 0]
