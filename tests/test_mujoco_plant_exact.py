@@ -377,3 +377,32 @@ def test_a_body_name_with_a_colon_takes_a_wrench():
     p = MujocoPlant("colon", xml=xml, disturbances=[ForceChannel("f", "xfrc:robot:puck:fx", "N")])
     p.advance(np.zeros(3), lambda t: np.array([1.0]), 0.001)
     assert p.data.xfrc_applied[p.body_id("robot:puck"), 0] == 1.0
+
+
+def test_a_free_joints_setter_stops_at_its_six_dofs():
+    xml = ('<mujoco><worldbody><body name="p"><freejoint name="f"/>'
+           '<inertial pos="0 0 0" mass="1" diaginertia="1 1 1"/></body>'
+           '<body name="q"><joint name="h" type="hinge"/>'
+           '<inertial pos="0 0 0" mass="1" diaginertia="1 1 1"/></body></worldbody></mujoco>')
+    p = MujocoPlant("order", xml=xml)
+    p.set_joint_damping("f", 0.5)
+    np.testing.assert_array_equal(p.model.dof_damping, [0.5] * 6 + [0.0])
+
+
+def test_a_divergence_names_mujocos_last_message_or_none():
+    from obs_mujoco.errors import SimulationDiverged
+    saved = list(mp.WARNING_LOG)
+    try:
+        p = plant(actuators=["push"])
+        mp.WARNING_LOG[:] = ["an older message"]
+        with pytest.raises(SimulationDiverged) as e:
+            p.advance(np.array([1e300]), lambda t: np.zeros(0), 0.001)
+        assert "an older message" not in str(e.value) and mp.WARNING_LOG[-1].strip() in str(e.value)
+        mujoco.set_mju_user_warning(lambda msg: None)           # a handler that keeps nothing
+        mp.WARNING_LOG.clear()
+        p.reset()
+        with pytest.raises(SimulationDiverged, match=r"MuJoCo warning mjWARN_BADCTRL in scene\)"):
+            p.advance(np.array([1e300]), lambda t: np.zeros(0), 0.001)
+    finally:
+        mujoco.set_mju_user_warning(mp._on_warning)
+        mp.WARNING_LOG[:] = saved
