@@ -342,3 +342,40 @@ def test_an_assembled_run_is_a_copy_unless_asked_for_views():
     assert copied["signals/k"][0] == 0.0 and len(copied["signals/k"]) == 2
     assert viewed["state/x"][0] == 5.0 and viewed["r/p"][0] == 6.0 and viewed["signals/k"][0] == 7.0
     assert copied.meta == {}
+
+
+def test_a_controller_that_draws_random_numbers_gets_a_child_of_the_seed():
+    class Drawer(Log):
+        def reseed(self, seed):
+            self.seed = seed
+    ctrl, mon = Drawer(), Drawing()
+    mon.name, mon.reads, mon.reads_u, mon.signal_units = "d", ("y",), ("u",), {}
+    mon.reset = lambda t0, y0: None
+    mon.estimates = lambda: {}
+    mon.update = lambda t, y, u: None
+    mon.signals = lambda: {}
+    simulate(rig(), ctrl, seed=11, monitors=[mon])
+    first, second = np.random.SeedSequence(11).spawn(2)
+    assert ctrl.seed.spawn_key == first.spawn_key and mon.seeds[0].spawn_key == second.spawn_key
+
+
+def test_progress_every_sample_of_a_short_run_and_a_two_sample_run():
+    seen = []
+    simulate(rig(horizon=5.0), Log(), progress=seen.append)      # 51 samples: every one
+    assert seen == pytest.approx([k / 50 for k in range(51)] + [1.0])
+    two = []
+    simulate(rig(horizon=TS), Log(), progress=two.append)
+    assert two == [0.0, 1.0, 1.0]
+
+
+def test_a_controller_reading_one_of_two_outputs_gets_only_it():
+    spec = PlantSpec(u=SignalGroup.of(("u",), "N"), w=SignalGroup.of(("w",), "N"),
+                     y=SignalGroup.of(("y", "z"), "m"), state=SignalGroup.of(("x",), "m"))
+    p = OdePlant(spec, lambda t, x, u, w: u + w, lambda t, x, u: np.array([10 * x[0], -x[0]]),
+                 [1.0], TS)
+
+    class ReadsZ(Log):
+        reads = ("z",)
+    ctrl = ReadsZ()
+    run = simulate(rig(plant=p), ctrl)
+    np.testing.assert_allclose([s[1] for s in ctrl.seen[1:]], run["y/z"])
