@@ -314,3 +314,37 @@ def test_the_file_holds_view_coordinates_path_strips_and_coloured_named_series(t
             in text)
     for entity in ("/plots/u/m", "/plots/r/jd", "/plots/state/j"):
         assert (f"{entity}@SeriesLines:colors {entity}@SeriesLines:names" in text), entity
+
+
+def test_the_columns_sent_hold_the_kept_times_the_poses_the_ghost_and_the_series(tmp_path,
+                                                                                monkeypatch):
+    sent = {}
+    real = recmod.rr.send_columns
+
+    def spy(entity, indexes, columns, recording=None):
+        sent[entity] = (indexes[0], {str(c.component_descriptor()): c.as_arrow_array().to_pylist()
+                                     for c in columns})
+        return real(entity, indexes=indexes, columns=columns, recording=recording)
+    monkeypatch.setattr(recmod.rr, "send_columns", spy)
+    plant = MujocoPlant("scene", xml=SCENE)
+    run = scene_run(plant, n=21)
+    write_rrd(run, tmp_path / "c.rrd", plant, ghost={"j": "r/jd"}, max_points=8)
+    keep = recmod.kept_samples(21, 8)
+    time, cols = sent["world/link"]
+    assert time.timeline_name() == "sim_time"
+    times = [t.value for t in time.as_arrow_array().to_pylist()]   # nanoseconds
+    assert times == [int(round(x * 1e9)) for x in run.t[keep]]
+    pos, quat = body_poses(plant.model, recmod._qpos_of(run, plant, None)[keep])
+    b = plant.body_id("tip")
+    np.testing.assert_allclose(np.array(sent["world/tip"][1]["Transform3D:translation"])[:, 0],
+                               pos[:, b], atol=1e-6)
+    np.testing.assert_allclose(np.array(sent["world/tip"][1]["Transform3D:quaternion"])[:, 0],
+                               quat[:, b][:, [1, 2, 3, 0]], atol=1e-6)
+    gpos, _ = body_poses(plant.model, recmod._qpos_of(run, plant, {"j": "r/jd"})[keep])
+    np.testing.assert_allclose(
+        np.array(sent["world/reference/tip"][1]["Transform3D:translation"])[:, 0], gpos[:, b],
+        atol=1e-6)
+    assert np.abs(gpos[:, b] - pos[:, b]).max() > 0.1           # the ghost is its own pose
+    scal = np.array(sent["plots/u/m"][1]["Scalars:scalars"])[:, 0]
+    np.testing.assert_array_equal(scal, run["u/m"][keep])
+    assert "world" not in sent and "world/static/floor" not in sent   # static: logged once
