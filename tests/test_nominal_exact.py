@@ -210,3 +210,12 @@ def test_cross_check_samples_are_seeded_and_span_the_ranges(files):
         worst = np.maximum(worst, [np.abs(nom.M(q) - M).max(), np.abs(nom.bias(q, v) - bias).max(),
                                    np.abs(nom.gravity(q) - d.qfrc_bias).max()])
     assert (a.max_M, a.max_bias, a.max_gravity) == pytest.approx(tuple(worst), rel=1e-12)
+
+
+def test_the_nominal_model_names_its_file_and_its_provenance(files):
+    from obs_mujoco.plants.mujoco_plant import model_files
+    nom = NominalModel.from_mjcf(files["chain"])
+    assert nom.source == str(files["chain"])
+    assert nom.model_files == model_files(files["chain"]) and len(nom.model_files) == 1
+    with pytest.raises(ModelError, match=r"^mismatch scale for mass_scale must be > 0, got 0$"):
+        Mismatch(mass_scale=0.0)
