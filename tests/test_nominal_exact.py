@@ -217,5 +217,5 @@ def test_the_nominal_model_names_its_file_and_its_provenance(files):
     nom = NominalModel.from_mjcf(files["chain"])
     assert nom.source == str(files["chain"])
     assert nom.model_files == model_files(files["chain"]) and len(nom.model_files) == 1
-    with pytest.raises(ModelError, match=r"^mismatch scale for mass_scale must be > 0, got 0$"):
+    with pytest.raises(ModelError, match=r"^mismatch scale for mass_scale must be > 0, got 0.0$"):
         Mismatch(mass_scale=0.0)
