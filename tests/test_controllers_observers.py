@@ -80,16 +80,16 @@ def test_kalman_gain_converges_to_the_riccati_solution():
 def test_kalman_estimate_tracks_a_noisy_plant_at_its_predicted_variance():
     """On the model it was designed for, the posterior error's sample variance is the filter's
     Ψ within the sampling error of 4000 steps."""
-    kf = kalman()
+    kf, rng = kalman(), np.random.default_rng(7)   # its own draws, whatever the test order
     kf.reset(0.0, np.zeros(1))
     x = np.array([0.0, 0.0])
     err = []
     for k in range(4000):
-        y = C2 @ x + 0.3 * RNG.standard_normal(1)
+        y = C2 @ x + 0.3 * rng.standard_normal(1)
         u = np.array([np.sin(0.01 * k)])
         kf.update(0.0, y, u)
         err.append(kf.signals()["x_hat"] - x)
-        x = A2 @ x + B2 @ u + np.array([0.0, 0.2]) * RNG.standard_normal()
+        x = A2 @ x + B2 @ u + np.array([0.0, 0.2]) * rng.standard_normal()
     err = np.array(err[100:])
     np.testing.assert_allclose(np.var(err, axis=0), np.diag(kf.Psi), rtol=0.15)
     assert abs(err.mean(axis=0)).max() < 0.05
