@@ -1,6 +1,10 @@
-"""Runs shared by the tests of one worker process: a scenario is simulated once, whichever test
-(or claims ledger) asks first."""
+"""What several test files share: runs simulated once per worker process (whichever test or
+claims ledger asks first), and small test doubles (an RK4 written out, a two-rule TS model, a
+solver whose returned point a test corrupts)."""
 from functools import lru_cache
+from typing import Callable
+
+import numpy as np
 
 from obs_mujoco import Run, Scenario, registry, run_scenario
 
@@ -17,3 +21,56 @@ def one_per_chapter() -> list[str]:
     for name, d in sorted(registry().items()):
         first.setdefault(d.chapter, name)
     return sorted(first.values())
+
+
+def rk4(f: Callable[[np.ndarray], np.ndarray], x: np.ndarray, h: float,
+        steps: int) -> np.ndarray:
+    """``steps`` classical RK4 steps of x' = f(x), written out independently of the code under
+    test."""
+    for _ in range(steps):
+        k1 = f(x)
+        k2 = f(x + h / 2 * k1)
+        k3 = f(x + h / 2 * k2)
+        k4 = f(x + h * k3)
+        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return x
+
+
+class TwoRules:
+    """Two TS rules on the wind speed, weights linear between 12 and 20 m/s (chapter 2's
+    interface: rule centres, offsets, the local models and the pitch-to-wind map)."""
+
+    v0 = np.array([12.0, 20.0])
+    beta0 = np.array([0.05, 0.3])
+    a = np.array([-0.3, -0.5])
+    b = np.array([-2.0, -3.0])
+    bd = np.array([0.05, 0.08])
+
+    def weights(self, v: float) -> np.ndarray:
+        w = min(max((v - 12.0) / 8.0, 0.0), 1.0)
+        return np.array([1 - w, w])
+
+    def wind_from_pitch(self, beta: float) -> float:
+        return 12.0 + 8.0 * (beta - 0.05) / 0.25
+
+
+def after_solve(monkeypatch, module, change: Callable[[list], None]) -> None:  # noqa: ANN001
+    """Let ``module``'s solver return its status, then ``change`` the problem's variables
+    (``change(problem.variables())``) before the synthesis checks them."""
+    real = module.solve
+
+    def solve_then_change(problem, name, solvers=None):  # noqa: ANN001, ANN202
+        result = real(problem, name, solvers)
+        change(problem.variables())
+        return result
+    monkeypatch.setattr(module, "solve", solve_then_change)
+
+
+def zero_if(keep: Callable[[object], bool]) -> Callable[[list], None]:
+    """A ``change`` for :func:`after_solve`: every variable for which ``keep`` is false is set to
+    zero."""
+    def change(variables: list) -> None:
+        for v in variables:
+            if not keep(v):
+                v.value = np.zeros(v.shape)
+    return change

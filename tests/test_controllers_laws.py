@@ -22,6 +22,7 @@ from controllers.thruster_attitude import AttitudeGains, PIDAllocation
 from controllers.tracking_feedback import TrackingFeedback
 from controllers.ts_wind import GainScheduledPI, GSPIGains, TSIntegralControl, TSvLaw
 from obs_mujoco.unicycle import from_chained
+from shared import TwoRules
 
 
 # ---- state feedback to an operating point (chapter 4) -------------------------------------
@@ -572,18 +573,6 @@ def test_pid_allocation_gains_hold_and_bounds():
 
 
 # ---- wind-turbine pitch laws (chapter 2) --------------------------------------------------
-
-class TwoRules:
-    v0 = np.array([12.0, 20.0])
-    beta0 = np.array([0.05, 0.3])
-
-    def weights(self, v: float) -> np.ndarray:
-        w = min(max((v - 12.0) / 8.0, 0.0), 1.0)
-        return np.array([1 - w, w])
-
-    def wind_from_pitch(self, beta: float) -> float:
-        return 12.0 + 8.0 * (beta - 0.05) / 0.25
-
 
 def test_ts_v_law_is_feedforward_plus_feedback():
     law = TSvLaw(TwoRules(), np.array([[2.0], [4.0]]))

@@ -16,6 +16,7 @@ from controllers.lpv_uio import LPVUnknownInputObserver
 from controllers.polynomial import DecentralizedObserver, PolynomialFeedback, PolynomialObserver
 from controllers.thruster_fdi import InnovationGLR, PadeFilter, UIOBank
 from controllers.ts_wind import TSWindObserver
+from shared import TwoRules, rk4
 
 RNG = np.random.default_rng(7)
 
@@ -148,14 +149,7 @@ def test_lpv_observer_integrates_rk4_substeps_with_inputs_held():
                       substeps=4)
     obs.reset(0.0, np.zeros(2))
     y, u = np.array([0.1, 0.6]), np.array([0.2, 0.5])
-    x, h = np.array([0.4, 0.9]), 0.025
-    f = lambda x: obs.rhs(x, y[:1], 0.6, u)  # noqa: E731
-    for _ in range(4):
-        k1 = f(x)
-        k2 = f(x + h / 2 * k1)
-        k3 = f(x + h / 2 * k2)
-        k4 = f(x + h * k3)
-        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    x = rk4(lambda x: obs.rhs(x, y[:1], 0.6, u), np.array([0.4, 0.9]), 0.025, 4)
     obs.update(0.0, y, u)
     np.testing.assert_allclose(obs.estimates()["x_hat"], x, rtol=1e-14)
     np.testing.assert_array_equal(obs.signals()["x_hat"], [0.4, 0.9])    # the sample's
@@ -307,13 +301,7 @@ def test_polynomial_observer_rate_is_1_5():
         return (sum(Ak @ kron_power(x, k + 1) for k, Ak in enumerate(A)) + B @ u
                 + sum(Lk @ (kron_power(y, k + 1) - kron_power(C @ x, k + 1))
                       for k, Lk in enumerate(L)))
-    h = 0.01 / 3
-    for _ in range(3):
-        k1 = rate(x)
-        k2 = rate(x + h / 2 * k1)
-        k3 = rate(x + h / 2 * k2)
-        k4 = rate(x + h * k3)
-        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    x = rk4(rate, x, 0.01 / 3, 3)
     obs.update(0.0, y, u)
     np.testing.assert_allclose(obs.estimates()["x_hat"], x, rtol=1e-13)
     np.testing.assert_array_equal(obs.signals()["x_hat"], [0.2, -0.1])
@@ -388,23 +376,6 @@ def test_polynomial_feedback_is_minus_sum_k_x_power_k():
 
 # ---- TS wind observer (chapter 2) ---------------------------------------------------------
 
-class TwoRules:
-    """Two TS rules on the wind speed, weights linear between 12 and 20 m/s."""
-
-    v0 = np.array([12.0, 20.0])
-    beta0 = np.array([0.05, 0.3])
-    a = np.array([-0.3, -0.5])
-    b = np.array([-2.0, -3.0])
-    bd = np.array([0.05, 0.08])
-
-    def weights(self, v: float) -> np.ndarray:
-        w = min(max((v - 12.0) / 8.0, 0.0), 1.0)
-        return np.array([1 - w, w])
-
-    def wind_from_pitch(self, beta: float) -> float:
-        return 12.0 + 8.0 * (beta - 0.05) / 0.25
-
-
 @pytest.mark.parametrize("literal", [False, True])
 def test_ts_wind_observer_rate_and_rk4(literal):
     ts = TwoRules()
@@ -423,15 +394,9 @@ def test_ts_wind_observer_rate_and_rk4(literal):
                      + (h @ np.array([1.0, 1.5])) * innov,
                      -(16.0 - v_rest) / 5.0 + (h @ np.array([0.4, 0.6])) * innov])
     np.testing.assert_allclose(obs.rhs(x, dw, beta), want, rtol=1e-14)
-    y = np.array([dw, beta])
-    x, T = np.array([0.0, 15.0]), 0.05
-    f = lambda x: obs.rhs(x, dw, beta)  # noqa: E731
-    k1 = f(x)
-    k2 = f(x + T / 2 * k1)
-    k3 = f(x + T / 2 * k2)
-    k4 = f(x + T * k3)
-    obs.update(0.0, y, np.zeros(0))
-    np.testing.assert_allclose(obs.x, x + T / 6 * (k1 + 2 * k2 + 2 * k3 + k4), rtol=1e-14)
+    obs.update(0.0, np.array([dw, beta]), np.zeros(0))
+    want = rk4(lambda x: obs.rhs(x, dw, beta), np.array([0.0, 15.0]), 0.05, 1)
+    np.testing.assert_allclose(obs.x, want, rtol=1e-14)
     assert obs.signals() == {"dw_hat": 0.0, "v_hat": 15.0}
 
 

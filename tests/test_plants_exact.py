@@ -157,6 +157,12 @@ def test_a_failed_stiff_solve_is_a_divergence():
         plant.advance(np.zeros(1), Zero(()), 1.0)
 
 
+#: a unit quaternion measured whole, one input
+QUAT_SPEC = PlantSpec(SignalGroup.of(("u",), "1"), SignalGroup.of((), "1"),
+                      SignalGroup.of(("q0", "q1", "q2", "q3"), "1"),
+                      SignalGroup.of(("q0", "q1", "q2", "q3"), "1"))
+
+
 @njit(cache=True)
 def _spin(t, x, u, p):  # noqa: ANN001, ANN202
     """A unit quaternion turning about z at rate p[0] + u[0] (its norm drifts under RK4)."""
@@ -166,10 +172,7 @@ def _spin(t, x, u, p):  # noqa: ANN001, ANN202
 
 def test_compiled_rhs_matches_the_python_scheme_and_renormalises():
     params = np.array([3.0])
-    spec = PlantSpec(SignalGroup.of(("u",), "1"), SignalGroup.of((), "1"),
-                     SignalGroup.of(("q0", "q1", "q2", "q3"), "1"),
-                     SignalGroup.of(("q0", "q1", "q2", "q3"), "1"))
-    x0 = np.array([1.0, 0.0, 0.0, 0.0])
+    spec, x0 = QUAT_SPEC, np.array([1.0, 0.0, 0.0, 0.0])
     out = lambda t, x, u: x.copy()  # noqa: E731
     compiled = OdePlant(spec, CompiledRhs(_spin, params, slice(0, 4)), out, x0, 0.01)
     python = OdePlant(spec, lambda t, x, u, w: _spin(t, x, u, params), out, x0, 0.01,
@@ -369,11 +372,8 @@ def test_the_stiff_solver_gets_its_method_tolerances_step_time_and_w(monkeypatch
 
 def test_compiled_rhs_without_renormalisation_and_its_held_input():
     params = np.array([3.0])
-    spec = PlantSpec(SignalGroup.of(("u",), "1"), SignalGroup.of((), "1"),
-                     SignalGroup.of(("a", "b", "c", "d"), "1"),
-                     SignalGroup.of(("q0", "q1", "q2", "q3"), "1"))
     x0 = np.array([1.0, 0.0, 0.0, 0.0])
-    plant = OdePlant(spec, CompiledRhs(_spin, params), lambda t, x, u: np.r_[x[:3], u],
+    plant = OdePlant(QUAT_SPEC, CompiledRhs(_spin, params), lambda t, x, u: np.r_[x[:3], u],
                      x0, 0.05)
     plant.advance(np.array([47.0]), Zero(()), 1.0)
     assert abs(np.linalg.norm(plant.state) - 1.0) > 1e-6          # not renormalised

@@ -158,8 +158,8 @@ def test_an_ode_run_can_replay_a_scene(tmp_path):
     run = Run(t, {"state": {"a": t, "b": -t}}, {}, {})
     scene = ("demo_double_pendulum.xml", lambda r: np.column_stack([r["state/a"],
                                                                     r["state/b"]]))
-    rows, stores = (lambda p: (rrd_contents(p), rrd_stores(p)))(
-        write_rrd(run, tmp_path / "o.rrd", None, scene=scene))
+    path = write_rrd(run, tmp_path / "o.rrd", None, scene=scene)
+    rows, stores = rrd_contents(path), rrd_stores(path)
     assert rows["world/link1"] == 6 and rows["world/link2"] == 6
     assert any(s.startswith("world/link1/") for s in stores["static"])
 
@@ -169,7 +169,7 @@ def views(bp: rrb.Blueprint) -> list:
     out, stack = [], [bp.root_container]
     while stack:
         c = stack.pop(0)
-        if isinstance(c, rrb.SpaceView if hasattr(rrb, "SpaceView") else rrb.View):
+        if isinstance(c, rrb.View):
             out.append(c)
         stack += list(getattr(c, "contents", []) or [])
     return out
@@ -258,15 +258,13 @@ def test_every_geometry_type_is_logged_with_its_size_pose_and_colour():
 
 
 def test_a_finite_plane_and_a_mesh_like_geom():
-    xml = ('<mujoco><worldbody><geom name="deck" type="plane" size="2 3 0.1"/>'
-           '<body name="b"><joint type="hinge"/><geom name="hull" type="hfield" size="1"/>'
-           '<inertial pos="0 0 0" mass="1" diaginertia="1 1 1"/></body></worldbody>'
-           '<asset><hfield name="h" nrow="2" ncol="2" size="1 1 0.1 0.1"/></asset></mujoco>')
-    try:
-        m = mujoco.MjModel.from_xml_string(xml.replace('type="hfield" size="1"',
-                                                       'type="hfield" hfield="h"'))
-    except ValueError:
-        pytest.skip("hfield not available")
+    """A plane with a size is drawn at that size; a height field (no shape of its own in the
+    recording) as its bounding box."""
+    m = mujoco.MjModel.from_xml_string(
+        '<mujoco><worldbody><geom name="deck" type="plane" size="2 3 0.1"/>'
+        '<body name="b"><joint type="hinge"/><geom name="hull" type="hfield" hfield="h"/>'
+        '<inertial pos="0 0 0" mass="1" diaginertia="1 1 1"/></body></worldbody>'
+        '<asset><hfield name="h" nrow="2" ncol="2" size="1 1 0.1 0.1"/></asset></mujoco>')
     cap = Capture()
     recmod._log_geometry(cap, m, "world")
     assert values(cap.logged["world/static/deck"][1].half_sizes) == [pytest.approx([2, 3, 1e-3])]

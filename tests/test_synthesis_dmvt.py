@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from obs_mujoco.errors import SynthesisInfeasible
+from shared import after_solve, zero_if
 from obs_mujoco.synthesis import dmvt
 from obs_mujoco.synthesis.dmvt import DMVTModel, observer, simultaneous, state_feedback
 
@@ -106,14 +107,7 @@ def test_an_unreachable_level_is_infeasible_with_the_name():
 @pytest.mark.parametrize("design", ["state_feedback", "observer", "simultaneous"])
 def test_a_point_violating_its_lmis_is_rejected(monkeypatch, design):
     """The solver's numbers replaced by zeros: the vertex LMIs fail the check."""
-    real = dmvt.solve
-
-    def solve_then_zero(problem, name, solvers=None):
-        out = real(problem, name, solvers)
-        for v in problem.variables():
-            v.value = np.zeros(v.shape)
-        return out
-    monkeypatch.setattr(dmvt, "solve", solve_then_zero)
+    after_solve(monkeypatch, dmvt, zero_if(lambda v: False))
     call = {"state_feedback": lambda: state_feedback(MODEL, LO, HI, RHOS, 4.0),
             "observer": lambda: observer(MODEL, HI, RHOS, 0.8),
             "simultaneous": lambda: simultaneous(MODEL, LO, HI, HI, RHOS, 25.0, 2.0)}[design]
@@ -129,15 +123,8 @@ def test_verified_numbers_whose_vertex_system_is_unstable_are_rejected(monkeypat
                                                                        message):
     """The independent vertex check stands behind the LMI check: with the gains zeroed after
     a check that is told to pass, the open-loop instability is caught."""
-    real = dmvt.solve
-
-    def solve_then_zero_gains(problem, name, solvers=None):
-        out = real(problem, name, solvers)
-        for v in problem.variables():
-            if not v.attributes["symmetric"] and not v.attributes["nonneg"]:
-                v.value = np.zeros(v.shape)
-        return out
-    monkeypatch.setattr(dmvt, "solve", solve_then_zero_gains)
+    after_solve(monkeypatch, dmvt,
+                zero_if(lambda v: v.attributes["symmetric"] or v.attributes["nonneg"]))
     monkeypatch.setattr(dmvt, "verify", lambda *a: 0.0)
     call = {"state_feedback": lambda: state_feedback(MODEL, LO, HI, RHOS, 4.0),
             "observer": lambda: observer(MODEL, HI, RHOS, 0.8),

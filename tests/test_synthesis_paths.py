@@ -13,29 +13,15 @@ from obs_mujoco.errors import ModelError, SynthesisInfeasible
 from obs_mujoco.synthesis import cache, lmi
 from obs_mujoco.synthesis.lmi import (decay_rate_state_feedback, polytopic_observer_gains, solve,
                                       sym, verify)
+from shared import after_solve, zero_if
 
 A_UNSTABLE = np.array([[0.0, 1.0], [2.0, -1.0]])
 B_INPUT = np.array([[0.0], [1.0]])
 
 
-def corrupting(monkeypatch, change):
-    """Let the solver report "optimal", then ``change`` its variables before the check."""
-    real = lmi.solve
-
-    def solve_then_corrupt(problem, name, solvers=None):
-        result = real(problem, name, solvers)
-        change(problem.variables())
-        return result
-    monkeypatch.setattr(lmi, "solve", solve_then_corrupt)
-
-
 def test_state_feedback_rejects_an_optimal_whose_gain_fails(monkeypatch):
     """Y zeroed after the solve: the solver said optimal but K = 0 leaves A unstable."""
-    def zero_Y(variables):
-        for v in variables:
-            if not v.attributes["symmetric"]:
-                v.value = np.zeros(v.shape)
-    corrupting(monkeypatch, zero_Y)
+    after_solve(monkeypatch, lmi, zero_if(lambda v: v.attributes["symmetric"]))
     with pytest.raises(SynthesisInfeasible, match=r"decay rate 1.0 state feedback.*optimal but "
                        r"the returned gain fails verification \(margin .*max Re\(eig\) 1\b"
                        r".*\(CLARABEL\)") as e:
@@ -51,7 +37,7 @@ def test_state_feedback_rejects_a_gain_short_of_the_decay_rate(monkeypatch):
         P = next(v for v in variables if v.attributes["symmetric"])
         Y = next(v for v in variables if not v.attributes["symmetric"])
         Y.value = -P.value
-    corrupting(monkeypatch, half_gain)
+    after_solve(monkeypatch, lmi, half_gain)
     with pytest.raises(SynthesisInfeasible, match=r"fails verification .*max Re\(eig\) -1\)"):
         decay_rate_state_feedback(A, B, 2.0)
 
@@ -104,11 +90,7 @@ def test_polytopic_observer_common_lyapunov_matrix_checked_independently():
 
 
 def test_polytopic_observer_rejects_an_optimal_whose_gains_fail(monkeypatch):
-    def zero_W(variables):
-        for v in variables:
-            if v.shape == (2, 1):
-                v.value = np.zeros(v.shape)
-    corrupting(monkeypatch, zero_W)
+    after_solve(monkeypatch, lmi, zero_if(lambda v: v.shape != (2, 1)))
     with pytest.raises(SynthesisInfeasible, match=r"'vertices'.*optimal but the gains fail "
                                                   r"verification \(margin -"):
         polytopic_observer_gains(AS, C_OUT, 0.8, name="vertices")

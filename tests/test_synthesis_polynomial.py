@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from obs_mujoco.errors import SynthesisInfeasible
+from shared import after_solve, zero_if
 from obs_mujoco.synthesis import polynomial as poly
 from obs_mujoco.synthesis.kronecker import kron_power, polynomial_field
 from obs_mujoco.synthesis.polynomial import (PolyGains, PolySystem, analysis, augmented,
@@ -109,15 +110,7 @@ def test_decay_observer_places_every_mode():
 
 
 def test_a_gain_short_of_the_rate_is_rejected(monkeypatch):
-    real = poly.solve
-
-    def solve_then_zero(problem, name, solvers=None):
-        out = real(problem, name, solvers)
-        for v in problem.variables():
-            if not v.attributes["symmetric"]:
-                v.value = np.zeros(v.shape)
-        return out
-    monkeypatch.setattr(poly, "solve", solve_then_zero)
+    after_solve(monkeypatch, poly, zero_if(lambda v: v.attributes["symmetric"]))
     A = np.array([[0.5, 0.0], [0.0, -1.0]])
     with pytest.raises(SynthesisInfeasible, match=r"'decay-rate 0.5 state feedback' infeasible:"
                        r" solver status optimal but the gain fails verification \(max Re\(eig\)"

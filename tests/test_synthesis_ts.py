@@ -65,7 +65,9 @@ def test_pdc_design_places_poles_and_bounds_the_attenuation():
     assert max(hinf(A[i] - B[i] @ d.gains[j], D[i]) for i, j in pairs) > 0.5 * d.gamma
 
 
-def test_pdc_keeps_the_first_gains_when_the_second_step_fails(monkeypatch):
+@pytest.fixture
+def second_step_fails(monkeypatch):
+    """The gain-optimising second solve reports infeasible; the first solves as usual."""
     real = ts_lmi.solve
 
     def failing_second(problem, name, solvers=None):
@@ -73,6 +75,9 @@ def test_pdc_keeps_the_first_gains_when_the_second_step_fails(monkeypatch):
             raise SynthesisInfeasible(name, "infeasible", "CLARABEL")
         return real(problem, name, solvers)
     monkeypatch.setattr(ts_lmi, "solve", failing_second)
+
+
+def test_pdc_keeps_the_first_gains_when_the_second_step_fails(second_step_fails):
     d = pdc_design(A, B, D, REGION, neighbour_pairs(3, 0), [])
     assert not d.optimised
     for k, k1 in zip(d.gains, d.first):
@@ -130,14 +135,7 @@ def test_observer_first_gains_outside_the_region_are_rejected():
         observer_design(A, C, tiny, None, name="narrow")
 
 
-def test_observer_keeps_the_first_gains_when_the_second_step_fails(monkeypatch):
-    real = ts_lmi.solve
-
-    def failing_second(problem, name, solvers=None):
-        if name.endswith("step 2"):
-            raise SynthesisInfeasible(name, "infeasible", "CLARABEL")
-        return real(problem, name, solvers)
-    monkeypatch.setattr(ts_lmi, "solve", failing_second)
+def test_observer_keeps_the_first_gains_when_the_second_step_fails(second_step_fails):
     o = observer_design(A, C, REGION, None, D=D, name="obs")
     assert not o.optimised
     for L, L1 in zip(o.gains, o.first):

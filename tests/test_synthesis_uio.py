@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from obs_mujoco.errors import ModelError, SynthesisInfeasible
-from obs_mujoco.synthesis import lmi
+from shared import after_solve, zero_if
 from obs_mujoco.synthesis.uio import decoupling, design_lpv_uio, hinf_uio
 
 A3 = np.array([[-1.0, 0.5, 0.0], [0.2, -2.0, 1.0], [0.0, 0.3, -0.5]])
@@ -91,16 +91,8 @@ def test_hinf_uio_decouples_places_the_poles_and_bounds_the_gain(theorem):
 
 
 def test_hinf_uio_rejects_an_optimal_whose_gains_fail(monkeypatch):
-    real = lmi.solve
-
-    def solve_then_zero_K(problem, name, solvers=None):
-        out = real(problem, name, solvers)
-        for v in problem.variables():
-            if v.shape == (4, 3):
-                v.value = np.zeros(v.shape)
-        return out
     import obs_mujoco.synthesis.uio as uio
-    monkeypatch.setattr(uio, "solve", solve_then_zero_K)
+    after_solve(monkeypatch, uio, zero_if(lambda v: v.shape != (4, 3)))      # K = 0
     with pytest.raises(SynthesisInfeasible, match=r"'my UIO'.*optimal but the gains fail "
                                                   r"verification \(\|P E_d\| .*Re eig\(N\) in"):
         hinf_uio(A4, C4, ED, None, 0.3, 20.0, name="my UIO")
