@@ -203,3 +203,21 @@ def test_gram_null_space_vanishes_on_every_Z() -> None:
         S = (S + S.T) / 2
         w = kr.reduced_power(rng.normal(size=q), 2)
         assert abs(w @ S @ w) < 1e-10
+
+
+@pytest.mark.parametrize("k", [0, 1, 2, 3])
+def test_kron_power_of_each_row_of_a_batch(k: int) -> None:
+    """A 3 × 2 batch: row r of the result is x_r^[k] = x_r ⊗ ... ⊗ x_r (k factors)."""
+    X = np.array([[1.0, 2.0], [-0.5, 3.0], [0.0, 1.5]])
+    rows = []
+    for x in X:
+        p = np.ones(1)
+        for _ in range(k):
+            p = np.kron(x, p)
+        rows.append(p)
+    np.testing.assert_array_equal(kr.kron_power(X, k), np.array(rows))
+    np.testing.assert_array_equal(kr.kron_power(X[1], k), rows[1])
+
+
+def test_vec_stacks_columns() -> None:
+    np.testing.assert_array_equal(kr.vec(np.array([[1, 2, 3], [4, 5, 6]])), [1, 4, 2, 5, 3, 6])

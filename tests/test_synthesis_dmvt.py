@@ -71,7 +71,7 @@ def test_theorem2_observer_decays_at_half_beta():
     for rho, phi in frozen():
         F = MODEL.A(rho, phi) - (L0 + rho * L1) @ MODEL.C
         assert np.linalg.eigvals(F).real.max() <= -beta / 2 + 1e-6
-    assert cert.extra == {"beta": beta} and cert.eigenvalues.real.max() < 0
+    assert cert.extra["beta"] == beta and cert.eigenvalues.real.max() < 0
     assert cert.margin >= -dmvt.TOL and (cert.solver, cert.status) == ("CLARABEL", "optimal")
     (_, _), scs = observer(MODEL, HI, RHOS, beta, solvers=("SCS",))
     assert scs.solver == "SCS"
@@ -86,7 +86,7 @@ def test_theorem3_simultaneous_design_stabilises_the_augmented_system():
             Aug = np.block([[MODEL.A(rho, phi) - BK, BK],
                             [np.zeros((n, n)), MODEL.A(rho, phi_o) - (L0 + rho * L1) @ MODEL.C]])
             assert np.linalg.eigvals(Aug).real.max() < 0
-    assert cert.extra == {"mu": 25.0, "eps": 2.0} and cert.margin >= -dmvt.TOL
+    assert (cert.extra["mu"], cert.extra["eps"]) == (25.0, 2.0) and cert.margin >= -dmvt.TOL
     assert (cert.solver, cert.status) == ("CLARABEL", "optimal")
     assert cert.eigenvalues.shape == (2 * 2 * 2, 4)
 
@@ -132,3 +132,134 @@ def test_verified_numbers_whose_vertex_system_is_unstable_are_rejected(monkeypat
     with pytest.raises(SynthesisInfeasible, match=f"optimal and verified, but {message} "
                                                   r"\(max Re [0-9.]+\) \(CLARABEL\)$"):
         call()
+
+
+# --- the certificate's Lyapunov matrices: the theorem's LMI written out again at the returned
+# gains (scaled coordinates x̃ = T⁻¹ x, so K̃ = K T and L̃ = T⁻¹ L)
+
+SKEW_LO = np.array([-0.2])      # a sector that does not start at zero: δ = φ̄ - φ̲ ≠ φ̄
+
+
+def theorem1_lmi(K, P, z, lo, hi, mu, rho):
+    s, T = MODEL.scaled(), np.diag(MODEL.scale)
+    n, Y, I, Z = 2, K @ T @ P, np.eye(2), np.zeros((2, 2))
+    Ab = s.A(rho, lo)
+    Acal = Ab @ P + P @ Ab.T - s.B @ Y - Y.T @ s.B.T
+    N = (P @ s.h[0] + s.G[:, 0] * z[0]).reshape(n, 1)
+    d = np.full((1, 1), -2 * z[0] / (hi - lo)[0])
+    return np.block([[Acal, I, P, N], [I, -mu * I, Z, 0 * N], [P, Z, -I, 0 * N],
+                     [N.T, 0 * N.T, 0 * N.T, d]])
+
+
+def observer_lmi(L0, L1, Q, sv, beta, rho):
+    s, Ti = MODEL.scaled(), np.diag(1 / MODEL.scale)
+    A = s.A0 + rho * s.A1
+    X = (Q @ Ti @ (L0 + rho * L1)).T
+    Ao = A.T @ Q + Q @ A - s.C.T @ X - X.T @ s.C + beta * Q
+    M = (Q @ s.G[:, 0] + s.h[0] * sv[0]).reshape(2, 1)
+    return np.block([[Ao, M], [M.T, np.full((1, 1), -2 * sv[0] / HI[0])]])
+
+
+def top(M):
+    return np.linalg.eigvalsh((M + M.T) / 2).max()
+
+
+def test_theorem1_lmi_holds_at_the_returned_gain_and_lyapunov_matrix():
+    for lo in (LO, SKEW_LO):
+        K, cert = state_feedback(MODEL, lo, HI, RHOS, 4.0)
+        P, z = cert.extra["P"], cert.extra["z"]
+        assert np.linalg.eigvalsh(P).min() >= 1e-4 - dmvt.TOL and z.min() > 0
+        assert max(top(theorem1_lmi(K, P, z, lo, HI, 4.0, rho)) for rho in RHOS) <= 10 * dmvt.TOL
+        assert cert.margin == pytest.approx(-max(
+            max(top(theorem1_lmi(K, P, z, lo, HI, 4.0, rho)) for rho in RHOS),
+            1e-4 - np.linalg.eigvalsh(P).min()), abs=1e-9)
+        # nu is the largest eigenvalue of P^-1 (the bound on V's weight)
+        assert cert.extra["nu"] == pytest.approx(1 / np.linalg.eigvalsh(P).min())
+        expected = [np.linalg.eigvals(MODEL.A(rho, np.array(phi)) - MODEL.B @ K)
+                    for rho in RHOS for phi in [(lo[0],), (HI[0],)]]
+        np.testing.assert_allclose(np.sort_complex(cert.eigenvalues.ravel()),
+                                   np.sort_complex(np.concatenate(expected)), rtol=1e-12)
+
+
+def test_theorem2_lmi_holds_at_the_returned_gains_and_lyapunov_matrix():
+    (L0, L1), cert = observer(MODEL, HI, RHOS, 0.8)
+    Q, sv = cert.extra["Q"], cert.extra["s"]
+    assert np.linalg.eigvalsh(Q).min() >= 1 - dmvt.TOL and sv.min() > 0
+    assert max(top(observer_lmi(L0, L1, Q, sv, 0.8, rho)) for rho in RHOS) <= 10 * dmvt.TOL
+    expected = [np.linalg.eigvals(MODEL.A(rho, np.array(phi)) - (L0 + rho * L1) @ MODEL.C)
+                for rho in RHOS for phi in [(0.0,), (HI[0],)]]
+    np.testing.assert_allclose(np.sort_complex(cert.eigenvalues.ravel()),
+                               np.sort_complex(np.concatenate(expected)), rtol=1e-12)
+    assert cert.margin == pytest.approx(-max(
+        max(top(observer_lmi(L0, L1, Q, sv, 0.8, rho)) for rho in RHOS),
+        1 - np.linalg.eigvalsh(Q).min()), abs=1e-9)
+
+
+def theorem3_lmi(K, L0, L1, P, Q, sc, so, lo, mu, eps, rho):
+    s, T, Ti = MODEL.scaled(), np.diag(MODEL.scale), np.diag(1 / MODEL.scale)
+    I, Z, z = np.eye(2), np.zeros((2, 2)), np.zeros((2, 1))
+    Y0 = K @ T @ P
+    X = (Q @ Ti @ (L0 + rho * L1)).T
+    Ab, A = s.A(rho, lo), s.A0 + rho * s.A1
+    Bc = Ab @ P + P @ Ab.T - s.B @ Y0 - Y0.T @ s.B.T
+    Ao = A.T @ Q + Q @ A - s.C.T @ X - X.T @ s.C + I
+    BY = s.B @ Y0
+    theta = np.block([[Bc, Z, I, P, BY], [Z, Ao, Z, Z, eps * I], [I, Z, -mu * I, Z, Z],
+                      [P, Z, Z, -I, Z], [BY.T, eps * I, Z, Z, -2 * eps * P]])
+    Nc = np.vstack([(P @ s.h[0] + s.G[:, 0] * sc[0]).reshape(2, 1), z, z, z, z])
+    No = np.vstack([z, (Q @ s.G[:, 0] + s.h[0] * so[0]).reshape(2, 1), z, z, z])
+    D = np.diag([-2 * sc[0] / (HI - lo)[0], -2 * so[0] / HI[0]])
+    side = np.hstack([Nc, No])
+    return np.block([[theta, side], [side.T, D]])
+
+
+def test_theorem3_lmi_holds_at_the_returned_gains_and_lyapunov_matrices():
+    for lo in (LO, SKEW_LO):
+        (K, L0, L1), cert = simultaneous(MODEL, lo, HI, HI, RHOS, mu=25.0, eps=2.0)
+        e = cert.extra
+        assert min(np.linalg.eigvalsh(e["P"]).min(), np.linalg.eigvalsh(e["Q"]).min()) \
+            >= 1e-4 - dmvt.TOL
+        worst = max(top(theorem3_lmi(K, L0, L1, e["P"], e["Q"], e["s_c"], e["s_o"], lo, 25.0,
+                                     2.0, rho)) for rho in RHOS)
+        assert worst <= 10 * dmvt.TOL
+        assert cert.margin >= -10 * dmvt.TOL
+
+
+@pytest.mark.parametrize("design,name", [("state_feedback", "Theorem 1 state feedback"),
+                                         ("observer", "Theorem 2 observer"),
+                                         ("simultaneous", "Theorem 3 simultaneous")])
+def test_a_rejection_names_the_design_the_status_and_the_solver(monkeypatch, design, name):
+    after_solve(monkeypatch, dmvt, zero_if(lambda v: False))
+    call = {"state_feedback": lambda: state_feedback(MODEL, LO, HI, RHOS, 4.0, solvers=("SCS",)),
+            "observer": lambda: observer(MODEL, HI, RHOS, 0.8, solvers=("SCS",)),
+            "simultaneous": lambda: simultaneous(MODEL, LO, HI, HI, RHOS, 25.0, 2.0,
+                                                 solvers=("SCS",))}[design]
+    with pytest.raises(SynthesisInfeasible, match=f"^synthesis '{name}' infeasible: solver status "
+                                                  r"optimal\S* but the LMI is violated .* "
+                                                  r"\(SCS\)$"):
+        call()
+
+
+#: open loop unstable at a vertex with every real part below 1: [[-1, 1], [φ, 0.2]], φ ≤ 0.5
+MILD = DMVTModel(A0=np.array([[-1.0, 1.0], [0.0, 0.2]]), A1=np.zeros((2, 2)),
+                 B=np.array([[0.0], [1.0]]), G=np.array([[0.0], [1.0]]),
+                 h=np.array([[1.0, 0.0]]), owner=(0,), C=np.array([[1.0, 0.0]]),
+                 scale=np.array([1.0, 1.0]))
+
+
+@pytest.mark.parametrize("design,name", [("state_feedback", "Theorem 1 state feedback"),
+                                         ("observer", "Theorem 2 observer"),
+                                         ("simultaneous", "Theorem 3 simultaneous")])
+def test_a_mildly_unstable_vertex_is_caught_and_named(monkeypatch, design, name):
+    """Gains zeroed after a check told to pass: the open loop's largest real part,
+    (-0.8 + sqrt(3.44)) / 2 = 0.527, lies between 0 and 1."""
+    after_solve(monkeypatch, dmvt,
+                zero_if(lambda v: v.attributes["symmetric"] or v.attributes["nonneg"]))
+    monkeypatch.setattr(dmvt, "verify", lambda *a: 0.0)
+    call = {"state_feedback": lambda: state_feedback(MILD, LO, HI, RHOS, 25.0),
+            "observer": lambda: observer(MILD, HI, RHOS, 0.1),
+            "simultaneous": lambda: simultaneous(MILD, LO, HI, HI, RHOS, 100.0, 2.0)}[design]
+    with pytest.raises(SynthesisInfeasible, match=f"^synthesis '{name}' infeasible: .* "
+                                                  r"\(max Re 0\.527\) \(CLARABEL\)$"):
+        call()
+

@@ -54,6 +54,20 @@ def test_state_feedback_certificate_is_checked_independently():
     assert K.shape == (1, 2)
 
 
+def test_state_feedback_rejects_a_lyapunov_matrix_that_does_not_certify_the_rate(monkeypatch):
+    """P = I and K with poles at -3 (left of alpha = 2) but a large off-diagonal term: the
+    inequality Acl P + P Acl^T + 2 alpha P < 0 fails at this P (max eigenvalue 7)."""
+    Acl = np.array([[-3.0, 9.0], [0.0, -3.0]])
+
+    def poles_left_of_the_rate_but_no_certificate(variables):
+        P = next(v for v in variables if v.attributes["symmetric"])
+        Y = next(v for v in variables if not v.attributes["symmetric"])
+        P.value, Y.value = np.eye(2), Acl
+    after_solve(monkeypatch, lmi, poles_left_of_the_rate_but_no_certificate)
+    with pytest.raises(SynthesisInfeasible, match=r"fails verification \(margin -7,"):
+        decay_rate_state_feedback(np.zeros((2, 2)), np.eye(2), 2.0)
+
+
 def test_state_feedback_checks_its_matrices():
     with pytest.raises(ModelError, match=r"A must be square.*A \(2, 3\)"):
         decay_rate_state_feedback(np.zeros((2, 3)), np.zeros((2, 1)), 1.0)
@@ -92,8 +106,20 @@ def test_polytopic_observer_common_lyapunov_matrix_checked_independently():
 def test_polytopic_observer_rejects_an_optimal_whose_gains_fail(monkeypatch):
     after_solve(monkeypatch, lmi, zero_if(lambda v: v.shape != (2, 1)))
     with pytest.raises(SynthesisInfeasible, match=r"'vertices'.*optimal but the gains fail "
-                                                  r"verification \(margin -"):
+                                                  r"verification \(margin -.*\(CLARABEL\)$"):
         polytopic_observer_gains(AS, C_OUT, 0.8, name="vertices")
+
+
+def test_polytopic_observer_on_a_scalar_plant_is_the_least_gain():
+    """x' = a x, y = x: 2(aP - W) + 2 alpha P <= -1e-6, P >= 1, tau >= |W|, min tau: P = 1 and
+    L = W = a + alpha + 5e-7."""
+    a, alpha = 0.3, 1.2
+    Ls, cert = polytopic_observer_gains([np.array([[a]])], np.array([[1.0]]), alpha)
+    assert Ls[0][0, 0] == pytest.approx(a + alpha + 5e-7, abs=2e-7)
+    assert cert.extra["tau"] == pytest.approx(a + alpha + 5e-7, abs=2e-7)
+    assert (cert.solver, cert.status) == ("CLARABEL", "optimal")
+    with pytest.raises(SynthesisInfeasible, match="^synthesis 'polytopic observer' infeasible"):
+        polytopic_observer_gains([np.diag([-1.0, 0.0])], np.array([[0.0, 1.0]]), 2.0)
 
 
 def test_polytopic_observer_infeasible_rate_names_the_problem():
@@ -104,6 +130,10 @@ def test_polytopic_observer_infeasible_rate_names_the_problem():
 
 
 # ---- verify and solve ---------------------------------------------------------------------
+
+def test_verify_accepts_a_violation_equal_to_the_tolerance():
+    assert verify("x", "CLARABEL", "optimal", [1e-7 * np.eye(2)], 1e-7) == 1e-7
+
 
 def test_verify_returns_the_worst_eigenvalue_and_rejects_beyond_the_tolerance():
     ok = [np.diag([-1.0, -2.0]), np.array([[-1.0, 0.5], [0.5, -1.0]])]
@@ -231,3 +261,31 @@ def test_a_shipped_result_seeds_an_empty_cache(tmp_path, monkeypatch):
     monkeypatch.delenv("XDG_CACHE_HOME")
     monkeypatch.setenv("HOME", str(tmp_path / "home"))
     assert cache.cache_dir() == tmp_path / "home" / ".cache" / "obs_mujoco" / "synthesis"
+
+
+def test_cache_restores_each_dtype(tmp_path, monkeypatch):
+    """float32, int32 and bool arrays come back with their dtype; complex ones as complex."""
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    value = {"f": np.array([1.5, 2.0], dtype=np.float32), "i": np.array([3, 4], dtype=np.int32),
+             "b": np.array([True, False]), "c": np.array([1 + 2j, -1j])}
+    cache.cached("dtypes", {"x": 1}, lambda: value, lambda r: True)
+    back = cache.cached("dtypes", {"x": 1}, lambda: pytest.fail("recomputed"), lambda r: True)
+    for k, v in value.items():
+        assert back[k].dtype == v.dtype and np.array_equal(back[k], v), k
+
+
+def test_a_damaged_user_file_falls_back_to_the_shipped_one(tmp_path, monkeypatch):
+    """The user's copy is unreadable: the shipped seed is read (not recomputed), and the result
+    read is what ``verify`` is given."""
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "user"))
+    shipped = tmp_path / "shipped"
+    shipped.mkdir()
+    monkeypatch.setattr(cache, "SHIPPED", shipped)
+    k = cache.key("seeded", {"x": 2})
+    (shipped / f"{k}.json").write_text(json.dumps({"gain": 7.0}))
+    cache.cache_dir().mkdir(parents=True)
+    (cache.cache_dir() / f"{k}.json").write_text("{not json")
+    seen = []
+    result = cache.cached("seeded", {"x": 2}, lambda: pytest.fail("recomputed"),
+                          lambda r: seen.append(r) or r["gain"] == 7.0)
+    assert result == {"gain": 7.0} and seen == [{"gain": 7.0}]

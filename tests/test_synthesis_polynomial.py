@@ -187,3 +187,64 @@ def test_gram_diagonal_is_the_quartic_rate_along_each_axis():
                                         abs=1e-12)
     plain = gram_diagonal(augmented(sys, PolyGains.zero(sys)), np.eye(q))
     np.testing.assert_allclose(plain, [-2.0, -2.0, -2.0, -2.0])   # the cubic damping, P = I
+
+
+@pytest.mark.parametrize("q_max", [None, 50.0])
+def test_decay_feedback_on_a_scalar_plant_is_the_minimum_gain(q_max):
+    """x' = a x + u: the LMI 2(aQ - Y) + 2αQ <= -1e-6 with Q >= 1 is met with least |Y| (or least
+    κ >= Y²/Q) at Q = 1, Y = a + α + 5e-7: the pole sits at -α - 5e-7."""
+    a, alpha = 0.4, 0.7
+    K, cert = decay_feedback(np.array([[a]]), np.array([[1.0]]), alpha, q_max=q_max)
+    assert K[0, 0] == pytest.approx(a + alpha + 5e-7, abs=2e-7)
+    assert cert.extra["Q"][0, 0] == pytest.approx(1.0, abs=1e-6)
+    assert (cert.solver, cert.status) == ("CLARABEL", "optimal")
+    np.testing.assert_allclose(cert.eigenvalues, [a - K[0, 0]], rtol=1e-12)
+
+
+@pytest.mark.parametrize("per_block", [False, True])
+def test_decay_observer_on_a_scalar_plant_is_the_minimum_gain(per_block):
+    a, beta = -0.2, 0.9
+    L, cert = decay_observer(np.array([[a]]), np.array([[1.0]]), beta, per_block=per_block)
+    assert L[0, 0] == pytest.approx(a + beta + 5e-7, abs=2e-7)
+    assert (cert.solver, cert.status) == ("CLARABEL", "optimal")
+    np.testing.assert_allclose(cert.eigenvalues, [a - L[0, 0]], rtol=1e-12)
+    assert cert.margin == pytest.approx(-beta - (a - L[0, 0]), rel=1e-12)
+
+
+def test_infeasible_decay_designs_and_analysis_name_themselves():
+    with pytest.raises(SynthesisInfeasible, match=r"^synthesis 'decay-rate 0.7 state feedback' "
+                                                  r"infeasible"):
+        decay_feedback(np.array([[0.4]]), np.array([[1.0]]), 0.7, q_max=0.5)   # 1 <= Q <= 0.5
+    with pytest.raises(SynthesisInfeasible, match=r"^synthesis 'decay-rate 0.9 observer' "
+                                                  r"infeasible"):
+        decay_observer(np.array([[0.4]]), np.array([[1.0]]), 0.9, p_max=0.5)
+    sys = cubic_damped()
+    with pytest.raises(SynthesisInfeasible, match=r"^synthesis 'analysis LMI' infeasible"):
+        analysis(augmented(sys, PolyGains.zero(sys)), p_max=0.5)
+
+
+def test_a_rejected_gain_names_the_solver(monkeypatch):
+    after_solve(monkeypatch, poly, zero_if(lambda v: v.attributes["symmetric"]))
+    with pytest.raises(SynthesisInfeasible, match=r"fails verification .* \(CLARABEL\)$"):
+        decay_feedback(np.array([[0.5, 0.0], [0.0, -1.0]]), np.eye(2), 0.5)
+
+
+@pytest.mark.parametrize("margin", [0.0, 0.5])
+def test_a_margin_that_is_not_negative_is_no_certificate(margin):
+    from obs_mujoco.synthesis.polynomial import MarginResult
+    r = MarginResult(margin, "SCS", "optimal", {})
+    with pytest.raises(SynthesisInfeasible, match=rf"^synthesis 'm' infeasible: solver status "
+                                                  rf"optimal with margin t\* = {margin:g} >= 0 "
+                                                  rf"\(no certificate\) \(SCS\)$"):
+        check_certificate(r, "m")
+    assert check_certificate(MarginResult(-1e-12, "SCS", "optimal", {}), "m").margin == -1e-12
+
+
+def test_lyapunov_rate_of_a_linear_field():
+    """V' = 2 zᵀ P A1 z when the quadratic and cubic parts are zero."""
+    A1 = np.array([[-1.0, 2.0], [0.5, -3.0]])
+    P = np.array([[2.0, 0.3], [0.3, 1.0]])
+    Z = RNG.standard_normal((7, 2))
+    AA = (A1, np.zeros((2, 4)), np.zeros((2, 8)))
+    np.testing.assert_allclose(poly.lyapunov_rate(AA, P, Z),
+                               [2 * z @ P @ A1 @ z for z in Z], rtol=1e-12)

@@ -26,6 +26,7 @@ def test_truncated_arithmetic_drops_terms_above_the_degree():
     assert (x * x * x).terms == {}
     assert (2 - x).terms == {(0, 0): 2.0, (1, 0): -1.0}
     assert (x - x).terms == {} and (-x).terms == {(1, 0): -1.0}
+    assert ((-x) * x * y).terms == {} and ((-x) + y).terms == {(1, 0): -1.0, (0, 1): 1.0}
     assert (x + 0.5).terms == {(1, 0): 1.0, (0, 0): 0.5} and (3.0 * y).terms == {(0, 1): 3.0}
     assert Truncated(2, 2, {(1, 0): 0.0, (0, 1): 2.0}).terms == {(0, 1): 2.0}
     assert Truncated(2, 2).terms == {}
@@ -47,6 +48,8 @@ def test_sin_and_cos_expansions_have_the_taylor_coefficients(c):
         assert s.coefficient((0,) * k) == pytest.approx(ds[k % 4] / factorial(k), abs=1e-15)
         assert co.coefficient((0,) * k) == pytest.approx(dc[k % 4] / factorial(k), abs=1e-15)
     assert s.coefficient((0,) * (deg + 1)) == 0.0
+    assert (s.n, s.degree, co.degree) == (1, deg, deg) and (s * xi).coefficient((0,) * deg) \
+        == pytest.approx(ds[(deg - 1) % 4] / factorial(deg - 1), abs=1e-15)
     # of a polynomial: sin(c + 2x - y) to degree 3 against the series evaluated at a point
     n = 2
     z = 2 * Truncated.variable(n, 3, 0) - Truncated.variable(n, 3, 1)
@@ -76,6 +79,7 @@ def test_kronecker_coefficients_reproduce_each_homogeneous_part():
     np.testing.assert_allclose(A2 @ np.kron(v, v), [-2 * v[1] ** 2, 3 * v[0] * v[1]],
                                rtol=1e-14)
     np.testing.assert_allclose(A2[:, 1], A2[:, 2])          # symmetric: x1 x2 = x2 x1 split
+    np.testing.assert_allclose(kronecker_coefficients(rows[1:], 2), A2[1:], rtol=0)  # one row
 
 
 # ---- policy iteration (chapter 3) ---------------------------------------------------------
@@ -182,3 +186,40 @@ def test_policy_iteration_reaches_the_lqr_gain_on_one_unit(critic):
 def test_policy_iteration_names_a_bad_critic():
     with pytest.raises(ValueError, match="^critic must be global or local, got 'both'$"):
         policy_iteration(OneUnit(), OneUnit().collect, np.zeros((1, 2)), 1, critic="both")
+
+
+class TwoUnits:
+    """Two uncoupled copies of :class:`OneUnit`, unit i's data drawn with seed i."""
+
+    N, R = 2, OneUnit.R
+
+    def input_direction(self, i: int) -> np.ndarray:
+        b = np.zeros(4)
+        b[2 * i:2 * i + 2] = OneUnit.b
+        return b
+
+    def spectral_radius(self, K: np.ndarray) -> float:
+        return max(OneUnit().spectral_radius(K[i:i + 1]) for i in range(2))
+
+    def collect(self, K: np.ndarray) -> Episodes:
+        parts = [OneUnit().collect(K[i:i + 1], seed=i) for i in range(2)]
+        return Episodes(*(np.concatenate([getattr(p, f) for p in parts], axis=1)
+                          for f in ("eps", "eps_next", "u", "U")))
+
+
+def test_the_local_critic_of_each_unit_sees_its_own_data_only():
+    """With uncoupled units the local critic of unit i is the one-unit run on unit i's data,
+    to the last bit; the global critic fits all four errors and lands elsewhere (near the same
+    LQR gain)."""
+    K0 = np.array([[-5.0, -8.0], [-4.0, -7.0]])
+    local = policy_iteration(TwoUnits(), TwoUnits().collect, K0, iterations=3, critic="local")
+    for i in range(2):
+        alone = policy_iteration(OneUnit(), lambda K, i=i: OneUnit().collect(K, seed=i),
+                                 K0[i:i + 1], iterations=3)
+        np.testing.assert_allclose(local.K[-1][i], alone.K[-1][0], rtol=1e-12)
+    default = policy_iteration(TwoUnits(), TwoUnits().collect, K0, iterations=3)
+    np.testing.assert_array_equal(default.K[-1],
+                                  policy_iteration(TwoUnits(), TwoUnits().collect, K0, 3,
+                                                   critic="global").K[-1])
+    assert np.abs(default.K[-1] - local.K[-1]).max() > 1e-6
+    np.testing.assert_allclose(default.K[-1], local.K[-1], rtol=0.05)

@@ -28,6 +28,7 @@ def test_region_boundaries():
     assert r.contains(np.array([-5.0]), tol=0.0)
     assert not r.contains(np.array([-2.0 + 2.1j]), tol=0.0)     # outside the cone
     assert r.contains(np.array([-2.0 + 2.0j]), tol=1e-12)
+    assert r.contains(np.array([-2.0 + 1j * (2.0 * np.tan(r.theta))]), tol=0.0)   # exactly on it
     assert r.contains(np.array([-0.99]), tol=0.02)              # the tolerance widens all three
     assert r.contains(np.array([-5.01]), tol=0.02) and r.contains(np.array([-2 + 2.01j]), 0.02)
     assert not r.contains(np.array([-2.0, -0.5]))              # every pole must be inside
@@ -88,7 +89,7 @@ def test_pdc_keeps_the_first_gains_when_the_second_step_fails(second_step_fails)
 def test_pdc_rejects_first_gains_outside_the_region(monkeypatch):
     monkeypatch.setattr(ts_lmi, "_control_poles", lambda *a: np.array([1.0]))
     with pytest.raises(SynthesisInfeasible, match="'my PDC' infeasible: solver status optimal "
-                                                  "but the gains fail verification"):
+                                                  r"but the gains fail verification \(CLARABEL\)$"):
         pdc_design(A, B, D, REGION, neighbour_pairs(3, 0), [], name="my PDC")
 
 
@@ -116,6 +117,9 @@ def test_measurable_premise_observer_with_attenuation():
     # the second step keeps Gamma within 1 %: gamma within 0.5 %
     assert worst <= 1.005 * o.gamma and worst > 0.5 * o.gamma
     assert len(o.poles) == 6
+    assert (o.solver, o.status) == ("CLARABEL", "optimal")
+    first = np.concatenate([np.linalg.eigvals(A[i] - o.first[i] @ C) for i in range(3)])
+    np.testing.assert_allclose(np.sort_complex(o.first_poles), np.sort_complex(first))
 
 
 def test_unmeasurable_premise_observer_meets_its_region_per_rule():
@@ -163,3 +167,25 @@ def test_the_decay_lmi_is_imposed_when_alpha_is_positive():
     assert d.poles.real.max() <= -2.0 + 1e-6
     slow_obs = observer_design(A, C, Region(1.5, 20.0, 0.5), None)
     assert slow_obs.poles.real.max() <= -1.5 + 1e-6
+
+
+def test_neg_def_is_the_symmetric_part_below_minus_eps():
+    """max x with (F + Fᵀ)/2 ⪯ -EPS I for F = EPS (x I + S), S skew: x = -1 exactly."""
+    import cvxpy as cp
+    x = cp.Variable()
+    F = ts_lmi.EPS * (x * np.eye(2) + np.array([[0.0, 5.0], [-5.0, 0.0]]))
+    cp.Problem(cp.Maximize(x), [ts_lmi.neg_def(F), x >= -10]).solve(solver="CLARABEL")
+    assert x.value == pytest.approx(-1.0, abs=1e-3)
+
+
+@pytest.mark.parametrize("a,b,inside", [(-1.2, 0.0, True), (-0.8, 0.0, False),
+                                        (-1.2, 1.1, True), (-1.2, 1.3, False),
+                                        (-5.0, 4.0, False), (-4.0, 2.0, True)])
+def test_region_lmis_hold_at_w_identity_exactly_for_a_normal_matrix(a, b, inside):
+    """With W = I and G = [[a, b], [-b, a]] (eigenvalues a ± jb) the decay, disk and cone LMIs
+    hold iff a < -α, |a ± jb| < r and |b| < -a tan θ (region α = 1, r = 5, θ = 45°)."""
+    import cvxpy as cp
+    region = Region(1.0, 5.0, np.cos(np.pi / 4))
+    G = cp.Constant(np.array([[a, b], [-b, a]]))
+    cons = ts_lmi.region_lmis(G, cp.Constant(np.eye(2)), region, decay=True)
+    assert all(c.value() for c in cons) is inside

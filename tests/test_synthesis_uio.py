@@ -27,6 +27,9 @@ def test_decoupling_needs_the_unknown_input_in_the_output():
     with pytest.raises(ModelError, match=r"^no unknown input observer: rank\(C E\) = 0 != "
                                          r"rank\(E\) = 1$"):
         decoupling(np.array([[0.0], [1.0], [0.0]]), C3)
+    # two unknown inputs, one of them unseen: rank(E) = 2 is compared, not 1
+    with pytest.raises(ModelError, match=r"rank\(C E\) = 1 != rank\(E\) = 2$"):
+        decoupling(np.array([[1.0, 0.0], [0.0, 1.0], [0.0, 0.0]]), C3)
 
 
 def test_lpv_uio_design_meets_the_uio_conditions_at_every_vertex():
@@ -78,6 +81,7 @@ def test_hinf_uio_decouples_places_the_poles_and_bounds_the_gain(theorem):
     assert -alpha_max - 1e-4 <= eig.real.min() and eig.real.max() <= -alpha + 1e-4
     np.testing.assert_allclose(np.sort_complex(eig), np.sort_complex(d.certificate.eigenvalues))
     assert d.certificate.margin == pytest.approx(-eig.real.max())
+    assert (d.certificate.solver, d.certificate.status) == ("CLARABEL", "optimal")
     assert d.certificate.extra["decoupling"] == pytest.approx(np.abs(d.P @ ED).max())
     # z' = N z + H u + L1 y with x̂ = z - L2 y: ε = P x - z obeys ε' = N ε + P E_w w when
     # N P + L1 C = P A (the observer's structural condition)
@@ -94,7 +98,8 @@ def test_hinf_uio_rejects_an_optimal_whose_gains_fail(monkeypatch):
     import obs_mujoco.synthesis.uio as uio
     after_solve(monkeypatch, uio, zero_if(lambda v: v.shape != (4, 3)))      # K = 0
     with pytest.raises(SynthesisInfeasible, match=r"'my UIO'.*optimal but the gains fail "
-                                                  r"verification \(\|P E_d\| .*Re eig\(N\) in"):
+                                                  r"verification \(\|P E_d\| .*Re eig\(N\) in"
+                                                  r".*\(CLARABEL\)$"):
         hinf_uio(A4, C4, ED, None, 0.3, 20.0, name="my UIO")
 
 
@@ -103,3 +108,5 @@ def test_hinf_uio_needs_a_decouplable_input_and_a_feasible_box():
         hinf_uio(A4, C4, np.array([[0.0], [0.0], [1.0], [0.0]]), None, 0.3, 20.0)
     with pytest.raises(SynthesisInfeasible, match="'box' infeasible"):
         hinf_uio(A4, C4, ED, None, 5.0, 4.0, name="box")      # alpha above alpha_max
+    with pytest.raises(SynthesisInfeasible, match="^synthesis 'H-infinity UIO' infeasible"):
+        hinf_uio(A4, C4, ED, None, 5.0, 4.0)

@@ -98,7 +98,8 @@ def state_feedback(model: DMVTModel, phi_lo: np.ndarray, phi_hi: np.ndarray,
         raise SynthesisInfeasible(name, f"{status} and verified, but a vertex closed loop is "
                                         f"unstable (max Re {eig.real.max():.3g})", solver)
     nu = float(np.linalg.eigvalsh(np.linalg.inv(P.value)).max())
-    return K, Certificate(solver, status, -worst, eig, {"mu": mu, "nu": nu})
+    return K, Certificate(solver, status, -worst, eig,
+                          {"mu": mu, "nu": nu, "P": P.value, "z": z.value})
 
 
 def observer(model: DMVTModel, phi_hi: np.ndarray, rhos: tuple[float, ...], beta: float,
@@ -135,7 +136,8 @@ def observer(model: DMVTModel, phi_hi: np.ndarray, rhos: tuple[float, ...], beta
     if eig.real.max() >= 0:
         raise SynthesisInfeasible(name, f"{status} and verified, but a vertex error system is "
                                         f"unstable (max Re {eig.real.max():.3g})", solver)
-    return (L0, L1), Certificate(solver, status, -worst, eig, {"beta": beta})
+    return (L0, L1), Certificate(solver, status, -worst, eig,
+                                 {"beta": beta, "Q": Q.value, "s": sv.value})
 
 
 def simultaneous(model: DMVTModel, phi_lo: np.ndarray, phi_hi: np.ndarray,
@@ -192,4 +194,6 @@ def simultaneous(model: DMVTModel, phi_lo: np.ndarray, phi_hi: np.ndarray,
     if eig.real.max() >= 0:
         raise SynthesisInfeasible(name, f"{status} and verified, but a vertex of the augmented "
                                         f"system is unstable (max Re {eig.real.max():.3g})", solver)
-    return (K, L0, L1), Certificate(solver, status, -worst, eig, {"mu": mu, "eps": eps})
+    return (K, L0, L1), Certificate(solver, status, -worst, eig,
+                                    {"mu": mu, "eps": eps, "P": P.value, "Q": Q.value,
+                                     "s_c": sc.value, "s_o": so.value})

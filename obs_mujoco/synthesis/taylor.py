@@ -70,8 +70,9 @@ class Truncated:
             out = out * self
         return out
 
-    def shifted(self, c: float, derivatives: tuple[float, ...]) -> "Truncated":
-        """g(c + self) = Σ_k g^(k)(c) self^k / k! for a polynomial without constant term."""
+    def shifted(self, derivatives: tuple[float, ...]) -> "Truncated":
+        """g(c + self) = Σ_k g^(k)(c) self^k / k! for a polynomial without constant term, given
+        the derivatives g(c), g'(c), g''(c) and g‴(c) (period 4, as for sin and cos)."""
         if self.terms.get((0,) * self.n, 0.0) != 0.0:
             raise ValueError("the expansion needs a polynomial without constant term")
         out = Truncated.constant(self.n, self.degree, 0.0)
@@ -81,11 +82,11 @@ class Truncated:
 
     def sin_at(self, c: float) -> "Truncated":
         """sin(c + ξ) = sin c + cos c ξ - sin c ξ²/2 - cos c ξ³/6 + ..."""
-        return self.shifted(c, (sin(c), cos(c), -sin(c), -cos(c)))
+        return self.shifted((sin(c), cos(c), -sin(c), -cos(c)))
 
     def cos_at(self, c: float) -> "Truncated":
         """cos(c + ξ) = cos c - sin c ξ - cos c ξ²/2 + sin c ξ³/6 + ..."""
-        return self.shifted(c, (cos(c), -sin(c), -cos(c), sin(c)))
+        return self.shifted((cos(c), -sin(c), -cos(c), sin(c)))
 
     def coefficient(self, indices: tuple[int, ...]) -> float:
         """The coefficient of the monomial x_{i1} ... x_{ik} (indices, any order)."""
