@@ -19,6 +19,7 @@ from .run import Run
 
 MAX_SIGNAL_PANELS = 4
 CLIP = (0.5, 99.5)     # percentiles that set a panel's limits when one spike would dominate
+BUCKETS = 2000         # per line: more than the pixel columns of any panel at the saved dpi
 
 
 def save_figure(fig: Figure, path: str | Path) -> Path:
@@ -26,9 +27,43 @@ def save_figure(fig: Figure, path: str | Path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     top = 1.0 - 0.3 / fig.get_figheight() if getattr(fig, "_suptitle", None) else 1.0
+    for ax in fig.axes:
+        for line in ax.get_lines():
+            thin_line(line)
     fig.tight_layout(rect=(0, 0, 1, top))
     fig.savefig(path, dpi=110)
     return path
+
+
+def envelope_indices(x: np.ndarray, y: np.ndarray, buckets: int = BUCKETS) -> np.ndarray | None:
+    """Indices that keep, in each of ``buckets`` equal runs of samples, the first, the last, the
+    smallest and the largest y (a line drawn through them covers the same pixels as the full
+    one); None when there is nothing to thin (few samples, x not increasing, y not finite)."""
+    n = len(y)
+    if n <= 4 * buckets or not (np.all(np.diff(x) >= 0) and np.all(np.isfinite(y))):
+        return None
+    edges = np.linspace(0, n, buckets + 1).astype(int)
+    starts, ends = edges[:-1], edges[1:] - 1
+    lows = np.minimum.reduceat(y, starts)
+    highs = np.maximum.reduceat(y, starts)
+    seg = np.repeat(np.arange(buckets), np.diff(edges))
+    idx_min = np.flatnonzero(y == lows[seg])
+    idx_max = np.flatnonzero(y == highs[seg])
+    first_min = idx_min[np.unique(seg[idx_min], return_index=True)[1]]
+    first_max = idx_max[np.unique(seg[idx_max], return_index=True)[1]]
+    return np.unique(np.concatenate([starts, ends, first_min, first_max]))
+
+
+def thin_line(line) -> None:  # noqa: ANN001
+    """Replace a long line's data by its per-bucket envelope (`envelope_indices`); lines with
+    markers keep every point."""
+    if line.get_marker() not in ("None", None, "", " "):
+        return
+    x = np.asarray(line.get_xdata(), dtype=float)
+    y = np.asarray(line.get_ydata(), dtype=float)
+    keep = envelope_indices(x, y) if x.shape == y.shape and x.ndim == 1 else None
+    if keep is not None:
+        line.set_data(x[keep], y[keep])
 
 
 def unit_of(run: Run, path: str) -> str:
