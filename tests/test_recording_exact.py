@@ -59,6 +59,14 @@ def test_series_entities_merge_equal_columns_of_one_unit_and_name_both():
     np.testing.assert_array_equal(ent["plots/y/q"][2], x)
 
 
+def test_a_vector_keeps_its_components_after_one_is_merged():
+    x = np.sin(T)
+    run = run_of({"y": {"a": x.copy(), "v": np.column_stack([x, 2 * x, 3 * x])}})
+    ent = series_entities(run)
+    assert {e: lab for e, (lab, _, _) in ent.items()} == {
+        "plots/y/a": "y/a = y/v1", "plots/y/v/v2": "y/v2", "plots/y/v/v3": "y/v3"}
+
+
 def test_equal_digests_are_confirmed_sample_by_sample():
     """Columns are merged only when equal (a digest collision cannot merge them)."""
     a, b = np.sin(T), np.sin(T) + 1e-15 * (T > 0.5)
@@ -251,6 +259,9 @@ def test_every_geometry_type_is_logged_with_its_size_pose_and_colour():
     assert values(post.half_sizes) == [pytest.approx([0.1, 0.2, 0.3])]
     _, slab = by_name["slab"]
     assert values(slab.colors) == [rgba(255, 0, 0, 255)]
+    grey = [rgba(127, 127, 127, 255)]                           # MuJoCo's default geom colour
+    for name in ("cap", "cyl", "ball", "floor", "post"):
+        assert values(by_name[name][1].colors) == grey, name
     ghost = Capture()
     recmod._log_geometry(ghost, m, "world/reference", alpha=0.25)
     assert not any("static" in p for p in ghost.logged)          # bodies only
@@ -272,6 +283,8 @@ def test_a_finite_plane_and_a_mesh_like_geom():
     aabb = m.geom_aabb[1]
     assert values(box.centers) == [pytest.approx(aabb[:3])]
     assert values(box.half_sizes) == [pytest.approx(aabb[3:])]
+    for shape in (cap.logged["world/static/deck"][1], box):
+        assert values(shape.colors) == [rgba(127, 127, 127, 255)]
 
 
 def test_unnamed_bodies_and_geoms_get_positional_names():
@@ -346,3 +359,48 @@ def test_the_columns_sent_hold_the_kept_times_the_poses_the_ghost_and_the_series
     scal = np.array(sent["plots/u/m"][1]["Scalars:scalars"])[:, 0]
     np.testing.assert_array_equal(scal, run["u/m"][keep])
     assert "world" not in sent and "world/static/floor" not in sent   # static: logged once
+    assert "world/world" not in sent                                  # the world body is fixed
+
+
+class SpyStream(recmod.rr.RecordingStream):
+    """The real recording stream, keeping its ids, its blueprint and every ``log`` call."""
+
+    made: list = []
+
+    def __init__(self, application_id, recording_id=None, **kwargs):
+        super().__init__(application_id, recording_id=recording_id, **kwargs)
+        self.ids, self.calls = (application_id, recording_id), []
+        SpyStream.made.append(self)
+
+    def save(self, path, default_blueprint=None):  # noqa: ANN001, ANN201
+        self.saved_blueprint = default_blueprint
+        return super().save(path, default_blueprint=default_blueprint)
+
+    def log(self, entity, obj, static=False, **kwargs):  # noqa: ANN001, ANN201
+        self.calls.append((entity, obj, static))
+        return super().log(entity, obj, static=static, **kwargs)
+
+
+def test_the_stream_ids_static_logs_ghost_and_path_strips(tmp_path, monkeypatch):
+    import uuid
+    SpyStream.made = []
+    monkeypatch.setattr(recmod.rr, "RecordingStream", SpyStream)
+    plant = MujocoPlant("scene", xml=SCENE)
+    out = write_rrd(scene_run(plant, 5), tmp_path / "a" / "b" / "r.rrd", plant,
+                    ghost={"j": "r/jd"}, paths={"trail": ("signals/px", "signals/py")})
+    write_rrd(scene_run(plant, 5), tmp_path / "plain.rrd", name="ch05.s1 x/y")
+    assert out.is_file()
+    first, second = SpyStream.made
+    assert first.ids[0] == "obs_mujoco_obs_mujoco" and second.ids[0] == "obs_mujoco_ch05_s1_x_y"
+    assert str(uuid.UUID(first.ids[1])) == first.ids[1] != second.ids[1]
+    assert all(static for _, _, static in first.calls + second.calls)
+    assert isinstance(first.saved_blueprint.root_container, rrb.Horizontal)    # with the scene
+    assert isinstance(second.saved_blueprint.root_container, rrb.Grid)         # plots only
+    logged = {entity: obj for entity, obj, _ in first.calls}
+    assert values(logged["world/reference/tip/slab"].colors) == [rgba(255, 0, 0, 63)]
+    strip = logged["world/paths/trail"]
+    assert values(strip.radii) == [pytest.approx(0.004)]
+    t = np.linspace(0, 1, 5)
+    np.testing.assert_allclose(np.array(values(strip.strips)[0]),
+                               np.column_stack([np.cos(t), np.sin(t), np.full(5, 1e-3)]),
+                               rtol=1e-6)
