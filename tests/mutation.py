@@ -4,6 +4,7 @@ the checkout is never touched:
     python tests/mutation.py obs_mujoco/metrics.py          # the module's mapped tests
     python tests/mutation.py obs_mujoco/synthesis/lmi.py    # one file of a mapped package
     python tests/mutation.py --list                          # the modules and their tests
+    python tests/mutation.py obs_mujoco/loop.py --only NAME...   # re-run these mutants only
 
 Each module is mutated against the tests that exercise it (the map below, never the bitwise
 golden-run test, which flags any change and so cannot tell a bug from an intended one). The
@@ -93,7 +94,7 @@ def tests_of(module: str) -> list[str] | None:
 
 
 def run(module: str, children: int, show: bool, keep: Path | None,
-        tests: list[str] | None = None) -> int:
+        tests: list[str] | None = None, only: list[str] | None = None) -> int:
     tests = tests or tests_of(module)
     if keep is not None and keep.exists():
         print(f"error: {keep} exists; --keep needs a new folder", file=sys.stderr)
@@ -106,7 +107,8 @@ def run(module: str, children: int, show: bool, keep: Path | None,
         with open(work / "pyproject.toml", "a") as fh:
             fh.write(config(module, tests))
         mutmut = [sys.executable, "-m", "mutmut"]
-        subprocess.run(mutmut + ["run", "--max-children", str(children)], cwd=work, check=False)
+        subprocess.run(mutmut + ["run", "--max-children", str(children)] + (only or []),
+                       cwd=work, check=False)
         out = subprocess.run(mutmut + ["results", "--all", "true"], cwd=work, text=True,
                              capture_output=True, check=False).stdout
         counts, survivors = score(out)
@@ -132,6 +134,9 @@ def main() -> int:
     ap.add_argument("--show", action="store_true", help="print the diff of every survivor")
     ap.add_argument("--tests", nargs="+", help="run these test files instead of the map's "
                                                "(e.g. to score the map before new tests)")
+    ap.add_argument("--only", nargs="+", metavar="MUTANT",
+                    help="run these mutants only (names as printed, e.g. a previous run's "
+                         "survivors after new tests; the score counts the mutants run)")
     ap.add_argument("--keep", type=Path, help="run in this new folder and keep it (then "
                                               "'python -m mutmut show NAME' there)")
     a = ap.parse_args()
@@ -142,7 +147,7 @@ def main() -> int:
     if tests_of(a.module) is None:
         print(f"error: no test map for {a.module}; valid: {', '.join(MAP)}", file=sys.stderr)
         return 2
-    return run(a.module, a.max_children, a.show, a.keep, a.tests)
+    return run(a.module, a.max_children, a.show, a.keep, a.tests, a.only)
 
 
 if __name__ == "__main__":

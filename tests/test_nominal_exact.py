@@ -3,6 +3,8 @@ type: the velocity map of ball and free joints (kinetic energy equal in both lib
 consistency check and its refusals, the dof permutation, per-body and payload mismatches."""
 from __future__ import annotations
 
+import re
+
 import mujoco
 import numpy as np
 import pytest
@@ -219,3 +221,49 @@ def test_the_nominal_model_names_its_file_and_its_provenance(files):
     assert nom.model_files == model_files(files["chain"]) and len(nom.model_files) == 1
     with pytest.raises(ModelError, match=r"^mismatch scale for mass_scale must be > 0, got 0.0$"):
         Mismatch(mass_scale=0.0)
+
+
+ONE_LINK = """<mujoco model="one"><worldbody><body name="a"><joint name="j" type="hinge"/>
+  <inertial pos="0.1 0 0" mass="1.7" diaginertia="0.01 0.01 0.01"/></body></worldbody></mujoco>"""
+
+
+def test_consistency_names_a_dof_count_mismatch_at_equal_mass(files, tmp_path):
+    """The chain's moving mass, 1.7 kg, on one hinge: the masses agree, the dofs do not."""
+    (tmp_path / "one.xml").write_text(ONE_LINK)
+    chain = NominalModel.from_mjcf(files["chain"])
+    with pytest.raises(ModelError, match=r"chain.xml: Pinocchio has 2 dofs, MuJoCo 1$"):
+        consistency(load_model(tmp_path / "one.xml"), chain)
+
+
+def test_a_light_models_matrix_tolerance_is_absolute(tmp_path, monkeypatch):
+    """|M| = 0.027 < 1: the mass-matrix tolerance is tol itself, so a gap of 1.5 tol fails."""
+    (tmp_path / "one.xml").write_text(ONE_LINK)
+    mj, nom = load_model(tmp_path / "one.xml"), NominalModel.from_mjcf(tmp_path / "one.xml")
+    M = nom.M
+    monkeypatch.setattr(nom, "M", lambda q: M(q) + 1.5e-8)
+    assert abs(M(np.zeros(1))).max() < 1
+    with pytest.raises(ModelError, match="mass matrix differs from MuJoCo's by 1.5e-08"):
+        consistency(mj, nom)
+
+
+def test_a_file_pinocchio_cannot_parse_is_named_with_the_parsers_message(files, monkeypatch):
+    import obs_mujoco.nominal.pinocchio_model as pm
+
+    def refuse(path):  # noqa: ANN001, ANN202
+        raise RuntimeError("unsupported tag <flex>")
+    monkeypatch.setattr(pm.pin, "buildModelFromMJCF", refuse)
+    with pytest.raises(ModelError, match=rf"^Pinocchio could not parse MJCF file "
+                                         rf"{re.escape(str(files['chain']))}: unsupported tag "
+                                         rf"<flex>$") as e:
+        NominalModel.from_mjcf(files["chain"])
+    assert e.value.__cause__ is None and e.value.__suppress_context__
+
+
+def test_mismatch_errors_name_the_file(files):
+    where = re.escape(str(files["chain"]))
+    with pytest.raises(ModelError, match=rf"^{where}: mismatch names body 'hand', which does "
+                                         rf"not exist"):
+        NominalModel.from_mjcf(files["chain"], Mismatch(body_scale={"hand": 2.0}))
+    with pytest.raises(ModelError, match=rf"^{where}: no body named 'hand' in the Pinocchio "
+                                         rf"model$"):
+        NominalModel.from_mjcf(files["chain"], Mismatch(payload=("hand", 0.1, (0, 0, 0))))
