@@ -39,6 +39,7 @@ def test_model_matrix_and_scaling():
     np.testing.assert_allclose(s.B, np.linalg.inv(T) @ MODEL.B)
     np.testing.assert_allclose(s.C, MODEL.C @ T)
     np.testing.assert_array_equal(s.scale, [1.0, 1.0])
+    assert s.scale.shape == (2,) and s.scale.dtype == float
     assert s.owner == (0,)
 
 
@@ -164,7 +165,14 @@ def top(M):
     return np.linalg.eigvalsh((M + M.T) / 2).max()
 
 
+#: the least |Y|_F (Theorem 1) and |X0|_F + |X1|_F (Theorem 2) or |Y0|_F + |X0|_F (Theorem 3)
+#: over the LMIs for this model: a property of the convex programme, whatever solves it
+LEAST_NORM = {"T1": {0.0: 0.1583001, -0.2: 0.2274780}, "T2": 12.57166,
+              "T3": {0.0: 45.57788, -0.2: 59.32424}}
+
+
 def test_theorem1_lmi_holds_at_the_returned_gain_and_lyapunov_matrix():
+    T = np.diag(MODEL.scale)
     for lo in (LO, SKEW_LO):
         K, cert = state_feedback(MODEL, lo, HI, RHOS, 4.0)
         P, z = cert.extra["P"], cert.extra["z"]
@@ -172,7 +180,8 @@ def test_theorem1_lmi_holds_at_the_returned_gain_and_lyapunov_matrix():
         assert max(top(theorem1_lmi(K, P, z, lo, HI, 4.0, rho)) for rho in RHOS) <= 10 * dmvt.TOL
         assert cert.margin == pytest.approx(-max(
             max(top(theorem1_lmi(K, P, z, lo, HI, 4.0, rho)) for rho in RHOS),
-            1e-4 - np.linalg.eigvalsh(P).min()), abs=1e-9)
+            1e-4 - np.linalg.eigvalsh(P).min()), rel=1e-6)
+        assert np.linalg.norm(K @ T @ P) == pytest.approx(LEAST_NORM["T1"][lo[0]], rel=1e-5)
         # nu is the largest eigenvalue of P^-1 (the bound on V's weight)
         assert cert.extra["nu"] == pytest.approx(1 / np.linalg.eigvalsh(P).min())
         expected = [np.linalg.eigvals(MODEL.A(rho, np.array(phi)) - MODEL.B @ K)
@@ -192,7 +201,10 @@ def test_theorem2_lmi_holds_at_the_returned_gains_and_lyapunov_matrix():
                                np.sort_complex(np.concatenate(expected)), rtol=1e-12)
     assert cert.margin == pytest.approx(-max(
         max(top(observer_lmi(L0, L1, Q, sv, 0.8, rho)) for rho in RHOS),
-        1 - np.linalg.eigvalsh(Q).min()), abs=1e-9)
+        1 - np.linalg.eigvalsh(Q).min()), rel=1e-6)
+    Ti = np.diag(1 / MODEL.scale)
+    assert sum(np.linalg.norm(Q @ Ti @ L) for L in (L0, L1)) == pytest.approx(LEAST_NORM["T2"],
+                                                                             rel=1e-5)
 
 
 def theorem3_lmi(K, L0, L1, P, Q, sc, so, lo, mu, eps, rho):
@@ -222,7 +234,11 @@ def test_theorem3_lmi_holds_at_the_returned_gains_and_lyapunov_matrices():
         worst = max(top(theorem3_lmi(K, L0, L1, e["P"], e["Q"], e["s_c"], e["s_o"], lo, 25.0,
                                      2.0, rho)) for rho in RHOS)
         assert worst <= 10 * dmvt.TOL
-        assert cert.margin >= -10 * dmvt.TOL
+        bounds = 1e-4 - min(np.linalg.eigvalsh(e["P"]).min(), np.linalg.eigvalsh(e["Q"]).min())
+        assert cert.margin == pytest.approx(-max(worst, bounds), rel=1e-6)
+        T, Ti = np.diag(MODEL.scale), np.diag(1 / MODEL.scale)
+        assert np.linalg.norm(K @ T @ e["P"]) + np.linalg.norm(e["Q"] @ Ti @ L0) \
+            == pytest.approx(LEAST_NORM["T3"][lo[0]], rel=1e-5)
 
 
 @pytest.mark.parametrize("design,name", [("state_feedback", "Theorem 1 state feedback"),
@@ -247,19 +263,43 @@ MILD = DMVTModel(A0=np.array([[-1.0, 1.0], [0.0, 0.2]]), A1=np.zeros((2, 2)),
                  scale=np.array([1.0, 1.0]))
 
 
+#: an open loop whose largest real part is exactly 0.0 at every vertex (upper triangular, and
+#: the nonlinearity enters through h = 0)
+MARGINAL = DMVTModel(A0=np.array([[-1.0, 1.0], [0.0, 0.0]]), A1=np.zeros((2, 2)),
+                     B=np.array([[0.0], [1.0]]), G=np.array([[0.0], [1.0]]),
+                     h=np.array([[0.0, 0.0]]), owner=(0,), C=np.array([[1.0, 0.0]]),
+                     scale=np.array([1.0, 1.0]))
+
+
+@pytest.mark.parametrize("model,shown", [(MILD, "0.527"), (MARGINAL, "0")])
 @pytest.mark.parametrize("design,name", [("state_feedback", "Theorem 1 state feedback"),
                                          ("observer", "Theorem 2 observer"),
                                          ("simultaneous", "Theorem 3 simultaneous")])
-def test_a_mildly_unstable_vertex_is_caught_and_named(monkeypatch, design, name):
-    """Gains zeroed after a check told to pass: the open loop's largest real part,
-    (-0.8 + sqrt(3.44)) / 2 = 0.527, lies between 0 and 1."""
+def test_an_unstable_or_marginal_vertex_is_caught_and_named(monkeypatch, design, name, model,
+                                                            shown):
+    """Gains zeroed after a check told to pass: the open loop's largest real part is
+    (-0.8 + sqrt(3.44)) / 2 = 0.527 (between 0 and 1), or exactly 0."""
     after_solve(monkeypatch, dmvt,
                 zero_if(lambda v: v.attributes["symmetric"] or v.attributes["nonneg"]))
     monkeypatch.setattr(dmvt, "verify", lambda *a: 0.0)
-    call = {"state_feedback": lambda: state_feedback(MILD, LO, HI, RHOS, 25.0),
-            "observer": lambda: observer(MILD, HI, RHOS, 0.1),
-            "simultaneous": lambda: simultaneous(MILD, LO, HI, HI, RHOS, 100.0, 2.0)}[design]
+    call = {"state_feedback": lambda: state_feedback(model, LO, HI, RHOS, 25.0),
+            "observer": lambda: observer(model, HI, RHOS, 0.1),
+            "simultaneous": lambda: simultaneous(model, LO, HI, HI, RHOS, 100.0, 2.0)}[design]
     with pytest.raises(SynthesisInfeasible, match=f"^synthesis '{name}' infeasible: .* "
-                                                  r"\(max Re 0\.527\) \(CLARABEL\)$"):
+                                                  rf"\(max Re {shown}\) \(CLARABEL\)$"):
         call()
+
+
+def test_the_lyapunov_lower_bounds_are_among_the_verified_matrices(monkeypatch):
+    seen = []
+    real = dmvt.verify
+    monkeypatch.setattr(dmvt, "verify", lambda name, solver, status, matrices, tol:
+                        seen.append(matrices) or real(name, solver, status, matrices, tol))
+    _, c1 = state_feedback(MODEL, LO, HI, RHOS, 4.0)
+    _, c2 = observer(MODEL, HI, RHOS, 0.8)
+    _, c3 = simultaneous(MODEL, LO, HI, HI, RHOS, 25.0, 2.0)
+    np.testing.assert_array_equal(seen[0][-1], 1e-4 * np.eye(2) - c1.extra["P"])
+    np.testing.assert_array_equal(seen[1][-1], np.eye(2) - c2.extra["Q"])
+    np.testing.assert_array_equal(seen[2][-2], 1e-4 * np.eye(2) - c3.extra["P"])
+    np.testing.assert_array_equal(seen[2][-1], 1e-4 * np.eye(2) - c3.extra["Q"])
 
