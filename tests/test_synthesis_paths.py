@@ -113,13 +113,25 @@ def test_polytopic_observer_rejects_an_optimal_whose_gains_fail(monkeypatch):
 def test_polytopic_observer_on_a_scalar_plant_is_the_least_gain():
     """x' = a x, y = x: 2(aP - W) + 2 alpha P <= -1e-6, P >= 1, tau >= |W|, min tau: P = 1 and
     L = W = a + alpha + 5e-7."""
-    a, alpha = 0.3, 1.2
+    a, alpha = -0.3, 0.6                     # W = 0.3 < 1: tau = |W|, not 1 + |W - 1|
     Ls, cert = polytopic_observer_gains([np.array([[a]])], np.array([[1.0]]), alpha)
     assert Ls[0][0, 0] == pytest.approx(a + alpha + 5e-7, abs=2e-7)
     assert cert.extra["tau"] == pytest.approx(a + alpha + 5e-7, abs=2e-7)
+    # margin: min(P, -(2 F P + 2 alpha P)) with F = a - L = -alpha - 5e-7, P = 1: 1e-6
+    assert cert.margin == pytest.approx(1e-6, rel=0.2)
     assert (cert.solver, cert.status) == ("CLARABEL", "optimal")
     with pytest.raises(SynthesisInfeasible, match="^synthesis 'polytopic observer' infeasible"):
         polytopic_observer_gains([np.diag([-1.0, 0.0])], np.array([[0.0, 1.0]]), 2.0)
+
+
+def test_polytopic_observer_rejects_a_gain_short_of_the_rate(monkeypatch):
+    """x' = 0 with L = 0.5 at P = 1: the error decays at 0.5, short of alpha = 1."""
+    def half(variables):
+        for v in variables:
+            v.value = np.full(v.shape, 1.0 if v.attributes["symmetric"] else 0.5)
+    after_solve(monkeypatch, lmi, half)
+    with pytest.raises(SynthesisInfeasible, match=r"gains fail verification \(margin -1\)"):
+        polytopic_observer_gains([np.zeros((1, 1))], np.array([[1.0]]), 1.0)
 
 
 def test_polytopic_observer_infeasible_rate_names_the_problem():

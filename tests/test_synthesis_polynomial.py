@@ -248,3 +248,11 @@ def test_lyapunov_rate_of_a_linear_field():
     AA = (A1, np.zeros((2, 4)), np.zeros((2, 8)))
     np.testing.assert_allclose(poly.lyapunov_rate(AA, P, Z),
                                [2 * z @ P @ A1 @ z for z in Z], rtol=1e-12)
+
+
+def test_decay_observer_with_fewer_outputs_than_states():
+    """Two states, one output (parts by default: one block of 2 states and 1 output)."""
+    AD = np.array([[0.0, 1.0], [0.5, 0.0]])
+    C = np.array([[1.0, 0.0]])
+    L, cert = decay_observer(AD, C, 0.5)
+    assert L.shape == (2, 1) and np.linalg.eigvals(AD - L @ C).real.max() < -0.5

@@ -27,6 +27,7 @@ def test_truncated_arithmetic_drops_terms_above_the_degree():
     assert (2 - x).terms == {(0, 0): 2.0, (1, 0): -1.0}
     assert (x - x).terms == {} and (-x).terms == {(1, 0): -1.0}
     assert ((-x) * x * y).terms == {} and ((-x) + y).terms == {(1, 0): -1.0, (0, 1): 1.0}
+    assert (-x).sin_at(0.0).terms == {(1, 0): -1.0}                 # -x, without x^3 (degree 2)
     assert (x + 0.5).terms == {(1, 0): 1.0, (0, 0): 0.5} and (3.0 * y).terms == {(0, 1): 3.0}
     assert Truncated(2, 2, {(1, 0): 0.0, (0, 1): 2.0}).terms == {(0, 1): 2.0}
     assert Truncated(2, 2).terms == {}
@@ -188,38 +189,43 @@ def test_policy_iteration_names_a_bad_critic():
         policy_iteration(OneUnit(), OneUnit().collect, np.zeros((1, 2)), 1, critic="both")
 
 
-class TwoUnits:
-    """Two uncoupled copies of :class:`OneUnit`, unit i's data drawn with seed i."""
+class Units:
+    """N uncoupled copies of :class:`OneUnit`, unit i's data drawn with seed i."""
 
-    N, R = 2, OneUnit.R
+    R = OneUnit.R
+
+    def __init__(self, N: int) -> None:
+        self.N = N
 
     def input_direction(self, i: int) -> np.ndarray:
-        b = np.zeros(4)
+        b = np.zeros(2 * self.N)
         b[2 * i:2 * i + 2] = OneUnit.b
         return b
 
     def spectral_radius(self, K: np.ndarray) -> float:
-        return max(OneUnit().spectral_radius(K[i:i + 1]) for i in range(2))
+        return max(OneUnit().spectral_radius(K[i:i + 1]) for i in range(self.N))
 
     def collect(self, K: np.ndarray) -> Episodes:
-        parts = [OneUnit().collect(K[i:i + 1], seed=i) for i in range(2)]
+        parts = [OneUnit().collect(K[i:i + 1], seed=i) for i in range(self.N)]
         return Episodes(*(np.concatenate([getattr(p, f) for p in parts], axis=1)
                           for f in ("eps", "eps_next", "u", "U")))
 
 
 def test_the_local_critic_of_each_unit_sees_its_own_data_only():
-    """With uncoupled units the local critic of unit i is the one-unit run on unit i's data,
+    """With three uncoupled units the local critic of unit i is the one-unit run on unit i's data,
     to the last bit; the global critic fits all four errors and lands elsewhere (near the same
     LQR gain)."""
-    K0 = np.array([[-5.0, -8.0], [-4.0, -7.0]])
-    local = policy_iteration(TwoUnits(), TwoUnits().collect, K0, iterations=3, critic="local")
-    for i in range(2):
+    K0 = [[-5, -8], [-4, -7], [-5, -7]]                 # integers: the gains are floats
+    game = Units(3)
+    local = policy_iteration(game, game.collect, K0, iterations=3, critic="local")
+    for i in range(3):
         alone = policy_iteration(OneUnit(), lambda K, i=i: OneUnit().collect(K, seed=i),
-                                 K0[i:i + 1], iterations=3)
+                                 np.array(K0[i:i + 1], float), iterations=3)
         np.testing.assert_allclose(local.K[-1][i], alone.K[-1][0], rtol=1e-12)
-    default = policy_iteration(TwoUnits(), TwoUnits().collect, K0, iterations=3)
+    default = policy_iteration(game, game.collect, K0, iterations=3)
+    assert default.K[1].dtype == float
     np.testing.assert_array_equal(default.K[-1],
-                                  policy_iteration(TwoUnits(), TwoUnits().collect, K0, 3,
+                                  policy_iteration(game, game.collect, K0, 3,
                                                    critic="global").K[-1])
     assert np.abs(default.K[-1] - local.K[-1]).max() > 1e-6
-    np.testing.assert_allclose(default.K[-1], local.K[-1], rtol=0.05)
+    np.testing.assert_allclose(default.K[-1], local.K[-1], rtol=0.1)

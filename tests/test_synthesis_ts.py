@@ -80,7 +80,7 @@ def second_step_fails(monkeypatch):
 
 def test_pdc_keeps_the_first_gains_when_the_second_step_fails(second_step_fails):
     d = pdc_design(A, B, D, REGION, neighbour_pairs(3, 0), [])
-    assert not d.optimised
+    assert d.optimised is False
     for k, k1 in zip(d.gains, d.first):
         np.testing.assert_array_equal(k, k1)
     np.testing.assert_array_equal(d.poles, d.first_poles)
@@ -94,12 +94,29 @@ def test_pdc_rejects_first_gains_outside_the_region(monkeypatch):
 
 
 def test_pdc_rejects_first_gains_that_fail_the_stability_pairs(monkeypatch):
-    monkeypatch.setattr(ts_lmi, "_stable", lambda *a: False)
+    """Every non-empty list of pairs fails: the first gains are checked on the pairs given."""
+    monkeypatch.setattr(ts_lmi, "_stable", lambda A_, B_, K, pairs: not pairs)
     with pytest.raises(SynthesisInfeasible, match="fail verification"):
         pdc_design(A, B, D, REGION, neighbour_pairs(3, 0), [(0, 1)])
 
 
+def test_pdc_second_gains_must_also_pass_the_stability_pairs(monkeypatch):
+    """The first check passes, the second fails on the pairs: the first gains are kept."""
+    calls = []
+
+    def first_only(A_, B_, K, pairs):  # noqa: ANN001, ANN202
+        calls.append(pairs)
+        return len(calls) == 1 or not pairs
+    monkeypatch.setattr(ts_lmi, "_stable", first_only)
+    d = pdc_design(A, B, D, REGION, neighbour_pairs(3, 0), [(0, 1)])
+    assert calls == [[(0, 1)], [(0, 1)]] and d.optimised is False
+    for k, k1 in zip(d.gains, d.first):
+        np.testing.assert_array_equal(k, k1)
+
+
 def test_stability_check_of_pairs():
+    marginal = [np.array([[0.0, 1.0], [0.0, 0.0]])]                # eigenvalues exactly 0
+    assert ts_lmi._stable(marginal, B[:1], [np.zeros((1, 2))], [(0, 0)]) is False
     monkey_K = [np.array([[0.0, 0.0]])] * 3
     assert ts_lmi._stable(A, B, monkey_K, []) is True
     assert ts_lmi._stable(A, B, monkey_K, [(0, 0)]) is True        # -0.1 +/- j
@@ -141,7 +158,7 @@ def test_observer_first_gains_outside_the_region_are_rejected():
 
 def test_observer_keeps_the_first_gains_when_the_second_step_fails(second_step_fails):
     o = observer_design(A, C, REGION, None, D=D, name="obs")
-    assert not o.optimised
+    assert o.optimised is False
     for L, L1 in zip(o.gains, o.first):
         np.testing.assert_array_equal(L, L1)
 
@@ -165,6 +182,9 @@ def test_the_decay_lmi_is_imposed_when_alpha_is_positive():
     fast = Region(2.0, 20.0, 0.5)
     d = pdc_design(A, B, D, fast, neighbour_pairs(3, 0), [])
     assert d.poles.real.max() <= -2.0 + 1e-6
+    at_one = Region(1.0, 20.0, 0.5)             # without the decay LMI: -0.99995
+    d = pdc_design(A, B, D, at_one, neighbour_pairs(3, 0), [])
+    assert d.poles.real.max() <= -1.0 + 1e-6
     slow_obs = observer_design(A, C, Region(1.5, 20.0, 0.5), None)
     assert slow_obs.poles.real.max() <= -1.5 + 1e-6
 

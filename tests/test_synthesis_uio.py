@@ -86,6 +86,24 @@ def test_hinf_uio_decouples_places_the_poles_and_bounds_the_gain(theorem):
     # z' = N z + H u + L1 y with x̂ = z - L2 y: ε = P x - z obeys ε' = N ε + P E_w w when
     # N P + L1 C = P A (the observer's structural condition)
     np.testing.assert_allclose(d.N @ d.P + d.L1 @ C, d.P @ A4, atol=1e-8)
+    # the LMIs at the certificate's X, Y, K, and the gains recovered from them
+    X, Y, K = (d.certificate.extra[k] for k in ("X", "Y", "K"))
+    CE = C @ ED
+    U, V = -ED @ np.linalg.pinv(CE), np.eye(len(C)) - CE @ np.linalg.pinv(CE)
+    Phi = X @ (np.eye(4) + U @ C) @ A4 + Y @ V @ C @ A4 - K @ C
+    S = Phi + Phi.T
+    assert np.linalg.eigvalsh(X).min() >= 1 - 1e-6
+    assert np.linalg.eigvalsh(S + 2 * alpha * X).max() <= -1e-7 + 1e-6
+    assert np.linalg.eigvalsh(S + 2 * alpha_max * X).min() >= 1e-7 - 1e-6
+    np.testing.assert_allclose(d.L2, U + np.linalg.solve(X, Y) @ V, atol=1e-9)
+    np.testing.assert_allclose(d.L1 + d.N @ d.L2, np.linalg.solve(X, K), atol=1e-8)
+    if theorem == 1:
+        XE = X @ (np.eye(4) + U @ C) @ EW + Y @ V @ C @ EW
+        block = np.block([[S + np.eye(4), XE], [XE.T, -d.beta ** 2 * np.eye(2)]])
+        assert np.linalg.eigvalsh(block).max() <= 1e-6
+        assert d.beta == pytest.approx(0.308172, rel=1e-4)     # the least sqrt(g) of the LMIs
+    else:
+        assert np.linalg.norm(K) + np.linalg.norm(Y) == pytest.approx(0.303865, rel=1e-4)
     if theorem == 1:
         gain = hinf_norm(d.N, d.P @ EW)
         assert 0.1 < gain <= d.beta * (1 + 1e-6)       # 0.305 under the bound 0.308

@@ -74,7 +74,8 @@ def hinf_uio(A: np.ndarray, C: np.ndarray, E_d: np.ndarray, E_w: np.ndarray | No
 
     then Y_g = X^-1 Y, K_g = X^-1 K, L2 = U + Y_g V, P = I + L2 C, N = P A - K_g C,
     L1 = K_g - N L2 (README#g4 of chapter 9). The returned gains are verified: P E_d = 0 to
-    1e-10 and every eigenvalue of N in [-alpha_max, -alpha] (to 1e-6 relative)."""
+    1e-10 and every eigenvalue of N in [-alpha_max, -alpha] (to 1e-6 relative). The certificate
+    carries X, Y and K, so that the LMIs can be checked at the returned numbers."""
     n, p = A.shape[0], C.shape[0]
     decoupling(E_d, C)                         # existence: rank(C E_d) = rank(E_d)
     CE = C @ E_d
@@ -113,4 +114,5 @@ def hinf_uio(A: np.ndarray, C: np.ndarray, E_d: np.ndarray, E_w: np.ndarray | No
                                         f"{eig.real.max():.4g}])", solver)
     beta = float(np.sqrt(g.value)) if g is not None else float("nan")
     return HinfUIO(N, L1, L2, P, beta, Certificate(solver, status, -float(eig.real.max()), eig,
-                                                   {"decoupling": decoupled}))
+                                                   {"decoupling": decoupled, "X": Xv,
+                                                    "Y": Y.value, "K": K.value}))
