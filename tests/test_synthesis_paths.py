@@ -4,6 +4,7 @@ infeasibility stops the search, and cached results are verified before use."""
 from __future__ import annotations
 
 import json
+from typing import Callable
 
 import cvxpy as cp
 import numpy as np
@@ -301,3 +302,24 @@ def test_a_damaged_user_file_falls_back_to_the_shipped_one(tmp_path, monkeypatch
     result = cache.cached("seeded", {"x": 2}, lambda: pytest.fail("recomputed"),
                           lambda r: seen.append(r) or r["gain"] == 7.0)
     assert result == {"gain": 7.0} and seen == [{"gain": 7.0}]
+
+
+def fixed_point(values: dict) -> Callable[[list], None]:
+    """A ``change`` for :func:`after_solve`: every variable set to the value for its shape
+    (symmetric ones under the key "sym")."""
+    def change(variables):
+        for v in variables:
+            v.value = np.full(v.shape, values["sym" if v.attributes["symmetric"] else v.shape])
+    return change
+
+
+def test_a_margin_of_exactly_zero_is_rejected(monkeypatch):
+    """P = 1 and a gain that puts the pole exactly at -alpha: the Lyapunov inequality holds with
+    equality (margin -0.0), which is no certificate."""
+    after_solve(monkeypatch, lmi, fixed_point({"sym": 1.0, (1, 1): -1.0}))
+    with pytest.raises(SynthesisInfeasible, match=r"fails verification \(margin -0,"):
+        decay_rate_state_feedback(np.zeros((1, 1)), np.ones((1, 1)), 1.0)
+    monkeypatch.undo()
+    after_solve(monkeypatch, lmi, fixed_point({"sym": 1.0, (1, 1): 1.0, (): 1.0}))
+    with pytest.raises(SynthesisInfeasible, match=r"gains fail verification \(margin -0\)"):
+        polytopic_observer_gains([np.zeros((1, 1))], np.array([[1.0]]), 1.0)

@@ -256,3 +256,17 @@ def test_decay_observer_with_fewer_outputs_than_states():
     C = np.array([[1.0, 0.0]])
     L, cert = decay_observer(AD, C, 0.5)
     assert L.shape == (2, 1) and np.linalg.eigvals(AD - L @ C).real.max() < -0.5
+
+
+def test_a_pole_exactly_at_the_tolerance_is_accepted(monkeypatch):
+    """K placing the pole at exactly -rate + 1e-4 passes the check (the bound is inclusive)."""
+    rate = 0.5
+    y = -(-rate + 1e-4)
+
+    def place(variables):
+        for v in variables:
+            v.value = np.ones(v.shape) if v.attributes["symmetric"] else np.full(v.shape, y)
+    after_solve(monkeypatch, poly, place)
+    K, cert = decay_feedback(np.zeros((1, 1)), np.ones((1, 1)), rate)
+    assert cert.eigenvalues.real.max() == -rate + 1e-4
+    assert cert.margin == -rate - (-rate + 1e-4)
