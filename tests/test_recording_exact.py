@@ -6,6 +6,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
+import rerun as rr
 import rerun.blueprint as rrb
 
 from obs_mujoco.errors import ObsMujocoError
@@ -123,7 +124,7 @@ def test_body_poses_are_those_of_mujoco():
 def test_the_scene_ghost_and_paths_are_recorded(tmp_path):
     plant = MujocoPlant("scene", xml=SCENE)
     run = scene_run(plant)
-    path = write_rrd(run, tmp_path / "s.rrd", plant, ghost={"j": "r/jd"}, name="a b/c",
+    path = write_rrd(run, tmp_path / "s.rrd", plant, ghost={"j": "r/jd"}, name="A b/c",
                      paths={"trail": ("signals/px", "signals/py")})
     rows, stores = rrd_contents(path), rrd_stores(path)
     assert rows["world/link"] == rows["world/tip"] == 11
@@ -136,8 +137,9 @@ def test_the_scene_ghost_and_paths_are_recorded(tmp_path):
     assert {"world/reference/link/cap", "world/reference/tip/slab"} <= stores["static"]
     assert "world/paths/trail" in stores["static"]
     (app, _), = stores["Recording"]
-    assert app == "obs_mujoco_a_b_c"
+    assert app == "obs_mujoco_A_b_c"
     assert rows["plots/u/m"] == 11 and "plots/u/m" in stores["series"]
+    assert not any(e.startswith("world") for e in stores["series"])     # named series only
     assert not list(tmp_path.glob(".*partial"))
 
 
@@ -161,12 +163,19 @@ def test_a_long_run_keeps_every_kth_sample_and_the_last(tmp_path):
     assert rows["world/link"] == 101
 
 
-def test_an_ode_run_can_replay_a_scene(tmp_path):
+def test_an_ode_run_can_replay_a_scene(tmp_path, monkeypatch):
     t = np.linspace(0, 1, 6)
     run = Run(t, {"state": {"a": t, "b": -t}}, {}, {})
     scene = ("demo_double_pendulum.xml", lambda r: np.column_stack([r["state/a"],
                                                                     r["state/b"]]))
+    SpyStream.made = []
+    monkeypatch.setattr(recmod.rr, "RecordingStream", SpyStream)
     path = write_rrd(run, tmp_path / "o.rrd", None, scene=scene)
+    (stream,) = SpyStream.made
+    entity, coords, static = stream.calls[0]
+    assert (entity, static) == ("world", True) and coords == rr.ViewCoordinates.RIGHT_HAND_Z_UP
+    assert all(static for _, _, static in stream.calls)
+    assert isinstance(stream.saved_blueprint.root_container, rrb.Horizontal)   # the 3-D view
     rows, stores = rrd_contents(path), rrd_stores(path)
     assert rows["world/link1"] == 6 and rows["world/link2"] == 6
     assert any(s.startswith("world/link1/") for s in stores["static"])
