@@ -303,3 +303,21 @@ def test_the_lyapunov_lower_bounds_are_among_the_verified_matrices(monkeypatch):
     np.testing.assert_array_equal(seen[2][-2], 1e-4 * np.eye(2) - c3.extra["P"])
     np.testing.assert_array_equal(seen[2][-1], 1e-4 * np.eye(2) - c3.extra["Q"])
 
+
+
+#: two inputs and two outputs: Y, X0 and X1 have several rows, so their Frobenius norm is not
+#: their spectral norm
+TWO = DMVTModel(A0=MODEL.A0, A1=MODEL.A1, B=np.array([[0.3, 0.0], [1.0, 1.0]]), G=MODEL.G,
+                h=MODEL.h, owner=(0,), C=np.array([[1.0, 0.0], [0.5, 1.0]]), scale=MODEL.scale)
+
+
+def test_least_frobenius_norms_with_two_inputs_and_two_outputs():
+    T, Ti = np.diag(TWO.scale), np.diag(1 / TWO.scale)
+    K, c = state_feedback(TWO, LO, HI, RHOS, 4.0)
+    assert np.linalg.norm(K @ T @ c.extra["P"]) == pytest.approx(0.10649333, rel=1e-6)
+    (L0, L1), c = observer(TWO, HI, RHOS, 0.8)
+    assert sum(np.linalg.norm(c.extra["Q"] @ Ti @ L) for L in (L0, L1)) \
+        == pytest.approx(3.38504100, rel=1e-6)
+    (K, L0, L1), c = simultaneous(TWO, LO, HI, HI, RHOS, 25.0, 2.0)
+    assert np.linalg.norm(K @ T @ c.extra["P"]) + np.linalg.norm(c.extra["Q"] @ Ti @ L0) \
+        == pytest.approx(5.67466984, rel=1e-6)
