@@ -245,15 +245,26 @@ def test_theorem3_lmi_holds_at_the_returned_gains_and_lyapunov_matrices():
                                          ("observer", "Theorem 2 observer"),
                                          ("simultaneous", "Theorem 3 simultaneous")])
 def test_a_rejection_names_the_design_the_status_and_the_solver(monkeypatch, design, name):
-    after_solve(monkeypatch, dmvt, zero_if(lambda v: False))
+    """The solvers asked for reach the solve (which uses the default ones here: faster), and
+    the rejection names the design, the status and the solver."""
+    asked = []
+
+    def solve_then_zero(problem, name_, solvers=None):  # noqa: ANN001, ANN202
+        asked.append(solvers)
+        result = lmi_solve(problem, name_)
+        zero_if(lambda v: False)(problem.variables())
+        return result
+    from obs_mujoco.synthesis.lmi import solve as lmi_solve
+    monkeypatch.setattr(dmvt, "solve", solve_then_zero)
     call = {"state_feedback": lambda: state_feedback(MODEL, LO, HI, RHOS, 4.0, solvers=("SCS",)),
             "observer": lambda: observer(MODEL, HI, RHOS, 0.8, solvers=("SCS",)),
             "simultaneous": lambda: simultaneous(MODEL, LO, HI, HI, RHOS, 25.0, 2.0,
                                                  solvers=("SCS",))}[design]
     with pytest.raises(SynthesisInfeasible, match=f"^synthesis '{name}' infeasible: solver status "
-                                                  r"optimal\S* but the LMI is violated .* "
-                                                  r"\(SCS\)$"):
+                                                  r"optimal but the LMI is violated .* "
+                                                  r"\(CLARABEL\)$"):
         call()
+    assert asked == [("SCS",)]
 
 
 #: open loop unstable at a vertex with every real part below 1: [[-1, 1], [φ, 0.2]], φ ≤ 0.5

@@ -163,17 +163,28 @@ def test_observer_keeps_the_first_gains_when_the_second_step_fails(second_step_f
         np.testing.assert_array_equal(L, L1)
 
 
-def test_default_names_and_the_solver_choice():
-    tiny = Region(2.0, 1.0, 0.7)                             # Re < -2 inside |lambda| < 1: empty
+def test_default_names(monkeypatch):
+    """The name each design gives its solve (a solver that reports infeasible at once)."""
+    def infeasible(problem, name, solvers=None):  # noqa: ANN001, ANN202
+        raise SynthesisInfeasible(name, "infeasible", "CLARABEL")
+    monkeypatch.setattr(ts_lmi, "solve", infeasible)
     with pytest.raises(SynthesisInfeasible, match="^synthesis 'TS observer' infeasible"):
-        observer_design(A, C, tiny, None)
+        observer_design(A, C, REGION, None)
     with pytest.raises(SynthesisInfeasible, match="^synthesis 'PDC design' infeasible"):
-        pdc_design(A, B, D, tiny, neighbour_pairs(3, 0), [])
-    # the solvers asked for are the ones used: SCS's looser point fails the pole check here
-    with pytest.raises(SynthesisInfeasible, match=r"'TS observer' infeasible: solver status "
-                                                  r"optimal but the gains fail verification "
-                                                  r"\(SCS\)$"):
-        observer_design(A, C, REGION, None, solvers=("SCS",))
+        pdc_design(A, B, D, REGION, neighbour_pairs(3, 0), [])
+
+
+def test_the_solvers_asked_for_reach_both_steps(monkeypatch):
+    """Each solve of the observer design is given the solvers asked for (solved here with the
+    default ones, which are faster)."""
+    real, asked = ts_lmi.solve, []
+
+    def spy(problem, name, solvers=None):  # noqa: ANN001, ANN202
+        asked.append((name, solvers))
+        return real(problem, name)
+    monkeypatch.setattr(ts_lmi, "solve", spy)
+    o = observer_design(A, C, REGION, None, D=D, solvers=("SCS",))
+    assert o.optimised and asked == [("TS observer", ("SCS",)), ("TS observer, step 2", ("SCS",))]
 
 
 def test_the_decay_lmi_is_imposed_when_alpha_is_positive():
