@@ -104,19 +104,19 @@ def test_a_long_run_saves_every_kth_sample_with_the_metrics_of_all(tmp_path):
 @pytest.mark.parametrize("name", one_per_chapter())
 def test_each_chapters_recording_reads_back_with_blueprint_named_series_and_own_id(name,
                                                                                  tmp_path):
-    Ts = Scenario(name).build().rig.Ts
-    sc = Scenario.make(name, settings={"duration": 4 * Ts})
-    ids = set()
-    for out in ("a", "b"):
-        run = run_to_dir(sc, tmp_path / out)
-        stores = rrd_stores(tmp_path / out / "run.rrd")
-        (app, rec_id), = stores["Recording"]
-        assert app == "obs_mujoco_" + name.replace(".", "_")
-        assert len(stores["Blueprint"]) == 1
-        assert set(series_entities(run)) <= stores["series"]
-        assert any(e.startswith("plots/u/") for e in stores["series"])
-        ids.add(rec_id)
-    assert len(ids) == 2
+    setup = Scenario(name).build()
+    sc = Scenario.make(name, settings={"duration": 4 * setup.rig.Ts})
+    run = run_to_dir(sc, tmp_path / "a")
+    stores = rrd_stores(tmp_path / "a" / "run.rrd")
+    (app, rec_id), = stores["Recording"]
+    assert app == "obs_mujoco_" + name.replace(".", "_")
+    assert len(stores["Blueprint"]) == 1
+    assert set(series_entities(run)) <= stores["series"]
+    assert any(e.startswith("plots/u/") for e in stores["series"])
+    # the same run recorded again is another recording of the same application
+    again = rrd_stores(write_rrd(run, tmp_path / "b.rrd", setup.rig.plant, name=sc.name))
+    (app_b, rec_b), = again["Recording"]
+    assert app_b == app and rec_b != rec_id
 
 
 @pytest.mark.slow

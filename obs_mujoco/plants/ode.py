@@ -19,12 +19,16 @@ STIFF = ("LSODA", "BDF", "Radau")
 
 
 class CompiledRhs:
-    """A numba right-hand side ``f(t, x, u, p)`` with its parameter array ``p`` (and the slice
-    of the state renormalised after every step, if any): integrated by the compiled RK4."""
+    """A numba right-hand side ``f(t, x, u, p)`` with its parameter array ``p``, integrated by
+    the compiled RK4: ``steps``, the model's own cached stepper (see :mod:`.rk4`), or one built
+    for ``f`` in this process (renormalising the slice ``normalize`` of the state after every
+    step, if given)."""
 
-    def __init__(self, f, params: np.ndarray, normalize: slice | None = None) -> None:  # noqa: ANN001
+    def __init__(self, f, params: np.ndarray, normalize: slice | None = None,  # noqa: ANN001
+                 steps=None) -> None:  # noqa: ANN001
         self.f, self.params = f, np.ascontiguousarray(params, dtype=float)
-        self.steps = rk4_stepper(f, *((normalize.start, normalize.stop) if normalize else (-1, -1)))
+        self.steps = steps if steps is not None else rk4_stepper(
+            f, *((normalize.start, normalize.stop) if normalize else (-1, -1)))
 
     def __call__(self, t: float, x: np.ndarray, u: np.ndarray, w: np.ndarray) -> np.ndarray:
         return self.f(t, x, u, self.params)

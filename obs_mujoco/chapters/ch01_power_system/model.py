@@ -21,6 +21,7 @@ import numpy as np
 from numba import njit
 from scipy.optimize import fsolve
 
+from ...plants.rk4 import rk4_steps
 from ...synthesis.kronecker import polynomial_field, symmetric_coefficients
 from ...synthesis.polynomial import PolySystem, decentralized, isolated
 from ...synthesis.taylor import Truncated, kronecker_coefficients
@@ -49,6 +50,13 @@ def two_state_rhs(t: float, x: np.ndarray, u: np.ndarray, p: np.ndarray) -> np.n
 
 
 @njit(cache=True)
+def two_state_steps(t0: float, x: np.ndarray, u: np.ndarray, p: np.ndarray, h: float,
+                    n: int) -> np.ndarray:
+    """``n`` RK4 steps of :func:`two_state_rhs` (cached machine code)."""
+    return rk4_steps(two_state_rhs, t0, x, u, p, h, n, -1, -1)
+
+
+@njit(cache=True)
 def power_rhs(t: float, X: np.ndarray, u: np.ndarray, p: np.ndarray) -> np.ndarray:
     """X' of the trigonometric model (R1.8)-(R1.11) in deviations; p from
     :meth:`ThreeMachine.parameters`."""
@@ -67,6 +75,13 @@ def power_rhs(t: float, X: np.ndarray, u: np.ndarray, p: np.ndarray) -> np.ndarr
             p[10 + i] - Eq[i] * Iq)
         out[3 * i + 2] = (p[12 + i] + kc * u[i] - (Eq[i] + xdd * Id)) / Td0
     return out
+
+
+@njit(cache=True)
+def power_steps(t0: float, X: np.ndarray, u: np.ndarray, p: np.ndarray, h: float,
+                n: int) -> np.ndarray:
+    """``n`` RK4 steps of :func:`power_rhs` (cached machine code)."""
+    return rk4_steps(power_rhs, t0, X, u, p, h, n, -1, -1)
 
 
 @dataclass(frozen=True)

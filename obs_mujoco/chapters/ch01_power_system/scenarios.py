@@ -29,8 +29,8 @@ from ...scenario import ControllerDef, ScenarioDef, Setting, register
 from ...signals import Constant
 from ...synthesis import polynomial as poly
 from .design import globalise, power_local, two_state
-from .model import (PARTS, STATE_NAMES, STATE_UNITS, ThreeMachine, power_rhs, two_state_rhs,
-                    two_state_system)
+from .model import (PARTS, STATE_NAMES, STATE_UNITS, ThreeMachine, power_rhs, power_steps,
+                    two_state_rhs, two_state_steps, two_state_system)
 
 def origin(names: tuple[str, ...]) -> tuple[Constant, list[tuple[str, str]]]:
     """Regulation to the origin: a zero reference per regulated state and the tracking pairs
@@ -86,7 +86,7 @@ def build_two_state(s: dict[str, Any]) -> Setup:
     a, Ts = float(s["a"]), 1e-3
     spec = PlantSpec(u=SignalGroup.of(("u",), "1"), w=SignalGroup.of((), ""),
                      y=SignalGroup.of(("x1",), "1"), state=SignalGroup.of(("x1", "x2"), "1"))
-    plant = OdePlant(spec, CompiledRhs(two_state_rhs, np.array([a])), lambda t, x, u: x[:1].copy(),
+    plant = OdePlant(spec, CompiledRhs(two_state_rhs, np.array([a]), steps=two_state_steps), lambda t, x, u: x[:1].copy(),
                      np.array([float(s["x1_0"]), float(s["x2_0"])]), step=Ts)
     reference, tracking = origin(("x1", "x2"))
     rig = Rig(plant=plant, Ts=Ts, horizon=10.0, reference=reference, state_bound=1e6)
@@ -161,7 +161,7 @@ def _power_setup(x0: np.ndarray, horizon: float, step: float) -> Setup:
     spec = PlantSpec(u=SignalGroup.of(("u1", "u2"), "pu"), w=SignalGroup.of((), ""),
                      y=SignalGroup(STATE_NAMES, STATE_UNITS),
                      state=SignalGroup(STATE_NAMES, STATE_UNITS))
-    plant = OdePlant(spec, CompiledRhs(power_rhs, POWER.parameters()), lambda t, x, u: x.copy(),
+    plant = OdePlant(spec, CompiledRhs(power_rhs, POWER.parameters(), steps=power_steps), lambda t, x, u: x.copy(),
                      x0, step=step)
     reference, tracking = origin(("d_delta1", "d_delta2"))
     rig = Rig(plant=plant, Ts=step, horizon=horizon, reference=reference, state_bound=1e3)

@@ -15,6 +15,7 @@ import numpy as np
 from numba import njit
 
 from ...errors import ModelError
+from ...plants.rk4 import rk4_steps
 from ...rotations import cross
 from .environment import Environment, attitude_matrix, field_inertial, orbit, torques
 
@@ -94,6 +95,14 @@ def rhs(t: float, x: np.ndarray, M: np.ndarray, p: np.ndarray) -> np.ndarray:
     out[3] = -0.5 * (q[0] * w[0] + q[1] * w[1] + q[2] * w[2])
     out[4:7] = wdot
     return out
+
+
+@njit(cache=True)
+def rhs_steps(t0: float, x: np.ndarray, M: np.ndarray, p: np.ndarray, h: float,
+              n: int) -> np.ndarray:
+    """``n`` RK4 steps of :func:`rhs`, the quaternion renormalised after each (machine code kept
+    in numba's cache between processes)."""
+    return rk4_steps(rhs, t0, x, M, p, h, n, 0, 4)
 
 
 @njit(cache=True)

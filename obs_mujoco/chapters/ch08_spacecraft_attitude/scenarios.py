@@ -21,7 +21,7 @@ from ...scenario import ControllerDef, ScenarioDef, Setting, register
 from ...signals import Actuators, Constant, Saturation
 from .environment import Environment
 from .measures import PERIOD, attitude_error_deg, figures_of_merit, true_lumped_disturbance
-from .model import DISTURBANCES, Inertia, diagnostics, measure, plant_params, rhs
+from .model import DISTURBANCES, Inertia, diagnostics, measure, plant_params, rhs, rhs_steps
 
 Q0 = np.array([0.123, 0.707, 0.0, 0.696])
 W0 = np.array([5.0, 7.0, 6.0]) * 1e-2 * np.pi / 180   # Table 8.1, deg/s -> rad/s
@@ -80,7 +80,7 @@ def build(s: dict[str, Any]) -> Setup:
         return {name: rows[:, i] for i, name in enumerate(DISTURBANCES + ("T_unc",))}
 
     Ts = float(s["Ts"])
-    plant = OdePlant(spec, CompiledRhs(rhs, p, normalize=slice(0, 4)),
+    plant = OdePlant(spec, CompiledRhs(rhs, p, steps=rhs_steps),
                      lambda t, x, u: measure(t, x, p), np.concatenate([Q0 / np.linalg.norm(Q0),
                                                                       W0]), Ts, truth=truth)
     m_max = float(s["m_max"])

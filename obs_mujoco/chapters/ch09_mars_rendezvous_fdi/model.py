@@ -19,6 +19,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from numba import njit
 
+from ...plants.rk4 import rk4_steps
+
 N_STATE = 31
 F_MAX = 10.0            # N (book)
 TS = 0.1                # s, control / modulation period
@@ -206,6 +208,13 @@ def chaser_rhs(t: float, x: np.ndarray, u: np.ndarray, p: np.ndarray) -> np.ndar
     out[32] = cx * w[1] - sx * w[2]
     out[33] = (sx * w[1] + cx * w[2]) / cy
     return out
+
+
+@njit(cache=True)
+def chaser_steps(t0: float, x: np.ndarray, u: np.ndarray, p: np.ndarray, h: float,
+                 n: int) -> np.ndarray:
+    """``n`` RK4 steps of :func:`chaser_rhs` (cached machine code)."""
+    return rk4_steps(chaser_rhs, t0, x, u, p, h, n, -1, -1)
 
 
 def linear_model(p: Chaser) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

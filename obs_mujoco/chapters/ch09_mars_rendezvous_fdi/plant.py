@@ -9,7 +9,7 @@ import numpy as np
 
 from ...plants import OdePlant, PlantSpec, SignalGroup
 from ...plants.ode import CompiledRhs
-from .model import DT, RATE_NAMES, THETA_NAMES, U_NAMES, Chaser, chaser_rhs
+from .model import DT, RATE_NAMES, THETA_NAMES, U_NAMES, Chaser, chaser_rhs, chaser_steps
 
 STATE_NAMES = (("w_x", "w_y", "w_z") + tuple(f"q{i}" for i in range(1, 9))
                + tuple(f"q{i}_dot" for i in range(1, 9))
@@ -28,7 +28,7 @@ class ChaserPlant(OdePlant):
 
     def __init__(self, level: int) -> None:
         self.level, self.params = level, Chaser()
-        super().__init__(SPEC, CompiledRhs(chaser_rhs, self.params.parameters()),
+        super().__init__(SPEC, CompiledRhs(chaser_rhs, self.params.parameters(), steps=chaser_steps),
                          lambda t, x, u: np.concatenate([x[31:34], x[0:3]]), np.zeros(34),
                          step=DT)
         self._line: deque[np.ndarray] = deque()
@@ -38,7 +38,7 @@ class ChaserPlant(OdePlant):
             return
         rng = np.random.default_rng(seed)
         self.params = Chaser().perturbed(rng)
-        self.rhs = CompiledRhs(chaser_rhs, self.params.parameters())
+        self.rhs = CompiledRhs(chaser_rhs, self.params.parameters(), steps=chaser_steps)
         x0 = np.zeros(34)
         x0[0:3] = rng.uniform(-1e-4, 1e-4, 3)
         x0[31:34] = np.radians(rng.uniform(-0.5, 0.5, 3))
