@@ -5,7 +5,9 @@ Every axis carries its unit (from the run), every panel with several lines a leg
 axis the chapter's natural unit (orbits for chapter 8, days for chapter 4); planar paths are
 drawn in the plane; a diverged run is marked where it stopped; error panels are on a log scale;
 an axis is never set by one initial spike (the limits clip at the 0.5-99.5 % quantiles, said in
-the panel's title).
+the panel's title). A line of more than 8000 samples is drawn through the first, last, lowest and
+highest sample of each of 2000 equal runs of samples (more than the pixel columns of a panel, so
+the same pixels in a fraction of the drawing time).
 """
 from __future__ import annotations
 
