@@ -1,14 +1,23 @@
 """Peak memory: the resident set of a fresh process that runs a 3-orbit ch08.s2 (178,171
 samples at 0.1 s) and keeps its Run, in MB. The process is run twice and the second is
 reported: the first may compile the numba kernels (LLVM holds a few hundred MB while it does),
-which is the compiler's memory, not the run's; both are printed."""
+which is the compiler's memory, not the run's; both are printed.
+
+The peak is the child's VmHWM (``/proc/self/status``, the high-water mark of its own address
+space): ``ru_maxrss`` of a forked and exec'd child also counts the pages it shared with the
+parent before the exec, so inside ``obs-mujoco bench`` it reported the bench process's size.
+Where ``/proc`` is missing, ``ru_maxrss`` is used."""
 import subprocess
 import sys
 
 NAME, TARGET, UNIT = "peak_memory_mb", 500.0, "MB resident, 3-orbit ch08.s2 run in a fresh process"
-CHILD = ("import resource; from obs_mujoco import Scenario, run_scenario; "
+CHILD = ("import re, resource; from pathlib import Path; "
+         "from obs_mujoco import Scenario, run_scenario; "
          "run = run_scenario(Scenario('ch08.s2')); "
-         "print(len(run.t), resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
+         "status = Path('/proc/self/status'); "
+         "hwm = re.search(r'VmHWM:\\s+(\\d+) kB', status.read_text()) if status.exists() else None; "
+         "print(len(run.t), int(hwm.group(1)) if hwm else "
+         "resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
 
 
 def _child() -> tuple[int, float]:
@@ -20,7 +29,7 @@ def _child() -> tuple[int, float]:
 def measure() -> tuple[float, str]:
     _, first = _child()
     samples, mb = _child()
-    return mb, (f"{samples} samples; ru_maxrss {mb:.0f} MB with the numba cache warm "
+    return mb, (f"{samples} samples; peak resident set {mb:.0f} MB with the numba cache warm "
                 f"(first process, which may compile it: {first:.0f} MB); imports included")
 
 
