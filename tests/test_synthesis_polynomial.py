@@ -270,3 +270,16 @@ def test_a_pole_exactly_at_the_tolerance_is_accepted(monkeypatch):
     K, cert = decay_feedback(np.zeros((1, 1)), np.ones((1, 1)), rate)
     assert cert.eigenvalues.real.max() == -rate + 1e-4
     assert cert.margin == -rate - (-rate + 1e-4)
+
+
+def test_two_input_decay_feedback_and_observer_have_the_least_frobenius_gains():
+    """B = C = I: with Q = Po = I the LMI asks sym(Y) >= S = sym(A) + (alpha + 5e-7) I; S is
+    positive definite here, so the least |Y|_F is Y = S itself (a least spectral norm would
+    accept, e.g., lambda_max(S) I as well)."""
+    A, alpha = np.array([[1.0, 2.0], [0.0, 1.0]]), 0.5
+    S = (A + A.T) / 2 + (alpha + 5e-7) * np.eye(2)
+    K, cert = decay_feedback(A, np.eye(2), alpha)
+    np.testing.assert_allclose(K, S, atol=2e-6)
+    np.testing.assert_allclose(cert.extra["Q"], np.eye(2), atol=2e-6)
+    L, cert = decay_observer(A, np.eye(2), alpha)
+    np.testing.assert_allclose(L, S, atol=2e-6)
