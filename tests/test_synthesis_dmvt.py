@@ -116,25 +116,6 @@ def test_a_point_violating_its_lmis_is_rejected(monkeypatch, design):
         call()
 
 
-@pytest.mark.parametrize("design,message", [
-    ("state_feedback", "a vertex closed loop is unstable"),
-    ("observer", "a vertex error system is unstable"),
-    ("simultaneous", "a vertex of the augmented system is unstable")])
-def test_verified_numbers_whose_vertex_system_is_unstable_are_rejected(monkeypatch, design,
-                                                                       message):
-    """The independent vertex check stands behind the LMI check: with the gains zeroed after
-    a check that is told to pass, the open-loop instability is caught."""
-    after_solve(monkeypatch, dmvt,
-                zero_if(lambda v: v.attributes["symmetric"] or v.attributes["nonneg"]))
-    monkeypatch.setattr(dmvt, "verify", lambda *a: 0.0)
-    call = {"state_feedback": lambda: state_feedback(MODEL, LO, HI, RHOS, 4.0),
-            "observer": lambda: observer(MODEL, HI, RHOS, 0.8),
-            "simultaneous": lambda: simultaneous(MODEL, LO, HI, HI, RHOS, 25.0, 2.0)}[design]
-    with pytest.raises(SynthesisInfeasible, match=f"optimal and verified, but {message} "
-                                                  r"\(max Re [0-9.]+\) \(CLARABEL\)$"):
-        call()
-
-
 # --- the certificate's Lyapunov matrices: the theorem's LMI written out again at the returned
 # gains (scaled coordinates x̃ = T⁻¹ x, so K̃ = K T and L̃ = T⁻¹ L)
 
@@ -282,21 +263,25 @@ MARGINAL = DMVTModel(A0=np.array([[-1.0, 1.0], [0.0, 0.0]]), A1=np.zeros((2, 2))
                      scale=np.array([1.0, 1.0]))
 
 
-@pytest.mark.parametrize("model,shown", [(MILD, "0.527"), (MARGINAL, "0")])
-@pytest.mark.parametrize("design,name", [("state_feedback", "Theorem 1 state feedback"),
-                                         ("observer", "Theorem 2 observer"),
-                                         ("simultaneous", "Theorem 3 simultaneous")])
-def test_an_unstable_or_marginal_vertex_is_caught_and_named(monkeypatch, design, name, model,
-                                                            shown):
-    """Gains zeroed after a check told to pass: the open loop's largest real part is
-    (-0.8 + sqrt(3.44)) / 2 = 0.527 (between 0 and 1), or exactly 0."""
+@pytest.mark.parametrize("model,shown", [(MODEL, "1.69"), (MILD, "0.527"), (MARGINAL, "0")])
+@pytest.mark.parametrize("design,name,message", [
+    ("state_feedback", "Theorem 1 state feedback", "a vertex closed loop is unstable"),
+    ("observer", "Theorem 2 observer", "a vertex error system is unstable"),
+    ("simultaneous", "Theorem 3 simultaneous", "a vertex of the augmented system is unstable")])
+def test_verified_numbers_whose_vertex_system_is_unstable_are_rejected(monkeypatch, design, name,
+                                                                       message, model, shown):
+    """The independent vertex check stands behind the LMI check: with the gains zeroed after a
+    check that is told to pass, the open loop's instability is caught, whether its largest real
+    part is 1.69, (-0.8 + sqrt(3.44)) / 2 = 0.527 (between 0 and 1), or exactly 0."""
     after_solve(monkeypatch, dmvt,
                 zero_if(lambda v: v.attributes["symmetric"] or v.attributes["nonneg"]))
     monkeypatch.setattr(dmvt, "verify", lambda *a: 0.0)
     call = {"state_feedback": lambda: state_feedback(model, LO, HI, RHOS, 25.0),
             "observer": lambda: observer(model, HI, RHOS, 0.1),
             "simultaneous": lambda: simultaneous(model, LO, HI, HI, RHOS, 100.0, 2.0)}[design]
-    with pytest.raises(SynthesisInfeasible, match=f"^synthesis '{name}' infeasible: .* "
+    with pytest.raises(SynthesisInfeasible, match=f"^synthesis '{name}' infeasible: solver "
+                                                  f"status optimal(_inaccurate)? and verified, "
+                                                  f"but {message} "
                                                   rf"\(max Re {shown}\) \(CLARABEL\)$"):
         call()
 

@@ -19,8 +19,8 @@ from numba import njit
 
 
 @njit(inline="always")
-def rk4_steps(f, t0: float, x: np.ndarray, u: np.ndarray, p: np.ndarray, h: float, n: int,  # noqa: ANN001
-              norm_lo: int, norm_hi: int) -> np.ndarray:
+def rk4_steps(f, t0: float, x: np.ndarray, u: np.ndarray, p: np.ndarray,  # noqa: ANN001
+              h: float, n: int, norm_lo: int, norm_hi: int) -> np.ndarray:
     """``n`` RK4 steps of x' = f(t, x, u, p) from ``t0`` with step ``h``."""
     for i in range(n):
         t = t0 + i * h

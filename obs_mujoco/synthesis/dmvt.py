@@ -10,7 +10,8 @@ CLARABEL fail and SCS return points that violate the LMIs), and every solution i
 vertex matrices evaluated at the returned numbers must have eigenvalues ≤ ``tol``, and the
 closed-loop matrices at every (ρ, φ) vertex are checked independently. The checked matrices
 include the Lyapunov matrices' lower bounds (a zero point satisfies the vertex blocks of the
-observer LMI trivially).
+observer LMI trivially). Each certificate carries the Lyapunov matrices and the multipliers (in
+the scaled coordinates), so that the theorem's LMI can be checked again at the returned gains.
 """
 from __future__ import annotations
 

@@ -86,7 +86,8 @@ def build_two_state(s: dict[str, Any]) -> Setup:
     a, Ts = float(s["a"]), 1e-3
     spec = PlantSpec(u=SignalGroup.of(("u",), "1"), w=SignalGroup.of((), ""),
                      y=SignalGroup.of(("x1",), "1"), state=SignalGroup.of(("x1", "x2"), "1"))
-    plant = OdePlant(spec, CompiledRhs(two_state_rhs, np.array([a]), steps=two_state_steps), lambda t, x, u: x[:1].copy(),
+    plant = OdePlant(spec, CompiledRhs(two_state_rhs, np.array([a]), steps=two_state_steps),
+                     lambda t, x, u: x[:1].copy(),
                      np.array([float(s["x1_0"]), float(s["x2_0"])]), step=Ts)
     reference, tracking = origin(("x1", "x2"))
     rig = Rig(plant=plant, Ts=Ts, horizon=10.0, reference=reference, state_bound=1e6)
@@ -161,8 +162,8 @@ def _power_setup(x0: np.ndarray, horizon: float, step: float) -> Setup:
     spec = PlantSpec(u=SignalGroup.of(("u1", "u2"), "pu"), w=SignalGroup.of((), ""),
                      y=SignalGroup(STATE_NAMES, STATE_UNITS),
                      state=SignalGroup(STATE_NAMES, STATE_UNITS))
-    plant = OdePlant(spec, CompiledRhs(power_rhs, POWER.parameters(), steps=power_steps), lambda t, x, u: x.copy(),
-                     x0, step=step)
+    plant = OdePlant(spec, CompiledRhs(power_rhs, POWER.parameters(), steps=power_steps),
+                     lambda t, x, u: x.copy(), x0, step=step)
     reference, tracking = origin(("d_delta1", "d_delta2"))
     rig = Rig(plant=plant, Ts=step, horizon=horizon, reference=reference, state_bound=1e3)
     view = View(tracking=tracking, derived=_estimation_error(STATE_NAMES),

@@ -28,7 +28,8 @@ class ChaserPlant(OdePlant):
 
     def __init__(self, level: int) -> None:
         self.level, self.params = level, Chaser()
-        super().__init__(SPEC, CompiledRhs(chaser_rhs, self.params.parameters(), steps=chaser_steps),
+        super().__init__(SPEC, CompiledRhs(chaser_rhs, self.params.parameters(),
+                                           steps=chaser_steps),
                          lambda t, x, u: np.concatenate([x[31:34], x[0:3]]), np.zeros(34),
                          step=DT)
         self._line: deque[np.ndarray] = deque()
