@@ -28,12 +28,11 @@ import numpy as np
 from dm_env import specs
 
 from .errors import ScenarioError, SimulationDiverged
-from .loop import Stepper, _assemble, _Record, preflight, seed_random_elements
+from .loop import Stepper, _assemble, new_record, preflight, seed_random_elements
 from .outputs import save_run
 from .run import Run
 from .runner import complete
 from .scenario import Scenario
-from .signals import sample_reference
 from .wiring import wire_controller, wire_observer
 
 
@@ -80,12 +79,7 @@ class ScenarioEnv(dm_env.Environment):
         seed = int(self.scenario.settings()["seed"])
         self._root = seed_random_elements(self.rig, seed, (self.controller,
                                                            *self.setup.monitors))
-        spec, n = self.spec, self._n
-        self._rec = _Record(*(np.zeros((n, len(g))) for g in (spec.state, spec.y, spec.u,
-                                                              spec.w)),
-                            R=sample_reference(self.rig.reference, self._t),
-                            applied=np.zeros((n, len(spec.u))) if self.rig.actuators.active
-                            else None)
+        self._rec = new_record(self.rig, self._t)
         self._stepper = Stepper(self.rig, self._mwires, self._t, self._rec)
         self._y = self._stepper.start()
         self._r = self._rec.R[0]

@@ -28,12 +28,12 @@ from controllers.base import Controller, Observer
 from .errors import ModelError, ScenarioError, SimulationDiverged
 from .rig import Rig
 from .run import Run
-from .signals import sample_reference
+from .signals import sample_disturbance, sample_reference
 from .wiring import Wire, wire_controller, wire_observer
 
 Progress = Callable[[float], None]
 # the reductions of the per-step checks, called directly (the array methods add a Python layer)
-_sum, _max = np.add.reduce, np.maximum.reduce
+_max = np.maximum.reduce
 #: the largest run the loop allocates (bytes of the per-sample arrays); override with the
 #: environment variable OBS_MUJOCO_MAX_RUN_BYTES
 MAX_RUN_BYTES = 4 * 2 ** 30
@@ -93,6 +93,23 @@ def seed_random_elements(rig: Rig, seed: int | np.random.SeedSequence,
     return root
 
 
+def new_record(rig: Rig, t: np.ndarray) -> _Record:
+    """The arrays of a run at the sample times ``t``; the reference and the disturbance (pure
+    functions of time) are sampled here, before the loop, not in it."""
+    spec = rig.plant.spec
+    W = sample_disturbance(rig.disturbance, t)
+    if W.shape[1:] != (len(spec.w),):
+        raise ScenarioError(f"disturbance gives shape {W.shape[1:]}, the plant's w channels "
+                            f"({', '.join(spec.w.names) or 'none'}) need ({len(spec.w)},)")
+    R = sample_reference(rig.reference, t)
+    r0 = np.asarray(rig.reference(0.0), dtype=float)
+    if R.shape[1:] != r0.shape:
+        raise ScenarioError(f"reference gives shape {R.shape[1:]} when sampled, {r0.shape} at "
+                            f"t = 0")
+    return _Record(*(np.zeros((len(t), len(g))) for g in (spec.state, spec.y, spec.u)), W=W, R=R,
+                   applied=np.zeros((len(t), len(spec.u))) if rig.actuators.active else None)
+
+
 def simulate(rig: Rig, controller: Controller, *, seed: int | np.random.SeedSequence = 0,
              monitors: Sequence[Observer] = (), raise_on_divergence: bool = True,
              progress: Progress | None = None) -> Run:
@@ -107,16 +124,7 @@ def simulate(rig: Rig, controller: Controller, *, seed: int | np.random.SeedSequ
     n = preflight(rig, r0)
     root = seed_random_elements(rig, seed, (controller, *monitors))
     t = np.arange(n) * rig.Ts
-    w0 = np.asarray(rig.disturbance(0.0))
-    if w0.shape != (len(spec.w),):
-        raise ScenarioError(f"disturbance gives shape {w0.shape}, the plant's w channels "
-                            f"({', '.join(spec.w.names) or 'none'}) need ({len(spec.w)},)")
-    R = sample_reference(rig.reference, t)
-    if R.shape[1:] != r0.shape:
-        raise ScenarioError(f"reference gives shape {R.shape[1:]} when sampled, {r0.shape} at "
-                            f"t = 0")
-    rec = _Record(*(np.zeros((n, len(g))) for g in (spec.state, spec.y, spec.u, spec.w)), R=R,
-                  applied=np.zeros((n, len(spec.u))) if rig.actuators.active else None)
+    rec = new_record(rig, t)
     done, failure = _run_loop(rig, controller, wire, order, list(zip(monitors, mwires)), t, rec,
                               progress)
     run = _assemble(rig, controller, monitors, t[:done], rec, done, copy=False)
@@ -136,7 +144,13 @@ class Stepper:
     """The loop's arithmetic for one sample at a time, shared by :func:`simulate` and the dm_env
     environment: :meth:`start` resets the plant, actuators and monitors and gives y_0;
     :meth:`measure` gives (y_k, r_k); :meth:`apply` records sample k with the command u_k,
-    updates the monitors and advances the plant (None, or the divergence it met)."""
+    updates the monitors and advances the plant (None, or the divergence it met).
+
+    The plant writes its state straight into the record's next row. The per-step checks are
+    one dot product each, exact or backed by the exact test: ``u·0`` is 0 exactly when every
+    entry of u is finite; ``x·x <= (bound (1 - 1e-12))^2`` implies ``max |x_i| <= |x| < bound``
+    and only when it fails (or, for a bound above 1e150, where x·x could overflow, always) is
+    ``max |x_i| <= bound`` evaluated; with no bound, ``x·0 == 0`` (x finite) is enough."""
 
     def __init__(self, rig: Rig, monitors: list[tuple[Observer, Wire]], t: np.ndarray,
                  rec: _Record) -> None:
@@ -144,7 +158,11 @@ class Stepper:
         self.n = len(t)
         self.sensors = rig.sensors if rig.sensors.active else None
         self.names = list(rig.plant.spec.state.names)
-        self.x = rig.plant.state
+        bound = rig.state_bound
+        self._sure = (bound * (1.0 - 1e-12)) ** 2 if bound <= 1e150 else None
+        self._unbounded = bound == math.inf
+        self._zero_u = np.zeros(rec.U.shape[1])
+        self._zero_x = np.zeros(rec.X.shape[1])
 
     def start(self) -> np.ndarray:
         """Reset plant, actuators and monitors; the first (sensed) measurement."""
@@ -153,7 +171,7 @@ class Stepper:
         rig.actuators.reset()
         for m, w in self.monitors:
             m.reset(0.0, w.pick_y(y))
-        self.x = rig.plant.state
+        rig.plant.write_state(self.rec.X[0])
         return y
 
     def measure(self, tk: float) -> np.ndarray:
@@ -162,15 +180,16 @@ class Stepper:
 
     def apply(self, k: int, tk: float, y: np.ndarray, u: np.ndarray,
               signals: dict) -> SimulationDiverged | None:
-        """Record sample k (the reference row ``rec.R[k]`` was sampled before the loop)."""
+        """Record sample k (its state row was written when the plant reached it; the reference
+        and disturbance rows were sampled before the loop)."""
         rec, rig = self.rec, self.rig
         _put_signals(rec, k, self.n, signals, self.monitors, tk, y, u)
-        ua = rig.actuators(tk, u) if rec.applied is not None else u
-        rec.X[k] = self.x
-        rec.Y[k], rec.U[k], rec.W[k] = y, u, rig.disturbance(tk)
+        rec.Y[k], rec.U[k] = y, u
         if rec.applied is not None:
-            rec.applied[k] = ua
-        if not math.isfinite(_sum(u)):
+            ua = rec.applied[k] = rig.actuators(tk, u)
+        else:
+            ua = u
+        if u.dot(self._zero_u) != 0.0:
             return SimulationDiverged(tk, rec.X[k], self.names, "controller output is not finite")
         if k == self.n - 1:
             return None
@@ -178,11 +197,14 @@ class Stepper:
             rig.plant.advance(ua, rig.disturbance, rig.Ts)
         except SimulationDiverged as exc:
             return exc
-        x = self.x = rig.plant.state
-        if not _max(np.abs(x)) <= rig.state_bound:  # also catches NaN
+        x = rec.X[k + 1]
+        rig.plant.write_state(x)
+        within = x.dot(x) <= self._sure if self._sure is not None else \
+            self._unbounded and x.dot(self._zero_x) == 0.0
+        if not within and not _max(np.abs(x)) <= rig.state_bound:  # NaN too
             reason = ("state is not finite" if not np.all(np.isfinite(x)) else
                       f"|state| exceeds the bound {rig.state_bound:g}")
-            return SimulationDiverged(self.t[k + 1], x, self.names, reason)
+            return SimulationDiverged(self.t[k + 1], x.copy(), self.names, reason)
         return None
 
 
@@ -215,9 +237,10 @@ def _put_signals(rec: _Record, k: int, n: int, signals: dict,
                  monitors: list[tuple[Observer, Wire]], tk: float, y: np.ndarray,
                  u: np.ndarray) -> None:
     """Controller signals of sample k, then each monitor's update and signals."""
-    if rec.signals is None:
-        rec.signals = _Columns(n, signals)
-    rec.signals.put(k, signals)
+    columns = rec.signals
+    if columns is None:
+        columns = rec.signals = _Columns(n, signals)
+    columns.put(k, signals)
     for i, (m, w) in enumerate(monitors):
         m.update(tk, w.pick_y(y), w.pick_u(u))
         ms = m.signals()

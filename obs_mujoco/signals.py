@@ -121,6 +121,18 @@ class Zero:
     def __call__(self, t: float) -> np.ndarray:
         return self._zero
 
+    def sample(self, t: np.ndarray) -> np.ndarray:
+        return np.zeros((len(t), len(self.names)))
+
+
+def sample_disturbance(disturbance: Callable[[float], np.ndarray], t: np.ndarray) -> np.ndarray:
+    """``disturbance`` at every time of ``t``, shape (len(t), n): vectorised when it has
+    ``sample``, else one call per time in time order (a random one draws in sample order)."""
+    if hasattr(disturbance, "sample"):
+        return disturbance.sample(t)
+    return np.array([np.asarray(disturbance(tk), dtype=float) for tk in t.tolist()],
+                    dtype=float).reshape(len(t), -1)
+
 
 @dataclass(frozen=True)
 class TimeFunction:

@@ -1,7 +1,10 @@
 """What several test files share: runs simulated once per worker process (whichever test or
 claims ledger asks first), and small test doubles (an RK4 written out, a two-rule TS model, a
 solver whose returned point a test corrupts)."""
+import ctypes
+import platform
 from functools import lru_cache
+from pathlib import Path
 from typing import Callable
 
 import numpy as np
@@ -10,6 +13,21 @@ from obs_mujoco import Run, Scenario, registry, run_scenario
 
 
 @lru_cache(maxsize=None)
+def arithmetic() -> tuple[str, str]:
+    """What decides the last bits of a run on this machine: numpy's highest enabled x86 SIMD
+    group (or the machine, elsewhere) and the core OpenBLAS chose ("unknown" if not found)."""
+    from numpy._core._multiarray_umath import __cpu_features__ as features
+
+    simd = next((g for g in ("X86_V4", "X86_V3", "X86_V2") if features.get(g)),
+                platform.machine())
+    libs = sorted(Path(np.__file__).parent.parent.glob("numpy.libs/libscipy_openblas64_*.so"))
+    if not libs:
+        return simd, "unknown"
+    corename = ctypes.CDLL(str(libs[0])).scipy_openblas_get_corename64_
+    corename.restype = ctypes.c_char_p
+    return simd, corename().decode()
+
+
 def shared_run(sc: Scenario) -> Run:
     """The run of ``sc`` (a diverged run is returned, not raised)."""
     return run_scenario(sc, raise_on_divergence=False)

@@ -9,18 +9,28 @@ used the plant's accumulated time before the fast path), which moves it by a few
 Two runs changed their last bits on purpose: the flexible arm's ODE plant takes its accelerations
 from Pinocchio's ABA and computed torque its torque from RNEA, where the golden runs solved
 M(q) q̈ = τ - bias and formed M(q) a + bias. Those runs must stay within 1e-12 of the golden
-arrays, relative to each array's largest value (measured: 8.4e-14 and 7.9e-16)."""
+arrays, relative to each array's largest value (measured: 8.4e-14 and 7.9e-16).
+
+The last bits depend on the floating-point kernels numpy and OpenBLAS pick for the CPU. The test
+process pins them (``conftest.py``: numpy's SIMD up to X86_V3, OpenBLAS's Haswell core) on any
+x86-64 machine with AVX2 and FMA, which is what wrote the arrays (``GOLDEN_ARITHMETIC``). On a
+machine where the pin cannot hold (no AVX2, another architecture) the runs are compared within
+1e-12 of each array's largest value instead: they differ there by up to 1e-13."""
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from obs_mujoco import Scenario, run_scenario
+from shared import arithmetic
 
 DATA = Path(__file__).parent / "data"
 DIAGNOSTICS = {"signals/truth.D"}
 #: the runs whose arithmetic the recursive dynamics algorithms changed (bounded, not bitwise)
 RECURSIVE_DYNAMICS = {"ch06_s1", "demo_ode_push"}
+#: the kernels of the machine that wrote the arrays compared bit for bit (tests/shared.arithmetic)
+GOLDEN_ARITHMETIC = ("X86_V3", "Haswell")
+BITWISE = arithmetic() == GOLDEN_ARITHMETIC
 CASES = {
     "ch07_mujoco_P2": ("ch07.mujoco", None, {"preset": "P2", "duration": 0.5}),
     "ch07_book_P3": ("ch07.book", None, {"preset": "P3", "duration": 0.5}),
@@ -42,6 +52,8 @@ CASES = {
 
 @pytest.mark.parametrize("key", sorted(CASES))
 def test_bitwise_identical_to_the_golden_run(key):
+    """Bit for bit under the pinned kernels (within 1e-12 of the largest value where they
+    cannot be pinned, and for the runs the recursive algorithms changed)."""
     name, controller, settings = CASES[key]
     run = run_scenario(Scenario.make(name, controller, settings), raise_on_divergence=False)
     with np.load(DATA / f"golden_{key}.npz") as golden:
@@ -50,7 +62,7 @@ def test_bitwise_identical_to_the_golden_run(key):
         expected = set(golden.files) - {"t"}
         assert expected <= names, sorted(expected - names)
         for path in expected - DIAGNOSTICS:
-            if key in RECURSIVE_DYNAMICS:
+            if key in RECURSIVE_DYNAMICS or not BITWISE:
                 scale = float(np.abs(golden[path]).max()) or 1.0
                 assert np.abs(run[path] - golden[path]).max() <= 1e-12 * scale, path
             else:

@@ -51,8 +51,10 @@ def test_controller_never_sees_the_hidden_state(monkeypatch):
     sc = Scenario.make("demo.pendulum.mujoco", settings={"duration": 1.0})
     clean = run_scenario(sc)
     rng = np.random.default_rng(0)
-    monkeypatch.setattr(type(sc.build().rig.plant), "state",
-                        property(lambda self: rng.uniform(-5, 5, 4)))
+    plant = type(sc.build().rig.plant)
+    monkeypatch.setattr(plant, "state", property(lambda self: rng.uniform(-5, 5, 4)))
+    monkeypatch.setattr(plant, "write_state",
+                        lambda self, out: out.__setitem__(slice(None), rng.uniform(-5, 5, 4)))
     garbled = run_scenario(sc)
     assert np.array_equal(clean["u/tau1"], garbled["u/tau1"])
     assert not np.array_equal(clean["state/q1"], garbled["state/q1"])

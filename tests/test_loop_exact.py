@@ -379,3 +379,38 @@ def test_a_controller_reading_one_of_two_outputs_gets_only_it():
     ctrl = ReadsZ()
     run = simulate(rig(plant=p), ctrl)
     np.testing.assert_allclose([s[1] for s in ctrl.seen[1:]], run["y/z"])
+
+
+def two_states(x0: list[float]) -> OdePlant:
+    spec = PlantSpec(u=SignalGroup.of(("u",), "N"), w=SignalGroup.of(("w",), "N"),
+                     y=SignalGroup.of(("y",), "m"), state=SignalGroup.of(("a", "b"), "m"))
+    return OdePlant(spec, lambda t, x, u, w: np.zeros(2), lambda t, x, u: x[:1], x0, TS)
+
+
+def test_the_bound_is_on_the_largest_entry_not_the_euclidean_norm():
+    """|x| = 1.27 > 1 with both entries at 0.9: no divergence; one entry 1e-9 above: one."""
+    assert simulate(rig(plant=two_states([0.9, -0.9]), state_bound=1.0),
+                    Log()).meta["diverged_at"] is None
+    run = simulate(rig(plant=two_states([0.9, 1.0 + 1e-9]), state_bound=1.0), Log(),
+                   raise_on_divergence=False)
+    assert run.meta["diverged_at"] == pytest.approx(0.1)
+    assert simulate(rig(plant=two_states([0.9, 1.0]), state_bound=1.0),
+                    Log()).meta["diverged_at"] is None                 # exactly at the bound
+
+
+def test_a_huge_finite_command_is_not_called_non_finite():
+    """u = 1e200 overflows u·u; the exact check then finds every entry finite."""
+    run = simulate(rig(plant=two_states([0.0, 0.0])), Log(lambda t: np.array([1e200])))
+    assert run.meta["diverged_at"] is None and np.all(run["u/u"] == 1e200)
+
+
+def test_the_disturbance_is_sampled_once_per_sample_before_the_loop():
+    """The record's w row k is w(t_k), computed before the first sample (in time order)."""
+    calls = []
+
+    def w(t):
+        calls.append(t)
+        return np.array([2.0 * t])
+    run = simulate(rig(disturbance=TimeFunction(("w",), w)), Log())
+    assert calls[:4] == pytest.approx([0.0, 0.1, 0.2, 0.3])
+    np.testing.assert_array_equal(run["w/w"], 2.0 * run.t)

@@ -406,3 +406,32 @@ def test_a_divergence_names_mujocos_last_message_or_none():
     finally:
         mujoco.set_mju_user_warning(mp._on_warning)
         mp.WARNING_LOG[:] = saved
+
+
+def test_write_state_gives_the_state_into_a_row():
+    p = plant(qpos0=[0.2, 0.1, 1, 0, 0, 0, 3, 0, 0, 1, 0, 0, 0], qvel0=[0.5, 1.0] + [0.0] * 9)
+    p.advance(np.array([0.3, -0.2, 0.1]), lambda t: np.zeros(0), 0.003)
+    X = np.full((2, len(p.spec.state)), np.nan)
+    p.write_state(X[1])
+    np.testing.assert_array_equal(X[1], p.state)
+    assert np.isnan(X[0]).all() and X[1, 0] != 0.2
+
+
+def test_a_zero_disturbance_skips_the_force_maps_exactly():
+    """With Zero on the channels the plant leaves qfrc/xfrc_applied at the zeros of reset; a
+    perturbation still acts and still starts each substep from cleared forces."""
+    from obs_mujoco.signals import Zero
+    channels = [ForceChannel("tq", "qfrc:hinge", "N*m"), ForceChannel("fx", "xfrc:pole:fx", "N")]
+    q0 = [0, 0.1, 1, 0, 0, 0, 3, 0, 0, 1, 0, 0, 0]
+    finals = []
+    for perturbations in ((), (Spring(8.0),)):
+        states = []
+        for w in (Zero(("tq", "fx")), lambda t: np.zeros(2)):
+            p = plant(disturbances=channels, perturbations=perturbations, qpos0=q0,
+                      qvel0=[0.5, 1.0] + [0.0] * 9)
+            for _ in range(3):
+                p.advance(np.array([0.3, -0.2, 0.1]), w, 0.004)
+            states.append(p.state)
+        np.testing.assert_array_equal(states[0], states[1])
+        finals.append(states[0])
+    assert finals[1][1] < finals[0][1] - 1e-6                    # the spring pulled the hinge

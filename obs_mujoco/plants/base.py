@@ -87,6 +87,10 @@ class Plant(ABC):
     def time(self) -> float:
         """Plant time in seconds."""
 
+    def write_state(self, out: np.ndarray) -> None:
+        """Write :attr:`state` into ``out`` (a row of the run's record)."""
+        out[:] = self.state
+
     def truth(self, t: np.ndarray, X: np.ndarray, U: np.ndarray,
               W: np.ndarray) -> dict[str, np.ndarray]:
         """Ground-truth diagnostics of a finished run (e.g. a chapter's true lumped
@@ -97,7 +101,7 @@ class Plant(ABC):
 
     def check_input(self, u: np.ndarray) -> np.ndarray:
         u = np.asarray(u, dtype=float)
-        if u.shape != (len(self.spec.u),):
+        if u.shape != (len(self.spec.u.names),):
             raise ModelError(f"input has shape {u.shape}, plant expects ({len(self.spec.u)},) "
                              f"for {', '.join(self.spec.u.names)}")
         return u

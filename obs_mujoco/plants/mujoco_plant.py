@@ -13,6 +13,7 @@ import mujoco
 import numpy as np
 
 from ..errors import ModelError, SimulationDiverged
+from ..signals import Zero
 from .base import Disturbance, Plant, PlantSpec, SignalGroup, check_period
 from .validation import MIN_TIMESTEP, check_compiled, check_text
 
@@ -20,6 +21,7 @@ ASSETS = Path(__file__).resolve().parents[2] / "assets" / "mjcf"
 # ``qfrc`` for a joint's generalized force, ``xfrc`` for a body wrench in world axes.
 _XFRC = {"fx": 0, "fy": 1, "fz": 2, "tx": 3, "ty": 4, "tz": 5}
 _WARNINGS = ("mjWARN_BADQACC", "mjWARN_BADQVEL", "mjWARN_BADQPOS", "mjWARN_BADCTRL")
+_QPOS_QVEL = mujoco.mjtState.mjSTATE_QPOS | mujoco.mjtState.mjSTATE_QVEL
 #: MuJoCo's last warning messages: its default handler writes MUJOCO_LOG.TXT into the working
 #: folder; the plants route them here and into the divergence report instead
 WARNING_LOG: list[str] = []
@@ -347,9 +349,9 @@ class MujocoPlant(Plant):
         d.qpos[:] = self.qpos0
         d.qvel[:] = self.qvel0
         mujoco.mj_forward(m, d)
-        numbers = d.warning.number
-        self._warn_counts = [int(numbers[w]) for w in self._warn_ids]
-        self._warn_sum = int(numbers[self._warn_slice].sum())
+        self._warn_view = d.warning.number[self._warn_slice]   # a view into d, read each step
+        self._warn_counts = [int(d.warning.number[w]) for w in self._warn_ids]
+        self._warn_bytes = self._warn_view.tobytes()
         return self.measure()
 
     def advance(self, u: np.ndarray, w: Disturbance, Ts: float) -> None:
@@ -366,7 +368,8 @@ class MujocoPlant(Plant):
             self._period = (Ts, check_period(Ts, m.opt.timestep, "physics_dt"))
         n = self._period[1]
         d.ctrl[self._u_slice] = u
-        forces = self._forces
+        # with no perturbation and no disturbance, qfrc/xfrc_applied stay the zeros of reset
+        forces = self._forces and (bool(self.perturbations) or not isinstance(w, Zero))
         kinematic, dt = self._w_qpos, m.opt.timestep
         if self._rk4:
             for _ in range(n):
@@ -375,17 +378,16 @@ class MujocoPlant(Plant):
                 mujoco.mj_step(m, d)
                 if kinematic is not None:
                     d.qpos[:] += kinematic @ w(d.time - 0.5 * dt) * dt
+            mujoco.mj_step1(m, d)
         else:  # d holds the position/velocity stage of the current state (mj_step1)
-            for i in range(n):
-                if i:
-                    mujoco.mj_step1(m, d)
+            for _ in range(n):
                 if forces:
                     self._apply_forces(w, d.time)
                 mujoco.mj_step2(m, d)
                 if kinematic is not None:
                     d.qpos[:] += kinematic @ w(d.time - 0.5 * dt) * dt
-        mujoco.mj_step1(m, d)
-        if np.add.reduce(d.warning.number[self._warn_slice]) != self._warn_sum:
+                mujoco.mj_step1(m, d)
+        if self._warn_view.tobytes() != self._warn_bytes:
             self._raise_warning()
 
     def _apply_forces(self, w: Disturbance, t: float) -> None:
@@ -425,6 +427,10 @@ class MujocoPlant(Plant):
     @property
     def state(self) -> np.ndarray:
         return np.concatenate((self._qpos, self._qvel))
+
+    def write_state(self, out: np.ndarray) -> None:
+        """qpos then qvel into ``out``, in one call."""
+        mujoco.mj_getState(self.model, self.data, out, _QPOS_QVEL)
 
     @property
     def time(self) -> float:
