@@ -49,15 +49,25 @@ class CompositeGains:
 
 
 @njit(cache=True)
-def composite_step(theta: np.ndarray, omega_t: np.ndarray, delta: np.ndarray,
-                   omega_d: np.ndarray, M: np.ndarray, h: np.ndarray, ref: np.ndarray,
-                   p: np.ndarray, r: np.ndarray, f: np.ndarray, K_f: np.ndarray, D_r: np.ndarray,
-                   g: np.ndarray, out: np.ndarray) -> None:
-    """g = [k, rho, n, R1, R2, eps, fast, exact, energy, quasi_steady]; out = [tau_s (2),
-    tau_f (2), dhat (2), e1 (2), s (2), delta_bar (nf), z1 (nf)]."""
+def composite_step(q: np.ndarray, v: np.ndarray, M: np.ndarray, h: np.ndarray, ref: np.ndarray,
+                   p: np.ndarray, joints: np.ndarray, arm: np.ndarray, g: np.ndarray,
+                   out: np.ndarray) -> None:
+    """joints = [rigid (2), flexible (nf)] indices of q; arm = [K_f (nf), D_r (2)];
+    g = [k, rho, n, R1, R2, eps, fast, exact, energy, quasi_steady, decay];
+    out = [tau (2), tau_s (2), tau_f (2), dhat (2), e1 (2), s (2), delta_bar (nf), z1 (nf)];
+    then the NDO state p advanced over the period (6.26), in place."""
     k, rho, n = g[0], g[1], g[2]
+    nf = len(joints) - 2
+    r, f = joints[:2], joints[2:]
+    K_f, D_r = arm[:nf], arm[nf:]
+    theta = np.array([q[r[0]], q[r[1]]])
+    omega_t = np.array([v[r[0]], v[r[1]]])
+    delta = np.empty(nf)
+    omega_d = np.empty(nf)
+    for i in range(nf):
+        delta[i] = q[f[i]]
+        omega_d[i] = v[f[i]]
     H = np.linalg.inv(M)
-    nf = len(f)
     Mrr = np.empty((2, 2))
     Mfr = np.empty((nf, 2))
     H21 = np.empty((nf, 2))
@@ -94,13 +104,16 @@ def composite_step(theta: np.ndarray, omega_t: np.ndarray, delta: np.ndarray,
             tau_f = np.linalg.solve(A, H21.T @ (W @ w))
         else:
             tau_f = np.linalg.pinv(H21) @ w
-    out[0:2] = tau_s
-    out[2:4] = tau_f
-    out[4:6] = dhat
-    out[6:8] = e1
-    out[8:10] = s
-    out[10:10 + nf] = delta_bar
-    out[10 + nf:10 + 2 * nf] = z1
+    out[0:2] = tau_s + tau_f
+    out[2:4] = tau_s
+    out[4:6] = tau_f
+    out[6:8] = dhat
+    out[8:10] = e1
+    out[10:12] = s
+    out[12:12 + nf] = delta_bar
+    out[12 + nf:12 + 2 * nf] = z1
+    decay = g[10]
+    p[:] = decay * p + (1 - decay) * (-(n * theta + omega_t))   # (6.26), exact for the hold
 
 
 class CompositeFlexibleControl(Controller):
@@ -123,10 +136,14 @@ class CompositeFlexibleControl(Controller):
         self.eps = gains.eps if gains.eps > 0 else self.auto_eps(gains.eps_rule)
         self.g = np.array([gains.k, gains.rho, gains.n_obs, gains.R1, gains.R2, self.eps,
                            float(gains.fast), float(gains.fast_law == "exact"),
-                           float(gains.fast_inverse == "energy_lsq"), float(gains.quasi_steady)])
-        self._decay = exp(-gains.n_obs * Ts)
+                           float(gains.fast_inverse == "energy_lsq"), float(gains.quasi_steady),
+                           exp(-gains.n_obs * Ts)])
+        self._joints = np.concatenate((self.r, self.f)).astype(np.int64)
+        self._arm = np.concatenate((self.K_f, self.D_r))
+        self._rigid = np.zeros(self.n)
+        self._rigid[self.r] = 1.0
         self.p = np.zeros(2)
-        self.out = np.zeros(10 + 2 * len(self.f))
+        self.out = np.zeros(12 + 2 * len(self.f))
 
     def auto_eps(self, rule: str) -> float:
         """eps = 1/K_m: the smallest modal stiffness lambda_min(Hbar22 K_f) at theta = 0
@@ -143,19 +160,14 @@ class CompositeFlexibleControl(Controller):
 
     def __call__(self, t: float, y: np.ndarray, r: np.ndarray) -> np.ndarray:
         q, v = y[:self.n], y[self.n:]
-        qbar, vbar = q.copy(), v.copy()
-        qbar[self.f] = 0.0
-        vbar[self.f] = 0.0
+        # the rigid configuration: flexible coordinates set to +0.0 (the + 0.0 turns -0.0 to 0.0)
+        qbar, vbar = q * self._rigid + 0.0, v * self._rigid + 0.0
         M = self.nominal.M(qbar)
         h = self.nominal.bias(qbar, vbar)
-        theta, omega_t = q[self.r], v[self.r]
-        composite_step(theta, omega_t, q[self.f], v[self.f], M, h, r, self.p, self.r, self.f,
-                       self.K_f, self.D_r, self.g, self.out)
-        n = self.gains.n_obs
-        self.p = self._decay * self.p + (1 - self._decay) * (-(n * theta + omega_t))   # (6.26)
-        return self.out[0:2] + self.out[2:4]
+        composite_step(q, v, M, h, r, self.p, self._joints, self._arm, self.g, self.out)
+        return self.out[0:2].copy()
 
     def signals(self) -> dict[str, float | np.ndarray]:
         o, nf = self.out, len(self.f)
-        return {"tau_s": o[0:2], "tau_f": o[2:4], "d_hat": o[4:6], "e": o[6:8], "s": o[8:10],
-                "delta_bar": o[10:10 + nf], "z1": o[10 + nf:10 + 2 * nf], "eps": self.eps}
+        return {"tau_s": o[2:4], "tau_f": o[4:6], "d_hat": o[6:8], "e": o[8:10], "s": o[10:12],
+                "delta_bar": o[12:12 + nf], "z1": o[12 + nf:12 + 2 * nf], "eps": self.eps}

@@ -370,14 +370,14 @@ class MujocoPlant(Plant):
         d.ctrl[self._u_slice] = u
         # with no perturbation and no disturbance, qfrc/xfrc_applied stay the zeros of reset
         forces = self._forces and (bool(self.perturbations) or not isinstance(w, Zero))
-        kinematic, dt = self._w_qpos, m.opt.timestep
+        kinematic, dt, qpos = self._w_qpos, m.opt.timestep, self._qpos
         if self._rk4:
             for _ in range(n):
                 if forces:
                     self._apply_forces(w, d.time)
                 mujoco.mj_step(m, d)
                 if kinematic is not None:
-                    d.qpos[:] += kinematic @ w(d.time - 0.5 * dt) * dt
+                    qpos += kinematic @ w(d.time - 0.5 * dt) * dt
             mujoco.mj_step1(m, d)
         else:  # d holds the position/velocity stage of the current state (mj_step1)
             for _ in range(n):
@@ -385,7 +385,7 @@ class MujocoPlant(Plant):
                     self._apply_forces(w, d.time)
                 mujoco.mj_step2(m, d)
                 if kinematic is not None:
-                    d.qpos[:] += kinematic @ w(d.time - 0.5 * dt) * dt
+                    qpos += kinematic @ w(d.time - 0.5 * dt) * dt
                 mujoco.mj_step1(m, d)
         if self._warn_view.tobytes() != self._warn_bytes:
             self._raise_warning()
