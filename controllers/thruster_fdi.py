@@ -35,7 +35,8 @@ class PadeFilter:
 
 
 class UIOBank(Observer):
-    """``members``: (name, Φ, Γ, L2) per UIO. Signals ``e_<name>`` (3) and ``norm_<name>``."""
+    """``members``: (name, Φ, Γ, L2) per UIO. Signals ``e_<name>`` (3) and ``norm_<name>``.
+    The members are stepped together, as stacked matrices (one product per step for the bank)."""
 
     name = "uio"
 
@@ -45,11 +46,15 @@ class UIOBank(Observer):
         self.reads, self.reads_u = tuple(rate_names), tuple(u_names)
         self.signal_units = {f"{k}_{m[0]}": "rad/s" for m in members for k in ("e", "norm")}
         self.n = members[0][1].shape[0]
+        self._Phi = np.stack([m[1] for m in members])             # (members, n, n)
+        self._Gamma = np.stack([m[2] for m in members])           # (members, n, inputs)
+        self._L2 = np.stack([m[3] for m in members])              # (members, n, 3)
+        self._keys = [f"{k}_{m[0]}" for m in members for k in ("e", "norm")]
 
     def reset(self, t0: float, y0: np.ndarray) -> None:
         x0 = np.zeros(self.n)
         x0[:3] = y0
-        self.z = [x0 + L2 @ y0 for _, _, _, L2 in self.members]
+        self.z = x0 + self._L2 @ y0                                # x̂(0) = [y(0); 0]
         self.pade.reset()
         self._out = {}
 
@@ -59,12 +64,10 @@ class UIOBank(Observer):
     def update(self, t: float, y: np.ndarray, u: np.ndarray) -> None:
         ud = self.pade(u)
         inputs = np.concatenate([ud, y])
-        out = {}
-        for i, (name, Phi, Gamma, L2) in enumerate(self.members):
-            e = y - (self.z[i][:3] - L2[:3] @ y)
-            out[f"e_{name}"], out[f"norm_{name}"] = e, float(np.linalg.norm(e))
-            self.z[i] = Phi @ self.z[i] + Gamma @ inputs
-        self._out = out
+        e = y - (self.z[:, :3] - self._L2[:, :3] @ y)            # e_y,j = y - C x̂_j
+        norms = np.sqrt(np.einsum("ij,ij->i", e, e))
+        self.z = np.einsum("mij,mj->mi", self._Phi, self.z) + self._Gamma @ inputs   # (9.51)
+        self._out = dict(zip(self._keys, (v for pair in zip(e, norms.tolist()) for v in pair)))
 
     def signals(self) -> dict[str, np.ndarray | float]:
         return self._out
@@ -90,6 +93,7 @@ class InnovationGLR(Observer):
         self.k, self._out = 0, {}
         self.pade.reset()
         self.m = np.arange(1, self.window + 1)
+        self._twice_m = 2 * self.m
 
     def estimates(self) -> dict[str, np.ndarray]:
         return {}
@@ -102,9 +106,9 @@ class InnovationGLR(Observer):
         k, size = self.k, self.window + 1
         s_k = self.sums[(k - 1) % size] + nu_w if k else nu_w
         self.sums[k % size] = s_k
-        m = self.m[self.m <= k]
-        past = self.sums[(k - m) % size]
-        g = float(np.max(np.sum((s_k - past) ** 2, axis=1) / (2 * m))) if len(m) else 0.0
+        m = min(k, self.window)                                    # lags 1..m exist
+        past = self.sums[(k - self.m[:m]) % size]
+        g = float(np.max(np.sum((s_k - past) ** 2, axis=1) / self._twice_m[:m])) if m else 0.0
         self.k += 1
         self._out = {"glr": g, "innovation": nu_w}
 

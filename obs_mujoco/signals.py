@@ -187,6 +187,9 @@ class GaussianNoise:
     channels: tuple[int, ...] | None = None
     rng: np.random.Generator | None = field(default=None, repr=False)
 
+    def __post_init__(self) -> None:
+        self._index = None if self.channels is None else np.array(self.channels, dtype=int)
+
     def reseed(self, seed: np.random.SeedSequence) -> None:
         self.rng = np.random.default_rng(seed)
 
@@ -198,7 +201,7 @@ class GaussianNoise:
         if self.channels is None:
             y += noise
         else:
-            y[list(self.channels)] += noise
+            y[self._index] += noise
 
 
 @dataclass
