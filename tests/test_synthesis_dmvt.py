@@ -146,6 +146,11 @@ def top(M):
     return np.linalg.eigvalsh((M + M.T) / 2).max()
 
 
+def rel_top(M):
+    """The largest eigenvalue relative to the largest entry (when above 1), as verify takes it."""
+    return top(M) / max(1.0, np.abs(M).max())
+
+
 #: the least |Y|_F (Theorem 1) and |X0|_F + |X1|_F (Theorem 2) or |Y0|_F + |X0|_F (Theorem 3)
 #: over the LMIs for this model: a property of the convex programme, whatever solves it
 LEAST_NORM = {"T1": {0.0: 0.1583001, -0.2: 0.2274780}, "T2": 12.57166,
@@ -157,11 +162,12 @@ def test_theorem1_lmi_holds_at_the_returned_gain_and_lyapunov_matrix():
     for lo in (LO, SKEW_LO):
         K, cert = state_feedback(MODEL, lo, HI, RHOS, 4.0)
         P, z = cert.extra["P"], cert.extra["z"]
-        assert np.linalg.eigvalsh(P).min() >= 1e-4 - dmvt.TOL and z.min() > 0
-        assert max(top(theorem1_lmi(K, P, z, lo, HI, 4.0, rho)) for rho in RHOS) <= 10 * dmvt.TOL
+        assert rel_top(1e-4 * np.eye(2) - P) <= dmvt.TOL and z.min() > 0
+        assert max(rel_top(theorem1_lmi(K, P, z, lo, HI, 4.0, rho)) for rho in RHOS) \
+            <= 10 * dmvt.TOL
         assert cert.margin == pytest.approx(-max(
-            max(top(theorem1_lmi(K, P, z, lo, HI, 4.0, rho)) for rho in RHOS),
-            1e-4 - np.linalg.eigvalsh(P).min()), rel=1e-6)
+            max(rel_top(theorem1_lmi(K, P, z, lo, HI, 4.0, rho)) for rho in RHOS),
+            rel_top(1e-4 * np.eye(2) - P)), rel=1e-6)
         assert np.linalg.norm(K @ T @ P) == pytest.approx(LEAST_NORM["T1"][lo[0]], rel=1e-5)
         # nu is the largest eigenvalue of P^-1 (the bound on V's weight)
         assert cert.extra["nu"] == pytest.approx(1 / np.linalg.eigvalsh(P).min())
@@ -174,15 +180,15 @@ def test_theorem1_lmi_holds_at_the_returned_gain_and_lyapunov_matrix():
 def test_theorem2_lmi_holds_at_the_returned_gains_and_lyapunov_matrix():
     (L0, L1), cert = observer(MODEL, HI, RHOS, 0.8)
     Q, sv = cert.extra["Q"], cert.extra["s"]
-    assert np.linalg.eigvalsh(Q).min() >= 1 - dmvt.TOL and sv.min() > 0
-    assert max(top(observer_lmi(L0, L1, Q, sv, 0.8, rho)) for rho in RHOS) <= 10 * dmvt.TOL
+    assert rel_top(np.eye(2) - Q) <= dmvt.TOL and sv.min() > 0
+    assert max(rel_top(observer_lmi(L0, L1, Q, sv, 0.8, rho)) for rho in RHOS) <= 10 * dmvt.TOL
     expected = [np.linalg.eigvals(MODEL.A(rho, np.array(phi)) - (L0 + rho * L1) @ MODEL.C)
                 for rho in RHOS for phi in [(0.0,), (HI[0],)]]
     np.testing.assert_allclose(np.sort_complex(cert.eigenvalues.ravel()),
                                np.sort_complex(np.concatenate(expected)), rtol=1e-12)
     assert cert.margin == pytest.approx(-max(
-        max(top(observer_lmi(L0, L1, Q, sv, 0.8, rho)) for rho in RHOS),
-        1 - np.linalg.eigvalsh(Q).min()), rel=1e-6)
+        max(rel_top(observer_lmi(L0, L1, Q, sv, 0.8, rho)) for rho in RHOS),
+        rel_top(np.eye(2) - Q)), rel=1e-6)
     Ti = np.diag(1 / MODEL.scale)
     assert sum(np.linalg.norm(Q @ Ti @ L) for L in (L0, L1)) == pytest.approx(LEAST_NORM["T2"],
                                                                              rel=1e-5)
@@ -210,12 +216,11 @@ def test_theorem3_lmi_holds_at_the_returned_gains_and_lyapunov_matrices():
     for lo in (LO, SKEW_LO):
         (K, L0, L1), cert = simultaneous(MODEL, lo, HI, HI, RHOS, mu=25.0, eps=2.0)
         e = cert.extra
-        assert min(np.linalg.eigvalsh(e["P"]).min(), np.linalg.eigvalsh(e["Q"]).min()) \
-            >= 1e-4 - dmvt.TOL
-        worst = max(top(theorem3_lmi(K, L0, L1, e["P"], e["Q"], e["s_c"], e["s_o"], lo, 25.0,
-                                     2.0, rho)) for rho in RHOS)
+        bounds = max(rel_top(1e-4 * np.eye(2) - e[k]) for k in ("P", "Q"))
+        assert bounds <= dmvt.TOL
+        worst = max(rel_top(theorem3_lmi(K, L0, L1, e["P"], e["Q"], e["s_c"], e["s_o"], lo,
+                                         25.0, 2.0, rho)) for rho in RHOS)
         assert worst <= 10 * dmvt.TOL
-        bounds = 1e-4 - min(np.linalg.eigvalsh(e["P"]).min(), np.linalg.eigvalsh(e["Q"]).min())
         assert cert.margin == pytest.approx(-max(worst, bounds), rel=1e-6)
         T, Ti = np.diag(MODEL.scale), np.diag(1 / MODEL.scale)
         assert np.linalg.norm(K @ T @ e["P"]) + np.linalg.norm(e["Q"] @ Ti @ L0) \
@@ -275,7 +280,7 @@ def test_verified_numbers_whose_vertex_system_is_unstable_are_rejected(monkeypat
     part is 1.69, (-0.8 + sqrt(3.44)) / 2 = 0.527 (between 0 and 1), or exactly 0."""
     after_solve(monkeypatch, dmvt,
                 zero_if(lambda v: v.attributes["symmetric"] or v.attributes["nonneg"]))
-    monkeypatch.setattr(dmvt, "verify", lambda *a: 0.0)
+    monkeypatch.setattr(dmvt, "verify", lambda *a, **kw: 0.0)
     call = {"state_feedback": lambda: state_feedback(model, LO, HI, RHOS, 25.0),
             "observer": lambda: observer(model, HI, RHOS, 0.1),
             "simultaneous": lambda: simultaneous(model, LO, HI, HI, RHOS, 100.0, 2.0)}[design]
@@ -289,8 +294,9 @@ def test_verified_numbers_whose_vertex_system_is_unstable_are_rejected(monkeypat
 def test_the_lyapunov_lower_bounds_are_among_the_verified_matrices(monkeypatch):
     seen = []
     real = dmvt.verify
-    monkeypatch.setattr(dmvt, "verify", lambda name, solver, status, matrices, tol:
-                        seen.append(matrices) or real(name, solver, status, matrices, tol))
+    monkeypatch.setattr(dmvt, "verify", lambda name, solver, status, matrices, tol, relative:
+                        seen.append(matrices) or real(name, solver, status, matrices, tol,
+                                                      relative))
     _, c1 = state_feedback(MODEL, LO, HI, RHOS, 4.0)
     _, c2 = observer(MODEL, HI, RHOS, 0.8)
     _, c3 = simultaneous(MODEL, LO, HI, HI, RHOS, 25.0, 2.0)
@@ -310,10 +316,10 @@ TWO = DMVTModel(A0=MODEL.A0, A1=MODEL.A1, B=np.array([[0.3, 0.0], [1.0, 1.0]]), 
 def test_least_frobenius_norms_with_two_inputs_and_two_outputs():
     T, Ti = np.diag(TWO.scale), np.diag(1 / TWO.scale)
     K, c = state_feedback(TWO, LO, HI, RHOS, 4.0)
-    assert np.linalg.norm(K @ T @ c.extra["P"]) == pytest.approx(0.10649333, rel=1e-6)
+    assert np.linalg.norm(K @ T @ c.extra["P"]) == pytest.approx(0.10649333, rel=2e-5)
     (L0, L1), c = observer(TWO, HI, RHOS, 0.8)
     assert sum(np.linalg.norm(c.extra["Q"] @ Ti @ L) for L in (L0, L1)) \
-        == pytest.approx(3.38504100, rel=1e-6)
+        == pytest.approx(3.38504100, rel=2e-5)
     (K, L0, L1), c = simultaneous(TWO, LO, HI, HI, RHOS, 25.0, 2.0)
     assert np.linalg.norm(K @ T @ c.extra["P"]) + np.linalg.norm(c.extra["Q"] @ Ti @ L0) \
-        == pytest.approx(5.67466984, rel=1e-6)
+        == pytest.approx(5.67466984, rel=2e-5)

@@ -207,7 +207,7 @@ def test_solve_stops_at_a_clean_infeasibility_or_unboundedness(monkeypatch):
 def test_solve_tries_the_fallback_after_an_inaccurate_or_unknown_status(monkeypatch):
     statuses = iter(["user_limit", "optimal_inaccurate"])
 
-    def fake_solve(self, solver=None):
+    def fake_solve(self, solver=None, **options):
         self._status = next(statuses)
     monkeypatch.setattr(cp.Problem, "solve", fake_solve)
     monkeypatch.setattr(cp.Problem, "status", property(lambda self: self._status))
@@ -323,3 +323,15 @@ def test_a_margin_of_exactly_zero_is_rejected(monkeypatch):
     after_solve(monkeypatch, lmi, fixed_point({"sym": 1.0, (1, 1): 1.0, (): 1.0}))
     with pytest.raises(SynthesisInfeasible, match=r"gains fail verification \(margin -0\)"):
         polytopic_observer_gains([np.zeros((1, 1))], np.array([[1.0]]), 1.0)
+
+
+def test_a_relative_verification_scales_by_the_largest_entry():
+    """λmax = 1e-4 of a matrix with entries of 1e4: relative 1e-8, inside 1e-7; absolutely not;
+    below an entry of 1 the absolute value counts."""
+    M = np.array([[-1e4, 0.0], [0.0, 1e-4]])
+    assert verify("d", "S", "optimal", [M], 1e-7, relative=True) == pytest.approx(1e-8)
+    with pytest.raises(SynthesisInfeasible, match=r"\(max eigenvalue 0\.0001 > 1e-07\) \(S\)$"):
+        verify("d", "S", "optimal", [M], 1e-7)
+    small = np.diag([-0.5, 2e-7])
+    with pytest.raises(SynthesisInfeasible, match=r"relative to the largest entry 2e-07 > 1e-07"):
+        verify("d", "S", "optimal", [small], 1e-7, relative=True)

@@ -93,8 +93,10 @@ def test_hinf_uio_decouples_places_the_poles_and_bounds_the_gain(theorem):
     Phi = X @ (np.eye(4) + U @ C) @ A4 + Y @ V @ C @ A4 - K @ C
     S = Phi + Phi.T
     assert np.linalg.eigvalsh(X).min() >= 1 - 1e-6
-    assert np.linalg.eigvalsh(S + 2 * alpha * X).max() <= -1e-7 + 1e-6
-    assert np.linalg.eigvalsh(S + 2 * alpha_max * X).min() >= 1e-7 - 1e-6
+    # within the solver's accuracy, relative to the matrices' size (|S| reaches 7e4 for Theorem 2)
+    slack = 1e-6 + 1e-8 * np.abs(S).max()
+    assert np.linalg.eigvalsh(S + 2 * alpha * X).max() <= -1e-7 + slack
+    assert np.linalg.eigvalsh(S + 2 * alpha_max * X).min() >= 1e-7 - slack
     np.testing.assert_allclose(d.L2, U + np.linalg.solve(X, Y) @ V, atol=1e-9)
     np.testing.assert_allclose(d.L1 + d.N @ d.L2, np.linalg.solve(X, K), atol=1e-8)
     if theorem == 1:
@@ -103,7 +105,9 @@ def test_hinf_uio_decouples_places_the_poles_and_bounds_the_gain(theorem):
         assert np.linalg.eigvalsh(block).max() <= 1e-6
         assert d.beta == pytest.approx(0.308172, rel=1e-4)     # the least sqrt(g) of the LMIs
     else:
-        assert np.linalg.norm(K) + np.linalg.norm(Y) == pytest.approx(0.303865, rel=1e-4)
+        # the least |K| + |Y| is approached as X grows (|S| ~ 7e4): solvers stop a little apart
+        # (0.303865 and 0.303801 on two machines)
+        assert np.linalg.norm(K) + np.linalg.norm(Y) == pytest.approx(0.30383, rel=1e-3)
     if theorem == 1:
         gain = hinf_norm(d.N, d.P @ EW)
         assert 0.1 < gain <= d.beta * (1 + 1e-6)       # 0.305 under the bound 0.308

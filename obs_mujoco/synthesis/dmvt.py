@@ -7,11 +7,14 @@ vertices.
 
 All problems are solved for the scaled model x_s = T⁻¹ x, T = diag(``scale``) (unscaled they make
 CLARABEL fail and SCS return points that violate the LMIs), and every solution is verified: the
-vertex matrices evaluated at the returned numbers must have eigenvalues ≤ ``tol``, and the
+vertex matrices evaluated at the returned numbers must have eigenvalues ≤ ``TOL`` times their
+largest entry (the solvers' accuracy is relative: on the test models the Lyapunov matrices reach
+entries of 1e4, and CLARABEL's optimum lies 1e-6 outside a bound), and the
 closed-loop matrices at every (ρ, φ) vertex are checked independently. The checked matrices
 include the Lyapunov matrices' lower bounds (a zero point satisfies the vertex blocks of the
 observer LMI trivially). Each certificate carries the Lyapunov matrices and the multipliers (in
-the scaled coordinates), so that the theorem's LMI can be checked again at the returned gains.
+the scaled coordinates), so that the theorem's LMI can be checked again at the returned gains;
+their ``margin`` is the relative one.
 """
 from __future__ import annotations
 
@@ -91,7 +94,8 @@ def state_feedback(model: DMVTModel, phi_lo: np.ndarray, phi_hi: np.ndarray,
     cons = [(M + M.T) / 2 << 0 for M in blocks.values()] + [P >> p_min * I]
     solver, status = solve(cp.Problem(cp.Minimize(cp.norm(Y, "fro")), cons), name, solvers)
     worst = verify(name, solver, status,
-                   [M.value for M in blocks.values()] + [p_min * I - P.value], TOL)
+                   [M.value for M in blocks.values()] + [p_min * I - P.value], TOL,
+                   relative=True)
     K = Y.value @ np.linalg.inv(P.value) @ np.diag(1 / model.scale)
     eig = np.array([np.linalg.eigvals(model.A(rho, phi) - model.B @ K)
                     for rho in rhos for phi in _corners(phi_lo, phi_hi)])
@@ -128,7 +132,8 @@ def observer(model: DMVTModel, phi_hi: np.ndarray, rhos: tuple[float, ...], beta
     cons = [(B + B.T) / 2 << 0 for B in blocks] + [Q >> np.eye(n)]
     problem = cp.Problem(cp.Minimize(cp.norm(X0, "fro") + cp.norm(X1, "fro")), cons)
     solver, status = solve(problem, name, solvers)
-    worst = verify(name, solver, status, [B.value for B in blocks] + [np.eye(n) - Q.value], TOL)
+    worst = verify(name, solver, status, [B.value for B in blocks] + [np.eye(n) - Q.value], TOL,
+                   relative=True)
     T = np.diag(model.scale)
     Qi = np.linalg.inv(Q.value)
     L0, L1 = T @ Qi @ X0.value.T, T @ Qi @ X1.value.T
@@ -179,7 +184,7 @@ def simultaneous(model: DMVTModel, phi_lo: np.ndarray, phi_hi: np.ndarray,
     problem = cp.Problem(cp.Minimize(cp.norm(Y0, "fro") + cp.norm(X0, "fro")), cons)
     solver, status = solve(problem, name, solvers)
     worst = verify(name, solver, status, [B.value for B in blocks]
-                   + [1e-4 * I - P.value, 1e-4 * I - Q.value], TOL)
+                   + [1e-4 * I - P.value, 1e-4 * I - Q.value], TOL, relative=True)
     T, Ti = np.diag(model.scale), np.diag(1 / model.scale)
     K = Y0.value @ np.linalg.inv(P.value) @ Ti
     Qi = np.linalg.inv(Q.value)

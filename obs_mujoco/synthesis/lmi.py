@@ -13,6 +13,8 @@ from ..errors import ModelError, SynthesisInfeasible
 cp = lazy_import("cvxpy")   # loaded at the first synthesis
 
 SOLVERS = ("CLARABEL", "SCS")
+#: SCS, a first-order method, stops at 1e-4 by default: far from the boundary checks of verify
+SOLVER_OPTIONS = {"SCS": {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iters": 200_000}}
 _OK = ("optimal", "optimal_inaccurate")   # cvxpy.OPTIMAL, cvxpy.OPTIMAL_INACCURATE
 
 
@@ -36,7 +38,7 @@ def solve(problem: cp.Problem, name: str,
     for solver in solvers or SOLVERS:
         used = solver
         try:
-            problem.solve(solver=solver)
+            problem.solve(solver=solver, **SOLVER_OPTIONS.get(solver, {}))
         except cp.error.SolverError as exc:
             status = f"solver error: {exc}"
             continue
@@ -49,14 +51,20 @@ def solve(problem: cp.Problem, name: str,
 
 
 def verify(name: str, solver: str, status: str, matrices: list[np.ndarray],
-           tol: float) -> float:
+           tol: float, relative: bool = False) -> float:
     """The largest eigenvalue of the constraint matrices ``M ⪯ 0`` evaluated at the solver's
     numbers; a solver's "optimal" whose point violates them by more than ``tol`` is rejected
-    (:class:`SynthesisInfeasible` naming the status and the violation)."""
-    worst = max(float(np.linalg.eigvalsh((M + M.T) / 2).max()) for M in matrices)
+    (:class:`SynthesisInfeasible` naming the status and the violation). With ``relative`` each
+    eigenvalue is taken relative to its matrix's largest entry (when above 1), as a solver's
+    accuracy is relative to the size of the numbers it returns."""
+    def top(M: np.ndarray) -> float:
+        value = float(np.linalg.eigvalsh((M + M.T) / 2).max())
+        return value / max(1.0, float(np.abs(M).max())) if relative else value
+    worst = max(top(M) for M in matrices)
     if not worst <= tol:
+        what = "max eigenvalue relative to the largest entry" if relative else "max eigenvalue"
         raise SynthesisInfeasible(name, f"{status} but the LMI is violated at the returned point "
-                                        f"(max eigenvalue {worst:.3g} > {tol:g})", solver)
+                                        f"({what} {worst:.3g} > {tol:g})", solver)
     return worst
 
 
