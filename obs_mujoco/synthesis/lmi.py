@@ -13,8 +13,9 @@ from ..errors import ModelError, SynthesisInfeasible
 cp = lazy_import("cvxpy")   # loaded at the first synthesis
 
 SOLVERS = ("CLARABEL", "SCS")
-#: SCS, a first-order method, stops at 1e-4 by default: far from the boundary checks of verify
-SOLVER_OPTIONS = {"SCS": {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iters": 200_000}}
+#: SCS, a first-order method, stops at 1e-4 by default, far outside verify's tolerance; asked for
+#: 1e-9 it meets it or gives up after 20000 iterations (an unscaled model: 5 s)
+SOLVER_OPTIONS = {"SCS": {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iters": 20_000}}
 _OK = ("optimal", "optimal_inaccurate")   # cvxpy.OPTIMAL, cvxpy.OPTIMAL_INACCURATE
 
 
