@@ -20,6 +20,8 @@ from pathlib import Path
 from typing import Any, Callable, Sequence
 
 import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
 
 from .errors import ObsMujocoError, OutputError, ScenarioError
 from .metrics import run_metrics
@@ -105,11 +107,13 @@ def metric_units(run: Run, metrics: dict[str, dict[str, Any]]) -> dict[str, str]
 
 
 def _write_part(results: Path, row: dict[str, Any]) -> None:
-    """Write one row as a Parquet part and read it back before it counts as done."""
+    """Write one row as a Parquet part and read its key back before it counts as done (with
+    pyarrow directly: the client writes the parts while the workers compute, on the same cores,
+    and pandas' round trip costs it 60 ms a part)."""
     tmp = results / f".{row['key']}.partial"
-    pd.DataFrame([row]).to_parquet(tmp, index=False)
-    back = pd.read_parquet(tmp)
-    if len(back) != 1 or back["key"].iloc[0] != row["key"]:
+    pq.write_table(pa.Table.from_pylist([row]), tmp)
+    back = pq.read_table(tmp, columns=["key"]).column("key").to_pylist()
+    if back != [row["key"]]:
         raise OutputError(f"{tmp}: the part read back is not the row written")
     os.replace(tmp, results / f"{row['key']}.parquet")
 
@@ -159,13 +163,14 @@ def specification(todo: list[Scenario], varied: Sequence[str] = ()) -> dict[str,
 
 def unify(results: Path) -> None:
     """Give every part the union of the parts' columns (a failed point has no metrics: they
-    become NaN), so that the folder reads as one table."""
-    parts = {p: pd.read_parquet(p) for p in sorted(results.glob("*.parquet"))}
-    columns = list(dict.fromkeys(c for df in parts.values() for c in df.columns))
-    for p, df in parts.items():
-        missing = [c for c in columns if c not in df.columns]
+    become NaN), so that the folder reads as one table. The columns come from the parts'
+    schemas; only a part that lacks some is read and rewritten."""
+    names = {p: pq.read_schema(p).names for p in sorted(results.glob("*.parquet"))}
+    columns = list(dict.fromkeys(c for cols in names.values() for c in cols))
+    for p, cols in names.items():
+        missing = [c for c in columns if c not in cols]
         if missing:
-            df = df.assign(**{c: float("nan") for c in missing})[columns]
+            df = pd.read_parquet(p).assign(**{c: float("nan") for c in missing})[columns]
             tmp = p.with_name(f".{p.name}.partial")
             df.to_parquet(tmp, index=False)
             os.replace(tmp, p)

@@ -118,7 +118,9 @@ def test_a_part_that_does_not_read_back_is_an_output_error(tmp_path, monkeypatch
     from obs_mujoco.errors import OutputError
     results = tmp_path / "results"
     results.mkdir()
-    monkeypatch.setattr(campaign.pd, "read_parquet", lambda p: pd.DataFrame([{"key": "zz"}]))
+    import pyarrow as pa
+    monkeypatch.setattr(campaign.pq, "read_table",
+                        lambda p, columns: pa.table({"key": ["zz"]}))
     with pytest.raises(OutputError, match=r"\.a1\.partial: the part read back is not the row "
                                           r"written"):
         campaign._write_part(results, {"key": "a1"})
