@@ -2,8 +2,8 @@
 and its criterion, and keeps the status and measured value pinned in ``data/ledger_pins.json``
 (a change that flips a status or moves a number shows here; after an intended change, rerun
 with ``OBS_MUJOCO_REPIN=1`` and review the diff of the pins). Numbers match to the last printed
-digit, noise-level ones (roundoff, solver accuracy, which differ between machines) as such. The README's chapter table shows
-the same status counts."""
+digit, noise-level ones (roundoff, solver accuracy, which differ between machines) as such. The
+README's chapter table shows the same status counts."""
 import json
 import os
 import re
