@@ -36,3 +36,15 @@ def test_generated_variants_load_in_mujoco_and_pinocchio() -> None:
     m = mujoco.MjModel.from_xml_path(str(manipulator_file(30.0)))
     p = Arm3Params(kr=30.0)
     assert np.allclose(m.dof_armature, 30.0 ** 2 * np.array([p.Im1, p.Im2, p.Im3]), rtol=1e-15)
+
+
+def test_importing_dm_control_leaves_the_root_logger_without_handlers():
+    """dm_control logs through absl at import, and absl's first record would install a root
+    handler (logging.basicConfig) that then prints every INFO record of Dask to stderr."""
+    import subprocess
+    import sys
+    code = ("import logging, obs_mujoco.plants.composition, dm_control.mjcf; "
+            "print(len(logging.getLogger().handlers))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == "0"

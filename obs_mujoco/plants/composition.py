@@ -8,15 +8,21 @@ alone (the chapter-5 robot stays a robot-only file for Pinocchio, the deck is ad
 """
 from __future__ import annotations
 
+import logging
 import warnings
 from typing import Sequence
 
 import mujoco
 import numpy as np
 
-with warnings.catch_warnings():      # dm_control probes an OpenGL display it does not need here
-    warnings.simplefilter("ignore")
-    from dm_control import mjcf
+_GUARD = logging.NullHandler()
+logging.getLogger().addHandler(_GUARD)   # absl's first log call (dm_control's renderer probe) would
+try:                                     # call logging.basicConfig(), and the root logger would
+    with warnings.catch_warnings():      # then print every INFO record of Dask to stderr
+        warnings.simplefilter("ignore")  # dm_control probes an OpenGL display it does not need
+        from dm_control import mjcf
+finally:
+    logging.getLogger().removeHandler(_GUARD)
 
 #: the compiled-model fields two models must share to be the same model
 FIELDS = ("body_parentid", "body_mass", "body_inertia", "body_pos", "body_quat", "body_ipos",
