@@ -217,8 +217,7 @@ def run_campaign(todo: list[Scenario], out_dir: str | Path, scheduler: str | Non
                                     f"{SCHEDULER_TIMEOUT:g} s ({exc})") from None
             with client:
                 futures = [client.submit(evaluate_point, sc, pure=False) for sc in pending]
-                for fut in as_completed(futures):
-                    row = fut.result()
+                for _, row in as_completed(futures, with_results=True):
                     _write_part(results, row)
                     if on_done is not None:
                         on_done(row, len(pending))
