@@ -42,7 +42,7 @@ class UIOBank(Observer):
 
     def __init__(self, members: list[tuple[str, np.ndarray, np.ndarray, np.ndarray]],
                  pade: PadeFilter, rate_names: tuple[str, ...], u_names: tuple[str, ...]) -> None:
-        self.members, self.pade = members, pade
+        self.pade = pade
         self.reads, self.reads_u = tuple(rate_names), tuple(u_names)
         self.signal_units = {f"{k}_{m[0]}": "rad/s" for m in members for k in ("e", "norm")}
         self.n = members[0][1].shape[0]

@@ -79,7 +79,7 @@ class ScenarioEnv(dm_env.Environment):
         seed = int(self.scenario.settings()["seed"])
         self._root = seed_random_elements(self.rig, seed, (self.controller,
                                                            *self.setup.monitors))
-        self._rec = new_record(self.rig, self._t)
+        self._rec = new_record(self.rig, self._t, self._r0)
         self._stepper = Stepper(self.rig, self._mwires, self._t, self._rec)
         self._y = self._stepper.start()
         self._r = self._rec.R[0]

@@ -93,16 +93,16 @@ def seed_random_elements(rig: Rig, seed: int | np.random.SeedSequence,
     return root
 
 
-def new_record(rig: Rig, t: np.ndarray) -> _Record:
+def new_record(rig: Rig, t: np.ndarray, r0: np.ndarray) -> _Record:
     """The arrays of a run at the sample times ``t``; the reference and the disturbance (pure
-    functions of time) are sampled here, before the loop, not in it."""
+    functions of time) are sampled here, before the loop, not in it (``r0``: the reference at
+    t = 0, which the sampled rows must match in shape)."""
     spec = rig.plant.spec
     W = sample_disturbance(rig.disturbance, t)
     if W.shape[1:] != (len(spec.w),):
         raise ScenarioError(f"disturbance gives shape {W.shape[1:]}, the plant's w channels "
                             f"({', '.join(spec.w.names) or 'none'}) need ({len(spec.w)},)")
     R = sample_reference(rig.reference, t)
-    r0 = np.asarray(rig.reference(0.0), dtype=float)
     if R.shape[1:] != r0.shape:
         raise ScenarioError(f"reference gives shape {R.shape[1:]} when sampled, {r0.shape} at "
                             f"t = 0")
@@ -124,7 +124,7 @@ def simulate(rig: Rig, controller: Controller, *, seed: int | np.random.SeedSequ
     n = preflight(rig, r0)
     root = seed_random_elements(rig, seed, (controller, *monitors))
     t = np.arange(n) * rig.Ts
-    rec = new_record(rig, t)
+    rec = new_record(rig, t, r0)
     done, failure = _run_loop(rig, controller, wire, order, list(zip(monitors, mwires)), t, rec,
                               progress)
     run = _assemble(rig, controller, monitors, t[:done], rec, done, copy=False)
@@ -237,10 +237,9 @@ def _put_signals(rec: _Record, k: int, n: int, signals: dict,
                  monitors: list[tuple[Observer, Wire]], tk: float, y: np.ndarray,
                  u: np.ndarray) -> None:
     """Controller signals of sample k, then each monitor's update and signals."""
-    columns = rec.signals
-    if columns is None:
-        columns = rec.signals = _Columns(n, signals)
-    columns.put(k, signals)
+    if rec.signals is None:
+        rec.signals = _Columns(n, signals)
+    rec.signals.put(k, signals)
     for i, (m, w) in enumerate(monitors):
         m.update(tk, w.pick_y(y), w.pick_u(u))
         ms = m.signals()
