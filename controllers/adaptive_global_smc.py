@@ -101,6 +101,7 @@ class AdaptiveGlobalSMC(Controller):
         self._s: float | np.ndarray = np.zeros(n) if self.per_joint else 0.0
         self._Gamma_used = gains.Gamma0
         self._e, self._ed = np.zeros(n), np.zeros(n)
+        self._s_end = n if self.per_joint else 1     # the row: s, Γ̂, e, ė
 
     def reset(self, t0: float, y0: np.ndarray, r0: np.ndarray) -> None:
         """Store r(0) from the first measurement (P3/P4: r(0) = 0) and set Γ̂ = Γ̂(0)."""
@@ -125,3 +126,10 @@ class AdaptiveGlobalSMC(Controller):
 
     def signals(self) -> dict[str, float | np.ndarray]:
         return {"s": self._s, "Gamma_hat": self._Gamma_used, "e": self._e, "e_dot": self._ed}
+
+    def write_signals(self, row: np.ndarray) -> None:
+        a = self._s_end
+        row[:a] = self._s
+        row[a] = self._Gamma_used
+        row[a + 1:a + 1 + self.n] = self._e
+        row[a + 1 + self.n:] = self._ed

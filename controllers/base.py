@@ -20,15 +20,54 @@ import numpy as np
 Signals = dict[str, float | np.ndarray]
 
 
-class Controller(ABC):
+def write_flat(values: Signals, row: np.ndarray) -> None:
+    """Write ``values`` into ``row``, each flattened, one after another in the dict's order."""
+    a = 0
+    for v in values.values():
+        if type(v) is float:
+            row[a] = v
+            a += 1
+        else:
+            v = np.ravel(v)
+            row[a:a + v.size] = v
+            a += v.size
+
+
+class ReportsSignals:
+    """What the loop records of a controller or an observer at every sample. :meth:`signals`
+    names the values (and, at the first sample, gives the record its layout: names, shapes);
+    :meth:`write_signals` then writes the same values, each flattened, in the same order, into
+    the row of the record the loop hands it, so that recording a sample needs no dict. The
+    default flattens :meth:`signals`; an object on a hot path writes its row directly."""
+
+    #: SI units of the entries of :meth:`signals`
+    signal_units: dict[str, str] = {}
+
+    def __init_subclass__(cls, **kwargs: object) -> None:
+        """A class that redefines :meth:`signals` keeps the flattening writer or redefines
+        :meth:`write_signals` with it: an inherited direct writer would write another layout."""
+        super().__init_subclass__(**kwargs)
+        if ("signals" in cls.__dict__ and "write_signals" not in cls.__dict__
+                and cls.write_signals is not ReportsSignals.write_signals):
+            raise TypeError(f"{cls.__name__} redefines signals() but inherits the row writer "
+                            f"of a base class: define write_signals() too")
+
+    def signals(self) -> Signals:
+        """The signals of the last sample."""
+        return {}
+
+    def write_signals(self, row: np.ndarray) -> None:
+        """Write :meth:`signals`, flattened in its order, into ``row``."""
+        write_flat(self.signals(), row)
+
+
+class Controller(ReportsSignals, ABC):
     """``u = controller(t, y, r)`` at every sample; ``signals()`` reports what the book plots."""
 
     #: measurement names, in the order of the ``y`` the controller is given
     reads: tuple[str, ...] = ()
     #: plant input names, in the order of the ``u`` the controller returns
     commands: tuple[str, ...] = ()
-    #: SI units of the entries of :meth:`signals`
-    signal_units: dict[str, str] = {}
     #: the record of the synthesis that produced the gains (certificate, learning history),
     #: saved in run.json
     synthesis: dict | None = None
@@ -41,12 +80,8 @@ class Controller(ABC):
     def __call__(self, t: float, y: np.ndarray, r: np.ndarray) -> np.ndarray:
         """The input to hold over the next control period."""
 
-    def signals(self) -> Signals:
-        """Internal signals at the last sample (sliding surfaces, estimates, gains)."""
-        return {}
 
-
-class Observer(ABC):
+class Observer(ReportsSignals, ABC):
     """An estimator updated from the measurement ``y_k`` and the input ``u_k`` held over the
     coming period ``[t_k, t_k + Ts)``; it outputs named estimates only, never inputs.
 
@@ -62,7 +97,6 @@ class Observer(ABC):
     reads: tuple[str, ...] = ()
     #: input names it reads, in the order of the ``u`` it is given
     reads_u: tuple[str, ...] = ()
-    signal_units: dict[str, str] = {}
 
     @abstractmethod
     def reset(self, t0: float, y0: np.ndarray) -> None:
@@ -108,6 +142,7 @@ class ObserverBased(Controller):
         self.signal_units = {f"{observer.name}.{k}": v for k, v in
                              observer.signal_units.items()} | dict(law_units or {})
         self._law_signals = law_signals
+        self._observer_width: int | None = None   # the observer's share of the signal row
 
     def reseed(self, seed: np.random.SeedSequence) -> None:
         """Hand the run's seed to an observer that draws random numbers (its initial estimate)."""
@@ -125,6 +160,15 @@ class ObserverBased(Controller):
     def signals(self) -> Signals:
         out = {f"{self.observer.name}.{k}": v for k, v in self.observer.signals().items()}
         return out | (self._law_signals() if self._law_signals is not None else {})
+
+    def write_signals(self, row: np.ndarray) -> None:
+        """The observer's signals, then the law's, as in :meth:`signals`."""
+        if self._observer_width is None:
+            self._observer_width = sum(np.size(v) for v in self.observer.signals().values())
+        a = self._observer_width
+        self.observer.write_signals(row[:a])
+        if self._law_signals is not None:
+            write_flat(self._law_signals(), row[a:])
 
 
 class JointErrorTracking(Controller):
@@ -156,3 +200,7 @@ class JointErrorTracking(Controller):
 
     def signals(self) -> Signals:
         return {"e": self._e, "e_dot": self._ed}
+
+    def write_signals(self, row: np.ndarray) -> None:
+        row[:self.n] = self._e
+        row[self.n:] = self._ed

@@ -150,3 +150,6 @@ class MagneticSMC(Controller):
         o = self.out
         return {"s": o[3:6], "u_eq": o[6:9], "u_reach": o[9:12], "kss": o[12], "T_hat": o[13:16],
                 "dob_on": o[16]}
+
+    def write_signals(self, row: np.ndarray) -> None:
+        row[:] = self.out[3:17]

@@ -171,3 +171,7 @@ class CompositeFlexibleControl(Controller):
         o, nf = self.out, len(self.f)
         return {"tau_s": o[2:4], "tau_f": o[4:6], "d_hat": o[6:8], "e": o[8:10], "s": o[10:12],
                 "delta_bar": o[12:12 + nf], "z1": o[12 + nf:12 + 2 * nf], "eps": self.eps}
+
+    def write_signals(self, row: np.ndarray) -> None:
+        row[:-1] = self.out[2:]
+        row[-1] = self.eps

@@ -50,13 +50,14 @@ class UIOBank(Observer):
         self._Gamma = np.stack([m[2] for m in members])           # (members, n, inputs)
         self._L2 = np.stack([m[3] for m in members])              # (members, n, 3)
         self._keys = [f"{k}_{m[0]}" for m in members for k in ("e", "norm")]
+        self._e, self._norms = np.zeros((len(members), 3)), np.zeros(len(members))
 
     def reset(self, t0: float, y0: np.ndarray) -> None:
         x0 = np.zeros(self.n)
         x0[:3] = y0
         self.z = x0 + self._L2 @ y0                                # x̂(0) = [y(0); 0]
         self.pade.reset()
-        self._out = {}
+        self._e, self._norms = np.zeros_like(self._e), np.zeros_like(self._norms)
 
     def estimates(self) -> dict[str, np.ndarray]:
         return {}
@@ -67,10 +68,17 @@ class UIOBank(Observer):
         e = y - (self.z[:, :3] - self._L2[:, :3] @ y)            # e_y,j = y - C x̂_j
         norms = np.sqrt(np.einsum("ij,ij->i", e, e))
         self.z = np.einsum("mij,mj->mi", self._Phi, self.z) + self._Gamma @ inputs   # (9.51)
-        self._out = dict(zip(self._keys, (v for pair in zip(e, norms.tolist()) for v in pair)))
+        self._e, self._norms = e, norms
 
     def signals(self) -> dict[str, np.ndarray | float]:
-        return self._out
+        pairs = zip(self._e, self._norms.tolist())
+        return dict(zip(self._keys, (v for pair in pairs for v in pair)))
+
+    def write_signals(self, row: np.ndarray) -> None:
+        """The row holds, member after member, e (3) then its norm."""
+        block = row.reshape(-1, 4)
+        block[:, :3] = self._e
+        block[:, 3] = self._norms
 
 
 class InnovationGLR(Observer):
@@ -90,7 +98,7 @@ class InnovationGLR(Observer):
         self.x = np.zeros(self.Ad.shape[0])
         self.x[:3] = y0
         self.sums = np.zeros((self.window + 1, 3))      # s_{k-M_w} .. s_k, a ring
-        self.k, self._out = 0, {}
+        self.k, self._g, self._nu_w = 0, 0.0, np.zeros(3)
         self.pade.reset()
         self.m = np.arange(1, self.window + 1)
         self._twice_m = 2 * self.m
@@ -110,7 +118,11 @@ class InnovationGLR(Observer):
         past = self.sums[(k - self.m[:m]) % size]
         g = float(np.max(np.sum((s_k - past) ** 2, axis=1) / self._twice_m[:m])) if m else 0.0
         self.k += 1
-        self._out = {"glr": g, "innovation": nu_w}
+        self._g, self._nu_w = g, nu_w
 
     def signals(self) -> dict[str, np.ndarray | float]:
-        return self._out
+        return {"glr": self._g, "innovation": self._nu_w}
+
+    def write_signals(self, row: np.ndarray) -> None:
+        row[0] = self._g
+        row[1:] = self._nu_w

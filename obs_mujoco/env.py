@@ -27,6 +27,8 @@ import dm_env
 import numpy as np
 from dm_env import specs
 
+from controllers.base import Controller
+
 from .errors import ScenarioError, SimulationDiverged
 from .loop import Stepper, _assemble, new_record, preflight, seed_random_elements
 from .outputs import save_run
@@ -85,7 +87,7 @@ class ScenarioEnv(dm_env.Environment):
         self._r = self._rec.R[0]
         self.controller.reset(0.0, self._wire.pick_y(self._y), self._r)
         self._k, self._completed, self._failure, self._done = 0, 0, None, False
-        self._signals: dict | None = None
+        self._reporter: Controller | None = None
         return dm_env.restart(self._observation())
 
     def controller_action(self) -> np.ndarray:
@@ -95,7 +97,7 @@ class ScenarioEnv(dm_env.Environment):
             raise ScenarioError("controller_action() needs a running episode: call reset()")
         y = self._y if self._wire.y is None else self._y[self._wire.y]
         u = np.asarray(self.controller(float(self._t[self._k]), y, self._r), dtype=float)
-        self._signals = self.controller.signals()
+        self._reporter = self.controller
         return u if self._order is None else u[self._order]
 
     def step(self, action: Any) -> dm_env.TimeStep:
@@ -106,8 +108,8 @@ class ScenarioEnv(dm_env.Environment):
             raise ScenarioError(f"action has shape {u.shape}, the inputs "
                                 f"{', '.join(self.spec.u.names)} need ({len(self.spec.u)},)")
         k = self._k
-        signals, self._signals = self._signals or {}, None
-        failure = self._stepper.apply(k, float(self._t[k]), self._y, u, signals)
+        reporter, self._reporter = self._reporter, None
+        failure = self._stepper.apply(k, float(self._t[k]), self._y, u, reporter)
         self._completed = k + 1
         reward = self._reward(k)
         if failure is not None:

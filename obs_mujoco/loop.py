@@ -24,7 +24,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from controllers.base import Controller, Observer
+from controllers.base import Controller, Observer, ReportsSignals, Signals
 from .errors import ModelError, ScenarioError, SimulationDiverged
 from .rig import Rig
 from .run import Run
@@ -54,18 +54,24 @@ def preflight(rig: Rig, r0: np.ndarray) -> int:
     return n
 
 
-class _Columns:
-    """Preallocated storage for one named group of per-sample values."""
+class _SignalRows:
+    """Preallocated storage for one object's signals: one row per sample, laid out (names,
+    shapes) from its first report; the object writes each row itself
+    (:meth:`~controllers.base.ReportsSignals.write_signals`)."""
 
-    def __init__(self, n: int, sample: dict[str, float | np.ndarray]) -> None:
-        self.data = {k: np.zeros((n,) + np.shape(v)) for k, v in sample.items()}
-
-    def put(self, k: int, values: dict[str, float | np.ndarray]) -> None:
-        for name, v in values.items():
-            self.data[name][k] = v
+    def __init__(self, n: int, sample: Signals) -> None:
+        self.shapes = {k: np.shape(v) for k, v in sample.items()}
+        sizes = [math.prod(shape) for shape in self.shapes.values()]
+        self.ends = np.cumsum(sizes, dtype=int).tolist()
+        self.data = np.zeros((n, sum(sizes)))
 
     def upto(self, n: int, copy: bool = True) -> dict[str, np.ndarray]:
-        return {name: a[:n].copy() if copy else a[:n] for name, a in self.data.items()}
+        """Each signal over the first n samples, shaped (n,) + its shape."""
+        out, a = {}, 0
+        for (name, shape), b in zip(self.shapes.items(), self.ends):
+            col = self.data[:n, a:b].reshape((n,) + shape)
+            out[name], a = col.copy() if copy else col, b
+        return out
 
 
 @dataclass
@@ -78,8 +84,8 @@ class _Record:
     W: np.ndarray
     R: np.ndarray
     applied: np.ndarray | None
-    signals: _Columns | None = None
-    monitors: list[_Columns] = field(default_factory=list)
+    signals: _SignalRows | None = None
+    monitors: list[_SignalRows] = field(default_factory=list)
 
 
 def seed_random_elements(rig: Rig, seed: int | np.random.SeedSequence,
@@ -179,11 +185,12 @@ class Stepper:
         return plant.measure() if self.sensors is None else self.sensors(tk, plant.measure())
 
     def apply(self, k: int, tk: float, y: np.ndarray, u: np.ndarray,
-              signals: dict) -> SimulationDiverged | None:
-        """Record sample k (its state row was written when the plant reached it; the reference
-        and disturbance rows were sampled before the loop)."""
+              reporter: ReportsSignals | None) -> SimulationDiverged | None:
+        """Record sample k with the signals of ``reporter`` (its state row was written when
+        the plant reached it; the reference and disturbance rows were sampled before the
+        loop)."""
         rec, rig = self.rec, self.rig
-        _put_signals(rec, k, self.n, signals, self.monitors, tk, y, u)
+        _put_signals(rec, k, self.n, reporter, self.monitors, tk, y, u)
         rec.Y[k], rec.U[k] = y, u
         if rec.applied is not None:
             ua = rec.applied[k] = rig.actuators(tk, u)
@@ -225,7 +232,7 @@ def _run_loop(rig: Rig, ctrl: Controller, wire: Wire, order: np.ndarray | None,
         u = np.asarray(ctrl(tk, y if ysel is None else y[ysel], R[k]), dtype=float)
         if order is not None:
             u = u[order]
-        failure = step.apply(k, tk, y, u, ctrl.signals())
+        failure = step.apply(k, tk, y, u, ctrl)
         if progress is not None and k % report_every == 0:
             progress(k / (n - 1) if n > 1 else 1.0)
         if failure is not None:
@@ -233,19 +240,20 @@ def _run_loop(rig: Rig, ctrl: Controller, wire: Wire, order: np.ndarray | None,
     return n, None
 
 
-def _put_signals(rec: _Record, k: int, n: int, signals: dict,
+def _put_signals(rec: _Record, k: int, n: int, reporter: ReportsSignals | None,
                  monitors: list[tuple[Observer, Wire]], tk: float, y: np.ndarray,
                  u: np.ndarray) -> None:
-    """Controller signals of sample k, then each monitor's update and signals."""
-    if rec.signals is None:
-        rec.signals = _Columns(n, signals)
-    rec.signals.put(k, signals)
+    """The controller's signals of sample k (none when ``reporter`` is None: a dm_env action
+    the controller did not compute), then each monitor's update and signals."""
+    if reporter is not None:
+        if rec.signals is None:
+            rec.signals = _SignalRows(n, reporter.signals())
+        reporter.write_signals(rec.signals.data[k])
     for i, (m, w) in enumerate(monitors):
         m.update(tk, w.pick_y(y), w.pick_u(u))
-        ms = m.signals()
         if len(rec.monitors) <= i:
-            rec.monitors.append(_Columns(n, ms))
-        rec.monitors[i].put(k, ms)
+            rec.monitors.append(_SignalRows(n, m.signals()))
+        m.write_signals(rec.monitors[i].data[k])
 
 
 def _assemble(rig: Rig, ctrl: Controller, monitors: Sequence[Observer], t: np.ndarray,

@@ -329,15 +329,15 @@ def test_preflight_counts_every_column(monkeypatch):
 
 
 def test_an_assembled_run_is_a_copy_unless_asked_for_views():
-    from obs_mujoco.loop import _assemble, _Columns, _Record
+    from obs_mujoco.loop import _assemble, _Record, _SignalRows
     r = rig()
     n = 3
     rec = _Record(X=np.zeros((n, 1)), Y=np.zeros((n, 1)), U=np.zeros((n, 1)), W=np.zeros((n, 1)),
-                  R=np.zeros((n, 2, 1)), applied=None, signals=_Columns(n, {"k": 0.0}))
+                  R=np.zeros((n, 2, 1)), applied=None, signals=_SignalRows(n, {"k": 0.0}))
     t = np.arange(n) * TS
     copied = _assemble(r, Log(), [], t[:2], rec, 2)
     viewed = _assemble(r, Log(), [], t[:2], rec, 2, copy=False)
-    rec.X[0], rec.R[0, 0, 0], rec.signals.data["k"][0] = 5.0, 6.0, 7.0
+    rec.X[0], rec.R[0, 0, 0], rec.signals.data[0, 0] = 5.0, 6.0, 7.0
     assert copied["state/x"][0] == 0.0 and copied["r/p"][0] == 0.0
     assert copied["signals/k"][0] == 0.0 and len(copied["signals/k"]) == 2
     assert viewed["state/x"][0] == 5.0 and viewed["r/p"][0] == 6.0 and viewed["signals/k"][0] == 7.0
@@ -348,12 +348,15 @@ def test_a_controller_that_draws_random_numbers_gets_a_child_of_the_seed():
     class Drawer(Log):
         def reseed(self, seed):
             self.seed = seed
-    ctrl, mon = Drawer(), Drawing()
-    mon.name, mon.reads, mon.reads_u, mon.signal_units = "d", ("y",), ("u",), {}
-    mon.reset = lambda t0, y0: None
-    mon.estimates = lambda: {}
-    mon.update = lambda t, y, u: None
-    mon.signals = lambda: {}
+    class DrawingMonitor(Drawing, Observer):
+        name, reads, reads_u = "d", ("y",), ("u",)
+
+        def reset(self, t0, y0): ...
+        def estimates(self): return {}
+        def update(self, t, y, u): ...
+        def signals(self): return {}
+
+    ctrl, mon = Drawer(), DrawingMonitor()
     simulate(rig(), ctrl, seed=11, monitors=[mon])
     first, second = np.random.SeedSequence(11).spawn(2)
     assert ctrl.seed.spawn_key == first.spawn_key and mon.seeds[0].spawn_key == second.spawn_key

@@ -94,7 +94,9 @@ def test_an_observer_reading_a_missing_input_is_refused():
 
 
 @pytest.mark.parametrize("name", sorted(registry()))
-def test_every_registered_controller_and_monitor_resolves_against_its_plant(name):
+def test_every_registered_controller_and_monitor_resolves_and_records_what_it_reports(name):
+    """Wired by name against its plant; over three samples, each row its writer filled equals
+    its signals() (names, shapes, values)."""
     defn = registry()[name]
     for cdef in defn.controllers[:1] if name.startswith("ch06.a-") else defn.controllers:
         try:
@@ -107,6 +109,29 @@ def test_every_registered_controller_and_monitor_resolves_against_its_plant(name
         assert set(setup.controller.reads) <= set(spec.y.names)
         for m in setup.monitors:
             wire_observer(m, spec)
+        setup.rig.horizon = 2 * setup.rig.Ts
+        run = simulate(setup.rig, setup.controller, monitors=setup.monitors)
+        assert len(run.t) == 3
+        for key, value in setup.controller.signals().items():
+            np.testing.assert_array_equal(run[f"signals/{key}"][-1], value,
+                                          err_msg=f"{cdef.name}: {key}")
+        for m in setup.monitors:
+            for key, value in m.signals().items():
+                np.testing.assert_array_equal(run[f"signals/{m.name}.{key}"][-1], value,
+                                              err_msg=f"{m.name}: {key}")
+
+
+def test_a_class_that_redefines_signals_must_redefine_a_direct_row_writer():
+    from controllers.base import JointErrorTracking
+
+    with pytest.raises(TypeError, match="Extra redefines signals"):
+        class Extra(JointErrorTracking):
+            def signals(self):
+                return {"s": self._e, **super().signals()}
+
+    class Flattened(Reversed):   # Reversed inherits the flattening writer: allowed
+        def signals(self):
+            return {"k": 1.0}
 
 
 def test_plant_truth_must_be_what_its_spec_declares():
