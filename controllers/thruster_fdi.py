@@ -10,8 +10,31 @@ exactly discretised at the sample time.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from .base import Observer
+
+
+@njit(cache=True)
+def glr_statistic(sums: np.ndarray, k: int, lags: int, twice_m: np.ndarray) -> float:
+    """g_k = max_{1 <= m <= lags} ||s_k - s_{k-m}||² / (2 m) over the ring ``sums`` (row
+    j % size holds s_j), evaluated as numpy would (squares summed in order, then divided):
+    the same bits as the array expression; 0 with no lag, NaN if a term is NaN."""
+    size = sums.shape[0]
+    now = sums[k % size]
+    g = 0.0
+    for m in range(1, lags + 1):
+        past = sums[(k - m) % size]
+        total = 0.0
+        for i in range(now.shape[0]):
+            d = now[i] - past[i]
+            total += d * d
+        v = total / twice_m[m - 1]
+        if v != v:
+            return v
+        if m == 1 or v > g:
+            g = v
+    return g
 
 
 class PadeFilter:
@@ -100,8 +123,7 @@ class InnovationGLR(Observer):
         self.sums = np.zeros((self.window + 1, 3))      # s_{k-M_w} .. s_k, a ring
         self.k, self._g, self._nu_w = 0, 0.0, np.zeros(3)
         self.pade.reset()
-        self.m = np.arange(1, self.window + 1)
-        self._twice_m = 2 * self.m
+        self._twice_m = 2.0 * np.arange(1, self.window + 1)
 
     def estimates(self) -> dict[str, np.ndarray]:
         return {}
@@ -114,9 +136,7 @@ class InnovationGLR(Observer):
         k, size = self.k, self.window + 1
         s_k = self.sums[(k - 1) % size] + nu_w if k else nu_w
         self.sums[k % size] = s_k
-        m = min(k, self.window)                                    # lags 1..m exist
-        past = self.sums[(k - self.m[:m]) % size]
-        g = float(np.max(np.sum((s_k - past) ** 2, axis=1) / self._twice_m[:m])) if m else 0.0
+        g = glr_statistic(self.sums, k, min(k, self.window), self._twice_m)   # lags 1..m exist
         self.k += 1
         self._g, self._nu_w = g, nu_w
 

@@ -471,3 +471,21 @@ def test_glr_statistic_over_its_window():
         assert glr.signals()["glr"] == pytest.approx(want, rel=1e-12, abs=1e-15), k
         np.testing.assert_allclose(glr.signals()["innovation"], nu_w, rtol=1e-13)
     assert glr.estimates() == {}
+
+
+def test_the_compiled_glr_statistic_has_the_bits_of_the_array_expression():
+    """glr_statistic against max(sum((s_k - s_{k-m})², axis=1) / 2m) over random rings of 201
+    rows, every lag count from 0 (g = 0) to the window; a NaN in the ring gives NaN."""
+    from controllers.thruster_fdi import glr_statistic
+    rng = np.random.default_rng(5)
+    window = 200
+    twice_m = 2 * np.arange(1, window + 1)
+    for k in [0, 1, 2, 199, 200, 201, *rng.integers(0, 5000, 200).tolist()]:
+        sums = rng.standard_normal((window + 1, 3)) * rng.uniform(1e-3, 1e3)
+        lags = min(k, window)
+        past = sums[(k - np.arange(1, lags + 1)) % (window + 1)]
+        want = float(np.max(np.sum((sums[k % (window + 1)] - past) ** 2, axis=1)
+                            / twice_m[:lags])) if lags else 0.0
+        assert glr_statistic(sums, k, lags, twice_m) == want, k
+    sums[(k - 3) % (window + 1), 1] = np.nan
+    assert np.isnan(glr_statistic(sums, k, window, twice_m))
