@@ -119,26 +119,29 @@ def _run(sc: Scenario) -> Run:
 
 def evaluate(chapter: str, out_dir: str | Path,
              on_run: Callable[[str, int, int], None] | None = None,
-             run: Callable[[Scenario], Run] = _run) -> list[ClaimResult]:
+             run: Callable[[Scenario], Run] = _run, workers: int = 2) -> list[ClaimResult]:
     """Run what the chapter's claims need (each distinct scenario once, by ``run``: a caller
-    may pass one that reuses runs it already has) and check them."""
+    may pass one that reuses runs it already has) and check them. The default ``run`` runs
+    the scenarios on ``workers`` processes (1: in this one); a caller's ``run`` is called
+    here, in order. ``on_run(scenario, done, total)`` follows each finished run."""
     out = Path(out_dir)
     token = _OUTPUT.set(out)
     try:
-        return _evaluate(chapter, out, on_run, run)
+        return _evaluate(chapter, out, on_run, run, workers if run is _run else 1)
     finally:
         _OUTPUT.reset(token)
 
 
 def _evaluate(chapter: str, out: Path, on_run: Callable[[str, int, int], None] | None,
-              run: Callable[[Scenario], Run]) -> list[ClaimResult]:
+              run: Callable[[Scenario], Run], workers: int) -> list[ClaimResult]:
+    from .workers import map_completed
     claims = claims_of(chapter)
     needed = list(dict.fromkeys(sc for c in claims for _, sc in c.runs))
     cache: dict[Scenario, Run] = {}
-    for i, sc in enumerate(needed):
+    for i, (sc, result) in enumerate(map_completed(run, needed, workers)):
         if on_run is not None:
-            on_run(f"{sc.name} {dict(sc.overrides)}", i, len(needed))
-        cache[sc] = run(sc)
+            on_run(f"{sc.name} {dict(sc.overrides)}", i + 1, len(needed))
+        cache[sc] = result
     results = []
     for c in claims:
         runs = {key: cache[sc] for key, sc in c.runs}

@@ -225,7 +225,9 @@ def compare(scenario: str = typer.Argument(..., help="scenario name"),
 
 @app.command()
 def reproduce(chapter: str = typer.Argument(..., help="chapter (e.g. ch07) or all"),
-              out: Optional[Path] = typer.Option(None, help="output directory")) -> None:
+              out: Optional[Path] = typer.Option(None, help="output directory"),
+              workers: int = typer.Option(2, min=1, help="processes running the scenarios "
+                                          "(1: this one)")) -> None:
     """Run a chapter's book scenarios and write report.md with the claims and figures."""
     try:
         todo = chapters() if chapter == "all" else [chapter]
@@ -236,7 +238,7 @@ def reproduce(chapter: str = typer.Argument(..., help="chapter (e.g. ch07) or al
 
                 def step(desc: str, i: int, n: int) -> None:
                     prog.update(task, description=f"{ch}: {desc}", completed=i, total=n)
-                results = evaluate(ch, out_dir, step)
+                results = evaluate(ch, out_dir, step, workers=workers)
             path = write_report(ch, results, out_dir)
             table = Table("claim", "measured", "status", title=f"chapter {ch}")
             for r in results:

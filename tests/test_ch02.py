@@ -149,3 +149,12 @@ def test_the_designs_recompute_from_an_empty_cache(tmp_path, monkeypatch):
     shipped = {d: design.control.__wrapped__("ts_v", d)["gamma"] for d in design.DESIGNS}
     for d in design.DESIGNS:
         assert shipped[d] == pytest.approx(design.BOOK_GAMMA["ts_v"][d], rel=0.10)
+
+
+def test_wind_steps_switch_at_each_edge_inclusive():
+    """v(t) = levels[k] for times[k-1] <= t < times[k]: the level changes at the edge itself."""
+    from obs_mujoco.chapters.ch02_wind_turbine.scenarios import steps
+    v = steps((15.0, 18.0, 15.0), (20.0, 80.0))
+    assert [v(t) for t in (-1.0, np.nextafter(20.0, 0.0), 20.0, 79.99, 80.0, 1e9)] == \
+        [15.0, 15.0, 18.0, 18.0, 15.0, 15.0]
+    assert steps((18.0,), ())(5.0) == 18.0

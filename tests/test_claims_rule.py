@@ -86,8 +86,8 @@ def test_evaluate_runs_each_scenario_once_in_the_report_folder(tmp_path, monkeyp
         return claims._run(sc)
     results = claims.evaluate("zz", tmp_path, lambda d, i, n: progress.append((d, i, n)), run)
     assert calls == [a, b]                                     # each distinct scenario once
-    assert progress == [("demo.pendulum.ode {'duration': 0.05}", 0, 2),
-                        ("demo.pendulum.ode {'duration': 0.1}", 1, 2)]
+    assert progress == [("demo.pendulum.ode {'duration': 0.05}", 1, 2),
+                        ("demo.pendulum.ode {'duration': 0.1}", 2, 2)]
     assert seen["folder"] == tmp_path and claims.output_dir() is None
     assert [(r.claim.id, r.status) for r in results] == [("Z1", REPRODUCED),
                                                            ("Z2", NOT_REPRODUCED)]
@@ -126,3 +126,29 @@ def test_the_report_layout_and_a_diverged_run(tmp_path, monkeypatch):
     with pytest.raises(ScenarioError) as exc:
         claims.claims_of("nope")
     assert "all" in exc.value.valid and "zy" in exc.value.valid
+
+
+def test_the_runs_of_worker_processes_are_bitwise_the_runs_of_this_one(tmp_path, monkeypatch):
+    """evaluate(workers=2) runs the scenarios on two spawned processes: the claims see the
+    same arrays, bit for bit, as with workers=1, and the progress counts every finished run."""
+    import numpy as np
+
+    import obs_mujoco.claims as claims
+    from obs_mujoco import Scenario
+    monkeypatch.setitem(claims._LEDGER, "zw", [])
+    scenarios = [Scenario.make("demo.pendulum.ode", settings={"duration": d, "seed": s})
+                 for d, s in ((0.2, 0), (0.3, 1), (0.25, 2))]
+    seen = []
+    claims.declare("zw", Claim("W1", "all", None, tuple((str(i), sc) for i, sc in
+                                                        enumerate(scenarios)),
+                               lambda runs: seen.append(runs) or Outcome("m", True)))
+    progress = []
+    claims.evaluate("zw", tmp_path / "2", lambda d, i, n: progress.append((i, n)), workers=2)
+    claims.evaluate("zw", tmp_path / "1", workers=1)
+    assert progress == [(1, 3), (2, 3), (3, 3)]
+    pooled, here = seen
+    for key in here:
+        assert len(here[key].t) > 1
+        for group, arrays in here[key].arrays.items():
+            for name, a in arrays.items():
+                assert np.array_equal(pooled[key].arrays[group][name], a), (key, group, name)

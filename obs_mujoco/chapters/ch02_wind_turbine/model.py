@@ -77,10 +77,11 @@ class Turbine:
         return RectBivariateSpline(tsr, pitch, cp, kx=3, ky=3)
 
     def Cp(self, lam: float, beta: float) -> float:
-        """Bicubic spline of the table, arguments clipped to its range."""
+        """Bicubic spline of the table, arguments clipped to its range (min/max: np.clip's
+        value, without its cost on a scalar)."""
         tsr, pitch, _ = cp_table()
-        return float(self.cp_spline(np.clip(lam, tsr[0], tsr[-1]),
-                                    np.clip(beta, pitch[0], pitch[-1]))[0, 0])
+        return float(self.cp_spline(min(max(lam, tsr[0]), tsr[-1]),
+                                    min(max(beta, pitch[0]), pitch[-1]))[0, 0])
 
     def T_a(self, w: float, beta: float, v: float) -> float:
         """Aerodynamic torque (P2), N m on the low-speed shaft."""

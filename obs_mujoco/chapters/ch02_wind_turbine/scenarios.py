@@ -10,6 +10,7 @@ exogenous channel ``v``.
 """
 from __future__ import annotations
 
+from bisect import bisect_right
 from dataclasses import dataclass
 from typing import Any, Callable
 
@@ -31,8 +32,8 @@ DT = 0.01
 
 def steps(levels: tuple[float, ...], times: tuple[float, ...]) -> Callable[[float], float]:
     """v(t) = levels[k] for times[k-1] <= t < times[k] (levels[0] before times[0])."""
-    edges = np.asarray(times, float)
-    return lambda t: float(levels[int(np.searchsorted(edges, t, side="right"))])
+    edges = [float(e) for e in times]
+    return lambda t: float(levels[bisect_right(edges, t)])
 
 
 WINDS = {
