@@ -119,11 +119,12 @@ def _run(sc: Scenario) -> Run:
 
 def evaluate(chapter: str, out_dir: str | Path,
              on_run: Callable[[str, int, int], None] | None = None,
-             run: Callable[[Scenario], Run] = _run, workers: int = 2) -> list[ClaimResult]:
+             run: Callable[[Scenario], Run] = _run, workers: int = 1) -> list[ClaimResult]:
     """Run what the chapter's claims need (each distinct scenario once, by ``run``: a caller
-    may pass one that reuses runs it already has) and check them. The default ``run`` runs
-    the scenarios on ``workers`` processes (1: in this one); a caller's ``run`` is called
-    here, in order. ``on_run(scenario, done, total)`` follows each finished run."""
+    may pass one that reuses runs it already has) and check them. With ``workers`` > 1 the
+    default ``run`` runs the scenarios on that many spawned processes (a script calling this
+    needs the ``if __name__ == "__main__":`` guard); a caller's ``run`` is called here, in
+    order. ``on_run(scenario, done, total)`` follows each finished run."""
     out = Path(out_dir)
     token = _OUTPUT.set(out)
     try:
