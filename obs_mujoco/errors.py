@@ -1,13 +1,25 @@
 """Error hierarchy: every message names the file, parameter, value or time at fault."""
 from __future__ import annotations
 
+from functools import partial
 from typing import Any
 
 import numpy as np
 
 
 class ObsMujocoError(Exception):
-    """Base class of every error the testbed raises on purpose."""
+    """Base class of every error the testbed raises on purpose. It pickles with the arguments
+    it was made with (an error raised in a worker process arrives whole: type, message and
+    attributes), whatever its subclass's constructor takes."""
+
+    def __new__(cls, *args: Any, **kwargs: Any) -> "ObsMujocoError":
+        self = super().__new__(cls, *args)
+        self._given = (args, kwargs)
+        return self
+
+    def __reduce__(self) -> tuple:
+        args, kwargs = self._given
+        return partial(type(self), **kwargs), args, self.__dict__
 
 
 class ModelError(ObsMujocoError):

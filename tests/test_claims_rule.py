@@ -152,3 +152,26 @@ def test_the_runs_of_worker_processes_are_bitwise_the_runs_of_this_one(tmp_path,
         for group, arrays in here[key].arrays.items():
             for name, a in arrays.items():
                 assert np.array_equal(pooled[key].arrays[group][name], a), (key, group, name)
+
+
+def test_every_error_pickles_whole_across_processes():
+    """An error a worker raises arrives with its type, message and attributes, whatever its
+    constructor takes (positional or keyword)."""
+    import pickle
+
+    import numpy as np
+
+    from obs_mujoco.errors import (ModelError, ScenarioError, SimulationDiverged,
+                                   SynthesisInfeasible)
+    errors = [ModelError("model.xml: joint 'q9' not found"),
+              ScenarioError("unknown setting 'kp2'", ["kp", "kd"]),
+              SynthesisInfeasible("Theorem 1", "infeasible", solver="SCS"),
+              SimulationDiverged(1.5, np.array([1e7, 2.0]), ["x", "v"], "|state| exceeds",
+                                 run={"partial": True})]
+    for exc in errors:
+        back = pickle.loads(pickle.dumps(exc))
+        assert type(back) is type(exc) and str(back) == str(exc)
+        assert set(vars(back)) == set(vars(exc))
+    assert back.run == {"partial": True} and np.array_equal(back.state, [1e7, 2.0])
+    assert pickle.loads(pickle.dumps(errors[1])).valid == ["kp", "kd"]
+    assert pickle.loads(pickle.dumps(errors[2])).solver == "SCS"

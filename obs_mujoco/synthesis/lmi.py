@@ -64,8 +64,10 @@ def verify(name: str, solver: str, status: str, matrices: list[np.ndarray],
     worst = max(top(M) for M in matrices)
     if not worst <= tol:
         what = "max eigenvalue relative to the largest entry" if relative else "max eigenvalue"
+        # one significant digit: the size of a violation, whose further digits are the
+        # solver's noise (they differ between machines)
         raise SynthesisInfeasible(name, f"{status} but the LMI is violated at the returned point "
-                                        f"({what} {worst:.3g} > {tol:g})", solver)
+                                        f"({what} {worst:.1g} > {tol:g})", solver)
     return worst
 
 
