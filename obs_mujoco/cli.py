@@ -226,10 +226,12 @@ def compare(scenario: str = typer.Argument(..., help="scenario name"),
 @app.command()
 def reproduce(chapter: str = typer.Argument(..., help="chapter (e.g. ch07) or all"),
               out: Optional[Path] = typer.Option(None, help="output directory"),
-              workers: int = typer.Option(2, min=1, help="processes running the scenarios "
+              workers: int = typer.Option(2, help="processes running the scenarios "
                                           "(1: this one)")) -> None:
     """Run a chapter's book scenarios and write report.md with the claims and figures."""
     try:
+        if workers < 1:
+            raise ScenarioError(f"--workers must be >= 1, got {workers}")
         todo = chapters() if chapter == "all" else [chapter]
         for ch in todo:
             out_dir = (out or Path("runs") / "reproduce") / ch
@@ -274,6 +276,8 @@ def campaign(scenario: str = typer.Argument(..., help="scenario name"),
     try:
         if seeds < 1:
             raise ScenarioError(f"--seeds must be >= 1, got {seeds}")
+        if workers < 1 and scheduler is None:
+            raise ScenarioError(f"--workers must be >= 1, got {workers}")
         specs = [parse(v) for v in vary]
         fixed = _parse_sets(set_)
         if duration is not None:

@@ -91,6 +91,9 @@ def test_reproduce_writes_a_report_with_every_claim(tmp_path):
     assert (tmp_path / "demo" / "D1.png").is_file()
     res = invoke("reproduce", "ch99", "--out", str(tmp_path))
     assert res.exit_code == 2 and "valid: " in res.output and "demo, all" in res.output
+    res = invoke("reproduce", "demo", "--workers", "0", "--out", str(tmp_path / "w"))
+    assert res.exit_code == 2 and "--workers must be >= 1, got 0" in res.output
+    assert not (tmp_path / "w").exists()
 
 
 def test_run_prints_a_summary_and_where_the_printed_law_is(tmp_path):

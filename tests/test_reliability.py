@@ -246,6 +246,10 @@ def test_7_campaign_arguments_are_checked(tmp_path, monkeypatch):
     res = CliRunner().invoke(app, ["campaign", "demo.pendulum.ode", "--seeds", "0", "--out",
                                    str(tmp_path / "c")])
     assert res.exit_code == 2 and "--seeds must be >= 1" in res.output
+    res = CliRunner().invoke(app, ["campaign", "demo.pendulum.ode", "--workers", "0", "--out",
+                                   str(tmp_path / "w")])
+    assert res.exit_code == 2 and "--workers must be >= 1, got 0" in res.output
+    assert not (tmp_path / "w").exists()
     import obs_mujoco.campaign as campaign
     monkeypatch.setattr(campaign, "SCHEDULER_TIMEOUT", 1.0)
     start = time.time()
