@@ -73,14 +73,13 @@ class UIOBank(Observer):
         self._Gamma = np.stack([m[2] for m in members])           # (members, n, inputs)
         self._L2 = np.stack([m[3] for m in members])              # (members, n, 3)
         self._keys = [f"{k}_{m[0]}" for m in members for k in ("e", "norm")]
-        self._e, self._norms = np.zeros((len(members), 3)), np.zeros(len(members))
 
     def reset(self, t0: float, y0: np.ndarray) -> None:
         x0 = np.zeros(self.n)
         x0[:3] = y0
         self.z = x0 + self._L2 @ y0                                # x̂(0) = [y(0); 0]
         self.pade.reset()
-        self._e, self._norms = np.zeros_like(self._e), np.zeros_like(self._norms)
+        self._e, self._norms = np.zeros((len(self._Phi), 3)), np.zeros(len(self._Phi))
 
     def estimates(self) -> dict[str, np.ndarray]:
         return {}

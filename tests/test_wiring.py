@@ -131,7 +131,11 @@ def test_a_class_that_redefines_signals_must_redefine_a_direct_row_writer():
 
     class Flattened(Reversed):   # Reversed inherits the flattening writer: allowed
         def signals(self):
-            return {"k": 1.0}
+            return {"k": 1.0, "v": np.array([[2.0, 3.0]])}
+
+    row = np.zeros(3)
+    Flattened(demo_setup().controller).write_signals(row)
+    assert row.tolist() == [1.0, 2.0, 3.0]
 
 
 def test_plant_truth_must_be_what_its_spec_declares():
