@@ -100,8 +100,9 @@ def _cell(v: object) -> str:
 def units_of(table: pd.DataFrame) -> dict[str, str]:
     """The metric units the points recorded (the first point that has them)."""
     for text in table.get("units", pd.Series(dtype=str)).dropna():
-        if text:
-            return json.loads(text)
+        units = json.loads(text) if text else {}
+        if units:       # a failed point records none
+            return units
     return {}
 
 
@@ -124,13 +125,12 @@ def _with_units(q: pd.DataFrame, units: dict[str, str]) -> pd.DataFrame:
 
 def write_report(out_dir: str | Path) -> Path:
     """``report.md`` and one PNG per varied setting in the campaign folder."""
-    from .campaign import load_results
+    from .campaign import load_results, read_spec
 
     out = Path(out_dir)
-    spec_path = out / "campaign.json"
-    if not spec_path.is_file():
+    spec = read_spec(out)
+    if spec is None:
         raise OutputError(f"{out} is not a campaign folder (no campaign.json)")
-    spec = json.loads(spec_path.read_text())
     table = load_results(out)
     if table.empty:
         raise OutputError(f"{out}/results holds no finished point")
@@ -140,7 +140,8 @@ def write_report(out_dir: str | Path) -> Path:
              f"({', '.join(spec.get('controllers', []))})", "",
              f"{len(table)} points: {counts['done']} done, {counts['diverged']} diverged, "
              f"{counts['error']} failed. Varied: {', '.join(spec.get('varied', [])) or 'seed'}. "
-             f"Read the whole table with `pandas.read_parquet('{out}/results')`.", "",
+             "Read the whole table with `obs_mujoco.campaign.load_results(\"DIR\")`, DIR this "
+             "folder.", "",
              "## Quantiles of the metrics (points done)", "",
              markdown_table(_with_units(quantile_table(table, metrics), units_of(table))), ""]
     for setting in spec.get("varied", []):

@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Callable
 
 from .errors import ScenarioError
+from .folders import check_report_folder, report_title
 from .run import Run
 from .runner import run_scenario
 from .scenario import Scenario, registry
@@ -125,7 +126,10 @@ def evaluate(chapter: str, out_dir: str | Path,
     default ``run`` runs the scenarios on that many spawned processes (a script calling this
     needs the ``if __name__ == "__main__":`` guard); a caller's ``run`` is called here, in
     order. ``on_run(scenario, done, total)`` follows each finished run."""
-    out = Path(out_dir)
+    out = check_report_folder(Path(out_dir), chapter)
+    out.mkdir(parents=True, exist_ok=True)
+    if not (out / "report.md").is_file():   # marks the folder as this chapter's report
+        (out / "report.md").write_text(f"{report_title(chapter)}\n\n(evaluation in progress)\n")
     token = _OUTPUT.set(out)
     try:
         return _evaluate(chapter, out, on_run, run, workers if run is _run else 1)
@@ -169,10 +173,10 @@ def _cell(text: str | None) -> str:
 
 
 def write_report(chapter: str, results: list[ClaimResult], out_dir: str | Path) -> Path:
-    out = Path(out_dir)
+    out = check_report_folder(Path(out_dir), chapter)
     out.mkdir(parents=True, exist_ok=True)
     counts = {s: sum(r.status == s for r in results) for s in STATUSES}
-    lines = [f"# Chapter {chapter}: claims ledger", ""]
+    lines = [report_title(chapter), ""]
     if chapter in _PREAMBLE:
         lines += [_PREAMBLE[chapter], ""]
     lines += [", ".join(f"{n} {s}" for s, n in counts.items()), "",

@@ -270,9 +270,11 @@ def campaign(scenario: str = typer.Argument(..., help="scenario name"),
                                                      "scheduler (instead of a local "
                                                      "cluster)")) -> None:
     """A sweep / Monte Carlo on Dask: DIR/results/*.parquet (resumable), then report.md."""
-    from .campaign import points, run_campaign
+    from .campaign import parts, points, run_campaign
     from .campaign_report import write_report as campaign_report
     from .variation import combinations, parse
+    out_dir = out or Path("runs") / f"campaign-{scenario}"
+    todo: list[Scenario] = []
     try:
         if seeds < 1:
             raise ScenarioError(f"--seeds must be >= 1, got {seeds}")
@@ -284,7 +286,6 @@ def campaign(scenario: str = typer.Argument(..., help="scenario name"),
             fixed["duration"] = str(duration)
         todo = points(scenario, controller, combinations(specs, samples, seed), range(seeds),
                       fixed)
-        out_dir = out or Path("runs") / f"campaign-{scenario}"
         tally = {"done": 0, "diverged": 0, "error": 0}
         with _progress() as prog:
             task = prog.add_task(f"campaign {scenario}", total=len(todo))
@@ -295,10 +296,16 @@ def campaign(scenario: str = typer.Argument(..., help="scenario name"),
                             description=f"campaign {scenario}: {tally['done']} done, "
                                         f"{tally['diverged']} diverged, {tally['error']} failed")
             table = run_campaign(todo, out_dir, scheduler, workers, on_done=step,
-                                 varied=[s.name for s in specs])
+                                 varied=[s.name for s in specs],
+                                 on_note=lambda text: console.print(escape(text), soft_wrap=True))
         report = campaign_report(out_dir)
     except ObsMujocoError as exc:
         _fail(exc)
+    except KeyboardInterrupt:
+        kept = len(parts(out_dir / "results"))
+        console.print(f"interrupted: {kept} of {len(todo)} points kept in {out_dir}/results; "
+                      f"rerun the same command to resume")
+        raise typer.Exit(130) from None
     _print_head(table, [s.name for s in specs])
     counts = table["status"].value_counts()
     console.print(f"{len(table)} points in {out_dir}/results ({counts.get('done', 0)} done, "

@@ -30,7 +30,8 @@ from dm_env import specs
 from controllers.base import Controller
 
 from .errors import ScenarioError, SimulationDiverged
-from .loop import Stepper, _assemble, new_record, preflight, seed_random_elements
+from .loop import (Stepper, _assemble, drawn_truth, new_record, preflight,
+                   seed_random_elements)
 from .outputs import save_run
 from .run import Run
 from .runner import complete
@@ -79,8 +80,7 @@ class ScenarioEnv(dm_env.Environment):
     # ------------------------------------------------------------------ episodes
     def reset(self) -> dm_env.TimeStep:
         seed = int(self.scenario.settings()["seed"])
-        self._root = seed_random_elements(self.rig, seed, (self.controller,
-                                                           *self.setup.monitors))
+        self._root = seed_random_elements(self.rig, seed, self.controller, self.setup.monitors)
         self._rec = new_record(self.rig, self._t, self._r0)
         self._stepper = Stepper(self.rig, self._mwires, self._t, self._rec)
         self._y = self._stepper.start()
@@ -134,6 +134,9 @@ class ScenarioEnv(dm_env.Environment):
                         self._rec, done)
         run.meta.update(seed=self._root.entropy, Ts=self.rig.Ts, horizon=self.rig.horizon,
                         diverged_at=None, source="dm_env episode")
+        drawn = drawn_truth(self.rig, self.controller, self.setup.monitors)
+        if drawn:
+            run.meta["drawn"] = drawn
         if self._failure is not None:
             f: SimulationDiverged = self._failure
             run.meta.update(diverged_at=f.time, divergence=str(f),

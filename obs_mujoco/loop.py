@@ -17,10 +17,12 @@ carrying that partial run.
 """
 from __future__ import annotations
 
+import hashlib
+
 import math
 import os
 from dataclasses import dataclass, field
-from typing import Callable, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -88,15 +90,39 @@ class _Record:
     monitors: list[_SignalRows] = field(default_factory=list)
 
 
-def seed_random_elements(rig: Rig, seed: int | np.random.SeedSequence,
-                         others: Sequence[object] = ()) -> np.random.SeedSequence:
-    """One ``SeedSequence`` for the run, one spawned child per random element: the rig's, then
-    the controller and monitors that draw random numbers (e.g. a random initial estimate)."""
+def stream(root: np.random.SeedSequence, key: str) -> np.random.SeedSequence:
+    """The run's random stream named ``key``: a child of ``root`` keyed by a hash of the name,
+    so that an element's draws never depend on which other random elements the run holds."""
+    word = int.from_bytes(hashlib.sha256(key.encode()).digest()[:4], "little")
+    return np.random.SeedSequence(root.entropy, spawn_key=(*root.spawn_key, word))
+
+
+def random_roles(rig: Rig, controller: object, monitors: Sequence[object] = ()) -> dict[str, Any]:
+    """Every element of a run that draws random numbers, by the name of its stream: the rig's
+    roles, ``controller`` and ``monitor.<i>.<class>``."""
+    roles = dict(rig.random_elements())
+    if hasattr(controller, "reseed"):
+        roles["controller"] = controller
+    roles |= {f"monitor.{i}.{type(m).__name__}": m for i, m in enumerate(monitors)
+              if hasattr(m, "reseed")}
+    return roles
+
+
+def seed_random_elements(rig: Rig, seed: int | np.random.SeedSequence, controller: object = None,
+                         monitors: Sequence[object] = ()) -> np.random.SeedSequence:
+    """One ``SeedSequence`` for the run; each random element reseeded from the stream of its
+    role (:func:`stream`, :func:`random_roles`)."""
     root = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(int(seed))
-    elements = rig.random_elements() + [x for x in others if hasattr(x, "reseed")]
-    for element, child in zip(elements, root.spawn(len(elements))):
-        element.reseed(child)
+    for role, element in random_roles(rig, controller, monitors).items():
+        element.reseed(stream(root, role))
     return root
+
+
+def drawn_truth(rig: Rig, controller: object, monitors: Sequence[object] = ()) -> dict[str, Any]:
+    """What the random elements drew that is ground truth (a Monte Carlo plant's parameters, a
+    filter's initial error), by role, from those that report it (``drawn()``)."""
+    roles = random_roles(rig, controller, monitors)
+    return {role: x.drawn() for role, x in roles.items() if hasattr(x, "drawn")}
 
 
 def new_record(rig: Rig, t: np.ndarray, r0: np.ndarray) -> _Record:
@@ -128,13 +154,16 @@ def simulate(rig: Rig, controller: Controller, *, seed: int | np.random.SeedSequ
     mwires = [wire_observer(m, spec) for m in monitors]
     r0 = np.asarray(rig.reference(0.0), dtype=float)
     n = preflight(rig, r0)
-    root = seed_random_elements(rig, seed, (controller, *monitors))
+    root = seed_random_elements(rig, seed, controller, monitors)
     t = np.arange(n) * rig.Ts
     rec = new_record(rig, t, r0)
     done, failure = _run_loop(rig, controller, wire, order, list(zip(monitors, mwires)), t, rec,
                               progress)
     run = _assemble(rig, controller, monitors, t[:done], rec, done, copy=False)
     run.meta.update(seed=root.entropy, Ts=rig.Ts, horizon=rig.horizon, diverged_at=None)
+    drawn = drawn_truth(rig, controller, monitors)
+    if drawn:
+        run.meta["drawn"] = drawn
     if failure is not None:
         run.meta.update(diverged_at=failure.time, divergence=str(failure),
                         diverged_state=dict(zip(spec.state.names, failure.state.tolist())))

@@ -8,7 +8,6 @@ the new run, never a mix. A second writer of the same folder fails at once (an e
 """
 from __future__ import annotations
 
-import fcntl
 import os
 import shutil
 import uuid
@@ -18,6 +17,7 @@ from typing import Iterator
 
 from .errors import OutputError
 from .figures import plot_run
+from .folders import check_run_folder, locked
 from .loop import Progress
 from .rig import Setup
 from .run import MAX_POINTS, Run, kept_samples
@@ -25,29 +25,25 @@ from .runner import run_scenario
 from .scenario import Scenario
 
 
-def check_output(out: Path) -> None:
-    """The folder can be written: not a file, its parent a writable folder (created if
+def check_output(out: Path) -> Path:
+    """The folder a run may replace (:func:`~obs_mujoco.folders.check_run_folder`: missing,
+    empty or one whole run), made absolute; its parent a writable folder (created if
     missing)."""
-    if out.exists() and not out.is_dir():
-        raise OutputError(f"--out {out} is a file, not a folder")
+    target = check_run_folder(out)
     try:
-        out.parent.mkdir(parents=True, exist_ok=True)
+        target.parent.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise OutputError(f"cannot create {out.parent}: {exc.strerror}") from None
-    if not os.access(out.parent, os.W_OK | os.X_OK):
-        raise OutputError(f"cannot write into {out.parent} (permission denied)")
+        raise OutputError(f"cannot create {target.parent}: {exc.strerror}") from None
+    if not os.access(target.parent, os.W_OK | os.X_OK):
+        raise OutputError(f"cannot write into {target.parent} (permission denied)")
+    return target
 
 
 @contextmanager
 def exclusive(out: Path) -> Iterator[None]:
-    """Hold the lock of ``out``; fail at once if another process holds it."""
-    lock = out.parent / f".{out.name}.lock"
-    with open(lock, "a") as fh:
-        try:
-            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            raise OutputError(f"another run is writing {out} now; wait for it or choose "
-                              f"another --out") from None
+    """Hold the lock of ``out`` (fail at once if another process holds it) and remove the
+    folders a killed writer left beside it."""
+    with locked(out, "run"):
         for stale in out.parent.glob(f".{out.name}.partial-*"):
             shutil.rmtree(stale, ignore_errors=True)
         for stale in out.parent.glob(f".{out.name}.old-*"):
@@ -90,8 +86,7 @@ def run_to_dir(scenario: Scenario, out_dir: str | Path, record: bool = True,
                progress: Progress | None = None, record_hz: float = 0.0) -> Run:
     """Simulate and write everything, also (and especially) when the run diverges: the arrays
     up to the divergence are saved and ``run.json`` names its time and state."""
-    out = Path(out_dir).absolute()
-    check_output(out)
+    out = check_output(Path(out_dir))
     setup = scenario.build()
     with exclusive(out):
         run = run_scenario(scenario, setup=setup, raise_on_divergence=False, progress=progress)
@@ -102,8 +97,7 @@ def run_to_dir(scenario: Scenario, out_dir: str | Path, record: bool = True,
 def save_run(run: Run, setup: Setup, out_dir: str | Path, record: bool = True) -> Path:
     """Save a finished run of ``setup`` (e.g. with your own controller, or a dm_env episode) as
     a run folder: run.npz, run.json, run.png and, with ``record``, the rerun recording."""
-    out = Path(out_dir).absolute()
-    check_output(out)
+    out = check_output(Path(out_dir))
     with exclusive(out):
         write_run(run, setup, str(run.meta.get("scenario", out.name)), out, record)
     return out
@@ -125,6 +119,7 @@ def write_run(run: Run, setup: Setup, name: str, out: Path, record: bool = True,
                       paths=v.paths, scene=v.scene, max_points=points)
             verify_recording(tmp / "run.rrd", run, points)
         plot_run(run, tmp / "run.png")
+        check_run_folder(out)    # still one run (or nothing) now that it is replaced
         swap_in(tmp, out)
     except OSError as exc:
         raise OutputError(f"writing {out}: {exc.strerror or exc}") from None

@@ -48,11 +48,13 @@ class Rig:
         if self.disturbance is None:
             self.disturbance = Zero(self.plant.spec.w.names)
 
-    def random_elements(self) -> list[Any]:
+    def random_elements(self) -> dict[str, Any]:
         """Every element of the rig that draws random numbers (sensor noise, a random
-        disturbance, a plant with random initial conditions), in this order."""
-        return [x for x in (self.sensors.noise, self.disturbance, self.plant)
-                if hasattr(x, "reseed")]
+        disturbance, a plant with random parameters or initial conditions), by its role: each
+        draws from the run's stream of that name (:func:`~obs_mujoco.loop.stream`)."""
+        roles = {"sensors.noise": self.sensors.noise, "disturbance": self.disturbance,
+                 "plant": self.plant}
+        return {role: x for role, x in roles.items() if hasattr(x, "reseed")}
 
 
 @dataclass

@@ -10,6 +10,7 @@ generator seeded by the campaign's seed, so the same command gives the same poin
 """
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass
 from typing import Any
@@ -17,6 +18,9 @@ from typing import Any
 import numpy as np
 
 from .errors import ScenarioError
+
+#: the most points one campaign may have (grid combinations x draws x seeds)
+MAX_CAMPAIGN_POINTS = 20_000
 
 _DRAW = re.compile(r"^(normal|uniform)\(\s*([^,()]+)\s*,\s*([^,()]+)\s*\)$")
 
@@ -61,6 +65,9 @@ def parse(spec: str) -> Axis | Draw:
             raise ScenarioError(f"--vary '{spec}': expected name~normal(mu,sd) or "
                                 f"name~uniform(a,b)")
         a, b = _number(m.group(2), spec), _number(m.group(3), spec)
+        if not (np.isfinite(a) and np.isfinite(b)):
+            raise ScenarioError(f"--vary '{spec}': the parameters of {m.group(1)}() must be "
+                                f"finite numbers")
         if m.group(1) == "normal" and b < 0:
             raise ScenarioError(f"--vary '{spec}': the standard deviation must be >= 0")
         if m.group(1) == "uniform" and b < a:
@@ -85,6 +92,14 @@ def parse(spec: str) -> Axis | Draw:
     return Axis(name.strip(), tuple(v.strip() for v in rest.split(",")))
 
 
+def check_count(n: int) -> None:
+    """Refuse a campaign of more than :data:`MAX_CAMPAIGN_POINTS` points, before any is made."""
+    if n > MAX_CAMPAIGN_POINTS:
+        raise ScenarioError(f"the campaign would have {n:,} points, more than the limit of "
+                            f"{MAX_CAMPAIGN_POINTS:,}: use fewer values, --samples or --seeds "
+                            f"(or split it into several campaigns)")
+
+
 def combinations(specs: list[Axis | Draw], samples: int,
                  seed: int) -> list[dict[str, Any]]:
     """Every grid combination times every joint draw (``samples`` of them when there are
@@ -99,6 +114,7 @@ def combinations(specs: list[Axis | Draw], samples: int,
     if not draws and samples > 1:
         raise ScenarioError("--samples needs at least one random draw (name~normal(mu,sd) or "
                             "name~uniform(a,b))")
+    check_count(math.prod(len(ax.values) for ax in axes) * (samples if draws else 1))
     rng = np.random.default_rng(seed)
     drawn = [dict(zip([d.name for d in draws], values)) for values in
              zip(*(d.sample(rng, samples).tolist() for d in draws))] if draws else [{}]

@@ -57,7 +57,7 @@ def test_a_failing_point_is_an_error_row(monkeypatch):
     assert row["status"] == "error"
     assert row["message"] == ("synthesis 'design' infeasible: solver status infeasible "
                               "(CLARABEL)")
-    assert 0 <= row["wall_time"] < 60 and "units" not in row
+    assert 0 <= row["wall_time"] < 60 and row["units"] == "{}"   # a string in every part
 
 
 def test_a_diverged_point_keeps_its_time_and_reason(monkeypatch):
@@ -121,7 +121,8 @@ def test_a_part_that_does_not_read_back_is_an_output_error(tmp_path, monkeypatch
     import pyarrow as pa
     monkeypatch.setattr(campaign.pq, "read_table",
                         lambda p, columns: pa.table({"key": ["zz"]}))
-    with pytest.raises(OutputError, match=r"\.a1\.partial: the part read back is not the row "
+    with pytest.raises(OutputError, match=r"\.a1\.partial-\d+-[0-9a-f]{8}: the part read back is not "
+                       r"the row "
                                           r"written"):
         campaign._write_part(results, {"key": "a1"})
     assert not (results / "a1.parquet").exists()

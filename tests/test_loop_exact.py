@@ -12,7 +12,7 @@ import pytest
 from controllers.base import Controller, Observer
 from obs_mujoco import simulate
 from obs_mujoco.errors import ModelError, ScenarioError, SimulationDiverged
-from obs_mujoco.loop import _reference_arrays, preflight, seed_random_elements
+from obs_mujoco.loop import _reference_arrays, preflight, seed_random_elements, stream
 from obs_mujoco.plants import OdePlant, PlantSpec, SignalGroup
 from obs_mujoco.rig import Rig
 from obs_mujoco.signals import (Actuators, Constant, GaussianNoise, Saturation, Sensors,
@@ -287,17 +287,24 @@ class Drawing:
         self.seeds.append(seed)
 
 
-def test_one_seed_sequence_spawns_one_child_per_random_element_in_order():
-    noise = GaussianNoise(np.array([0.1]))
-    r = rig(sensors=Sensors(noise=noise))
+def test_each_random_element_draws_the_stream_of_its_role_whatever_else_is_there():
+    """The controller's and a monitor's streams are the same with and without sensor noise, and
+    every stream differs from the others (keyed by the role's name, not the position)."""
+    noisy = rig(sensors=Sensors(noise=GaussianNoise(np.array([0.1]))))
     ctrl, mon, plain = Drawing(), Drawing(), object()
-    root = seed_random_elements(r, 7, (ctrl, plain, mon))
-    children = np.random.SeedSequence(7).spawn(3)
+    root = seed_random_elements(noisy, 7, ctrl, (plain, mon))
     assert root.entropy == 7
-    assert [c.spawn_key for c in (ctrl.seeds[0], mon.seeds[0])] == [children[1].spawn_key,
-                                                                     children[2].spawn_key]
+    alone_ctrl, alone_mon = Drawing(), Drawing()
+    seed_random_elements(rig(), 7, alone_ctrl, (plain, alone_mon))
+    for a, b in ((ctrl, alone_ctrl), (mon, alone_mon)):
+        assert a.seeds[0].spawn_key == b.seeds[0].spawn_key
+        assert np.array_equal(a.seeds[0].generate_state(4), b.seeds[0].generate_state(4))
+    assert mon.seeds[0].spawn_key == stream(root, "monitor.1.Drawing").spawn_key
+    keys = {ctrl.seeds[0].spawn_key, mon.seeds[0].spawn_key,
+            stream(root, "sensors.noise").spawn_key}
+    assert len(keys) == 3
     given = np.random.SeedSequence(9)
-    assert seed_random_elements(r, given) is given
+    assert seed_random_elements(noisy, given) is given
 
 
 def test_sensor_and_actuator_faults_see_the_sample_time():
@@ -344,7 +351,7 @@ def test_an_assembled_run_is_a_copy_unless_asked_for_views():
     assert copied.meta == {}
 
 
-def test_a_controller_that_draws_random_numbers_gets_a_child_of_the_seed():
+def test_a_controller_that_draws_random_numbers_gets_the_stream_of_its_role():
     class Drawer(Log):
         def reseed(self, seed):
             self.seed = seed
@@ -358,8 +365,10 @@ def test_a_controller_that_draws_random_numbers_gets_a_child_of_the_seed():
 
     ctrl, mon = Drawer(), DrawingMonitor()
     simulate(rig(), ctrl, seed=11, monitors=[mon])
-    first, second = np.random.SeedSequence(11).spawn(2)
-    assert ctrl.seed.spawn_key == first.spawn_key and mon.seeds[0].spawn_key == second.spawn_key
+    root = np.random.SeedSequence(11)
+    assert ctrl.seed.spawn_key == stream(root, "controller").spawn_key
+    assert mon.seeds[0].spawn_key == stream(root, "monitor.0.DrawingMonitor").spawn_key
+    assert ctrl.seed.entropy == mon.seeds[0].entropy == 11
 
 
 def test_progress_every_sample_of_a_short_run_and_a_two_sample_run():

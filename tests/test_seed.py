@@ -1,4 +1,5 @@
-"""One SeedSequence per run, spawned to every random element; plants take no seed."""
+"""One SeedSequence per run, a named stream of it for every random element; plants take no seed."""
+import hashlib
 import inspect
 import subprocess
 import sys
@@ -9,15 +10,17 @@ from obs_mujoco import Scenario, run_scenario
 from obs_mujoco.plants import MujocoPlant, OdePlant
 
 
-def test_sensor_noise_is_drawn_from_the_first_child_of_the_runs_seed():
+def test_sensor_noise_is_drawn_from_the_stream_named_sensors_noise():
     """demo.pendulum.mujoco: the joint sensors read qpos, qvel exactly, so y - state is the
-    noise; it is standard_normal((N, 4)) * std of default_rng(SeedSequence(seed).spawn(1)[0])."""
+    noise; it is standard_normal((N, 4)) * std of the run's child stream whose spawn key is the
+    first four bytes (little-endian) of sha256("sensors.noise")."""
     std, seed = 1e-3, 7
     run = run_scenario(Scenario.make("demo.pendulum.mujoco",
                                      settings={"noise_std": std, "duration": 0.3, "seed": seed}))
     noise = run.stack("y", ["q1", "q2", "q1_dot", "q2_dot"]) - \
         run.stack("state", ["q1", "q2", "q1_vel", "q2_vel"])
-    child = np.random.SeedSequence(seed).spawn(1)[0]
+    word = int.from_bytes(hashlib.sha256(b"sensors.noise").digest()[:4], "little")
+    child = np.random.SeedSequence(seed, spawn_key=(word,))
     expected = np.random.default_rng(child).standard_normal(noise.shape) * std
     np.testing.assert_allclose(noise, expected, rtol=0, atol=1e-15)
     assert run.meta["seed"] == seed

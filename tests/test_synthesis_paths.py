@@ -250,7 +250,9 @@ def test_cache_round_trip_verifies_before_use_and_recomputes_a_damaged_file(tmp_
     path.write_text("{not json")
     cache.cached("design", inputs, compute, lambda r: True)
     assert computed == [1, 1, 1]
-    assert json.loads(path.read_text())["K"] == {"array": [[1.0, 2.0]], "dtype": "float64"}
+    stored = json.loads(path.read_text())
+    assert stored["result"]["K"] == {"array": [[1.0, 2.0]], "dtype": "float64"}
+    assert stored["key"] == path.stem and stored["sha256"] == cache.content_hash(stored["result"])
 
 
 def test_cache_key_depends_on_name_and_every_input(tmp_path, monkeypatch):
@@ -267,8 +269,9 @@ def test_a_shipped_result_seeds_an_empty_cache(tmp_path, monkeypatch):
     monkeypatch.setattr(cache, "SHIPPED", tmp_path / "shipped")
     inputs = {"x": 1}
     (tmp_path / "shipped").mkdir()
-    (tmp_path / "shipped" / f"{cache.key('s', inputs)}.json").write_text(
-        json.dumps({"g": {"array": [1.0], "dtype": "float64"}}))
+    k = cache.key('s', inputs)
+    (tmp_path / "shipped" / f"{k}.json").write_text(
+        json.dumps(cache.document(k, {"g": np.array([1.0])})))
     got = cache.cached("s", inputs, lambda: pytest.fail("computed"), lambda r: True)
     np.testing.assert_array_equal(got["g"], [1.0])
     monkeypatch.delenv("XDG_CACHE_HOME")
@@ -295,7 +298,7 @@ def test_a_damaged_user_file_falls_back_to_the_shipped_one(tmp_path, monkeypatch
     shipped.mkdir()
     monkeypatch.setattr(cache, "SHIPPED", shipped)
     k = cache.key("seeded", {"x": 2})
-    (shipped / f"{k}.json").write_text(json.dumps({"gain": 7.0}))
+    (shipped / f"{k}.json").write_text(json.dumps(cache.document(k, {"gain": 7.0})))
     cache.cache_dir().mkdir(parents=True)
     (cache.cache_dir() / f"{k}.json").write_text("{not json")
     seen = []

@@ -1,17 +1,26 @@
 """Syntheses that take more than a second, cached on disk by a hash of their inputs.
 
-A result is a JSON document (gains, attained levels, the poles that certify it, solver and
-status) stored as ``<name>_<sha256 of the inputs>.json`` in the per-user cache
-(``$XDG_CACHE_HOME/obs_mujoco/synthesis``). A result computed once and committed under
+A result (gains, attained levels, the poles that certify it, solver and status) is stored as
+``<name>_<sha256 of the inputs>.json`` in the per-user cache
+(``$XDG_CACHE_HOME/obs_mujoco/synthesis``): a JSON document ``{"key", "sha256", "result"}`` whose
+``sha256`` is the hash of the result's canonical JSON. A result computed once and committed under
 ``assets/synthesis/`` seeds the cache of a fresh checkout (so the default test suite does not
-solve for minutes); every result read is verified again by the caller's ``verify`` before use,
-and the slow tests recompute the shipped ones from scratch.
+solve for minutes). A stored result is used only when its key is the file's, its hash matches,
+every number in it is finite and the caller's ``verify`` accepts it; any other outcome (a
+damaged or truncated file, JSON of another shape, a changed number, a ``verify`` that raises)
+is a damaged entry: the result is recomputed and the user's entry replaced. The slow tests
+recompute the shipped results from scratch.
+
+The inputs a key hashes must be the same on every machine: pass the problem's definition (the
+parameters it is built from, see :func:`definition`) rather than matrices computed from it with
+floating-point kernels that differ between processors.
 """
 from __future__ import annotations
 
 import hashlib
 import json
 import os
+import uuid
 from pathlib import Path
 from typing import Any, Callable
 
@@ -20,6 +29,8 @@ import numpy as np
 from ..plants.mujoco_plant import ASSETS
 
 SHIPPED = ASSETS.parent / "synthesis"
+#: significant digits of a float in a problem's definition (:func:`definition`)
+DEFINITION_DIGITS = 10
 
 
 def cache_dir() -> Path:
@@ -58,24 +69,77 @@ def key(name: str, inputs: dict[str, Any]) -> str:
     return f"{name}_{hashlib.sha256(text.encode()).hexdigest()[:20]}"
 
 
+def definition(x: Any, digits: int = DEFINITION_DIGITS) -> Any:
+    """A problem's definition as key inputs: every float (in arrays too) written with ``digits``
+    significant digits, so that parameters built by arithmetic key alike on every machine."""
+    if isinstance(x, np.ndarray):
+        return [definition(v, digits) for v in x.tolist()] if x.ndim else definition(x.item())
+    if isinstance(x, (list, tuple)):
+        return [definition(v, digits) for v in x]
+    if isinstance(x, dict):
+        return {str(k): definition(v, digits) for k, v in x.items()}
+    if isinstance(x, (float, np.floating)):
+        return f"{float(x) + 0.0:.{digits}g}"   # -0.0 as 0
+    return x.item() if isinstance(x, np.generic) else x
+
+
+def content_hash(plain: Any) -> str:
+    """SHA-256 of a stored result's canonical JSON."""
+    return hashlib.sha256(json.dumps(plain, sort_keys=True).encode()).hexdigest()
+
+
+def document(k: str, result: dict[str, Any]) -> dict[str, Any]:
+    """What a cache file holds for ``result`` under key ``k``."""
+    plain = _plain(result)
+    return {"key": k, "sha256": content_hash(plain), "result": plain}
+
+
+def _finite(x: Any) -> bool:
+    if isinstance(x, np.ndarray):
+        return not np.issubdtype(x.dtype, np.number) or bool(np.isfinite(x).all())
+    if isinstance(x, dict):
+        return all(_finite(v) for v in x.values())
+    if isinstance(x, list):
+        return all(_finite(v) for v in x)
+    return not isinstance(x, float) or np.isfinite(x)
+
+
+def _load(path: Path, k: str, verify: Callable[[dict[str, Any]], bool]) -> dict[str, Any] | None:
+    """The verified result stored at ``path`` (None: missing or damaged in any way)."""
+    try:
+        doc = json.loads(path.read_text())
+        if not (isinstance(doc, dict) and doc.get("key") == k
+                and doc.get("sha256") == content_hash(doc.get("result"))):
+            return None
+        result = _restore(doc["result"])
+        return result if isinstance(result, dict) and _finite(result) and verify(result) \
+            else None
+    except FileNotFoundError:
+        return None
+    except Exception:  # noqa: BLE001 - whatever is wrong with a stored entry, it is recomputed
+        return None
+
+
+def store(path: Path, k: str, result: dict[str, Any]) -> None:
+    """Write ``result`` under key ``k`` atomically (a name unique to this process first)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}-{uuid.uuid4().hex[:8]}.partial")
+    try:
+        tmp.write_text(json.dumps(document(k, result)))
+        tmp.replace(path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
 def cached(name: str, inputs: dict[str, Any], compute: Callable[[], dict[str, Any]],
            verify: Callable[[dict[str, Any]], bool]) -> dict[str, Any]:
     """The result of ``compute()`` for these inputs: from the cache (or the shipped seed) when
-    present and verified, else computed and stored."""
+    present, intact and verified, else computed and stored (replacing a damaged entry)."""
     k = key(name, inputs)
     for folder in (cache_dir(), SHIPPED):
-        path = folder / f"{k}.json"
-        if path.is_file():
-            try:
-                result = _restore(json.loads(path.read_text()))
-            except ValueError:
-                continue
-            if verify(result):
-                return result
+        result = _load(folder / f"{k}.json", k, verify)
+        if result is not None:
+            return result
     result = compute()
-    path = cache_dir() / f"{k}.json"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.partial")
-    tmp.write_text(json.dumps(_plain(result)))
-    tmp.replace(path)
+    store(cache_dir() / f"{k}.json", k, result)
     return result

@@ -7,7 +7,7 @@ The Padé filter runs on the commands outside the observers (u_d is known), so e
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from functools import lru_cache
 
 import numpy as np
@@ -21,6 +21,11 @@ ALPHA, ALPHA_MAX = 1e-3, 20.0          # 1/s: decay rate and speed limit of the 
 COM_GRID = 0.05                        # m: the CoM points of the signature grid
 SIGMA_TAU = 0.01                       # N m: the detector filter's process-noise torque
 IMU_R = 1e-5                           # rad/s: its measurement noise
+#: the version of the UIO construction (signature grid, directions, Theorem 1) in the key of a
+#: cached design: raise it when any of them changes
+CONSTRUCTION = 1
+#: a cached design's gains must satisfy N = P A - (L1 + N L2) C to this fraction of |P A|
+GAIN_RTOL = 1e-9
 
 
 def signature_grid(p: Chaser, name: str) -> np.ndarray:
@@ -84,19 +89,28 @@ def _uio_from(record: dict) -> HinfUIO:
 
 
 def design_uio(p: Chaser, name: str) -> HinfUIO:
-    """Theorem 1 for one set, cached on disk by a hash of its inputs (a solve takes seconds);
-    a cached design is verified again (P E_d = 0, the eigenvalues of N) before use."""
+    """Theorem 1 for one set, cached on disk under a key of its definition (the chaser's
+    parameters, the set, the rates and :data:`CONSTRUCTION`: the same on every machine; a solve
+    takes seconds). A cached design is used only when every matrix the observer uses checks out
+    against the model: P = I + L2 C, P E_d = 0, the eigenvalues of N in [-α_max, -α] and
+    N = P A - (L1 + N L2) C (the gain L1 through K = L1 + N L2 of (9.51))."""
     A, _, C = linear_model(p)
     E_d, E_w = set_directions(p, name)
-    inputs = {k: np.round(v, 12) for k, v in (("A", A), ("C", C), ("E_d", E_d), ("E_w", E_w))}
-    inputs |= {"alpha": ALPHA, "alpha_max": ALPHA_MAX}   # rounded: the key of any machine
+    inputs = cache.definition({"chaser": {f.name: getattr(p, f.name) for f in fields(p)},
+                               "set": name, "thrusters": SETS[name], "alpha": ALPHA,
+                               "alpha_max": ALPHA_MAX, "com_grid": COM_GRID,
+                               "construction": CONSTRUCTION})
 
     def verify(r: dict) -> bool:
-        P, N = np.asarray(r["P"]), np.asarray(r["N"])
+        P, N, L1, L2 = (np.asarray(r[k], float) for k in ("P", "N", "L1", "L2"))
         eig = np.linalg.eigvals(N).real
-        return (np.abs(P @ E_d).max() < 1e-10 and eig.max() < -ALPHA + 1e-5
-                and eig.min() > -ALPHA_MAX - 1e-5
-                and np.allclose(P, np.eye(N_STATE) + np.asarray(r["L2"]) @ C))
+        PA = P @ A
+        scale = max(np.abs(PA).max(), np.abs(N).max())
+        return bool(np.abs(P @ E_d).max() < 1e-10 and eig.max() < -ALPHA + 1e-5
+                    and eig.min() > -ALPHA_MAX - 1e-5
+                    and np.allclose(P, np.eye(N_STATE) + L2 @ C)
+                    and np.abs(N - (PA - (L1 + N @ L2) @ C)).max() <= GAIN_RTOL * scale
+                    and float(r["beta"]) > 0)
 
     record = cache.cached(f"ch09_uio_{name}", inputs,
                           lambda: _uio_record(hinf_uio(A, C, E_d, E_w, ALPHA, ALPHA_MAX,

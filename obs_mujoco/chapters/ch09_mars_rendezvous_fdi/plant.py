@@ -4,6 +4,7 @@ applied ON times delayed by the drive electronics (a whole number of 0.01 s step
 from __future__ import annotations
 
 from collections import deque
+from dataclasses import fields
 
 import numpy as np
 
@@ -44,6 +45,14 @@ class ChaserPlant(OdePlant):
         x0[0:3] = rng.uniform(-1e-4, 1e-4, 3)
         x0[31:34] = np.radians(rng.uniform(-0.5, 0.5, 3))
         self.x0 = x0
+
+    def drawn(self) -> dict:
+        """The Monte Carlo truth this run drew (level 1): every parameter and the initial
+        attitude and rates; nothing at level 0."""
+        if self.level == 0:
+            return {}
+        return {f.name: np.asarray(getattr(self.params, f.name)).tolist()
+                for f in fields(self.params)} | {"x0": self.x0.tolist()}
 
     @property
     def delay_steps(self) -> int:
