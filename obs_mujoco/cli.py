@@ -109,8 +109,8 @@ def run(scenario: str = typer.Argument(DEFAULT_SCENARIO, help="scenario name (ob
     """Run one scenario and write run.npz, run.json, run.rrd and run.png; print a summary.
     ``obs-mujoco show SCENARIO`` lists every setting, controller, signal and claim."""
     try:
-        if record_hz < 0:
-            raise ScenarioError(f"--record-hz must be >= 0, got {record_hz}")
+        if not record_hz >= 0 or record_hz == float("inf"):
+            raise ScenarioError(f"--record-hz must be a finite number >= 0, got {record_hz}")
         sc = _make(scenario, controller, set_, duration)
         out_dir = out or Path("runs") / sc.name
         with _progress() as prog:

@@ -103,10 +103,7 @@ class ScenarioEnv(dm_env.Environment):
     def step(self, action: Any) -> dm_env.TimeStep:
         if self._done:
             return self.reset()
-        u = np.asarray(action, dtype=float)
-        if u.shape != (len(self.spec.u),):
-            raise ScenarioError(f"action has shape {u.shape}, the inputs "
-                                f"{', '.join(self.spec.u.names)} need ({len(self.spec.u)},)")
+        u = self._action(action)
         k = self._k
         reporter, self._reporter = self._reporter, None
         failure = self._stepper.apply(k, float(self._t[k]), self._y, u, reporter)
@@ -150,6 +147,23 @@ class ScenarioEnv(dm_env.Environment):
         return run
 
     # ------------------------------------------------------------------ helpers
+    def _action(self, action: Any) -> np.ndarray:
+        """The action as finite real floats in the inputs' order, or a ScenarioError saying
+        what is wrong (a text, a complex number, NaN or inf, the wrong shape)."""
+        names = ", ".join(self.spec.u.names)
+        raw = np.asarray(action)
+        if raw.dtype.kind not in "biuf":
+            what = "complex" if raw.dtype.kind == "c" else f"not numbers ({raw.dtype})"
+            raise ScenarioError(f"action is {what}; the inputs {names} take real numbers")
+        u = raw.astype(float)
+        if u.shape != (len(self.spec.u),):
+            raise ScenarioError(f"action has shape {u.shape}, the inputs {names} need "
+                                f"({len(self.spec.u)},)")
+        if not np.isfinite(u).all():
+            bad = [n for n, v in zip(self.spec.u.names, u) if not np.isfinite(v)]
+            raise ScenarioError(f"action is not finite for {', '.join(bad)}: {u.tolist()}")
+        return u
+
     def _observation(self) -> OrderedDict:
         out = OrderedDict((n, np.float64(v)) for n, v in zip(self.spec.y.names, self._y))
         out["reference"] = np.array(self._r, dtype=float)

@@ -14,6 +14,8 @@ from .errors import ObsMujocoError, OutputError
 
 GROUPS = ("state", "y", "u", "r", "w", "signals")
 
+#: the note run.json gives a number it writes as null, unless the metrics say why
+NOT_A_NUMBER = "null: not a number (NaN or infinite) in this run"
 #: the samples a saved series keeps by default (run.npz and run.rrd): at most this many
 MAX_POINTS = 20_000
 
@@ -112,8 +114,12 @@ class Run:
             header["saved"] = {"samples": len(idx), "of": n, "every": int(idx[1] - idx[0]),
                                "note": "every k-th sample and the last; metrics are those of "
                                        "all samples"}
+        header, nulls = strict(header)
+        notes = header.setdefault("metric_notes", {})
+        for path in nulls:
+            notes.setdefault(path.removeprefix("metrics."), NOT_A_NUMBER)
         tmp = out / ".run.json.partial"
-        tmp.write_text(json.dumps(header, indent=2, default=_jsonable))
+        tmp.write_text(json.dumps(header, indent=2, default=_jsonable, allow_nan=False))
         os.replace(tmp, out / "run.json")
         return out
 
@@ -128,6 +134,8 @@ class Run:
         except (OSError, ValueError) as exc:
             raise OutputError(f"{out / 'run.json'}: unreadable run header ({exc})") from None
         units = header.pop("units", {})
+        if isinstance(header.get("metrics"), dict):
+            header["metrics"] = _nan_for_null(header["metrics"])
         arrays: dict[str, dict[str, np.ndarray]] = {g: {} for g in GROUPS}
         try:
             with np.load(out / "run.npz") as npz:
@@ -139,6 +147,32 @@ class Run:
         except (OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError) as exc:
             raise OutputError(f"{out / 'run.npz'}: damaged run file ({exc})") from None
         return cls(t, arrays, units, header)
+
+
+def strict(x: Any, where: str = "") -> tuple[Any, list[str]]:
+    """``x`` with every non-finite float (NaN, inf) replaced by None, so that strict JSON
+    parsers read run.json, and the dotted paths of those replaced."""
+    if isinstance(x, np.ndarray):
+        return strict(x.tolist(), where)
+    if isinstance(x, dict):
+        out, nulls = {}, []
+        for k, v in x.items():
+            out[k], sub = strict(v, f"{where}.{k}" if where else str(k))
+            nulls += sub
+        return out, nulls
+    if isinstance(x, (list, tuple)):
+        pairs = [strict(v, f"{where}[{i}]") for i, v in enumerate(x)]
+        return [v for v, _ in pairs], [n for _, sub in pairs for n in sub]
+    if isinstance(x, (float, np.floating)) and not np.isfinite(x):
+        return None, [where]
+    return x, []
+
+
+def _nan_for_null(x: Any) -> Any:
+    """Metrics read back from run.json: a null is the NaN it was written for."""
+    if isinstance(x, dict):
+        return {k: _nan_for_null(v) for k, v in x.items()}
+    return float("nan") if x is None else x
 
 
 def _jsonable(x: Any) -> Any:

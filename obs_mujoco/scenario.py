@@ -23,7 +23,8 @@ Value = float | int | bool | str
 @dataclass(frozen=True)
 class Setting:
     """A named setting with its default (whose type fixes the type), a one-line doc, optional
-    choices and an optional lower bound (``minimum``, with ``exclusive`` for a strict one)."""
+    choices, an optional lower bound (``minimum``, with ``exclusive`` for a strict one) and an
+    optional upper bound ``maximum`` (inclusive)."""
 
     name: str
     default: Value
@@ -31,6 +32,7 @@ class Setting:
     choices: tuple[Value, ...] = ()
     minimum: float | None = None
     exclusive: bool = False
+    maximum: float | None = None
 
     def parse(self, value: Any) -> Value:
         """Convert ``value`` (possibly a CLI string) to the setting's type and validate it."""
@@ -58,6 +60,8 @@ class Setting:
                 op = ">" if self.exclusive else ">="
                 raise ScenarioError(f"setting '{self.name}' must be {op} {self.minimum}, "
                                     f"got {out}")
+        if self.maximum is not None and isinstance(out, (int, float)) and out > self.maximum:
+            raise ScenarioError(f"setting '{self.name}' must be <= {self.maximum:g}, got {out}")
         return out
 
 
@@ -70,7 +74,8 @@ def gain_settings(gains_type: type) -> tuple[Setting, ...]:
             continue
         meta = f.metadata
         out.append(Setting(f.name, default, meta.get("doc", ""), tuple(meta.get("choices", ())),
-                           meta.get("minimum"), meta.get("exclusive", False)))
+                           meta.get("minimum"), meta.get("exclusive", False),
+                           meta.get("maximum")))
     return tuple(out)
 
 

@@ -69,9 +69,9 @@ def run_summary(run: Run, scenario: Scenario, out_dir: Path) -> Table:
 def _bounds(s: Setting) -> str:
     if s.choices:
         return " | ".join(map(str, s.choices))
-    if s.minimum is not None:
-        return f"{'>' if s.exclusive else '>='} {s.minimum:g}"
-    return ""
+    low = "" if s.minimum is None else f"{'>' if s.exclusive else '>='} {s.minimum:g}"
+    high = "" if s.maximum is None else f"<= {s.maximum:g}"
+    return ", ".join(b for b in (low, high) if b)
 
 
 def settings_table(title: str, settings: tuple[Setting, ...]) -> Table:

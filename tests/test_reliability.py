@@ -126,8 +126,10 @@ def test_4_an_edited_cached_model_is_regenerated_and_run_json_names_it(tmp_path,
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
     sc = Scenario.make("ch06.s3", settings={"payload": 0.2, "duration": 0.05})
     first = run_scenario(sc)
-    (path, digest), = first.meta["models"].items()
-    assert path.startswith(str(tmp_path / "cache")) and sha256(Path(path).read_bytes()) == digest
+    (name, digest), = first.meta["models"].items()
+    assert name.startswith("cache/tlfm_lumped_N")              # no user's folder in run.json
+    path = tmp_path / "cache" / "obs_mujoco" / "mjcf" / name.removeprefix("cache/")
+    assert sha256(path.read_bytes()) == digest
     text = Path(path).read_text()
     Path(path).write_text(text.replace('mass="0.2"', 'mass="2.0"'))
     second = run_scenario(sc)

@@ -122,10 +122,23 @@ def load_model(source: str | Path, xml: str | None = None) -> mujoco.MjModel:
     return m
 
 
+def portable_path(path: Path) -> str:
+    """A model file's name that holds on any machine and names no user: ``assets/...`` for a
+    shipped model, ``cache/...`` for one generated into the per-user cache, relative to the
+    working folder for a file below it, else as given."""
+    path = Path(path).resolve()
+    for root, label in ((ASSETS.parent, "assets"), (cache_dir().resolve(), "cache")):
+        if path.is_relative_to(root.resolve()):
+            return f"{label}/{path.relative_to(root.resolve()).as_posix()}"
+    cwd = Path.cwd().resolve()
+    return path.relative_to(cwd).as_posix() if path.is_relative_to(cwd) else str(path)
+
+
 def model_files(source: str | Path) -> dict[str, str]:
-    """The MJCF file of ``source`` and the files it includes, each with its SHA-256."""
+    """The MJCF file of ``source`` (:func:`portable_path`) and the files it includes, each with
+    its SHA-256."""
     path = mjcf_path(source)
-    out = {str(path): sha256(path.read_bytes())}
+    out = {portable_path(path): sha256(path.read_bytes())}
     for inc in re.findall(r'<include\s+file="([^"]+)"', path.read_text()):
         if (path.parent / inc).is_file():
             out.update(model_files(path.parent / inc))

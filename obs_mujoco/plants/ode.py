@@ -2,6 +2,7 @@
 adaptive solver of scipy between samples."""
 from __future__ import annotations
 
+import itertools
 from typing import Callable
 
 import numpy as np
@@ -16,6 +17,13 @@ Rhs = Callable[[float, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 Output = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
 Truth = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], dict[str, np.ndarray]]
 STIFF = ("LSODA", "BDF", "Radau")
+#: the most right-hand sides a stiff solver may evaluate over one control period (chapter 4's
+#: model takes at most 41 in its book scenarios, about 1100 for a feed of 1e100)
+MAX_STIFF_EVALUATIONS = 20_000
+
+
+class _TooMuchWork(Exception):
+    """A stiff solve exceeded :data:`MAX_STIFF_EVALUATIONS` (caught in the same module)."""
 
 
 class CompiledRhs:
@@ -111,11 +119,24 @@ class OdePlant(Plant):
         self._u = u
 
     def _advance_stiff(self, u: np.ndarray, w: Disturbance, Ts: float) -> None:
-        """One period with the stiff solver, u held; a failed solve is a divergence."""
+        """One period with the stiff solver, u held; a failed solve, or one that needs more
+        than :data:`MAX_STIFF_EVALUATIONS` right-hand sides (the state blowing up between two
+        samples), is a divergence."""
         f, t0 = self.rhs, self._t
-        sol = solve_ivp(lambda t, x: f(t, x, u, w(t)), (t0, t0 + Ts), self._x,
-                        method=self.method, rtol=self.rtol, atol=self.atol,
-                        max_step=self.step if np.isfinite(self.step) else np.inf)
+        count = itertools.count(1)
+
+        def rhs(t: float, x: np.ndarray) -> np.ndarray:
+            if next(count) > MAX_STIFF_EVALUATIONS:
+                raise _TooMuchWork
+            return f(t, x, u, w(t))
+        try:
+            sol = solve_ivp(rhs, (t0, t0 + Ts), self._x, method=self.method, rtol=self.rtol,
+                            atol=self.atol,
+                            max_step=self.step if np.isfinite(self.step) else np.inf)
+        except _TooMuchWork:
+            raise SimulationDiverged(t0, self._x, list(self.spec.state.names),
+                                     f"{self.method} needed more than {MAX_STIFF_EVALUATIONS} "
+                                     f"right-hand sides in one period of {Ts:g}") from None
         if not sol.success:
             raise SimulationDiverged(t0, self._x, list(self.spec.state.names),
                                      f"{self.method} failed: {sol.message}")

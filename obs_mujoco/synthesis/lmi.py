@@ -2,8 +2,13 @@
 with a certificate or raise :class:`SynthesisInfeasible` naming the solver status."""
 from __future__ import annotations
 
+import os
+import sys
+import tempfile
+import warnings
+from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Iterator
 
 import numpy as np
 
@@ -17,6 +22,26 @@ SOLVERS = ("CLARABEL", "SCS")
 #: 1e-9 it meets it or gives up after 20000 iterations (an unscaled model: 5 s)
 SOLVER_OPTIONS = {"SCS": {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iters": 20_000}}
 _OK = ("optimal", "optimal_inaccurate")   # cvxpy.OPTIMAL, cvxpy.OPTIMAL_INACCURATE
+
+
+@contextmanager
+def quiet() -> Iterator[None]:
+    """Keep a solver's own output off the user's console: its C library's writes to the
+    standard output and error, and cvxpy's warnings (an "inaccurate" solution is judged by the
+    certificate the caller checks, not by the solver's word)."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = [os.dup(fd) for fd in (1, 2)]
+    try:
+        with tempfile.TemporaryFile() as sink, warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            for fd in (1, 2):
+                os.dup2(sink.fileno(), fd)
+            yield
+    finally:
+        for fd, old in zip((1, 2), saved):
+            os.dup2(old, fd)
+            os.close(old)
 
 
 @dataclass(frozen=True)
@@ -39,9 +64,10 @@ def solve(problem: cp.Problem, name: str,
     for solver in solvers or SOLVERS:
         used = solver
         try:
-            problem.solve(solver=solver, **SOLVER_OPTIONS.get(solver, {}))
-        except cp.error.SolverError as exc:
-            status = f"solver error: {exc}"
+            with quiet():
+                problem.solve(solver=solver, **SOLVER_OPTIONS.get(solver, {}))
+        except (cp.error.SolverError, ValueError, ArithmeticError) as exc:
+            status = f"solver error: {' '.join(str(exc).split()) or type(exc).__name__}"
             continue
         status = str(problem.status)
         if status in _OK:

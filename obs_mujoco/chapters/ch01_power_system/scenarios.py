@@ -75,8 +75,11 @@ def _estimation_error(names: tuple[str, ...]):  # noqa: ANN202
 
 
 # ------------------------------------------------------------------ two-state example
+#: |a| beyond which the certificate LMIs are too ill-conditioned for the solvers to answer
+A_RANGE = 1e3
 S2D_SETTINGS = (
-    Setting("a", 1.5, "the parameter a of (R1.1): 1.5 unstable, -1 stable"),
+    Setting("a", 1.5, "the parameter a of (R1.1): 1.5 unstable, -1 stable", minimum=-A_RANGE,
+            maximum=A_RANGE),
     Setting("x1_0", 1.5, "initial x1"),
     Setting("x2_0", -1.0, "initial x2"),
 )

@@ -134,7 +134,10 @@ def _zero(ctx: NetworkContext, gains: OpenLoopGains) -> OpenLoopProfile:
     return OpenLoopProfile(lambda t: np.zeros(1), ("u1",))
 
 
-COMMON = (Setting("init_std", 0.3, "spread of the filters' initial error (pu)", minimum=0.0),)
+#: pu: the largest spread of the filters' initial error (ten times the voltages themselves)
+INIT_STD_MAX = 10.0
+COMMON = (Setting("init_std", 0.3, "spread of the filters' initial error (pu)", minimum=0.0,
+                  maximum=INIT_STD_MAX),)
 NETWORK = COMMON + (
     Setting("samples", 600, "horizon in samples of Ts = 0.318 ms", minimum=1),
     Setting("noise", True, "process (load) and measurement noise"),
