@@ -149,6 +149,10 @@ class ObserverBased(Controller):
         if hasattr(self.observer, "reseed"):
             self.observer.reseed(seed)
 
+    def drawn(self) -> dict:
+        """What the observer drew (its initial estimate), if it draws."""
+        return self.observer.drawn() if hasattr(self.observer, "drawn") else {}
+
     def reset(self, t0: float, y0: np.ndarray, r0: np.ndarray) -> None:
         self.observer.reset(t0, y0[self._obs_y])
 

@@ -39,6 +39,10 @@ class DistributedPolicy(Controller):
         for f, child in zip(self.filters or [], seed.spawn(len(self.filters or []))):
             f.reseed(child)
 
+    def drawn(self) -> dict[str, dict]:
+        """What each unit's filter drew (its initial offset), by filter name."""
+        return {f.name: f.drawn() for f in self.filters or []}
+
     def reset(self, t0: float, y0: np.ndarray, r0: np.ndarray) -> None:
         Y = y0.reshape(self.graph.N, 2)
         for i, f in enumerate(self.filters or []):

@@ -31,11 +31,16 @@ class KalmanFilter(Observer):
         self.Lv = np.atleast_2d(np.asarray(Lv, float))
         self.x_hat0, self.Psi0 = np.asarray(x_hat0, float), np.asarray(Psi0, float)
         self.init_std = float(init_std)
+        self.initial_error = np.zeros_like(self.x_hat0)
         self.rng: np.random.Generator | None = None
         self.signal_units = {"x_hat": "pu", "trace_Psi": "pu^2"}
 
     def reseed(self, seed: np.random.SeedSequence) -> None:
         self.rng = np.random.default_rng(seed)
+
+    def drawn(self) -> dict[str, list[float]]:
+        """The initial estimate's drawn offset from ``x_hat0`` (ground truth of the run)."""
+        return {"initial_offset": self.initial_error.tolist()}
 
     def reset(self, t0: float, y0: np.ndarray) -> None:
         offset = 0.0
@@ -44,6 +49,7 @@ class KalmanFilter(Observer):
                 raise ValueError(f"Kalman filter '{self.name}' draws its initial estimate but "
                                  f"has no generator (reseed)")
             offset = self.rng.standard_normal(self.x_hat0.shape) * self.init_std
+        self.initial_error = np.broadcast_to(offset, self.x_hat0.shape).copy()
         self.x_prior, self.Psi_prior = self.x_hat0 + offset, self.Psi0.copy()
         self._out: dict[str, float | np.ndarray] = {}
 

@@ -14,12 +14,15 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+import logging
 import os
+import signal
 import sys
 import time
 import uuid
+from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Callable, Sequence
+from typing import Any, Callable, Iterator, Sequence
 
 import pandas as pd
 import pyarrow as pa
@@ -34,6 +37,8 @@ from .scenario import Scenario
 from .variation import check_count
 
 SCHEDULER_TIMEOUT = 10.0   # s
+#: the dask setting (logging.distributed) the local workers read from their environment
+WORKER_LOG_LEVEL = "DASK_LOGGING__DISTRIBUTED"
 #: where parts that are not this campaign's points are moved (never deleted)
 SET_ASIDE = "set_aside"
 #: a list longer than this is shown by its length in a message
@@ -322,10 +327,9 @@ def _run_pending(pending: list[Scenario], out: Path, spec: dict[str, Any], sched
                  workers: int, on_done: Callable[[dict[str, Any], int], None] | None) -> None:
     """Connect (a local cluster or ``scheduler``), bind the folder, then run and write each
     pending point as it finishes."""
-    from distributed import Client, LocalCluster, as_completed
+    from distributed import Client, as_completed
 
-    cluster = None if scheduler else LocalCluster(n_workers=workers, threads_per_worker=1,
-                                                  processes=True, dashboard_address=None)
+    cluster = None if scheduler else _local_cluster(workers)
     try:
         try:
             client = Client(scheduler or cluster, timeout=SCHEDULER_TIMEOUT)
@@ -343,4 +347,37 @@ def _run_pending(pending: list[Scenario], out: Path, spec: dict[str, Any], sched
                     on_done(row, len(pending))
     finally:
         if cluster is not None:
-            cluster.close()
+            with _silenced("distributed"):    # its shutdown warnings say nothing to a user
+                cluster.close()
+
+
+def _local_cluster(workers: int) -> Any:
+    """A local Dask cluster whose worker processes ignore SIGINT (an interrupt, which Ctrl-C
+    sends to the whole process group, is this process's to handle: it closes the cluster) and
+    log only errors (a point's failure is its row; the cancelled tasks of an interrupted
+    campaign say nothing to a user)."""
+    from distributed import LocalCluster
+    handler = signal.signal(signal.SIGINT, signal.SIG_IGN)   # inherited by the processes
+    level = os.environ.get(WORKER_LOG_LEVEL)
+    os.environ[WORKER_LOG_LEVEL] = "error"                   # read by each worker's dask
+    try:
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                            dashboard_address=None)
+    finally:
+        signal.signal(signal.SIGINT, handler)
+        if level is None:
+            os.environ.pop(WORKER_LOG_LEVEL)
+        else:
+            os.environ[WORKER_LOG_LEVEL] = level
+
+
+@contextmanager
+def _silenced(logger: str) -> Iterator[None]:
+    """Only errors of ``logger`` while the block runs."""
+    log = logging.getLogger(logger)
+    level = log.level
+    log.setLevel(logging.ERROR)
+    try:
+        yield
+    finally:
+        log.setLevel(level)

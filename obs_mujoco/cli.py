@@ -304,7 +304,7 @@ def campaign(scenario: str = typer.Argument(..., help="scenario name"),
     except KeyboardInterrupt:
         kept = len(parts(out_dir / "results"))
         console.print(f"interrupted: {kept} of {len(todo)} points kept in {out_dir}/results; "
-                      f"rerun the same command to resume")
+                      f"rerun the same command to resume", soft_wrap=True)
         raise typer.Exit(130) from None
     _print_head(table, [s.name for s in specs])
     counts = table["status"].value_counts()

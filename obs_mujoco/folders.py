@@ -18,6 +18,7 @@ folder holds.
 from __future__ import annotations
 
 import fcntl
+import os
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Iterator
@@ -38,6 +39,11 @@ def is_run_folder(folder: Path) -> bool:
     """A folder holding one run: ``run.json`` and nothing but :data:`RUN_FILES`."""
     names = _names(folder)
     return "run.json" in names and names <= RUN_FILES
+
+
+def holds_run(folder: Path) -> bool:
+    """A folder with a run's ``run.json`` and ``run.npz`` (whatever else it holds)."""
+    return (folder / "run.json").is_file() and (folder / "run.npz").is_file()
 
 
 def is_campaign_folder(folder: Path) -> bool:
@@ -67,8 +73,8 @@ def refuse_protected(out: Path, option: str = "--out") -> Path:
         raise OutputError(f"{option} {out}: refusing to write into {target} (the root, the home "
                           f"or the working folder, or a folder above it); choose a new folder")
     for parent in target.parents:
-        if is_run_folder(parent) or is_campaign_folder(parent):
-            kind = "run" if is_run_folder(parent) else "campaign"
+        if holds_run(parent) or is_campaign_folder(parent):
+            kind = "run" if holds_run(parent) else "campaign"
             raise OutputError(f"{option} {out}: {parent} is a {kind} folder; choose a folder "
                               f"outside it")
     if target.exists() and not target.is_dir():
@@ -122,16 +128,29 @@ def check_report_folder(out: Path, chapter: str, option: str = "--out") -> Path:
 @contextmanager
 def locked(out: Path, what: str = "run") -> Iterator[None]:
     """Hold the exclusive lock of ``out`` (``.<name>.lock`` beside it) while the block runs;
-    fail at once (exit 3) if another process holds it."""
+    fail at once (exit 3) if another process holds it. The lock file is removed when the block
+    ends (while still held, and a lock taken on a file removed meanwhile is taken again), so
+    that no empty lock files are left beside the folders."""
     lock = out.parent / f".{out.name}.lock"
-    try:
-        fh = open(lock, "a")
-    except OSError as exc:
-        raise OutputError(f"cannot create the lock {lock}: {exc.strerror}") from None
-    with fh:
+    while True:
+        try:
+            fh = open(lock, "a")
+        except OSError as exc:
+            raise OutputError(f"cannot create the lock {lock}: {exc.strerror}") from None
         try:
             fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
+            fh.close()
             raise OutputError(f"another {what} is writing {out} now; wait for it or choose "
                               f"another --out") from None
+        try:
+            if os.stat(lock).st_ino == os.fstat(fh.fileno()).st_ino:
+                break
+        except FileNotFoundError:
+            pass
+        fh.close()               # the file was removed by its last holder: take a new one
+    try:
         yield
+    finally:
+        lock.unlink(missing_ok=True)
+        fh.close()

@@ -136,10 +136,14 @@ def cached(name: str, inputs: dict[str, Any], compute: Callable[[], dict[str, An
     """The result of ``compute()`` for these inputs: from the cache (or the shipped seed) when
     present, intact and verified, else computed and stored (replacing a damaged entry)."""
     k = key(name, inputs)
-    for folder in (cache_dir(), SHIPPED):
-        result = _load(folder / f"{k}.json", k, verify)
-        if result is not None:
-            return result
-    result = compute()
-    store(cache_dir() / f"{k}.json", k, result)
+    mine = cache_dir() / f"{k}.json"
+    result = _load(mine, k, verify)
+    if result is not None:
+        return result
+    result = _load(SHIPPED / f"{k}.json", k, verify)
+    if result is None:
+        result = compute()
+    elif not mine.exists():
+        return result
+    store(mine, k, result)      # a new or a damaged entry of the user's: replaced
     return result

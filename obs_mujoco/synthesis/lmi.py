@@ -2,11 +2,13 @@
 with a certificate or raise :class:`SynthesisInfeasible` naming the solver status."""
 from __future__ import annotations
 
+import ctypes
+import io
 import os
 import sys
 import tempfile
 import warnings
-from contextlib import contextmanager
+from contextlib import contextmanager, redirect_stderr, redirect_stdout
 from dataclasses import dataclass, field
 from typing import Any, Iterator
 
@@ -26,22 +28,33 @@ _OK = ("optimal", "optimal_inaccurate")   # cvxpy.OPTIMAL, cvxpy.OPTIMAL_INACCUR
 
 @contextmanager
 def quiet() -> Iterator[None]:
-    """Keep a solver's own output off the user's console: its C library's writes to the
-    standard output and error, and cvxpy's warnings (an "inaccurate" solution is judged by the
-    certificate the caller checks, not by the solver's word)."""
+    """Keep a solver's own output off the user's console: what it writes to the standard output
+    and error (from C, or through Python's ``sys.stdout``) and cvxpy's warnings (an
+    "inaccurate" solution is judged by the certificate the caller checks, not by the solver's
+    word)."""
     sys.stdout.flush()
     sys.stderr.flush()
     saved = [os.dup(fd) for fd in (1, 2)]
     try:
-        with tempfile.TemporaryFile() as sink, warnings.catch_warnings():
+        with tempfile.TemporaryFile() as sink, warnings.catch_warnings(), \
+                redirect_stdout(io.StringIO()), redirect_stderr(io.StringIO()):
             warnings.simplefilter("ignore")
             for fd in (1, 2):
                 os.dup2(sink.fileno(), fd)
             yield
     finally:
+        _flush_c_streams()      # what the C library still buffers goes to the sink too
         for fd, old in zip((1, 2), saved):
             os.dup2(old, fd)
             os.close(old)
+
+
+def _flush_c_streams() -> None:
+    """fflush(NULL): the C library's buffered output written out now."""
+    try:
+        ctypes.CDLL(None).fflush(None)
+    except (OSError, AttributeError):    # no C library to ask (not on this platform)
+        pass
 
 
 @dataclass(frozen=True)
