@@ -286,8 +286,8 @@ def load_results(out_dir: str | Path) -> pd.DataFrame:
     if not found:
         return pd.DataFrame()
     table = pq.ParquetDataset([str(p) for p in found]).read().to_pandas()
-    spec = read_spec(Path(out_dir))
-    varied = (spec or {}).get("varied", [])
+    bound = read_spec(Path(out_dir)) or {}
+    varied = bound.get("varied", [])
     order = [f"setting.{v}" for v in varied] + ["setting.seed"]
     order += [c for c in table.columns if c.startswith("setting.") and c not in order]
     order = [c for c in order if c in table]

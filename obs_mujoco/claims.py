@@ -11,8 +11,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-from .errors import ScenarioError
-from .folders import check_report_folder, report_title
+from .errors import OutputError, ScenarioError
+from .folders import check_report_folder, is_report, refuse_protected, report_title
 from .run import Run
 from .runner import run_scenario
 from .scenario import Scenario, registry
@@ -173,7 +173,10 @@ def _cell(text: str | None) -> str:
 
 
 def write_report(chapter: str, results: list[ClaimResult], out_dir: str | Path) -> Path:
-    out = check_report_folder(Path(out_dir), chapter)
+    out = refuse_protected(Path(out_dir))
+    if not is_report(out / "report.md", chapter) and (out / "report.md").exists():
+        raise OutputError(f"{out / 'report.md'} is not a report of {chapter}: choose a new "
+                          f"folder")
     out.mkdir(parents=True, exist_ok=True)
     counts = {s: sum(r.status == s for r in results) for s in STATUSES}
     lines = [report_title(chapter), ""]

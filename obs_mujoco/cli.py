@@ -7,11 +7,11 @@ internal error (a bug: the traceback is printed with ``--debug``). Errors are on
 """
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 from typing import Optional
 
-import click
 import typer
 from rich.console import Console
 from rich.markup import escape
@@ -33,12 +33,13 @@ _out = Console(width=max(Console().width, 140))
 
 
 class _Group(TyperGroup):
-    """Lists the valid command names when a command is mistyped."""
+    """Suggests the close command names (or lists them all) when a command is mistyped."""
 
     def resolve_command(self, ctx, args):  # type: ignore[no-untyped-def]
         name = args[0] if args else None
         if name and not name.startswith("-") and self.get_command(ctx, name) is None:
-            ctx.fail(f"no command '{name}'; valid: {', '.join(self.list_commands(ctx))}")
+            ctx.fail(str(ScenarioError(f"no command '{name}'", self.list_commands(ctx),
+                                       given=name)))
         return super().resolve_command(ctx, args)
 
 
@@ -86,8 +87,8 @@ def list_cmd() -> None:
     reg = registry()
     width = max(len(n) for n in reg)
     for name, d in reg.items():
-        ctrls = [d.default_controller] + [c.name for c in d.controllers
-                                          if c.name != d.default_controller]
+        ctrls = [f"{d.default_controller} (default)"] + [c.name for c in d.controllers
+                                                         if c.name != d.default_controller]
         print(f"{name:<{width}}  controllers: {', '.join(ctrls)}  -  {d.doc}")
 
 
@@ -96,7 +97,9 @@ def run(scenario: str = typer.Argument(DEFAULT_SCENARIO, help="scenario name (ob
         controller: Optional[str] = typer.Option(None, help="controller name"),
         set_: list[str] = typer.Option([], "--set", help="key=value, any scenario or "
                                        "controller setting (repeatable)"),
-        duration: Optional[float] = typer.Option(None, help="horizon in s"),
+        duration: Optional[float] = typer.Option(None, help="horizon in the scenario's time "
+                                                 "unit (s; days for chapter 4; obs-mujoco show "
+                                                 "SCENARIO says)"),
         out: Optional[Path] = typer.Option(None, help="output directory (runs/<scenario>)"),
         no_record: bool = typer.Option(False, "--no-record", help="skip the .rrd recording"),
         record_hz: float = typer.Option(0.0, "--record-hz", help="the rate run.npz and "
@@ -130,15 +133,26 @@ def run(scenario: str = typer.Argument(DEFAULT_SCENARIO, help="scenario name (ob
                       f"{out_dir}", soft_wrap=True)
         raise typer.Exit(1)
     console.print(f"wrote {out_dir}/ (run.npz, run.json, run.png"
-                  f"{'' if no_record else ', run.rrd'}); open the recording with "
-                  f"rerun {out_dir}/run.rrd")
+                  f"{'' if no_record else ', run.rrd'})"
+                  f"{'' if no_record else f'; open the recording with {_rerun()} {out_dir}/run.rrd'}",
+                  soft_wrap=True)
     if view and not no_record:
         _open_viewer(out_dir / "run.rrd")
 
 
+def _rerun() -> str:
+    """How to call this environment's rerun from the user's shell: ``rerun`` when it is the one
+    on the PATH, else its path (e.g. ``.venv/bin/rerun`` with the environment not activated)."""
+    import shutil
+    exe = Path(sys.executable).with_name("rerun")
+    if not exe.exists() or shutil.which("rerun") == str(exe):
+        return "rerun"
+    rel = os.path.relpath(exe)
+    return rel if not rel.startswith("..") else str(exe)
+
+
 def _open_viewer(path: Path) -> None:
     """Start the rerun viewer on ``path`` when a display is present, else say how to open it."""
-    import os
     import subprocess
     if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
             or sys.platform in ("darwin", "win32")):
@@ -359,15 +373,30 @@ def bench(out: Path = typer.Option(Path("bench.json"), help="where to write the 
 
 
 @app.command("show")
-def show_cmd(scenario: str = typer.Argument(DEFAULT_SCENARIO, help="scenario name")) -> None:
+def show_cmd(scenario: Optional[str] = typer.Argument(None, help="scenario name (default: "
+                                                     f"{DEFAULT_SCENARIO})")) -> None:
     """Every setting of a scenario (default, bounds, meaning), its controllers and their gains,
     its signals with units and its chapter's claims."""
+    if scenario is None:
+        console.print(f"the default scenario {DEFAULT_SCENARIO} (obs-mujoco list shows them all)")
+        scenario = DEFAULT_SCENARIO
     try:
         tables = show(scenario)
     except ObsMujocoError as exc:
         _fail(exc)
     for table in tables:
         _out.print(table)
+
+
+def usage_message(exc: Exception) -> str:
+    """A usage error as one line, with the close option names suggested ("did you mean")."""
+    close = getattr(exc, "possibilities", None)
+    if close and getattr(exc, "option_name", None):
+        text = f"no option {exc.option_name}; did you mean {' or '.join(sorted(close))}?"
+    else:
+        text = " ".join(getattr(exc, "format_message", lambda: str(exc))().split())
+    command = getattr(getattr(exc, "ctx", None), "command_path", "")
+    return f"{text} (see {command} --help)" if command else text
 
 
 def main() -> None:
@@ -377,10 +406,10 @@ def main() -> None:
         sys.argv.remove("--debug")
     try:
         code = app(standalone_mode=False)
-    except click.ClickException as exc:     # usage errors: bad option, missing argument
-        exc.show()
+    except typer.TyperException as exc:     # usage errors: bad option, missing argument
+        console.print(f"[red]error:[/red] {escape(usage_message(exc))}", soft_wrap=True)
         code = 2
-    except (click.exceptions.Abort, KeyboardInterrupt):
+    except (typer.Abort, KeyboardInterrupt):
         console.print("interrupted; no run folder was changed")
         code = 130
     except Exception as exc:  # noqa: BLE001 - the one place that turns errors into exit codes

@@ -10,7 +10,9 @@ and ``reference`` (value and derivatives). The episode ends at the scenario's ho
 truncation, discount 1) or when the run diverges (a termination, discount 0).
 
 Reward (``reward=True``): minus the sum of squared tracking errors of the scenario's tracked
-pairs of measured or true states at the sample, ``-Σ (measured - reference)^2``; otherwise 0.
+pairs of measured or true states at the sample, ``-Σ (measured - reference)^2``; otherwise 0.0.
+A scenario that tracks nothing (an estimation or detection study) refuses ``reward=True``. The
+reward is always a float64.
 
 The scenario's own controller is built and seeded with every episode (:attr:`controller`);
 :meth:`controller_action` computes its command from the current observation, so the book's
@@ -55,6 +57,10 @@ class ScenarioEnv(dm_env.Environment):
         self._tracking = [self._locator(m) + self._locator(r)
                           for m, r in self.setup.view.tracking
                           if reward and m.split("/")[0] in ("state", "y")]
+        if reward and not self._tracking:
+            raise ScenarioError(f"scenario '{scenario.name}' tracks no measured or true state, "
+                                f"so it has no tracking reward: make it with reward=False and "
+                                f"judge the episode by its run's metrics (env.run().metrics)")
         self._stepper: Stepper | None = None
         self._done = True
 
@@ -188,11 +194,11 @@ class ScenarioEnv(dm_env.Environment):
             return float(R[i] if R.ndim == 1 else R[order, i])
         return float((self._rec.X if group == "state" else self._rec.Y)[k, i])
 
-    def _reward(self, k: int) -> float:
+    def _reward(self, k: int) -> np.float64:
         if not self.with_reward:
-            return 0.0
-        return -sum((self._value(k, p[:3]) - self._value(k, p[3:])) ** 2
-                    for p in self._tracking)
+            return np.float64(0.0)
+        return -np.float64(sum((self._value(k, p[:3]) - self._value(k, p[3:])) ** 2
+                               for p in self._tracking))
 
 
 def make(name: str, controller: str | None = None, *, reward: bool = False,

@@ -1,6 +1,7 @@
 """Error hierarchy: every message names the file, parameter, value or time at fault."""
 from __future__ import annotations
 
+import difflib
 from functools import partial
 from typing import Any
 
@@ -27,13 +28,27 @@ class ModelError(ObsMujocoError):
 
 
 class ScenarioError(ObsMujocoError):
-    """An unknown scenario, controller or setting, or an invalid setting value."""
+    """An unknown scenario, controller or setting, or an invalid setting value. With ``given``
+    (the name asked for) the close matches among ``valid`` are suggested instead of the whole
+    list; with no close match the whole list is shown."""
 
-    def __init__(self, message: str, valid: list[str] | None = None) -> None:
-        if valid:
+    def __init__(self, message: str, valid: list[str] | None = None,
+                 given: str | None = None, where: str = "") -> None:
+        close = _close(given, valid or []) if given else []
+        if close:
+            more = f" ({len(valid or [])} valid{': ' + where if where else ''})"
+            message = f"{message}; did you mean {' or '.join(close)}?{more}"
+        elif valid:
             message = f"{message}; valid: {', '.join(valid)}"
         super().__init__(message)
         self.valid = list(valid or [])
+
+
+def _close(given: str, valid: list[str]) -> list[str]:
+    """The (at most three) names of ``valid`` closest to ``given``, case aside."""
+    lower = {v.lower(): v for v in valid}
+    return [lower[m] for m in difflib.get_close_matches(given.lower(), list(lower), n=3,
+                                                         cutoff=0.6)]
 
 
 class OutputError(ObsMujocoError):

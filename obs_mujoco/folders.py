@@ -106,20 +106,23 @@ def report_title(chapter: str) -> str:
     return f"# Chapter {chapter}: claims ledger"
 
 
+def is_report(path: Path, chapter: str) -> bool:
+    """``path`` is a report.md this testbed wrote for ``chapter`` (its first line)."""
+    try:
+        return path.read_text().partition("\n")[0] == report_title(chapter)
+    except (OSError, UnicodeDecodeError):
+        return False
+
+
 def check_report_folder(out: Path, chapter: str, option: str = "--out") -> Path:
     """A folder a chapter's report may write: missing, empty or an earlier report of that
     chapter (its report.md, figures and the campaign folders its claims ran)."""
     target = refuse_protected(out, option)
     if not target.is_dir() or not _names(target):
         return target
-    report = target / REPORT
-    try:
-        first = report.read_text().partition("\n")[0] if report.is_file() else ""
-    except (OSError, UnicodeDecodeError):
-        first = ""
     strays = [p.name for p in target.iterdir() if p.name != REPORT and p.suffix != ".png"
               and not is_campaign_folder(p)]
-    if first != report_title(chapter) or strays:
+    if not is_report(target / REPORT, chapter) or strays:
         raise OutputError(f"{option} {out} is not a report folder of {chapter} "
                           f"({_holds(target)}): choose a new folder")
     return target

@@ -96,7 +96,8 @@ class ControllerDef:
 
 COMMON = (
     Setting("seed", 0, "seed of every random generator of the run", minimum=0),
-    Setting("duration", 0.0, "horizon in s (0: the scenario's own)", minimum=0.0),
+    Setting("duration", 0.0, "horizon in the scenario's time unit, s unless it says otherwise "
+            "(0: the scenario's own)", minimum=0.0),
     Setting("metrics_from", -1.0, "start of the window of the tracking metrics, after the "
             "transient, in the run's time unit (-1: the second half of the run)", minimum=-1.0),
 )
@@ -128,7 +129,8 @@ class ScenarioDef:
             if c.name == name:
                 return c
         raise ScenarioError(f"scenario '{self.name}' has no controller '{name}'",
-                            [c.name for c in self.controllers])
+                            [c.name for c in self.controllers], given=name,
+                            where=f"obs-mujoco show {self.name}")
 
     def all_settings(self, controller: str | None) -> dict[str, Setting]:
         out = {s.name: s for s in COMMON + self.settings}
@@ -173,7 +175,8 @@ def get(name: str) -> ScenarioDef:
         return _REGISTRY[name]
     reg = registry()
     if name not in reg:
-        raise ScenarioError(f"unknown scenario '{name}'", list(reg))
+        raise ScenarioError(f"unknown scenario '{name}'", list(reg), given=name,
+                            where="obs-mujoco list")
     return reg[name]
 
 
@@ -201,7 +204,8 @@ class Scenario:
             key, value = item
             if key not in valid:
                 raise ScenarioError(f"unknown setting '{key}' for scenario '{self.name}' with "
-                                    f"controller '{controller}'", sorted(valid))
+                                    f"controller '{controller}'", sorted(valid), given=key,
+                                    where=f"obs-mujoco show {self.name}")
             parsed[key] = valid[key].parse(value)
         object.__setattr__(self, "controller", controller)
         object.__setattr__(self, "overrides", tuple(sorted(parsed.items())))

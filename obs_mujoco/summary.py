@@ -2,6 +2,8 @@
 ``obs-mujoco run`` and the description of ``obs-mujoco show SCENARIO``."""
 from __future__ import annotations
 
+import dataclasses
+
 import json
 from pathlib import Path
 
@@ -87,7 +89,12 @@ def show(name: str) -> list[Table]:
     """Every setting, the controllers and their gains, the signals with units, the claims."""
     from .claims import claims_of
     defn = get(name)
+    setup = Scenario(name).build()
     all_default = defn.all_settings(None)
+    unit = setup.view.time_unit
+    all_default["duration"] = dataclasses.replace(
+        all_default["duration"], doc=f"horizon in {unit} (0: the scenario's own, "
+                                     f"{setup.rig.horizon:g} {unit})")
     out = [settings_table(f"{name}: {defn.doc}",
                           tuple(all_default[s.name] for s in defn.settings) +
                           tuple(all_default[c.name] for c in COMMON))]
@@ -96,7 +103,7 @@ def show(name: str) -> list[Table]:
         mark = " (default)" if c.name == defn.default_controller else ""
         out.append(settings_table(f"controller {c.name}{mark}: {c.doc}",
                                   tuple(values[s.name] for s in c.settings)))
-    spec = Scenario(name).build().rig.plant.spec
+    spec = setup.rig.plant.spec
     signals = Table("group", "signals [unit]", title=f"{name}: signals")
     for group in ("u", "w", "y", "state", "truth"):
         grp = getattr(spec, group)

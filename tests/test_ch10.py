@@ -113,11 +113,13 @@ def test_9_robustness_variant_degrades():
     assert rms(state_errors(robust)[robust.t > 2]) > 10 * rms(state_errors(nominal)[nominal.t > 2])
 
 
-def test_noise_is_one_draw_per_sample_from_the_runs_spawned_seed():
-    """The run's SeedSequence(seed) spawns one child to the sensor noise (its only random
-    element): one draw per sample, the rows of standard_normal((N+1, 2)) of that child."""
+def test_noise_is_one_draw_per_sample_from_the_runs_sensor_noise_stream():
+    """The sensor noise draws from the run's stream "sensors.noise" (the child of
+    SeedSequence(seed) keyed by that name): one draw per sample, the rows of
+    standard_normal((N+1, 2)) of that stream."""
+    from obs_mujoco.loop import stream
     clean, noisy = run(noise=False, duration=0.01), run(duration=0.01)
-    child = np.random.SeedSequence(0).spawn(1)[0]
+    child = stream(np.random.SeedSequence(0), "sensors.noise")
     ref = np.random.default_rng(child).standard_normal((11, 2)) * [0.05, 0.001]
     np.testing.assert_allclose(noisy["y/a_y"] - clean["y/a_y"], ref[:, 0], atol=1e-15)
     np.testing.assert_allclose(noisy["y/r"] - clean["y/r"], ref[:, 1], atol=1e-15)

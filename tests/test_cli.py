@@ -3,6 +3,7 @@ import json
 import re
 
 import numpy as np
+import pytest
 from typer.testing import CliRunner
 
 from obs_mujoco.cli import DEFAULT_SCENARIO, app
@@ -43,8 +44,11 @@ def test_run_without_scenario_runs_the_default(tmp_path, monkeypatch):
     assert (out / "run.npz").is_file() and not (out / "run.rrd").exists()
 
 
-def test_unknown_names_exit_2_and_list_the_valid_ones(tmp_path):
+def test_unknown_names_exit_2_and_suggest_the_close_ones_or_list_them_all(tmp_path):
     res = invoke("run", "demo.pendulum.odee", "--out", str(tmp_path))
+    assert res.exit_code == 2 and "did you mean demo.pendulum.ode or demo.pendulum.mujoco? " \
+        "(49 valid: obs-mujoco list)" in res.output.replace("\n", " ")
+    res = invoke("run", "zzz", "--out", str(tmp_path))
     assert res.exit_code == 2 and "demo.pendulum.mujoco, demo.pendulum.ode" in res.output
     res = invoke("run", "demo.pendulum.ode", "--set", "gain=3", "--out", str(tmp_path))
     assert res.exit_code == 2 and "unknown setting 'gain'" in res.output
@@ -54,7 +58,29 @@ def test_unknown_names_exit_2_and_list_the_valid_ones(tmp_path):
     res = invoke("run", "demo.pendulum.ode", "--set", "Ts=0", "--out", str(tmp_path))
     assert res.exit_code == 2 and "setting 'Ts' must be > 0.0, got 0.0" in res.output
     res = invoke("rnu")
+    assert res.exit_code == 2 and "no command 'rnu'; did you mean run?" in res.output
+    res = invoke("xyzzy")
     assert res.exit_code == 2 and "valid: list, run, compare, reproduce, campaign" in res.output
+
+
+@pytest.mark.parametrize("args,line", [
+    (["run", "--durations", "2"], "no option --durations; did you mean --duration? (see "
+                                  "obs-mujoco run --help)"),
+    (["run", "--set"], "Option '--set' requires an argument."),
+    (["runn"], "no command 'runn'; did you mean run? (8 valid) (see obs-mujoco --help)"),
+    (["campaign"], "Missing argument 'scenario'. (see obs-mujoco campaign --help)"),
+    (["run", "--durations", "2", "--debug"], "no option --durations; did you mean --duration?"),
+])
+def test_usage_errors_are_bad_input_in_one_line(args, line):
+    """Through the installed entry point (main): exit 2, one line, no traceback."""
+    import subprocess
+    import sys
+    from pathlib import Path
+    proc = subprocess.run([str(Path(sys.executable).with_name("obs-mujoco")), *args],
+                          capture_output=True, text=True)
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert proc.stderr.strip().startswith(f"error: {line}"), proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
 
 
 def test_divergence_exits_1_and_saves_the_partial_run(tmp_path):

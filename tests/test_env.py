@@ -6,6 +6,7 @@ import pytest
 
 import obs_mujoco.env as env_mod
 from obs_mujoco import Run, Scenario, SynthesisInfeasible, registry, run_scenario
+from obs_mujoco.errors import ScenarioError
 from shared import one_per_chapter
 
 
@@ -98,3 +99,31 @@ def test_an_episode_is_saved_like_any_run(tmp_path) -> None:
     back = Run.load(tmp_path / "ep")
     assert back.meta["source"] == "dm_env episode" and (tmp_path / "ep" / "run.rrd").is_file()
     assert np.array_equal(back["y/q1"], env.run()["y/q1"])
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_dm_env_conformance_suite_passes(name) -> None:
+    """dm_env's own EnvironmentTestMixin on the scenario, with the tracking reward where the
+    scenario tracks something (else reward=True is refused with a clear error): every reward is
+    a float64."""
+    import unittest
+    from dm_env import test_utils
+    try:
+        env_mod.make(name, reward=True)
+        reward = True
+    except SynthesisInfeasible as exc:
+        pytest.skip(f"{name}: {exc}")
+    except ScenarioError as exc:
+        assert "tracks no measured or true state" in str(exc)
+        reward = False
+
+    class Conformance(test_utils.EnvironmentTestMixin, unittest.TestCase):
+        def make_object_under_test(self):  # noqa: ANN202
+            return env_mod.make(name, reward=reward)
+    result = unittest.TestResult()
+    unittest.defaultTestLoader.loadTestsFromTestCase(Conformance).run(result)
+    assert result.testsRun >= 4
+    assert result.wasSuccessful(), [str(f[1])[-300:] for f in result.failures + result.errors]
+    step = env_mod.make(name, reward=reward)
+    step.reset()
+    assert type(step.step(np.zeros(step.action_spec().shape)).reward) is np.float64

@@ -58,3 +58,27 @@ def test_python_example_runs(script: Path, tmp_path, monkeypatch, capsys) -> Non
         assert (tmp_path / "runs/own_controller/compare.png").is_file()
     if script.stem == "dm_env_agent":
         assert (tmp_path / "runs/dm_env_episode/run.json").is_file()
+
+
+def test_the_example_scripts_find_the_cli_without_an_active_environment(tmp_path) -> None:
+    """Run as a new user does (`bash examples/...` from another folder, nothing activated): the
+    scripts use the checkout's .venv; without one they fail with one line saying what to do."""
+    import subprocess
+    probe = f'. "{ROOT}/examples/find_cli.sh"; obs-mujoco list'
+    proc = subprocess.run(["bash", "-c", probe], capture_output=True, text=True, cwd=tmp_path,
+                          env={"PATH": "/usr/bin:/bin"})
+    if (ROOT / ".venv" / "bin" / "obs-mujoco").exists():
+        assert proc.returncode == 0 and "ch07.mujoco" in proc.stdout, proc.stderr
+    else:
+        assert proc.returncode == 127 and "activate its environment" in proc.stderr
+    copy = tmp_path / "examples"
+    copy.mkdir()
+    (copy / "find_cli.sh").write_text((ROOT / "examples" / "find_cli.sh").read_text())
+    proc = subprocess.run(["bash", "-c", f'. "{copy}/find_cli.sh"; obs-mujoco list'],
+                          capture_output=True, text=True, env={"PATH": "/usr/bin:/bin"})
+    assert proc.returncode == 127
+    assert proc.stderr.strip() == ("error: obs-mujoco not found: activate its environment "
+                                   "(source .venv/bin/activate) or run the README's set-up "
+                                   "command")
+    for script in CAMPAIGNS:
+        assert '. "$(dirname "$0")/find_cli.sh"' in script.read_text().splitlines()

@@ -7,7 +7,7 @@ from obs_mujoco import Scenario, ScenarioError
 
 
 def test_the_constructor_validates_names_and_values():
-    with pytest.raises(ScenarioError, match="unknown setting 'kR'.*valid: .*kr"):
+    with pytest.raises(ScenarioError, match="unknown setting 'kR'.*did you mean kr"):
         Scenario("ch07.mujoco", "agsmc", (("kR", 1.0),))
     with pytest.raises(ScenarioError, match="setting 'duration' must be >= 0.0, got -1.0"):
         Scenario("ch07.mujoco", "agsmc", (("duration", -1.0),))

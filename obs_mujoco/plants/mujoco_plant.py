@@ -17,7 +17,9 @@ from ..signals import Zero
 from .base import Disturbance, Plant, PlantSpec, SignalGroup, check_period
 from .validation import MIN_TIMESTEP, check_compiled, check_text
 
-ASSETS = Path(__file__).resolve().parents[2] / "assets" / "mjcf"
+#: the shipped MJCF models: package data (``obs_mujoco/assets``, in a checkout a link to the
+#: top-level ``assets/``), so that a wheel, an sdist and an editable install find them alike
+ASSETS = Path(__file__).resolve().parents[1] / "assets" / "mjcf"
 # ``qfrc`` for a joint's generalized force, ``xfrc`` for a body wrench in world axes.
 _XFRC = {"fx": 0, "fy": 1, "fz": 2, "tx": 3, "ty": 4, "tz": 5}
 _WARNINGS = ("mjWARN_BADQACC", "mjWARN_BADQVEL", "mjWARN_BADQPOS", "mjWARN_BADCTRL")
