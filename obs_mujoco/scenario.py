@@ -94,6 +94,11 @@ class ControllerDef:
         return gain_settings(self.gains)
 
 
+#: the unit of a metric that is 0 or 1 (shown as no / yes)
+FLAG = "flag"
+#: the prefix of the unit of a metric that is an index into names (shown as the name)
+ONE_OF = "one of "
+
 COMMON = (
     Setting("seed", 0, "seed of every random generator of the run", minimum=0),
     Setting("duration", 0.0, "horizon in the scenario's time unit, s unless it says otherwise "
@@ -122,6 +127,9 @@ class ScenarioDef:
     metrics: Callable[[Any], dict[str, float]] | None = None
     #: a line ``run`` prints under its summary (e.g. where the book's printed law is)
     note: str = ""
+    #: the unit of each of ``metrics``: a physical unit, ``FLAG`` (0 or 1, shown as no / yes)
+    #: or ``one of a|b|c`` (an index into those names, shown as the name)
+    metric_units: tuple[tuple[str, str], ...] = ()
 
     def controller(self, name: str | None) -> ControllerDef:
         name = name or self.default_controller

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-
 import json
 from pathlib import Path
 
@@ -13,7 +12,11 @@ from rich.table import Table
 
 from .metrics import metrics_window, run_metrics
 from .run import Run
-from .scenario import COMMON, Scenario, Setting, get
+from .scenario import COMMON, FLAG, ONE_OF, Scenario, Setting, get
+
+
+#: above this many inputs of one unit, the summary shows their peaks on one row
+MANY_INPUTS = 4
 
 
 def _size(path: Path) -> str:
@@ -30,9 +33,9 @@ def _saved(out_dir: Path) -> dict:
 
 
 def run_summary(run: Run, scenario: Scenario, out_dir: Path) -> Table:
-    """Scenario, controller and its settings, the horizon run, the tracking errors over the
-    metrics window (after the transient) and the settling time, the peak inputs, divergence and
-    the files."""
+    """Scenario, controller and its settings, the horizon run, the scenario's own figures of
+    merit (with units), the tracking errors over the metrics window (after the transient) and
+    the settling time, the peak inputs, divergence and the files."""
     defn, unit = scenario.definition, run.meta.get("time_unit", "s")
     cdef = defn.controller(scenario.controller)
     values = scenario.settings()
@@ -46,6 +49,9 @@ def run_summary(run: Run, scenario: Scenario, out_dir: Path) -> Table:
     t = run.t
     add("horizon run", f"{t[-1]:g} {unit} ({len(t)} samples every "
                                  f"{run.meta.get('Ts', 0):g} {unit})")
+    units = dict(defn.metric_units)
+    for name, value in run.metrics.get("scenario", {}).items():
+        add(name, merit(value, units.get(name, "")))
     t0, _ = metrics_window(run)
     for measured, ref in run.meta.get("tracking", []):
         m = run.metrics.get(measured) or run_metrics(run)[measured]
@@ -54,7 +60,12 @@ def run_summary(run: Run, scenario: Scenario, out_dir: Path) -> Table:
         settle = f"settles at {ts:.3g} {unit}" if np.isfinite(ts) else "never settles"
         add(f"{measured} - {ref}", f"RMS {m['rms']:.3g}, max {m['max']:.3g} {u} for t >= "
                                    f"{t0:g} {unit}; {settle}")
-    for name, u in run.arrays["u"].items():
+    inputs = run.arrays["u"]
+    in_units = set(run.units.get("u", {}).get(n, "") for n in inputs)
+    if len(inputs) > MANY_INPUTS and len(in_units) == 1:     # one row: u1 0.04, u2 0.02, ...
+        add(f"peak |u| [{in_units.pop()}]", ", ".join(f"{n} {np.abs(u).max():.3g}"
+                                                       for n, u in inputs.items()))
+    for name, u in inputs.items() if len(inputs) <= MANY_INPUTS or len(in_units) else ():
         add(f"peak |u/{name}|", f"{np.abs(u).max():.4g} {run.units['u'].get(name, '')}")
     add("diverged", "no" if run.diverged_at is None else
         f"at t = {run.diverged_at:g} {unit}: {run.meta.get('divergence', '')}")
@@ -66,6 +77,19 @@ def run_summary(run: Run, scenario: Scenario, out_dir: Path) -> Table:
                              f"{saved['of']} (metrics from all; --record-hz "
                              f"{1 / run.meta.get('Ts', 1):g} keeps every sample)")
     return table
+
+
+def merit(value: float, unit: str) -> str:
+    """A scenario's figure of merit as text: a flag as no / yes, an index as its name, a number
+    with its unit; NaN as "-" (not defined in this run, e.g. no delay without a detection)."""
+    if value is None or not np.isfinite(value):
+        return "- (not defined in this run)"
+    if unit == FLAG:
+        return "yes" if value else "no"
+    if unit.startswith(ONE_OF):
+        names = unit.removeprefix(ONE_OF).split("|")
+        return names[int(value)] if 0 <= int(value) < len(names) else f"{value:g}"
+    return f"{value:.4g} {unit}".rstrip()
 
 
 def _bounds(s: Setting) -> str:

@@ -158,3 +158,20 @@ def test_run_view_without_a_display_says_how_to_open_the_recording(tmp_path, mon
                                    "--out", str(tmp_path / "v")], terminal_width=200)
     assert res.exit_code == 0, res.output
     assert "no display here" in res.output and "rerun run.rrd" in res.output
+
+
+def test_a_summary_leads_with_the_scenarios_own_figures_of_merit(tmp_path):
+    """ch09.fault: the detection and isolation (flags as yes/no, the decision as its set, times
+    in s) before the inputs, whose twelve peaks share one row in their unit."""
+    res = invoke("run", "ch09.fault", "--duration", "31", "--no-record", "--out",
+                 str(tmp_path / "f"))
+    assert res.exit_code == 0, res.output
+    lines = [" ".join(l.replace("│", " ").split()) for l in res.output.splitlines()]
+    rows = {l.split(" ", 1)[0]: l for l in lines if l}
+    assert rows["detected"] == "detected yes" and rows["false_alarm"] == "false_alarm no"
+    assert rows["decision"] == "decision S2" and rows["correct"] == "correct yes"
+    assert re.fullmatch(r"delay 0\.0\d s", rows["delay"])
+    order = [l.split(" ", 1)[0] for l in lines if l]
+    assert order.index("detected") < order.index("peak")
+    assert re.search(r"peak \|u\| \[duty\] u1 [\d.]+, u2 .* u12 [\d.]+ diverged no",
+                     " ".join(lines))

@@ -157,17 +157,25 @@ ROBOT_CONTROLLERS = (
 
 
 def robot_metrics(run: Run) -> dict[str, float]:
+    """The largest chained-form tracking errors after the transient (t >= 2 s, or the second
+    half of a shorter run) and the peak wheel torque."""
     late = run.t >= min(2.0, run.t[-1] / 2)
     return {name: float(np.max(np.abs(run[f"signals/{name}"][late]))) for name in
             ("x1e", "x2e", "x3e")} | {"peak_|tau|_Nm": float(np.max(np.abs(
                 run.stack("u", list(run.arrays["u"])))))}
 
 
+#: the units of :func:`robot_metrics`
+ROBOT_METRIC_UNITS = (("x1e", "rad"), ("x2e", "m"), ("x3e", "m"), ("peak_|tau|_Nm", "N*m"))
+
+
 register(ScenarioDef("ch05.m1", "ch05 M1: MuJoCo differential-drive robot on a drifting deck",
                      "ch05", ROBOT_SETTINGS, build_robot, ROBOT_CONTROLLERS, "tsmc",
-                     ("tsmc", "kanayama"), ROBOT_DEFAULTS, robot_metrics))
+                     ("tsmc", "kanayama"), ROBOT_DEFAULTS, robot_metrics,
+                     metric_units=ROBOT_METRIC_UNITS))
 register(ScenarioDef("ch05.m2", "ch05 M2: M1 with a 2 N push at 5 s", "ch05", ROBOT_SETTINGS,
                      build_robot, ROBOT_CONTROLLERS, "tsmc", ("tsmc", "kanayama"),
-                     ROBOT_DEFAULTS + (("push_force", 2.0),), robot_metrics))
+                     ROBOT_DEFAULTS + (("push_force", 2.0),), robot_metrics,
+                     metric_units=ROBOT_METRIC_UNITS))
 register(ScenarioDef("ch05.ideal", "ch05: the M1 controller on the ideal chained plant", "ch05",
                      ROBOT_SETTINGS, build_ideal, CONTROLLERS, "tsmc", (), ROBOT_DEFAULTS))

@@ -32,6 +32,8 @@ ORBIT_PERIOD = 7450.0   # s (a = 3919.6 km around Mars)
 PHI = (1 + 5 ** 0.5) / 2
 SETS = {"S1": (1, 2, 3, 4), "S2": (5, 12), "S3": (6, 11), "S4": (7, 10), "S5": (8, 9),
         "S14": (1, 4), "S23": (2, 3)}
+#: the unit of a thruster command and of what it delivers: the fraction of full thrust, 0..1
+DUTY = "duty"
 FINE_SETS = ("S2", "S3", "S4", "S5", "S14", "S23")
 THETA_NAMES = ("theta_x", "theta_y", "theta_z")
 RATE_NAMES = ("w_x", "w_y", "w_z")

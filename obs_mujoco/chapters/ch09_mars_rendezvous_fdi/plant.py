@@ -10,7 +10,7 @@ import numpy as np
 
 from ...plants import OdePlant, PlantSpec, SignalGroup
 from ...plants.ode import CompiledRhs
-from .model import DT, RATE_NAMES, THETA_NAMES, U_NAMES, Chaser, chaser_rhs, chaser_steps
+from .model import DT, DUTY, RATE_NAMES, THETA_NAMES, U_NAMES, Chaser, chaser_rhs, chaser_steps
 
 STATE_NAMES = (("w_x", "w_y", "w_z") + tuple(f"q{i}" for i in range(1, 9))
                + tuple(f"q{i}_dot" for i in range(1, 9))
@@ -18,7 +18,7 @@ STATE_NAMES = (("w_x", "w_y", "w_z") + tuple(f"q{i}" for i in range(1, 9))
                + tuple(f"xs{i}_dot_{a}" for i in (1, 2) for a in "xyz") + THETA_NAMES)
 STATE_UNITS = (("rad/s",) * 3 + ("kg^0.5*m",) * 8 + ("kg^0.5*m/s",) * 8 + ("m",) * 6
                + ("m/s",) * 6 + ("rad",) * 3)
-SPEC = PlantSpec(u=SignalGroup.of(U_NAMES, "1"), w=SignalGroup.of((), ""),
+SPEC = PlantSpec(u=SignalGroup.of(U_NAMES, DUTY), w=SignalGroup.of((), ""),
                  y=SignalGroup(THETA_NAMES + RATE_NAMES, ("rad",) * 3 + ("rad/s",) * 3),
                  state=SignalGroup(STATE_NAMES, STATE_UNITS))
 

@@ -20,12 +20,12 @@ from controllers.thruster_fdi import InnovationGLR, PadeFilter, UIOBank
 from ...errors import ScenarioError
 from ...rig import Rig, Setup, View
 from ...run import Run
-from ...scenario import ControllerDef, ScenarioDef, Setting, register
+from ...scenario import FLAG, ONE_OF, ControllerDef, ScenarioDef, Setting, register
 from ...signals import (Actuators, Constant, GaussianNoise, LossOfEffectiveness, Saturation,
                         Sensors, StuckActuator)
 from .design import bank, kalman_detector, pade_step
 from .fdi import FINE_SETS, alarm_time, diagnosis, isolate
-from .model import DT, IMU_STD, RATE_NAMES, SETS, THETA_NAMES, TS, U_NAMES, Chaser
+from .model import DT, DUTY, IMU_STD, RATE_NAMES, SETS, THETA_NAMES, TS, U_NAMES, Chaser
 from .plant import ChaserPlant
 
 GLR_WINDOW = 200               # samples (2 s)
@@ -119,9 +119,14 @@ CONTROLLERS = (
     ControllerDef("open_loop", "all thrusters off", OpenLoopGains,
                   lambda ctx, g: OpenLoopProfile(lambda t: np.zeros(12), U_NAMES)),
 )
+#: the units of :func:`diagnosis` (the run summary and campaign reports)
+DIAGNOSIS_UNITS = (("glr_max", ""), ("alarm", "s"), ("false_alarm", FLAG), ("detected", FLAG),
+                   ("delay", "s"), ("decision", ONE_OF + "|".join(FINE_SETS)),
+                   ("correct", FLAG), ("isolation_time", "s"), ("effect", DUTY),
+                   ("s1_consistent", FLAG))
 register(ScenarioDef("ch09.nominal", "ch09 MSR chaser (rebuilt), nominal truth, no fault",
                      "ch09", SETTINGS, build, CONTROLLERS, "pid", ("pid",),
-                     (("fault", "none"),), metrics=diagnosis))
+                     (("fault", "none"),), metrics=diagnosis, metric_units=DIAGNOSIS_UNITS))
 register(ScenarioDef("ch09.fault", "ch09 MSR chaser (rebuilt), one thruster fault, UIO bank and "
                      "GLR detector", "ch09", SETTINGS, build, CONTROLLERS, "pid", ("pid",),
-                     metrics=diagnosis))
+                     metrics=diagnosis, metric_units=DIAGNOSIS_UNITS))
