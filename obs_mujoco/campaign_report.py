@@ -52,6 +52,16 @@ def outcome_rates(table: pd.DataFrame, setting: str) -> pd.DataFrame:
     return counts.div(counts.sum(axis=1), axis=0)
 
 
+def outcome_shares(table: pd.DataFrame, setting: str) -> pd.DataFrame:
+    """:func:`outcome_rates` as text for the report: ``67 % (2 of 3)`` per value and outcome."""
+    g = _groups(table[f"setting.{setting}"])
+    counts = pd.crosstab(g, table["status"]).reindex(columns=OUTCOMES, fill_value=0)
+    totals = counts.sum(axis=1)
+    shares = counts.apply(lambda col: [f"{c / n:.0%} ({c} of {n})" for c, n in zip(col, totals)])
+    shares.index.name = setting
+    return shares
+
+
 def _figure(table: pd.DataFrame, setting: str, metrics: list[str], path: Path) -> Path:
     done = table[table["status"] == "done"]
     units = units_of(table)
@@ -148,10 +158,9 @@ def write_report(out_dir: str | Path) -> Path:
         if f"setting.{setting}" not in table:
             continue
         fig = _figure(table, setting, metrics, out / f"report_{setting}.png")
-        rates = outcome_rates(table, setting)
-        rates.index.name = setting
         lines += [f"## Against {setting}", "", f"![{setting}]({fig.name})", "",
-                  "Outcome rate per value:", "", markdown_table(rates), ""]
+                  "Outcomes per value (share of its points, and their count):", "",
+                  markdown_table(outcome_shares(table, setting)), ""]
     failed = table[table["status"] != "done"]
     if len(failed):
         lines += ["## Points not done", "", "| key | status | diverged at | message |",

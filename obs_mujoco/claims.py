@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
+from .chapters import CHAPTERS, link_readmes
 from .errors import OutputError, ScenarioError
 from .folders import check_report_folder, is_report, refuse_protected, report_title
 from .run import Run
@@ -195,5 +196,7 @@ def write_report(chapter: str, results: list[ClaimResult], out_dir: str | Path) 
     if notes:
         lines += ["", "## Notes", ""] + notes
     path = out / "report.md"
-    path.write_text("\n".join(lines) + "\n")
+    text = link_readmes("\n".join(lines), chapter, out, markdown=True) \
+        if chapter in CHAPTERS else "\n".join(lines)
+    path.write_text(text + "\n")
     return path

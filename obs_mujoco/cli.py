@@ -19,6 +19,7 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 from typer.core import TyperGroup
 
+from .chapters import link_readmes
 from .claims import chapters, evaluate, write_report
 from .errors import ObsMujocoError, OutputError, ScenarioError
 from .figures import plot_overlay
@@ -127,7 +128,8 @@ def run(scenario: str = typer.Argument(DEFAULT_SCENARIO, help="scenario name (ob
     shown = console if json_ else _out      # with --json stdout holds the JSON alone
     shown.print(run_summary(r, sc, out_dir))
     if sc.definition.note:
-        shown.print(sc.definition.note)
+        shown.print(escape(link_readmes(sc.definition.note, sc.definition.chapter)),
+                    soft_wrap=True)
     if r.diverged_at is not None:
         console.print(f"[red]diverged:[/red] {escape(r.meta['divergence'])}; partial run in "
                       f"{out_dir}", soft_wrap=True)

@@ -39,11 +39,12 @@ def run_summary(run: Run, scenario: Scenario, out_dir: Path) -> Table:
     defn, unit = scenario.definition, run.meta.get("time_unit", "s")
     cdef = defn.controller(scenario.controller)
     values = scenario.settings()
-    gains = ", ".join(f"{s.name}={values[s.name]}" for s in cdef.settings) or "-"
+    gains = ", ".join(f"{s.name}={values[s.name]}" for s in cdef.settings)
     table = Table("", "", title=f"{scenario.name}", show_header=False)
     add = lambda *cells: table.add_row(*map(escape, cells))  # noqa: E731
     add("scenario", defn.doc)
-    add("controller", f"{cdef.name}: {cdef.doc} ({gains})")
+    add("controller", f"{cdef.name}: {cdef.doc}" + (f" ({gains})" if gains else
+                                                      " (no tunable gains)"))
     changed = ", ".join(f"{k}={v}" for k, v in scenario.overrides) or "none"
     add("settings changed", changed)
     t = run.t

@@ -175,3 +175,27 @@ def test_a_summary_leads_with_the_scenarios_own_figures_of_merit(tmp_path):
     assert order.index("detected") < order.index("peak")
     assert re.search(r"peak \|u\| \[duty\] u1 [\d.]+, u2 .* u12 [\d.]+ diverged no",
                      " ".join(lines))
+
+
+def test_readme_references_become_paths_that_open(tmp_path, monkeypatch):
+    """In report.md a link relative to the report's folder, on the console a path relative to
+    the working folder (absolute outside it): each names the chapter README, which exists."""
+    from pathlib import Path
+    from obs_mujoco.chapters import link_readmes, readme
+    md = link_readmes("see README#g4 and chapters/ch05_mobile_robot/README.md#g2", "ch07",
+                      tmp_path / "report", markdown=True)
+    links = re.findall(r"\[[^\]]+\]\(([^)#]+)#(g\d)\)", md)
+    assert [a for _, a in links] == ["g4", "g2"]
+    targets = [(tmp_path / "report" / p).resolve() for p, _ in links]
+    assert targets == [readme("ch07"), readme("ch05")] and all(t.is_file() for t in targets)
+    monkeypatch.chdir(tmp_path)
+    shown = link_readmes("(README#g4)", "ch07")
+    assert shown == f"({readme('ch07')}#g4)" and Path(shown[1:-4]).is_file()
+
+
+def test_a_controller_without_gains_says_so(tmp_path):
+    res = invoke("run", "ch01.ps", "--controller", "open_loop", "--duration", "0.1",
+                 "--no-record", "--out", str(tmp_path / "r"))
+    assert res.exit_code == 0, res.output
+    text = " ".join(res.output.replace("│", " ").split())
+    assert "(no tunable gains)" in text and "(-)" not in text

@@ -6,6 +6,9 @@ this project's words: model, scenario, the source's gaps and their resolution, w
 from __future__ import annotations
 
 import importlib
+import os
+import re
+from pathlib import Path
 
 #: chapter id -> package name under ``obs_mujoco.chapters``
 CHAPTERS = {
@@ -28,3 +31,31 @@ def load_all() -> None:
     for package in CHAPTERS.values():
         for module in ("scenarios", "claims"):
             importlib.import_module(f"{__name__}.{package}.{module}")
+
+
+#: a reference to a chapter's README in a text shown to users: ``README#g4``,
+#: ``README.md#g4`` or ``chapters/ch07_manipulator/README.md#g4``
+_README_REF = re.compile(r"(?:(?:obs_mujoco/)?chapters/(\w+)/)?README(?:\.md)?#([\w-]+)")
+
+
+def readme(chapter: str) -> Path:
+    """The README of a chapter (``ch07``), where the package is installed."""
+    return Path(__file__).resolve().parent / CHAPTERS[chapter] / "README.md"
+
+
+def link_readmes(text: str, chapter: str, base: Path | None = None,
+                 markdown: bool = False) -> str:
+    """``text`` with every README reference turned into a path that opens: with ``markdown`` a
+    link relative to ``base`` (the report's folder), else a path relative to the working folder
+    when the README is below it and absolute otherwise. A reference naming another chapter's
+    package points to that chapter's README."""
+    packages = {v: k for k, v in CHAPTERS.items()}
+    where = (base or Path.cwd()).resolve()
+
+    def path(m: re.Match[str]) -> str:
+        target = readme(packages.get(m.group(1) or "", chapter))
+        rel = os.path.relpath(target, where)
+        if markdown:
+            return f"[{m.group(0)}]({rel}#{m.group(2)})"
+        return f"{target if rel.startswith('..') else rel}#{m.group(2)}"
+    return _README_REF.sub(path, text)
