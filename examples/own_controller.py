@@ -30,11 +30,11 @@ class PD(Controller):
 
 nominal = Scenario.make("ch07.mujoco").build().context.nominal   # Pinocchio, from the same MJCF
 runs = compare("ch07.mujoco", {"book (agsmc P2)": None, "my PD": PD(nominal)},
-               settings={"duration": 2.0}, figure="runs/own_controller/compare.png")
+               settings={"duration": 6.0}, figure="runs/own_controller/compare.png")
 for label, run in runs.items():
     print(f"{label:16s} RMS e(q1) = {run.metrics['y/q1']['rms']:.4f} rad, "
           f"peak |u| = {run.metrics['input']['peak']:.1f} N m")
 
-setup = Scenario.make("ch07.mujoco", settings={"duration": 2.0}).build()
+setup = Scenario.make("ch07.mujoco", settings={"duration": 6.0}).build()
 folder = save_run(runs["my PD"], setup, "runs/own_controller/pd")
 print(f"open the recording with: rerun {folder / 'run.rrd'}")

@@ -56,6 +56,10 @@ def test_python_example_runs(script: Path, tmp_path, monkeypatch, capsys) -> Non
     if script.stem == "own_controller":
         assert (tmp_path / "runs/own_controller/pd/run.rrd").is_file()
         assert (tmp_path / "runs/own_controller/compare.png").is_file()
+    if script.stem == "run_and_inspect":     # its horizon shows its point: P1 does not track
+        ratio = float(out.split("P1 / P2 RMS ratio:")[1].split()[0])
+        p2 = float(out.split("with P2:")[1].split()[0])
+        assert ratio > 100 and p2 < 1e-3
     if script.stem == "dm_env_agent":
         assert (tmp_path / "runs/dm_env_episode/run.json").is_file()
 
