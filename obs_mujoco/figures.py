@@ -11,15 +11,34 @@ the same pixels in a fraction of the drawing time).
 """
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
+from typing import Callable
 
+import matplotlib
 import numpy as np
 from matplotlib.figure import Figure
 
 from .run import Run
 
 MAX_SIGNAL_PANELS = 4
+#: the most panels one figure holds; the rest go to the next page (``run_more.png``)
+PAGE_PANELS = 10
+#: the shortest shared prefix a legend drops from its labels (short_names)
+MIN_SHARED_PREFIX = 3
+#: a run whose values span more than this many times every other run's sets no axis limits
+DOMINANT = 5.0
+#: the window of a chattering run's mean drawn over it, in the run's time unit
+CHATTER_WINDOW = 0.05
+#: the opacity of a chattering run's line in an overlay
+ROUGH_ALPHA = 0.3
+#: columns of a panel's legend
+LEGEND_COLUMNS = 6
+#: the mark between two sections of a run's panels
+SECTION = object()
+#: the most figures (pages) of one run
+MAX_PAGES = 3
 CLIP = (0.5, 99.5)     # percentiles that set a panel's limits when one spike would dominate
 BUCKETS = 2000         # per line: more than the pixel columns of any panel at the saved dpi
 
@@ -151,69 +170,272 @@ def plot_paths(a, run: Run) -> None:  # noqa: ANN001
              title_fontsize=7)
 
 
+def _lines(a, t: np.ndarray, series: list[tuple[str, np.ndarray]], log: bool,  # noqa: ANN001
+           emphasis: set[str] = frozenset(), dashed: set[str] = frozenset()) -> None:
+    """Named series on one axis: distinct colours (tab20 beyond 10 lines), the emphasised ones
+    thick and black, a legend when there are several; |x| on a log scale with ``log``."""
+    cmap = None if len(series) <= 10 else matplotlib.colormaps["tab20"]
+    for i, (label, y) in enumerate(series):
+        style = {"lw": 0.8, "ls": "--" if label in dashed else "-"}
+        if cmap is not None:
+            style["color"] = cmap(i % 20)
+        if label in emphasis:
+            style.update(lw=2.0, color="k", zorder=5)
+            label = f"{label} (emphasised)"
+        if log:
+            a.semilogy(t, np.abs(y) + 1e-15, label=f"|{label}|", **style)
+        else:
+            a.plot(t, y, label=label, **style)
+    if len(series) > 1 or emphasis:
+        a.legend(fontsize=7, loc="upper right", ncol=min(LEGEND_COLUMNS, len(series)))
+
+
+def short_names(paths: list[str]) -> dict[str, str]:
+    """Legend labels: each path's name without its group and without the prefix of at least
+    :data:`MIN_SHARED_PREFIX` characters that all the names share up to a ``.`` or ``_``
+    (``signals/uio.norm_S2`` -> ``S2`` beside its siblings)."""
+    names = {p: p.partition("/")[2] or p for p in paths}
+    if len(names) < 2:
+        return names
+    common = os.path.commonprefix(list(names.values()))
+    cut = max(common.rfind("."), common.rfind("_")) + 1
+    if cut < MIN_SHARED_PREFIX:         # d_delta1 and d_delta1_ref keep their names
+        return names
+    return {p: n[cut:] or n for p, n in names.items()}
+
+
+def _by_unit(run: Run, paths: list[str]) -> dict[str, list[str]]:
+    """Paths grouped by their unit, in order (one unit per axis)."""
+    out: dict[str, list[str]] = {}
+    for p in paths:
+        out.setdefault(unit_of(run, p), []).append(p)
+    return out
+
+
+def run_panels(run: Run) -> list:
+    """What :func:`plot_run` draws, one callable ``draw(axis, t)`` per panel, in sections
+    separated by :data:`SECTION` (:func:`paginate` keeps a section on one page where it can),
+    in order: each
+    tracked signal over its reference, the tracking errors (one log panel per unit), the inputs
+    (one panel per unit), each estimate over its truth and the estimation errors, the overlays,
+    the categorical signals, the scenario's panels and the first controller signals."""
+    fig_meta = run.meta.get("figure") or {}
+    log_paths, emphasis = set(fig_meta.get("log", [])), set(fig_meta.get("emphasis", []))
+    thresholds: dict[str, list[tuple[float, str]]] = {}
+    for path, value, label in fig_meta.get("thresholds", []):
+        thresholds.setdefault(path, []).append((float(value), label))
+    panels: list[Callable] = []
+
+    def finish(a, paths: list[str], log: bool, label: str) -> None:  # noqa: ANN001
+        for p in paths:
+            for value, text in thresholds.get(p, []):
+                a.axhline(value, color="r", lw=0.9, ls="--", label=text)
+                a.legend(fontsize=7, loc="upper left")
+        a.set_ylabel(label, fontsize=8)
+        if not log:
+            values = np.concatenate([np.ravel(run[p]) for p in paths]) if paths else []
+            if robust_limits(a, values):
+                a.set_title(f"{label} (limits clip the initial spike)", fontsize=7)
+
+    def series_panel(paths: list[str], label: str, log: bool = False,
+                     dashed: set[str] = frozenset()) -> Callable:
+        def draw(a, t: np.ndarray) -> None:  # noqa: ANN001
+            series = []
+            names = short_names(paths)
+            for p in paths:
+                cols = np.asarray(run[p], dtype=float).reshape(len(run.t), -1)
+                for i in range(cols.shape[1]):
+                    name = names[p] if cols.shape[1] == 1 else f"{names[p]}[{i + 1}]"
+                    series.append((name, cols[:, i]))
+            _lines(a, t, series, log, {names[p] for p in paths if p in emphasis},
+                   {names[p] for p in dashed})
+            finish(a, paths, log, label)
+        return draw
+
+    def label_of(paths: list[str], unit: str, what: str = "") -> str:
+        names = ", ".join(p.partition("/")[2] for p in paths[:3]) + (", ..." if len(paths) > 3
+                                                                      else "")
+        return f"{what or names} [{unit}]" if unit else (what or names)
+
+    pairs = [tuple(p) for p in run.meta.get("tracking", [])]
+    for measured, ref in pairs:
+        panels.append(series_panel([measured, ref], axis_label(run, measured), dashed={ref}))
+    errors = {f"{m} - {r}": (m, r) for m, r in pairs}
+    for unit, group in _by_unit(run, [m for m, _ in pairs]).items():
+        chosen = [(k, v) for k, v in errors.items() if v[0] in group]
+
+        def draw_errors(a, t: np.ndarray, chosen=chosen, unit=unit) -> None:  # noqa: ANN001
+            _lines(a, t, [(k, run[m] - run[r]) for k, (m, r) in chosen], log=True)
+            a.set_ylabel(f"|tracking error| [{unit}]" if unit else "|tracking error|",
+                         fontsize=8)
+        panels.append(draw_errors)
+    inputs = [f"u/{n}" for n in run.arrays["u"]]
+    for unit, group in _by_unit(run, inputs).items():
+        panels.append(series_panel(group, label_of(group, unit, "u")))
+    shown = {p for pair in pairs for p in pair}
+    panels.append(SECTION)
+    for estimate, names in fig_meta.get("estimates", []):
+        if estimate.partition("/")[2] not in run.arrays.get(estimate.partition("/")[0], {}):
+            continue
+        shown |= {estimate} | {f"state/{n}" for n in names}
+        x_hat = np.asarray(run[estimate], dtype=float).reshape(len(run.t), -1)
+        for i, name in enumerate(names):
+            truth = f"state/{name}"
+
+            def draw_estimate(a, t: np.ndarray, i=i, truth=truth) -> None:  # noqa: ANN001
+                a.plot(t, run[truth], lw=0.9, label=f"{truth} (truth)")
+                a.plot(t, x_hat[:, i], "--", lw=0.8,
+                       label=f"estimate ({estimate.partition('/')[2]}[{i + 1}])")
+                a.legend(fontsize=7, loc="upper right")
+                a.set_ylabel(axis_label(run, truth), fontsize=8)
+            panels.append(draw_estimate)
+        for unit, group in _by_unit(run, [f"state/{n}" for n in names]).items():
+            idx = [list(names).index(p.partition("/")[2]) for p in group]
+
+            def draw_est_errors(a, t: np.ndarray, idx=idx, unit=unit) -> None:  # noqa: ANN001
+                _lines(a, t, [(f"{names[i]} - estimate", run[f"state/{names[i]}"] - x_hat[:, i])
+                              for i in idx], log=True)
+                a.set_ylabel(f"|estimation error| [{unit}]" if unit else
+                             "|estimation error|", fontsize=8)
+            panels.append(draw_est_errors)
+    panels.append(SECTION)
+    for title, paths in fig_meta.get("overlays", []):
+        present = [p for p in paths if p.partition("/")[2] in run.arrays.get(p.partition("/")[0],
+                                                                              {})]
+        shown |= set(present)
+        units = {unit_of(run, p) for p in present}
+        log = any(is_error(p) or p in log_paths for p in present)
+        if present:
+            panels.append(series_panel(present, f"{title} [{units.pop()}]" if len(units) == 1
+                                       else title, log))
+    for path, labels in fig_meta.get("categories", []):
+        if path.partition("/")[2] not in run.arrays.get(path.partition("/")[0], {}):
+            continue
+        shown.add(path)
+
+        def draw_category(a, t: np.ndarray, path=path, labels=labels) -> None:  # noqa: ANN001
+            v = np.asarray(run[path], dtype=float)
+            level = np.where(np.isfinite(v) & (v >= 0), v, -1)
+            a.step(t, level, where="post", lw=1.0)
+            a.set_yticks(range(-1, len(labels)), ["none", *labels], fontsize=7)
+            a.set_ylim(-1.5, len(labels) - 0.5)
+            a.set_ylabel(path.partition("/")[2], fontsize=8)
+        panels.append(draw_category)
+    declared = [p for p in run.meta.get("panels", []) if p not in shown and
+                p.partition("/")[2] in run.arrays.get(p.partition("/")[0], {})]
+    own = [f"signals/{n}" for n in run.arrays["signals"] if f"signals/{n}" not in shown
+           and f"signals/{n}" not in declared
+           and "mixed" not in unit_of(run, f"signals/{n}")][:MAX_SIGNAL_PANELS]
+    for p in declared + own:
+        panels.append(series_panel([p], axis_label(run, p), is_error(p) or p in log_paths))
+    return panels
+
+
+def paginate(panels: list) -> list[list[Callable]]:
+    """Pages of at most :data:`PAGE_PANELS` panels; a section (the panels between two
+    :data:`SECTION` marks) that does not fit in what is left of a page starts a new one."""
+    sections, current = [], []
+    for p in panels + [SECTION]:
+        if p is SECTION:
+            if current:
+                sections.append(current)
+            current = []
+        else:
+            current.append(p)
+    pages: list[list[Callable]] = [[]]
+    for section in sections:
+        if pages[-1] and len(pages[-1]) + len(section) > PAGE_PANELS:
+            pages.append([])
+        for p in section:
+            if len(pages[-1]) == PAGE_PANELS:
+                pages.append([])
+            pages[-1].append(p)
+    return pages
+
+
+def page_paths(path: str | Path, pages: int) -> list[Path]:
+    """``run.png`` and, for a run with more panels than one page holds, ``run_more.png``
+    (and ``run_more2.png``, ...) beside it."""
+    path = Path(path)
+    return [path] + [path.with_name(f"{path.stem}_more{'' if i == 1 else i}{path.suffix}")
+                     for i in range(1, pages)]
+
+
 def plot_run(run: Run, path: str | Path, title: str = "") -> Path:
-    """Each tracked signal over its reference with its error on a log scale, the inputs, the
-    scenario's panels and the first controller signals."""
-    pairs = run.meta.get("tracking", [])
-    shown = {p for pair in pairs for p in pair} | set(run.meta.get("panels", []))
-    panels = [p for p in run.meta.get("panels", []) if p.partition("/")[2] in
-              run.arrays.get(p.partition("/")[0], {})]
-    signals = [f"signals/{n}" for n in run.arrays["signals"]
-               if f"signals/{n}" not in shown][:MAX_SIGNAL_PANELS]
-    rows = 2 * len(pairs) + 1 + len(panels) + len(signals)
-    paths = bool(run.meta.get("paths"))
-    fig = Figure(figsize=(9, 1.9 * rows + 0.8 + 4.0 * paths))
-    grid = fig.add_gridspec(rows + paths, 1, height_ratios=[1] * rows + [2.2] * paths)
-    axes = [fig.add_subplot(grid[0])]
-    axes += [fig.add_subplot(grid[i], sharex=axes[0]) for i in range(1, rows)]
-    for a in axes[:-1]:
-        a.tick_params(labelbottom=False)
+    """The panels of :func:`run_panels`, at most :data:`PAGE_PANELS` a figure: ``path`` and,
+    when there are more, the next pages beside it (:func:`page_paths`, at most
+    :data:`MAX_PAGES` in all; the last says how many panels only the recording shows). Planar paths get a
+    panel of their own on the first page. Returns ``path``."""
+    pages = paginate(run_panels(run))
+    left = sum(len(p) for p in pages[MAX_PAGES:])
+    pages = pages[:MAX_PAGES]
     scale, tlabel = display_time(run)
     t = run.t * scale
-    ax = iter(axes)
-    for measured, ref in pairs:
-        a = next(ax)
-        a.plot(t, run[measured], lw=0.9, label=measured)
-        a.plot(t, run[ref], "--", lw=0.8, label=ref)
-        a.set_ylabel(axis_label(run, measured), fontsize=8)
-        a.legend(fontsize=7, loc="upper right")
-        a = next(ax)
-        e = np.abs(run[measured] - run[ref])
-        a.semilogy(t, e + 1e-15, lw=0.8, label=f"|{measured} - {ref}|")
-        unit = unit_of(run, measured)
-        a.set_ylabel(f"|error| [{unit}]" if unit else "|error|", fontsize=8)
-        a.legend(fontsize=7, loc="upper right")
-    a = next(ax)
-    for name, u in run.arrays["u"].items():
-        a.plot(t, u, label=name, lw=0.8)
-    units = sorted(set(run.units.get("u", {}).values()))
-    a.set_ylabel(f"u [{', '.join(units)}]" if units else "u", fontsize=8)
-    if len(run.arrays["u"]) > 1:
-        a.legend(fontsize=7, loc="upper right", ncol=min(6, len(run.arrays["u"])))
-    if robust_limits(a, run.stack("u", list(run.arrays["u"])) if run.arrays["u"] else []):
-        a.set_title("inputs (limits clip the initial spike)", fontsize=7)
-    for p in panels + signals:
-        a = next(ax)
-        cols = np.asarray(run[p], dtype=float).reshape(len(run.t), -1)
-        name = p.partition("/")[2]
-        log = is_error(name)
-        for i in range(cols.shape[1]):
-            label = name if cols.shape[1] == 1 else f"{name}{i + 1}"
-            if log:
-                a.semilogy(t, np.abs(cols[:, i]) + 1e-15, lw=0.8, label=f"|{label}|")
-            else:
-                a.plot(t, cols[:, i], lw=0.8, label=label)
-        a.set_ylabel(axis_label(run, p), fontsize=8)
-        if cols.shape[1] > 1:
-            a.legend(fontsize=7, loc="upper right", ncol=min(6, cols.shape[1]))
-        if not log and robust_limits(a, cols):
-            a.set_title(f"{name} (limits clip the initial spike)", fontsize=7)
-    axes[-1].set_xlabel(tlabel)
-    mark_events(axes, run)
-    if paths:
-        plot_paths(fig.add_subplot(grid[rows]), run)
-    fig.suptitle(title or _title(run), fontsize=10)
-    return save_figure(fig, path)
+    for k, (page, out) in enumerate(zip(pages, page_paths(path, len(pages)))):
+        paths = bool(run.meta.get("paths")) and k == 0
+        rows = max(1, len(page))
+        fig = Figure(figsize=(9, 1.9 * rows + 1.0 + 4.0 * paths))
+        grid = fig.add_gridspec(rows + paths, 1, height_ratios=[1] * rows + [2.2] * paths)
+        axes = [fig.add_subplot(grid[0])]
+        axes += [fig.add_subplot(grid[i], sharex=axes[0]) for i in range(1, rows)]
+        for a in axes[:-1]:
+            a.tick_params(labelbottom=False)
+        for a, draw in zip(axes, page):
+            draw(a, t)
+        axes[-1].set_xlabel(tlabel)
+        mark_events(axes, run)
+        if paths:
+            plot_paths(fig.add_subplot(grid[rows]), run)
+        more = f" (page {k + 1} of {len(pages)})" if len(pages) > 1 else ""
+        if left and k == len(pages) - 1:
+            more += f"; {left} more panels in the recording"
+        fig.suptitle((title or _title(run)) + more, fontsize=10)
+        save_figure(fig, out)
+    return Path(path)
+
+
+def dominant(values: dict[str, np.ndarray]) -> tuple[str, tuple[float, float], float] | None:
+    """A run whose values span more than :data:`DOMINANT` times any other's (a chattering
+    controller beside smooth ones): its label, the y-limits that show the others, and its
+    largest magnitude; None when no run dominates."""
+    spans = {}
+    for label, v in values.items():
+        v = v[np.isfinite(v)]
+        if v.size:
+            lo, hi = np.percentile(v, CLIP)
+            spans[label] = (lo, hi, float(np.abs(v).max()))
+    if len(spans) < 2:
+        return None
+    width = {k: hi - lo for k, (lo, hi, _) in spans.items()}
+    wide = max(width, key=width.get)
+    others = [k for k in spans if k != wide]
+    rest = max(width[k] for k in others)
+    if not rest > 0 or width[wide] <= DOMINANT * rest:
+        return None
+    lo = min(spans[k][0] for k in others)
+    hi = max(spans[k][1] for k in others)
+    pad = 0.15 * (hi - lo)
+    return wide, (lo - pad, hi + pad), spans[wide][2]
+
+
+def chattering(values: dict[str, np.ndarray]) -> set[str]:
+    """The runs whose signal varies more than :data:`DOMINANT` times the smoothest one's (total
+    variation per sample): a sliding-mode controller's chattering torque beside smooth ones."""
+    tv = {k: float(np.nanmean(np.abs(np.diff(v, axis=0)))) for k, v in values.items()
+          if len(v) > 1}
+    if len(tv) < 2 or not min(tv.values()) > 0:
+        return set()
+    smooth = min(tv.values())
+    return {k for k, v in tv.items() if v > DOMINANT * smooth}
+
+
+def running_mean(y: np.ndarray, t: np.ndarray, window: float) -> np.ndarray:
+    """The centred mean of ``y`` over ``window`` (in the run's time unit), shorter at the ends."""
+    Ts = float(t[1] - t[0]) if len(t) > 1 else 1.0
+    n = max(1, int(round(window / Ts)))
+    kernel = np.ones(n)
+    num = np.convolve(np.nan_to_num(y), kernel, mode="same")
+    return num / np.convolve(np.ones_like(y), kernel, mode="same")
 
 
 def plot_overlay(runs: dict[str, Run], paths: list[str], path: str | Path,
@@ -233,21 +455,39 @@ def plot_overlay(runs: dict[str, Run], paths: list[str], path: str | Path,
         if p in refs:
             a.plot(first.t * scale, first[refs[p]], "k--", lw=0.8, label="reference")
         values = []
+        rough = chattering({label: np.asarray(run[p], dtype=float) for label, run in
+                            runs.items()})
         for label, run in runs.items():
             cols = np.asarray(run[p], dtype=float).reshape(len(run.t), -1)
             values.append(cols.ravel())
+            behind = label in rough       # drawn faint and below, so the others show
             for i in range(cols.shape[1]):
                 a.plot(run.t * scale, cols[:, i], lw=0.8, color=colors[label],
-                       alpha=1.0 if i == 0 else 0.6, label=label if i == 0 else None)
+                       alpha=ROUGH_ALPHA if behind else (1.0 if i == 0 else 0.6),
+                       zorder=1 if behind else 3, label=None if behind or i else label)
+                if behind:
+                    a.plot(run.t * scale, running_mean(cols[:, i], run.t, CHATTER_WINDOW),
+                           lw=1.2, color=colors[label], zorder=2)
         a.set_ylabel(axis_label(first, p), fontsize=8)
-        if robust_limits(a, np.concatenate(values)):
+        wide = dominant(dict(zip(runs, values)))
+        if wide is not None:
+            label, (lo, hi), reach = wide
+            a.set_ylim(lo, hi)
+            a.set_title(f"{p}: limits set by the other runs; {label} reaches {reach:.3g} "
+                        f"{unit_of(first, p)}".rstrip(), fontsize=7)
+        elif robust_limits(a, np.concatenate(values)):
             a.set_title(f"{p} (limits clip the initial spike)", fontsize=7)
+        if rough:
+            a.set_title(f"{a.get_title() or p}; faint: the chattering of {', '.join(sorted(rough))}"
+                        f", bold: its {CHATTER_WINDOW:g} s mean", fontsize=7)
         if p in refs:
             a = next(axes)
             for label, run in runs.items():
                 a.semilogy(run.t * scale, np.abs(run[p] - run[refs[p]]) + 1e-15, lw=0.8,
                            color=colors[label])
-            a.set_ylabel(f"|{p.partition('/')[2]} error|", fontsize=8)
+            unit = unit_of(first, p)
+            a.set_ylabel(f"|{p.partition('/')[2]} error|" + (f" [{unit}]" if unit else ""),
+                         fontsize=8)
     handles = [h for h in fig.axes[0].get_lines() if not h.get_label().startswith("_")]
     fig.legend(handles=handles, loc="upper right", fontsize=8, ncol=min(6, len(handles)))
     fig.axes[-1].set_xlabel(tlabel)

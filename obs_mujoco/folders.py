@@ -25,8 +25,10 @@ from typing import Iterator
 
 from .errors import OutputError
 
-#: the files one run folder holds (run.rrd without ``--no-record``)
-RUN_FILES = frozenset({"run.npz", "run.json", "run.rrd", "run.png"})
+#: the files one run folder holds (run.rrd without ``--no-record``; the figure's further pages
+#: when it has more panels than one page holds)
+RUN_FILES = frozenset({"run.npz", "run.json", "run.rrd", "run.png", "run_more.png",
+                       "run_more2.png"})
 #: the file that makes a folder a campaign folder
 CAMPAIGN_SPEC = "campaign.json"
 #: what a chapter's report folder holds besides its figures and the campaigns its claims run

@@ -85,6 +85,20 @@ class View:
     #: scenario events (label, time in the run's time unit): switch-overs, faults, pushes, drawn
     #: as labelled vertical lines
     events: tuple[tuple[str, float], ...] = ()
+    #: observer estimates to draw over their truth: (vector signal, the state names of its
+    #: components in order), each component over its state, the errors below on a log scale
+    estimates: tuple[tuple[str, tuple[str, ...]], ...] = ()
+    #: panels drawn as one overlay: (title, array paths)
+    overlays: tuple[tuple[str, tuple[str, ...]], ...] = ()
+    #: categorical signals drawn as labelled steps: (array path, the labels of 0, 1, ...; a
+    #: negative or NaN value is "none")
+    categories: tuple[tuple[str, tuple[str, ...]], ...] = ()
+    #: horizontal lines: (array path, value, label), e.g. a detection threshold
+    thresholds: tuple[tuple[str, float, str], ...] = ()
+    #: array paths drawn on a log scale (errors, residuals and norms are by their name)
+    log: tuple[str, ...] = ()
+    #: array paths drawn thick and dark in their panel (the faulty thruster's command)
+    emphasis: tuple[str, ...] = ()
 
 
 @dataclass

@@ -83,6 +83,12 @@ def complete(run: Run, scenario: Scenario, setup: Setup) -> Run:
                     time_display=setup.view.time_display,
                     paths={k: list(v) for k, v in setup.view.paths.items()},
                     versions=dict(package_versions()), provenance=dict(provenance()))
+    v = setup.view
+    run.meta["figure"] = {"estimates": [[e, list(n)] for e, n in v.estimates],
+                          "overlays": [[t, list(ps)] for t, ps in v.overlays],
+                          "categories": [[c, list(labels)] for c, labels in v.categories],
+                          "thresholds": [list(th) for th in v.thresholds],
+                          "log": list(v.log), "emphasis": list(v.emphasis)}
     run.meta["models"] = model_files(setup)
     if setup.controller.synthesis is not None:
         run.meta["synthesis"] = setup.controller.synthesis

@@ -64,6 +64,11 @@ class PowerContext:
     Ts: float
 
 
+#: the units of :func:`_estimation_error`'s signals (each component in its state's unit; the
+#: figures draw them per unit over the estimates)
+EPS_UNITS = {"eps": "mixed (state units)"}
+
+
 def _estimation_error(names: tuple[str, ...]):  # noqa: ANN202
     """ε = x - x̂ (and ||ε||), from a finished run with an observer."""
     def derived(run: Run) -> dict[str, np.ndarray]:
@@ -95,7 +100,8 @@ def build_two_state(s: dict[str, Any]) -> Setup:
     reference, tracking = origin(("x1", "x2"))
     rig = Rig(plant=plant, Ts=Ts, horizon=10.0, reference=reference, state_bound=1e6)
     view = View(tracking=tracking, derived=_with_lyapunov(a, _estimation_error(("x1", "x2"))),
-                panels=("signals/eps_norm",))
+                panels=("signals/eps_norm",), estimates=(("signals/obs.x_hat", ("x1", "x2")),),
+                derived_units=EPS_UNITS)
     return Setup(rig, TwoStateContext(a, Ts), view)
 
 
@@ -170,7 +176,8 @@ def _power_setup(x0: np.ndarray, horizon: float, step: float) -> Setup:
     reference, tracking = origin(("d_delta1", "d_delta2"))
     rig = Rig(plant=plant, Ts=step, horizon=horizon, reference=reference, state_bound=1e3)
     view = View(tracking=tracking, derived=_estimation_error(STATE_NAMES),
-                panels=("state/d_omega1", "state/d_omega2", "signals/eps_norm"))
+                panels=("state/d_omega1", "state/d_omega2", "signals/eps_norm"),
+                estimates=(("signals/obs.x_hat", STATE_NAMES),), derived_units=EPS_UNITS)
     return Setup(rig, PowerContext(POWER, step), view)
 
 

@@ -112,7 +112,8 @@ def build(s: dict[str, Any]) -> Setup:
         return {"quality_hat": np.array([p.gas(x)[2] for x in run["signals/obs.x_hat"]])}
 
     view = View(tracking=[(f"state/{n}", f"r/{n}d") for n in NAMES], derived=derived,
-                time_unit="day", panels=("signals/truth.quality",))
+                time_unit="day", panels=("signals/truth.quality",),
+                estimates=(("signals/obs.x_hat", NAMES),))
     return Setup(rig, DigesterContext(p, str(s["gains"]), str(s["observer_gains"]), TS), view)
 
 

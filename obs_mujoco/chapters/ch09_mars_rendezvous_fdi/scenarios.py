@@ -101,10 +101,17 @@ def build(s: dict[str, Any]) -> Setup:
     monitors = [UIOBank(members, PadeFilter(*pade_step()), RATE_NAMES, U_NAMES),
                 InnovationGLR(kf.Ad, kf.Bu, kf.C, kf.K, kf.W, PadeFilter(*pade_step()),
                               GLR_WINDOW, RATE_NAMES, U_NAMES)]
-    view = View(derived=_derived(s), panels=tuple(f"signals/uio.norm_{n}" for n in SETS)
-                + ("signals/detector.glr", "signals/alarm", "signals/isolated"),
+    faulty = s["fault"] != "none"
+    view = View(derived=_derived(s), panels=("signals/detector.glr", "signals/alarm"),
+                overlays=(("UIO output error norms", tuple(f"signals/uio.norm_{n}"
+                                                           for n in SETS)),),
+                categories=(("signals/isolated", FINE_SETS),),
+                thresholds=(("signals/detector.glr", float(s["threshold"]),
+                             f"threshold h = {float(s['threshold']):g}"),),
+                log=("signals/detector.glr",),
+                emphasis=(f"u/u{s['thruster']}",) if faulty else (),
                 events=((f"{s['fault']} u{s['thruster']}", float(s["fault_time"])),)
-                if s["fault"] != "none" else ())
+                if faulty else ())
     return Setup(rig, ChaserContext(nominal, DT), view, monitors)
 
 
