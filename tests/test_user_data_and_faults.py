@@ -491,3 +491,33 @@ def test_14_the_campaign_report_names_no_absolute_path(tmp_path):
     run_campaign(points("demo.pendulum.ode", None, [{}], range(1), {"duration": 0.2}), out,
                  workers=1)
     assert str(tmp_path) not in campaign_report(out).read_text()
+
+
+def test_no_lock_file_is_left_beside_a_run_after_success_or_refusal(tmp_path, user_folder):
+    run_to_dir(QUICK, tmp_path / "r", record=False)
+    with pytest.raises(OutputError):
+        run_to_dir(QUICK, user_folder)
+    assert not [p.name for p in tmp_path.iterdir() if p.name.endswith(".lock")]
+
+
+def test_solver_warnings_never_reach_the_console(capfd):
+    """A solve whose answer cvxpy calls inaccurate warns from inside the solver: the warning is
+    kept from the console (the certificate's check is what counts)."""
+    import warnings
+
+    import cvxpy as cp
+    from obs_mujoco.synthesis import lmi
+    x = cp.Variable()
+    problem = cp.Problem(cp.Minimize(x), [x >= 1])
+    real = problem.solve
+
+    def inaccurate(*a, **k):  # noqa: ANN002, ANN003, ANN202
+        warnings.warn("Solution may be inaccurate. Try another solver", UserWarning)
+        print("solver chatter")
+        return real(*a, **k)
+    problem.solve = inaccurate
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        assert lmi.solve(problem, "inaccurate", ("CLARABEL",)) == ("CLARABEL", "optimal")
+    assert seen == []
+    assert capfd.readouterr() == ("", "")
