@@ -54,6 +54,8 @@ def run_summary(run: Run, scenario: Scenario, out_dir: Path) -> Table:
     for name, value in run.metrics.get("scenario", {}).items():
         add(name, merit(value, units.get(name, "")))
     t0, _ = metrics_window(run)
+    for label, text in estimation_errors(run, t0):
+        add(label, text)
     for measured, ref in run.meta.get("tracking", []):
         m = run.metrics.get(measured) or run_metrics(run)[measured]
         u = run.units.get(measured.partition("/")[0], {}).get(measured.partition("/")[2], "")
@@ -78,6 +80,28 @@ def run_summary(run: Run, scenario: Scenario, out_dir: Path) -> Table:
                              f"{saved['of']} (metrics from all; --record-hz "
                              f"{1 / run.meta.get('Ts', 1):g} keeps every sample)")
     return table
+
+
+def estimation_errors(run: Run, t0: float) -> list[tuple[str, str]]:
+    """For each observer estimate the figure draws over its truth: the RMS estimation error of
+    each state over the metrics window, one row per unit."""
+    rows = []
+    late = run.t >= t0
+    unit_t = run.meta.get("time_unit", "s")
+    for estimate, names in (run.meta.get("figure") or {}).get("estimates", []):
+        group, _, name = estimate.partition("/")
+        if name not in run.arrays.get(group, {}) or not late.any():
+            continue
+        x_hat = np.asarray(run[estimate], dtype=float).reshape(len(run.t), -1)
+        by_unit: dict[str, list[str]] = {}
+        for i, n in enumerate(names):
+            e = run[f"state/{n}"][late] - x_hat[late, i]
+            by_unit.setdefault(run.units.get("state", {}).get(n, ""), []).append(
+                f"{n} {np.sqrt(np.mean(e ** 2)):.3g}")
+        for unit, parts in by_unit.items():
+            rows.append((f"RMS estimation error [{unit}]" if unit else "RMS estimation error",
+                         f"{', '.join(parts)} for t >= {t0:g} {unit_t}"))
+    return rows
 
 
 def merit(value: float, unit: str) -> str:

@@ -199,3 +199,13 @@ def test_a_controller_without_gains_says_so(tmp_path):
     assert res.exit_code == 0, res.output
     text = " ".join(res.output.replace("│", " ").split())
     assert "(no tunable gains)" in text and "(-)" not in text
+
+
+def test_a_summary_states_the_observers_estimation_error_per_unit(tmp_path):
+    res = invoke("run", "ch01.ps", "--duration", "4", "--no-record", "--out", str(tmp_path / "r"))
+    assert res.exit_code == 0, res.output
+    text = " ".join(res.output.replace("│", " ").split())
+    found = re.search(r"RMS estimation error \[rad\] d_delta1 ([\d.e-]+), d_delta2 ([\d.e-]+) "
+                      r"for t >= 2 s", text)
+    assert found and all(0 < float(v) < 0.05 for v in found.groups())
+    assert "RMS estimation error [pu] d_Eq1" in text

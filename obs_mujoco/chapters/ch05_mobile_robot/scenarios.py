@@ -32,7 +32,7 @@ from .robot_model import SCENE, DriftingDeck, ReducedDiffDrive
 
 X0 = (1.0, 0.0, -1.0, 2.0, -1.0)    # xe(0) = [1, 0, -1] with xd(0) = 0; u1(0) = 2, u2(0) = -1
 NAMES = ("x1", "x2", "x3", "u1", "u2")
-NO_REFERENCE = Constant(("none",), (0.0,))   # the reference model lives in the controller
+NO_REFERENCE = Constant((), ())   # the reference model lives in the controller: none recorded
 XE0_ROBOT = (0.3, 0.0, -0.2)   # chained errors at t = 0 (xd(0) = 0): rad, m, m
 REF_SCALE = (0.5, 0.2)         # Omega (rad/s), V (m/s)
 
