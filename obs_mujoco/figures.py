@@ -212,123 +212,147 @@ def _by_unit(run: Run, paths: list[str]) -> dict[str, list[str]]:
     return out
 
 
-def run_panels(run: Run) -> list:
-    """What :func:`plot_run` draws, one callable ``draw(axis, t)`` per panel, in sections
-    separated by :data:`SECTION` (:func:`paginate` keeps a section on one page where it can),
-    in order: each
-    tracked signal over its reference, the tracking errors (one log panel per unit), the inputs
-    (one panel per unit), each estimate over its truth and the estimation errors, the overlays,
-    the categorical signals, the scenario's panels and the first controller signals."""
-    fig_meta = run.meta.get("figure") or {}
-    log_paths, emphasis = set(fig_meta.get("log", [])), set(fig_meta.get("emphasis", []))
-    thresholds: dict[str, list[tuple[float, str]]] = {}
-    for path, value, label in fig_meta.get("thresholds", []):
-        thresholds.setdefault(path, []).append((float(value), label))
-    panels: list[Callable] = []
+def _present(run: Run, path: str) -> bool:
+    group, _, name = path.partition("/")
+    return name in run.arrays.get(group, {})
 
-    def finish(a, paths: list[str], log: bool, label: str) -> None:  # noqa: ANN001
-        for p in paths:
-            for value, text in thresholds.get(p, []):
-                a.axhline(value, color="r", lw=0.9, ls="--", label=text)
-                a.legend(fontsize=7, loc="upper left")
-        a.set_ylabel(label, fontsize=8)
-        if not log:
-            values = np.concatenate([np.ravel(run[p]) for p in paths]) if paths else []
-            if robust_limits(a, values):
-                a.set_title(f"{label} (limits clip the initial spike)", fontsize=7)
 
-    def series_panel(paths: list[str], label: str, log: bool = False,
-                     dashed: set[str] = frozenset()) -> Callable:
+class _Panels:
+    """The panels of one run (:func:`run_panels`), with what its figure declares (run.json's
+    ``figure``: estimates, overlays, categories, thresholds, log axes, emphasis)."""
+
+    def __init__(self, run: Run) -> None:
+        self.run = run
+        meta = run.meta.get("figure") or {}
+        self.meta = meta
+        self.log, self.emphasis = set(meta.get("log", [])), set(meta.get("emphasis", []))
+        self.thresholds: dict[str, list[tuple[float, str]]] = {}
+        for path, value, label in meta.get("thresholds", []):
+            self.thresholds.setdefault(path, []).append((float(value), label))
+        self.shown: set[str] = set()
+
+    def series(self, paths: list[str], label: str, log: bool = False,
+               dashed: frozenset[str] = frozenset()) -> Callable:
+        """A panel of the arrays ``paths`` (vector ones by component), their thresholds and
+        the y-label ``label``; limits clipped to the spike-free range on a linear axis."""
+        run = self.run
+
         def draw(a, t: np.ndarray) -> None:  # noqa: ANN001
-            series = []
             names = short_names(paths)
+            series = []
             for p in paths:
                 cols = np.asarray(run[p], dtype=float).reshape(len(run.t), -1)
                 for i in range(cols.shape[1]):
                     name = names[p] if cols.shape[1] == 1 else f"{names[p]}[{i + 1}]"
                     series.append((name, cols[:, i]))
-            _lines(a, t, series, log, {names[p] for p in paths if p in emphasis},
+            _lines(a, t, series, log, {names[p] for p in paths if p in self.emphasis},
                    {names[p] for p in dashed})
-            finish(a, paths, log, label)
+            for p in paths:
+                for value, text in self.thresholds.get(p, []):
+                    a.axhline(value, color="r", lw=0.9, ls="--", label=text)
+                    a.legend(fontsize=7, loc="upper left")
+            a.set_ylabel(label, fontsize=8)
+            values = np.concatenate([np.ravel(run[p]) for p in paths])
+            if not log and robust_limits(a, values):
+                a.set_title(f"{label} (limits clip the initial spike)", fontsize=7)
         return draw
 
-    def label_of(paths: list[str], unit: str, what: str = "") -> str:
-        names = ", ".join(p.partition("/")[2] for p in paths[:3]) + (", ..." if len(paths) > 3
-                                                                      else "")
-        return f"{what or names} [{unit}]" if unit else (what or names)
+    def tracking(self) -> list[Callable]:
+        """Each tracked signal over its reference, then the tracking errors, one log panel per
+        unit, then the inputs, one panel per unit."""
+        run = self.run
+        pairs = [tuple(p) for p in run.meta.get("tracking", [])]
+        self.shown |= {p for pair in pairs for p in pair}
+        out = [self.series([m, r], axis_label(run, m), dashed=frozenset({r})) for m, r in pairs]
+        for unit, group in _by_unit(run, [m for m, _ in pairs]).items():
+            chosen = [(m, r) for m, r in pairs if m in group]
 
-    pairs = [tuple(p) for p in run.meta.get("tracking", [])]
-    for measured, ref in pairs:
-        panels.append(series_panel([measured, ref], axis_label(run, measured), dashed={ref}))
-    errors = {f"{m} - {r}": (m, r) for m, r in pairs}
-    for unit, group in _by_unit(run, [m for m, _ in pairs]).items():
-        chosen = [(k, v) for k, v in errors.items() if v[0] in group]
+            def errors(a, t: np.ndarray, chosen=chosen, unit=unit) -> None:  # noqa: ANN001
+                _lines(a, t, [(f"{m} - {r}", run[m] - run[r]) for m, r in chosen], log=True)
+                a.set_ylabel(f"|tracking error| [{unit}]" if unit else "|tracking error|",
+                             fontsize=8)
+            out.append(errors)
+        for unit, group in _by_unit(run, [f"u/{n}" for n in run.arrays["u"]]).items():
+            out.append(self.series(group, f"u [{unit}]" if unit else "u"))
+        return out
 
-        def draw_errors(a, t: np.ndarray, chosen=chosen, unit=unit) -> None:  # noqa: ANN001
-            _lines(a, t, [(k, run[m] - run[r]) for k, (m, r) in chosen], log=True)
-            a.set_ylabel(f"|tracking error| [{unit}]" if unit else "|tracking error|",
-                         fontsize=8)
-        panels.append(draw_errors)
-    inputs = [f"u/{n}" for n in run.arrays["u"]]
-    for unit, group in _by_unit(run, inputs).items():
-        panels.append(series_panel(group, label_of(group, unit, "u")))
-    shown = {p for pair in pairs for p in pair}
-    panels.append(SECTION)
-    for estimate, names in fig_meta.get("estimates", []):
-        if estimate.partition("/")[2] not in run.arrays.get(estimate.partition("/")[0], {}):
-            continue
-        shown |= {estimate} | {f"state/{n}" for n in names}
-        x_hat = np.asarray(run[estimate], dtype=float).reshape(len(run.t), -1)
-        for i, name in enumerate(names):
-            truth = f"state/{name}"
+    def estimates(self) -> list[Callable]:
+        """Each estimated state over its truth, then the estimation errors per unit (log)."""
+        run, out = self.run, []
+        for estimate, names in self.meta.get("estimates", []):
+            if not _present(run, estimate):
+                continue
+            self.shown |= {estimate} | {f"state/{n}" for n in names}
+            x_hat = np.asarray(run[estimate], dtype=float).reshape(len(run.t), -1)
+            source = estimate.partition("/")[2]
+            for i, name in enumerate(names):
+                def over(a, t: np.ndarray, i=i, truth=f"state/{name}") -> None:  # noqa: ANN001
+                    a.plot(t, run[truth], lw=0.9, label=f"{truth} (truth)")
+                    a.plot(t, x_hat[:, i], "--", lw=0.8, label=f"estimate ({source}[{i + 1}])")
+                    a.legend(fontsize=7, loc="upper right")
+                    a.set_ylabel(axis_label(run, truth), fontsize=8)
+                out.append(over)
+            for unit, group in _by_unit(run, [f"state/{n}" for n in names]).items():
+                idx = [list(names).index(p.partition("/")[2]) for p in group]
 
-            def draw_estimate(a, t: np.ndarray, i=i, truth=truth) -> None:  # noqa: ANN001
-                a.plot(t, run[truth], lw=0.9, label=f"{truth} (truth)")
-                a.plot(t, x_hat[:, i], "--", lw=0.8,
-                       label=f"estimate ({estimate.partition('/')[2]}[{i + 1}])")
-                a.legend(fontsize=7, loc="upper right")
-                a.set_ylabel(axis_label(run, truth), fontsize=8)
-            panels.append(draw_estimate)
-        for unit, group in _by_unit(run, [f"state/{n}" for n in names]).items():
-            idx = [list(names).index(p.partition("/")[2]) for p in group]
+                def errors(a, t: np.ndarray, idx=idx, unit=unit) -> None:  # noqa: ANN001
+                    _lines(a, t, [(f"{names[i]} - estimate",
+                                   run[f"state/{names[i]}"] - x_hat[:, i]) for i in idx],
+                           log=True)
+                    a.set_ylabel(f"|estimation error| [{unit}]" if unit else
+                                 "|estimation error|", fontsize=8)
+                out.append(errors)
+        return out
 
-            def draw_est_errors(a, t: np.ndarray, idx=idx, unit=unit) -> None:  # noqa: ANN001
-                _lines(a, t, [(f"{names[i]} - estimate", run[f"state/{names[i]}"] - x_hat[:, i])
-                              for i in idx], log=True)
-                a.set_ylabel(f"|estimation error| [{unit}]" if unit else
-                             "|estimation error|", fontsize=8)
-            panels.append(draw_est_errors)
-    panels.append(SECTION)
-    for title, paths in fig_meta.get("overlays", []):
-        present = [p for p in paths if p.partition("/")[2] in run.arrays.get(p.partition("/")[0],
-                                                                              {})]
-        shown |= set(present)
-        units = {unit_of(run, p) for p in present}
-        log = any(is_error(p) or p in log_paths for p in present)
-        if present:
-            panels.append(series_panel(present, f"{title} [{units.pop()}]" if len(units) == 1
+    def overlays_and_categories(self) -> list[Callable]:
+        """The declared overlays (log when they are errors or declared so) and the categorical
+        signals as labelled steps."""
+        run, out = self.run, []
+        for title, paths in self.meta.get("overlays", []):
+            present = [p for p in paths if _present(run, p)]
+            self.shown |= set(present)
+            units = {unit_of(run, p) for p in present}
+            if present:
+                log = any(is_error(p) or p in self.log for p in present)
+                out.append(self.series(present, f"{title} [{units.pop()}]" if len(units) == 1
                                        else title, log))
-    for path, labels in fig_meta.get("categories", []):
-        if path.partition("/")[2] not in run.arrays.get(path.partition("/")[0], {}):
-            continue
-        shown.add(path)
+        for path, labels in self.meta.get("categories", []):
+            if not _present(run, path):
+                continue
+            self.shown.add(path)
 
-        def draw_category(a, t: np.ndarray, path=path, labels=labels) -> None:  # noqa: ANN001
-            v = np.asarray(run[path], dtype=float)
-            level = np.where(np.isfinite(v) & (v >= 0), v, -1)
-            a.step(t, level, where="post", lw=1.0)
-            a.set_yticks(range(-1, len(labels)), ["none", *labels], fontsize=7)
-            a.set_ylim(-1.5, len(labels) - 0.5)
-            a.set_ylabel(path.partition("/")[2], fontsize=8)
-        panels.append(draw_category)
-    declared = [p for p in run.meta.get("panels", []) if p not in shown and
-                p.partition("/")[2] in run.arrays.get(p.partition("/")[0], {})]
-    own = [f"signals/{n}" for n in run.arrays["signals"] if f"signals/{n}" not in shown
-           and f"signals/{n}" not in declared
-           and "mixed" not in unit_of(run, f"signals/{n}")][:MAX_SIGNAL_PANELS]
-    for p in declared + own:
-        panels.append(series_panel([p], axis_label(run, p), is_error(p) or p in log_paths))
-    return panels
+            def steps(a, t: np.ndarray, path=path, labels=labels) -> None:  # noqa: ANN001
+                v = np.asarray(run[path], dtype=float)
+                a.step(t, np.where(np.isfinite(v) & (v >= 0), v, -1), where="post", lw=1.0)
+                a.set_yticks(range(-1, len(labels)), ["none", *labels], fontsize=7)
+                a.set_ylim(-1.5, len(labels) - 0.5)
+                a.set_ylabel(path.partition("/")[2], fontsize=8)
+            out.append(steps)
+        return out
+
+    def others(self) -> list[Callable]:
+        """The scenario's panels and the first controller signals not shown yet (none of
+        mixed units)."""
+        run = self.run
+        declared = [p for p in run.meta.get("panels", []) if p not in self.shown
+                    and _present(run, p)]
+        own = [f"signals/{n}" for n in run.arrays["signals"]
+               if f"signals/{n}" not in self.shown and f"signals/{n}" not in declared
+               and "mixed" not in unit_of(run, f"signals/{n}")][:MAX_SIGNAL_PANELS]
+        return [self.series([p], axis_label(run, p), is_error(p) or p in self.log)
+                for p in declared + own]
+
+
+def run_panels(run: Run) -> list:
+    """What :func:`plot_run` draws, one callable ``draw(axis, t)`` per panel, in sections
+    separated by :data:`SECTION` (:func:`paginate` keeps a section on one page where it can):
+    tracking and inputs, estimates over their truth, then overlays, categorical signals, the
+    scenario's panels and the first controller signals."""
+    p = _Panels(run)
+    tracking = p.tracking()
+    estimates = p.estimates()
+    rest = p.overlays_and_categories()
+    return [*tracking, SECTION, *estimates, SECTION, *rest, *p.others()]
 
 
 def paginate(panels: list) -> list[list[Callable]]:

@@ -81,8 +81,11 @@ def test_divergence_stops_with_time_and_state_and_keeps_the_partial_run(tmp_path
 def test_invalid_settings_are_rejected_with_names():
     with pytest.raises(ScenarioError, match="setting 'Ts' must be > 0.0, got -0.01"):
         Scenario.make("demo.pendulum.ode", settings={"Ts": -0.01})
-    with pytest.raises(ScenarioError, match="unknown setting 'Kp'.*valid: Ts, damping"):
+    with pytest.raises(ScenarioError, match=r"unknown setting 'Kp'.*did you mean kp\? \(12 "
+                                            r"valid: obs-mujoco show demo.pendulum.ode\)"):
         Scenario.make("demo.pendulum.ode", settings={"Kp": 1})
+    with pytest.raises(ScenarioError, match="unknown setting 'zzz'.*valid: Ts, damping"):
+        Scenario.make("demo.pendulum.ode", settings={"zzz": 1})
     with pytest.raises(ScenarioError, match="no controller 'lqr'; valid: computed_torque"):
         Scenario.make("demo.pendulum.ode", "lqr")
     with pytest.raises(ScenarioError, match="expects float, got 'fast'"):

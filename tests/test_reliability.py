@@ -15,6 +15,7 @@ import pytest
 from obs_mujoco import Run, Scenario, run_scenario
 from obs_mujoco.campaign import grid, points, run_campaign
 from obs_mujoco.errors import ModelError, OutputError, ScenarioError
+from obs_mujoco.folders import RUN_FILES
 from obs_mujoco.nominal import NominalModel
 from obs_mujoco.nominal.cross_check import consistency
 from obs_mujoco.outputs import run_to_dir
@@ -48,7 +49,8 @@ def test_1_a_second_writer_of_the_same_folder_fails_at_once(tmp_path):
     assert first.wait(timeout=300) == 0
     run = Run.load(out)
     assert run.meta["scenario"] == "ch06.s3" and run.t[-1] == pytest.approx(3.0)
-    assert {p.name for p in out.iterdir()} == {"run.npz", "run.json", "run.rrd", "run.png"}
+    names = {p.name for p in out.iterdir()}
+    assert {"run.npz", "run.json", "run.rrd", "run.png"} <= names <= RUN_FILES
     assert [s for s in siblings(out) if "partial" in s or "old" in s] == []
 
 
