@@ -34,12 +34,14 @@ def test_the_wheel_carries_every_asset(wheel):
 
 @pytest.mark.slow
 def test_the_installed_wheel_runs_every_chapter_from_another_folder(wheel, tmp_path):
-    """A fresh venv with the wheel alone (its dependencies from this environment's
-    site-packages, appended after the wheel's own, so the checkout is never on the path)."""
+    """A fresh venv with the wheel alone: its dependencies from this environment's
+    site-packages, added after the wheel's own (with their .pth files: Pinocchio's cmeel
+    prefix), so the wheel's obs_mujoco is the one imported, never the checkout's."""
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
     site = next((venv / "lib").glob("python*/site-packages"))
-    (site / "deps.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
+    deps = sysconfig.get_paths()["purelib"]
+    (site / "deps.pth").write_text(f"import site; site.addsitedir({deps!r})\n")
     subprocess.run([str(venv / "bin" / "pip"), "install", "-q", "--no-deps", str(wheel)],
                    check=True, capture_output=True)
     where = tmp_path / "elsewhere"
