@@ -22,6 +22,7 @@ from typer.core import TyperGroup
 from .chapters import link_readmes
 from .claims import chapters, evaluate, write_report
 from .errors import ObsMujocoError, OutputError, ScenarioError
+from .folders import check_run_folder, refuse_protected
 from .figures import plot_overlay
 from .metrics import run_metrics
 from .outputs import run_to_dir
@@ -194,6 +195,9 @@ def compare(scenario: str = typer.Argument(..., help="scenario name"),
             name, own = _controller_spec(spec)
             todo[spec] = Scenario.make(scenario, name, {**shared, **own})
         out_dir = out or Path("runs") / f"compare-{scenario}"
+        refuse_protected(out_dir)              # every folder checked before anything runs
+        for label in todo:
+            check_run_folder(out_dir / label.replace(":", "_"))
         runs = {}
         with _progress() as prog:
             for label, sc in todo.items():

@@ -52,6 +52,13 @@ def is_campaign_folder(folder: Path) -> bool:
     return (folder / CAMPAIGN_SPEC).is_file()
 
 
+def _holds_campaigns(folder: Path) -> bool:
+    """A folder of campaign folders only (chapter 9's ``monte-carlo/`` in its report)."""
+    names = _names(folder)
+    return folder.is_dir() and bool(names) and all(is_campaign_folder(folder / n)
+                                                  for n in names)
+
+
 def _names(folder: Path) -> set[str]:
     try:
         return {p.name for p in folder.iterdir()}
@@ -118,12 +125,13 @@ def is_report(path: Path, chapter: str) -> bool:
 
 def check_report_folder(out: Path, chapter: str, option: str = "--out") -> Path:
     """A folder a chapter's report may write: missing, empty or an earlier report of that
-    chapter (its report.md, figures and the campaign folders its claims ran)."""
+    chapter (its report.md, figures and the campaign folders its claims ran, directly or in a
+    folder of campaigns)."""
     target = refuse_protected(out, option)
     if not target.is_dir() or not _names(target):
         return target
     strays = [p.name for p in target.iterdir() if p.name != REPORT and p.suffix != ".png"
-              and not is_campaign_folder(p)]
+              and not is_campaign_folder(p) and not _holds_campaigns(p)]
     if not is_report(target / REPORT, chapter) or strays:
         raise OutputError(f"{option} {out} is not a report folder of {chapter} "
                           f"({_holds(target)}): choose a new folder")

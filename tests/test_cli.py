@@ -209,3 +209,15 @@ def test_a_summary_states_the_observers_estimation_error_per_unit(tmp_path):
                       r"for t >= 2 s", text)
     assert found and all(0 < float(v) < 0.05 for v in found.groups())
     assert "RMS estimation error [pu] d_Eq1" in text
+
+
+def test_show_states_the_horizons_unit_and_value_and_list_marks_the_default():
+    res = invoke("show", "ch04.s1")
+    assert res.exit_code == 0
+    text = " ".join(res.output.replace("│", " ").split())
+    assert "horizon in day (0: the scenario's own, 50 day)" in text
+    res = invoke("show")
+    assert res.exit_code == 0 and f"the default scenario {DEFAULT_SCENARIO}" in res.output
+    res = invoke("list")
+    line = next(l for l in res.output.splitlines() if l.startswith("ch07.mujoco "))
+    assert "controllers: agsmc (default), " in line

@@ -4,9 +4,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from typer.testing import CliRunner
 
-from obs_mujoco.cli import app
 
 ROOT = Path(__file__).resolve().parents[1]
 CAMPAIGNS = sorted((ROOT / "examples").glob("campaign_*.sh"))
@@ -26,11 +24,16 @@ def test_campaign_examples_are_the_readme_commands() -> None:
 
 @pytest.mark.slow
 @pytest.mark.parametrize("script", CAMPAIGNS, ids=lambda p: p.stem)
-def test_campaign_example_runs_and_writes_its_report(script: Path, tmp_path, monkeypatch) -> None:
-    monkeypatch.chdir(tmp_path)
+def test_campaign_example_runs_and_writes_its_report(script: Path, tmp_path) -> None:
+    """As a user runs it: ``bash examples/<script>`` from another folder, with this
+    environment's commands on the PATH."""
+    import subprocess
+    import sys
     args = shlex.split(_command(script))[1:]
-    res = CliRunner().invoke(app, args)
-    assert res.exit_code == 0, res.output
+    path = f"{Path(sys.executable).parent}:/usr/bin:/bin"
+    proc = subprocess.run(["bash", str(script)], cwd=tmp_path, capture_output=True, text=True,
+                          env={"PATH": path, "HOME": str(Path.home())})
+    assert proc.returncode == 0, proc.stderr[-1000:]
     out = tmp_path / args[args.index("--out") + 1]
     table = pd.read_parquet(out / "results")
     assert (table["status"] == "done").all() and len(table) >= 3

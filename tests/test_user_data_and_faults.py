@@ -158,7 +158,9 @@ def test_2_an_error_part_sorting_first_leaves_the_table_readable(tmp_path):
         pq.read_schema(results / f"{'f' * 16}.parquet"))
     assert np.isnan(whole.loc[whole.status == "error", "y/q1.iae"]).all()
     assert len(load_results(tmp_path)) == 2
-    assert "2 points: 1 done, 0 diverged, 1 failed" in campaign_report(tmp_path).read_text()
+    report = campaign_report(tmp_path).read_text()
+    assert "2 points: 1 done, 0 diverged, 1 failed" in report
+    assert "| 0.0015 | 0% (0 of 1) | 0% (0 of 1) | 100% (1 of 1) |" in report   # shares, counts
 
 
 def test_2_a_rate_that_is_no_whole_substep_ratio_is_a_readable_error_row(tmp_path):
@@ -521,3 +523,34 @@ def test_solver_warnings_never_reach_the_console(capfd):
         assert lmi.solve(problem, "inaccurate", ("CLARABEL",)) == ("CLARABEL", "optimal")
     assert seen == []
     assert capfd.readouterr() == ("", "")
+
+
+def test_1_an_earlier_report_with_its_campaigns_is_rewritten_and_a_user_file_beside_it_is_not(
+        tmp_path):
+    """A report folder as chapter 9's reproduce leaves it (report.md, figures, monte-carlo/
+    holding two campaign folders) may be written again; one file of the user's in it makes it
+    not a report folder."""
+    from obs_mujoco.folders import check_report_folder, report_title
+    out = tmp_path / "ch09"
+    for name in ("calibration", "faults"):
+        (out / "monte-carlo" / name).mkdir(parents=True)
+        (out / "monte-carlo" / name / "campaign.json").write_text("{}")
+    (out / "report.md").write_text(report_title("ch09") + "\n")
+    (out / "mc-closed.png").write_bytes(b"png")
+    assert check_report_folder(out, "ch09") == out.resolve()
+    with pytest.raises(OutputError, match="is not a report folder of ch07"):
+        check_report_folder(out, "ch07")
+    (out / "monte-carlo" / "notes.txt").write_text("mine")
+    with pytest.raises(OutputError, match="is not a report folder of ch09"):
+        check_report_folder(out, "ch09")
+
+
+def test_1_compare_checks_every_run_folder_before_running_any(tmp_path):
+    """The second controller's folder is a user's: nothing runs, the first folder is not made."""
+    out = tmp_path / "cmp"
+    (out / "pd_gravity").mkdir(parents=True)
+    (out / "pd_gravity" / "mine.txt").write_text("mine")
+    proc = cli("compare", "demo.pendulum.ode", "--controllers", "computed_torque,pd_gravity",
+               "--duration", "0.2", "--no-record", "--out", str(out))
+    assert proc.returncode == 3 and "pd_gravity is not a run folder" in proc.stderr
+    assert sorted(p.name for p in out.iterdir()) == ["pd_gravity"]
