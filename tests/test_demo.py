@@ -5,7 +5,7 @@ from obs_mujoco import Scenario, run_scenario
 from obs_mujoco.claims import claims_of
 
 
-def gap(a, b, names=("q1", "q2", "q1_vel", "q2_vel")):
+def gap(a, b, names=("q1", "q2", "q1_dot", "q2_dot")):
     return max(np.max(np.abs(a[f"state/{n}"] - b[f"state/{n}"])) for n in names)
 
 

@@ -48,7 +48,7 @@ def test_coordinates_sensors_and_actuators_are_named_with_si_units():
     assert s.state.names == (
         "slider", "hinge", "socket_qw", "socket_qx", "socket_qy", "socket_qz",
         "free_x", "free_y", "free_z", "free_qw", "free_qx", "free_qy", "free_qz",
-        "slider_vel", "hinge_vel", "socket_wx", "socket_wy", "socket_wz",
+        "slider_dot", "hinge_dot", "socket_wx", "socket_wy", "socket_wz",
         "free_vx", "free_vy", "free_vz", "free_wx", "free_wy", "free_wz")
     assert s.state.units == ("m", "rad") + ("1",) * 4 + ("m",) * 3 + ("1",) * 4 + (
         "m/s", "rad/s") + ("rad/s",) * 3 + ("m/s",) * 3 + ("rad/s",) * 3
@@ -73,7 +73,7 @@ def test_coordinates_sensors_and_actuators_are_named_with_si_units():
 def test_unnamed_joints_get_a_positional_name():
     p = MujocoPlant("anon", xml=SCENE.replace(' name="slider"', "").replace(
         'joint="slider"', 'joint="hinge"'))
-    assert p.spec.state.names[0] == "joint0" and "joint0_vel" in p.spec.state.names
+    assert p.spec.state.names[0] == "joint0" and "joint0_dot" in p.spec.state.names
 
 
 def test_kinematic_qpos_channel_integrates_q_dot_equals_v_plus_w():

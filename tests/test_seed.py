@@ -18,7 +18,7 @@ def test_sensor_noise_is_drawn_from_the_stream_named_sensors_noise():
     run = run_scenario(Scenario.make("demo.pendulum.mujoco",
                                      settings={"noise_std": std, "duration": 0.3, "seed": seed}))
     noise = run.stack("y", ["q1", "q2", "q1_dot", "q2_dot"]) - \
-        run.stack("state", ["q1", "q2", "q1_vel", "q2_vel"])
+        run.stack("state", ["q1", "q2", "q1_dot", "q2_dot"])
     word = int.from_bytes(hashlib.sha256(b"sensors.noise").digest()[:4], "little")
     child = np.random.SeedSequence(seed, spawn_key=(word,))
     expected = np.random.default_rng(child).standard_normal(noise.shape) * std

@@ -160,7 +160,7 @@ def test_plant_side_perturbations_are_recorded_as_ground_truth():
     ch05's drifting deck records the drift speed it imposes."""
     from obs_mujoco.chapters.ch07_manipulator.model import delta_n
     run = run_scenario(Scenario.make("ch07.mujoco", settings={"duration": 0.2}))
-    q, v = run.stack("state", ["q1", "q2", "q3"]), run.stack("state", ["q1_vel", "q2_vel", "q3_vel"])
+    q, v = run.stack("state", ["q1", "q2", "q3"]), run.stack("state", ["q1_dot", "q2_dot", "q3_dot"])
     expected = -np.array([delta_n(a, b) for a, b in zip(q, v)])
     assert np.array_equal(run["signals/truth.dn_applied"], expected)
     assert np.abs(expected).max() > 0.5

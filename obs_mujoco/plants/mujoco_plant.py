@@ -178,7 +178,7 @@ def _joint_coordinates(m: mujoco.MjModel) -> tuple[list[str], list[str], list[st
         else:
             hinge = jt == mujoco.mjtJoint.mjJNT_HINGE
             qpos.append(name)
-            qvel.append(f"{name}_vel")
+            qvel.append(f"{name}_dot")
             upos.append("rad" if hinge else "m")
             uvel.append("rad/s" if hinge else "m/s")
     return qpos, qvel, upos, uvel

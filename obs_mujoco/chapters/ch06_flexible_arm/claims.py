@@ -17,7 +17,7 @@ S1, S2 = Scenario("ch06.s1", "composite"), Scenario("ch06.s2", "composite")
 
 def modal_coordinates(run: Run) -> list[str]:
     """The hinge angles alpha_ij of the lumped links (their rates excluded)."""
-    return [n for n in run.arrays["state"] if n.startswith("alpha") and not n.endswith("_vel")]
+    return [n for n in run.arrays["state"] if n.startswith("alpha") and not n.endswith("_dot")]
 
 
 def tracking_times(run: Run) -> list[float]:

@@ -127,7 +127,7 @@ def build_ode(s: dict[str, Any]) -> Setup:
                                       else "N*m"),
                      y=SignalGroup(names + tuple(f"{j}_dot" for j in names),
                                    ("rad",) * p.n + ("rad/s",) * p.n),
-                     state=SignalGroup(names + tuple(f"{j}_vel" for j in names),
+                     state=SignalGroup(names + tuple(f"{j}_dot" for j in names),
                                        ("rad",) * p.n + ("rad/s",) * p.n))
     x0 = np.concatenate([_initial(p, s["hold"]), np.zeros(p.n)])
     plant = OdePlant(spec, dyn.rhs, lambda t, x, u: x.copy(), x0, float(s["physics_dt"]))

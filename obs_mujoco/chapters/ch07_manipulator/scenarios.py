@@ -79,7 +79,7 @@ def build_book(s: dict[str, Any]) -> Setup:
     spec = PlantSpec(u=SignalGroup.of(U_NAMES, "N*m"),
                      w=SignalGroup.of(W_NAMES, "N*m"),
                      y=SignalGroup(Q_SENSORS + V_SENSORS, ("rad",) * 3 + ("rad/s",) * 3),
-                     state=SignalGroup(names + tuple(f"{n}_vel" for n in names),
+                     state=SignalGroup(names + tuple(f"{n}_dot" for n in names),
                                        ("rad",) * 3 + ("rad/s",) * 3),
                      truth=SignalGroup(("D",), ("rad/s^2",)))
     h = float(s["h"])

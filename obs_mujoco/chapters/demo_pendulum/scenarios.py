@@ -52,7 +52,7 @@ def build_ode(s: dict) -> Setup:
     spec = PlantSpec(u=SignalGroup.of(("tau1", "tau2"), "N*m"),
                      w=SignalGroup.of(("tau_d1", "tau_d2"), "N*m"),
                      y=SignalGroup(("q1", "q2", "q1_dot", "q2_dot"), ("rad",) * 2 + ("rad/s",) * 2),
-                     state=SignalGroup(("q1", "q2", "q1_vel", "q2_vel"),
+                     state=SignalGroup(("q1", "q2", "q1_dot", "q2_dot"),
                                        ("rad",) * 2 + ("rad/s",) * 2))
     plant = OdePlant(spec, model.rhs, lambda t, x, u: x.copy(), np.concatenate([Q0, [0, 0]]),
                      step=float(s["physics_dt"]))
