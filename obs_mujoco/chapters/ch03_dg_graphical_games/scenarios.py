@@ -79,8 +79,8 @@ def build_filter(s: dict[str, Any]) -> Setup:
     rig = Rig(plant=plant, Ts=TS, horizon=200 * TS, reference=LEADER,
               disturbance=process_noise(True, ("w1",)), sensors=sensors(True, 2))
     kf = unit_filter(1, float(s["init_std"]), np.array(T1_X0))
-    return Setup(rig, NetworkContext(n, "reference", True, float(s["init_std"])), View(),
-                 monitors=[kf])
+    return Setup(rig, NetworkContext(n, "reference", True, float(s["init_std"])),
+                 View(estimates=(("signals/kf1.x_hat", ("v1_a", "v1_b")),)), monitors=[kf])
 
 
 def sync_errors(run: Run) -> dict[str, np.ndarray]:

@@ -80,6 +80,12 @@ def comparison(base: Run, dob: Run, t0_T: float, t1_T: float) -> dict[str, float
     }
 
 
+#: the units of :func:`figures_of_merit` (the window starts in orbital periods T)
+MERIT_UNITS = (("window_start_T", "T"), ("mean_|M_c|_Am2", "A*m^2"),
+               ("rms_|u_reach|_Nm", "N*m"), ("rms_|dω|_rad_s", "rad/s"),
+               ("final_error_deg", "deg"))
+
+
 def figures_of_merit(run: Run) -> dict[str, float]:
     """Effort, reaching control and chattering from 1 T on (from 0.5 T on shorter runs)."""
     start = 1.0 if run.t[-1] >= 1.5 * PERIOD else min(0.5, 0.5 * run.t[-1] / PERIOD)

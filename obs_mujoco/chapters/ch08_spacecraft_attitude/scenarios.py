@@ -20,7 +20,8 @@ from ...run import Run
 from ...scenario import ControllerDef, ScenarioDef, Setting, register
 from ...signals import Actuators, Constant, Saturation
 from .environment import Environment
-from .measures import PERIOD, attitude_error_deg, figures_of_merit, true_lumped_disturbance
+from .measures import (MERIT_UNITS, PERIOD, attitude_error_deg, figures_of_merit,
+                       true_lumped_disturbance)
 from .model import DISTURBANCES, Inertia, diagnostics, measure, plant_params, rhs, rhs_steps
 
 Q0 = np.array([0.123, 0.707, 0.0, 0.696])
@@ -132,4 +133,5 @@ VARIANTS = {
 
 for _name, (_doc, _ctrl, _defaults) in VARIANTS.items():
     register(ScenarioDef(_name, f"ch08 {_doc}", "ch08", SETTINGS, build, CONTROLLERS, _ctrl,
-                         ("baseline", "dob"), _defaults, figures_of_merit))
+                         ("baseline", "dob"), _defaults, figures_of_merit,
+                         metric_units=MERIT_UNITS))
