@@ -22,6 +22,8 @@ REPRODUCED, NOT_REPRODUCED, RECONSTRUCTED = "reproduced", "not reproduced", "rec
 #: a value the project tuned a reconstructed parameter to produce: never counts as reproduced
 CALIBRATED = "calibrated"
 STATUSES = (REPRODUCED, CALIBRATED, RECONSTRUCTED, NOT_REPRODUCED)
+#: what the report says of a row whose book value is None
+BOOK_PRINTS_NONE = "the book prints none"
 #: the default relative tolerance of a numeric claim against the book's number
 TOLERANCE = 0.10
 
@@ -189,9 +191,9 @@ def write_report(chapter: str, results: list[ClaimResult], out_dir: str | Path) 
     for r in results:
         c = r.claim
         fig = f"![{c.id}]({r.figure.name})" if r.figure else "-"
-        lines.append(f"| **{c.id}**: {_cell(c.text)} | {_cell(c.where)} | "
-                     f"{_cell(c.book_value)} | {_cell(c.criterion)} | {_cell(r.outcome.measured)} "
-                     f"| {r.status} | {fig} |")
+        book = _cell(c.book_value or BOOK_PRINTS_NONE)
+        lines.append(f"| **{c.id}**: {_cell(c.text)} | {_cell(c.where)} | {book} | "
+                     f"{_cell(c.criterion)} | {_cell(r.outcome.measured)} | {r.status} | {fig} |")
     notes = [f"- **{r.claim.id}**: {r.claim.note}" for r in results if r.claim.note]
     if notes:
         lines += ["", "## Notes", ""] + notes

@@ -120,7 +120,7 @@ def test_the_report_layout_and_a_diverged_run(tmp_path, monkeypatch):
                     "1 reproduced, 0 calibrated, 0 reconstructed, 0 not reproduced\n\n"
                     "| claim | where | book value (as printed) | criterion | measured | status | "
                     "figure |\n|---|---|---|---|---|---|---|\n"
-                    "| **Y1**: line one line two | Fig 1 | - | a \\| b | diverged at 0.01 | "
+                    "| **Y1**: line one line two | Fig 1 | the book prints none | a \\| b | diverged at 0.01 | "
                     "reproduced | - |\n")
     assert (out / "report.md").is_file()
     with pytest.raises(ScenarioError) as exc:

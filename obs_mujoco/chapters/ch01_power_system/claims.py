@@ -427,29 +427,32 @@ describe("ch01", "The source stops right after Theorem 1 (Section 2.3): the illu
          "design are this project's reconstruction (README#g1); rows about them are "
          "`reconstructed`. Theorem 1's LMI (1.43) is implemented as printed and checked.")
 for claim in (
-    Claim("1.43-scalar", THEOREM1 + "; checked on x' = -x - x³", "(1.43) < 0 sufficient for "
-          "GAS (Theorem 1)", (), check_scalar,
+    Claim("1.43-scalar", THEOREM1 + "; checked on x' = -x - x³", "“The equilibrium (Z = 0) of augmented system (1.12) is globally asymptotically "
+          "stabilizable if there exist ... a symmetric positive definite matrix P, a control "
+          "gain matrix K, an observation gain matrix L, and reals δk > 0 and δl > 0. such "
+          "that” (1.43)", (), check_scalar,
           _margins_figure("scalar", "ch01 Theorem 1 on x' = -x - x³: the fixed quartic Gram "
                           "block makes (1.43) infeasible"),
           note="The quartic block of (1.43) is a fixed Gram matrix; for this trivially stable "
                "plant its (xε, ε²) minor is indefinite for every P (README#g10).",
           where="Theorem 1, (1.43)",
           criterion="(1.43) feasible (margin t* < 0) on a globally stable plant"),
-    Claim("1.43-gains", THEOREM1 + "; the gains it returns", "K = μk^-1 K_δ, L = μl^-1 L_δ "
-          "from (1.43)", (), check_gains, _gains_figure,
+    Claim("1.43-gains", THEOREM1 + "; the gains it returns", "“with Kδ = δk−1 K and Lδ = δl−1 "
+          "L” (the gains returned are K = δk Kδ and L = δl Lδ)", (), check_gains, _gains_figure,
           note="Young's inequality adds only positive semidefinite terms: (1.43) implies the "
                "same condition with K = L = 0, and the solver returns zero gains (README#g9).",
           where="Theorem 1, (1.43)",
           criterion="the returned gains are nonzero (max |K_k|, |L_k| > 1e-6) and fixing K = L "
                     "= 0 changes the margin by more than 1e-4"),
-    Claim("1.43-unstable", THEOREM1 + "; on an open-loop unstable plant", "stabilizing gains "
-          "from (1.43)", (), check_unstable,
+    Claim("1.43-unstable", THEOREM1 + "; on an open-loop unstable plant", "“is globally asymptotically "
+          "stabilizable if there exist ... a control gain matrix K, an observation gain matrix "
+          "L” (Theorem 1, for any plant of the form (1.12))", (), check_unstable,
           _margins_figure("unstable", "ch01 Theorem 1 on the unstable two-state example "
                           "(a = 1.5): infeasible with or without slack"),
           where="Theorem 1, (1.43)",
           criterion="(1.43) feasible (t* < 0) with or without the Gram slack"),
     Claim("1.43-power", "Section 3-4 (lost): decentralised observer-based control of the power "
-          "system from the LMI", "\"globally asymptotically stabilizable\" (Theorem 1)", (),
+          "system from the LMI", "“globally asymptotically stabilizable” (Theorem 1)", (),
           check_power_lmi, _gram_figure,
           note="Δω enters no nonlinear term and is not measured (nor is ΔE'), so the quartic "
                "Gram diagonal at those error squares is 0 for any P and any gains (README#g11). "

@@ -261,11 +261,11 @@ describe("ch02", "The turbine model section is lost (README#g1): the plant is th
          "The wind steps of the book's FAST runs are unknown; S1 steps 15 -> 18 -> 15 m/s. The "
          "observer uses the corrected wind model (README#g2).")
 for claim in (
-    Claim("T2.1-TSv", "the attained gamma of TS-v", "0.0505 / 0.0403 / 0.0335 "
+    Claim("T2.1-TSv", "the attained gamma of TS-v", "“0.0505” / “0.0403” / “0.0335” "
           "(slow / nominal / fast)", (), check_gamma("ts_v"), _gamma_figure("ts_v", "TS-v"),
           calibrated=True, where="Table 2.1", criterion="each design's gamma within 10 %",
           note="The operating-point grid was chosen to reproduce Table 2.1 (README#g7)."),
-    Claim("T2.1-TSI", "the attained gamma of TS-I", "0.1405 / 0.0907 / 0.0651 "
+    Claim("T2.1-TSI", "the attained gamma of TS-I", "“0.1405” / “0.0907” / “0.0651” "
           "(slow / nominal / fast)", (), check_gamma("ts_i"), _gamma_figure("ts_i", "TS-I"),
           calibrated=True, where="Table 2.1", criterion="each design's gamma within 10 %",
           note="Same grid as TS-v (README#g7)."),
@@ -277,7 +277,8 @@ for claim in (
                "A_i to stay below the available decay; the aerodynamic damping varies by 0.43 1/s "
                "over the grid (README#g5)."),
     Claim("2.8", "all poles in their regions, before and after the gain optimisation",
-          "eigenvalues within the desired LMI region, before and after the optimization",
+          "“As can be seen, the resulting closedloop eigenvalues are confined to the LMI region "
+          "S(α, r, θ )”",
           (), check_poles, _poles_figure, where="Fig 2.8",
           criterion="every closed-loop pole of TS-v, TS-I and TS-obs inside its region "
                     "S(alpha, r, theta)"),
@@ -304,9 +305,13 @@ for claim in (
           figure=_response_figure(("tsv", "tsi"), "ch02 Fig 2.10 (S1): pitch components",
                                   ("parts",))),
     Claim("2.11", "the designs change TS-v&obs clearly, TS-I hardly (slow close to nominal)",
-          "the observer decouples the operating point from the feedback, so the dynamic can be "
-          "adjusted", tuple(DESIGN_RUNS.items()), check_designs, _designs_figure,
-          where="Section 4.5, on Fig 2.11",
+          "“the small variation of the targeted dynamic in the design process is more directly "
+          "adjustable for the TS-v&obs combination, as both the slow and fast variant "
+          "significantly affect the resulting dynamic compared to the nominal case ... imposing "
+          "a slower dynamic within this small variation of desired LMI region results in ... a "
+          "response of the closed-loop system with no significant difference from the nominal "
+          "design”", tuple(DESIGN_RUNS.items()), check_designs, _designs_figure,
+          where="Section 4.4.5, on Fig 2.11",
           criterion="TS-v&obs settling slow > nominal > fast with slow/fast above 2; TS-I "
                     "settling spread at most 20 %"),
     Claim("2.55", "with the wind model (2.55)-(2.56) as printed the observer estimates the "

@@ -187,8 +187,10 @@ for claim in (
           criterion="trace Psi within 1 % of the Riccati value after 50 samples and the late "
                     "estimation error below 0.01"),
     Claim("Thm1", "policy iteration from admissible policies keeps them admissible and "
-          "converges (reference: noise-free, true states)", "the optimal control values are "
-          "stabilizing strategies; the value function sequences decrease and converge",
+          "converges (reference: noise-free, true states)", "“1. The optimal control values "
+          "uoik , ∀i are stabilizing strategies. 2. The PI algorithm results in a set of value "
+          "function sequences so that ... these sequences converge to the ... optimal value "
+          "functions”",
           (), check_learning, _learning_figure(("reference",), "ch03: policy iteration, "
                                                "reference learning (Theorem 1)"),
           reconstructed=True, where="Theorem 1",
@@ -202,7 +204,8 @@ for claim in (
           criterion="every iterate admissible, gain change < 1e-2 by iteration 8, final rho in "
                     "[0.950, 0.970], max |K - K_ref| < 0.3"),
     Claim("local", "each unit learns with local neighbourhood information only (a value of its "
-          "own error, (3.23)-(3.28))", "local information only", (), check_local, _local_figure,
+          "own error, (3.23)-(3.28))", "“solves the optimal control problem in a distributed fashion "
+          "using the local neighborhood information”", (), check_local, _local_figure,
           where="Sections 4-5, (3.23)-(3.28)",
           criterion="the local critic fits the Bellman equation (3.28): residual < 1e-6 of the "
                     "stage cost",

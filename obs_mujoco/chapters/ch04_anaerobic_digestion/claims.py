@@ -292,14 +292,15 @@ for claim in (
           note="KH and Zin1 of the rebuilt model were chosen so that the reference gives 20.5 % "
                "and the uncontrolled digester 30 % (README#g3)."),
     Claim("4.1-4.9", "S1 trajectories and inputs within the figures' axis ranges",
-          "axes: x1 1.6-3.0, x3 4-18, u1 0.495-0.525, u2 0.034-0.044, ...",
+          "no number in the text; the figures' axes read x1 1.6-3.0, x3 4-18, u1 0.495-0.525, "
+          "u2 0.034-0.044, ...",
           (("S1", S1), ("S1u", S1U)), check_axes, _states_figure, where="Figs 4.1-4.9",
           criterion="every trajectory inside its axis up to 5 % of the span",
           note="x4(0) = 0.7, x6(0) = 55, u1(0) = 0.527 and u2(0) = 0.034 are the book's own "
                "initial values, just outside their axes."),
     Claim("4.10-4.17", "the observer-based tracking (parallel design) converges",
-          "the observer converges to the actual state of the system and the closed-loop system "
-          "tracks the desired reference trajectory", (("S2", S2),), check_observer,
+          "“the observer is converging to the simulated ... state of the system and the "
+          "closed-loop system tracks the desired reference trajectory”", (("S2", S2),), check_observer,
           _observer_figure, where="Section 5.2.1, Figs 4.10-4.17",
           criterion="relative estimation error below 1 % from at most 15 d and relative "
                     "tracking error at most 1 % after 25 d"),
@@ -313,7 +314,7 @@ for claim in (
           "domain of variation", (("S1", S1), ("S2", S2), ("S3", S3)), check_domain,
           _domain_figure, where="Section 5.1",
           criterion="D = u1 + u2 within the design range [rho_min, rho_max] in S1, S2, S3"),
-    Claim("mu", "the H-infinity levels attained", "μ = 0.5 (S1), μ = 0.43 (S2), μ = 0.48 (S3)",
+    Claim("mu", "the H-infinity levels attained", "“μ = 0.5” (S1), “μ = 0.43” (S2), “μ = 0.48” (S3)",
           (), check_mu, _mu_figure, where="Sections 5.1, 5.2.1, 5.2.2 (Theorems 1-3)",
           criterion="Theorem 1 verified (solver optimal, certificate checked) at mu = 0.5",
           note="The slow bacteria modes (about alpha rho_min = 0.05 1/day) make the open-loop "
@@ -325,8 +326,9 @@ for claim in (
           where="Section 5.2.1 (Theorem 2)",
           criterion="the LMI solved and verified at beta = 0.06, with every error eigenvalue in "
                     "the left half-plane"),
-    Claim("sim-gains", "the simultaneous design's printed gains", "K0(1,4) = "
-          "0.1989; L0, L1 entries up to 8e4", (), check_simultaneous, _simultaneous_figure,
+    Claim("sim-gains", "the simultaneous design's printed gains", "K0 printed with “0.1989 −0.0571” in "
+          "its first two rows (K0(1,4) = 0.1989); L0, L1 with entries such as “77,611”, "
+          "“81,081”, “−82,473”", (), check_simultaneous, _simultaneous_figure,
           where="Section 5.2.2",
           criterion="Theorem 3 verified with a K0 within 10 % (of its largest entry) of the "
                     "printed one",

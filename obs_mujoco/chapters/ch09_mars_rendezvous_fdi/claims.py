@@ -328,28 +328,30 @@ describe("ch09", "The source stops inside Section 4.2 (Theorem 4): no spacecraft
          "as two campaigns (calibration, faults) whose folders and reports are under "
          "monte-carlo/ beside this report.")
 for claim in (
-    Claim("9.4", "(9.16)-(9.18), Fig 9.4: thruster moment and force directions", "M_T1 = -M_T4, "
-          "M_T2 = -M_T3, pair moments nearly equal, S1 forces equal, pair forces opposite",
+    Claim("9.4", "(9.16)-(9.18), Fig 9.4: thruster moment and force directions", "“MT1 = −MT4 , "
+          "MT2 = −MT3 , MT5 ≈ MT12 , MT6 ≈ MT11 , MT7 ≈ MT10 , MT8 ≈ MT9 MF1 = MF2 = MF3 = MF4 "
+          ", MF5 = −MF12 , MF6 = −MF11 , MF7 = −MF10 , MF8 = −MF9”",
           (), check_geometry, _geometry_figure, reconstructed=True,
           note="The geometry is this project's, built for these properties (README#g3).",
           where="(9.16)-(9.18), Fig 9.4",
           criterion="the printed equalities hold to 1e-12 and each pair's moments within 15°"),
     Claim("thm1", "Theorem 1: a UIO per set, decoupling its dominant direction, with an "
-          "H-infinity bound on the rest", "feasible LMIs (no number)", (), check_bank,
+          "H-infinity bound on the rest", "the book prints no "
+          "numerical result for the bank (Theorem 1 states its LMIs only)", (), check_bank,
           _bank_figure, reconstructed=True,
           note="Theorem 1 as printed with this project's normalisation X >= I, decay rate "
                "1e-3 and speed limit 20 1/s; gain recovery reconstructed (README#g4).",
           where="Theorem 1",
           criterion="all 7 LMIs optimal, decoupling below 1e-10, error eigenvalues in [-20, "
                     "-1e-3] 1/s, beta < 10"),
-    Claim("thm2", "Theorem 2 (9.60)-(9.61) as printed", "Y - alpha I > 0", (), check_theorem2,
+    Claim("thm2", "Theorem 2 (9.60)-(9.61) as printed", "“Y − αI > 0 (9.61)”", (), check_theorem2,
           _status_figure(lambda: check_theorem2({}).measured, "ch09 Theorem 2: (9.61) is "
                          "dimensionally impossible"),
           note="README#g6; the decay-rate reading is an alternative, the bank uses Theorem 1.",
           where="Theorem 2, (9.60)-(9.61)",
           criterion="(9.61) is a well-defined matrix inequality that can be solved"),
-    Claim("pade", "the UIOs designed on the Padé-augmented model (9.37)-(9.38)", "(9.37) as the "
-          "design model", (), check_pade,
+    Claim("pade", "the UIOs designed on the Padé-augmented model (9.37)-(9.38)", "“it can be verified "
+          "that the model of the chaser can be written according to ... (9.37)”", (), check_pade,
           _status_figure(lambda: check_pade({}).measured, "ch09 Padé-augmented design model"),
           note="Its Padé poles at -2/tau0 = -80 1/s are fixed modes of the error dynamics, "
                "outside the speed limit; the bank filters the commands by the Padé model outside "
