@@ -52,6 +52,30 @@ def test_open_loop_truth_3() -> None:
     assert worst < 1e-4
 
 
+#: an independent implementation of the same construction: E_d, E_w columns and beta per set
+INDEPENDENT = {"S1": (2, 3, 3.1971), "S2": (1, 4, 0.7704), "S3": (1, 4, 0.7704),
+               "S4": (1, 4, 0.5501), "S5": (1, 4, 0.5501), "S14": (1, 4, 2.2607),
+               "S23": (1, 4, 2.2607)}
+
+
+def test_the_signature_grid_moves_B_and_M_with_the_com_and_agrees_with_an_independent_build():
+    """Each CoM point's columns are B(c) M(c)[:, S] (the tanks' lever arms move with c too): the
+    grid spans five directions, E_w has 3 columns for S1 and 4 for the pairs, and the betas
+    agree with the independent implementation to 0.5 %."""
+    from dataclasses import replace
+    from obs_mujoco.chapters.ch09_mars_rendezvous_fdi.model import linear_model
+    G = design.signature_grid(P, "S2")
+    shifted = replace(P, com=P.com + np.array([0.0, design.COM_GRID, 0.0]))
+    expected = linear_model(shifted)[1] @ shifted.thrust_matrix()[:, [4, 11]]
+    np.testing.assert_allclose(G[:, 6:8], expected, rtol=0, atol=1e-15)   # the +y point
+    members = {m.name: m.design for m in design.bank()}
+    for name, (n_d, n_w, beta) in INDEPENDENT.items():
+        E_d, E_w = design.set_directions(P, name)
+        assert (E_d.shape[1], E_w.shape[1]) == (n_d, n_w), name
+        assert np.linalg.matrix_rank(design.signature_grid(P, name), tol=1e-12) == 5, name
+        assert abs(members[name].beta - beta) <= 5e-3 * beta, name
+
+
 def test_uio_bank_4() -> None:
     members = {m.name: m.design for m in design.bank()}
     assert set(members) == set(SETS)
@@ -107,11 +131,8 @@ def test_nominal_isolation_patterns_7() -> None:
     runs = {f"{k} {kind}": shared_run(sc) for (k, kind), sc in claims.FAULTS.items()}
     r = claims.pattern(runs)
     for key, bound in claims.PATTERN_BOUNDS.items():
-        if key.startswith("5 open"):
-            # the bound 1e-2 is not met by this reconstruction (README#g19): 0.078
-            assert r[key] < 0.1
-        else:
-            assert r[key] < bound, key
+        assert r[key] < bound, key
+    assert r["5 open: S2 / min other"] < 2e-3      # three orders, as the grid's five directions give
     for key, run in runs.items():      # and every nominal fault is isolated to its set
         m = run.meta["metrics"]["scenario"]
         assert m["detected"] == 1.0 and m["correct"] == 1.0, key

@@ -368,9 +368,9 @@ for claim in (
           _residual_figure(tuple(f"{k} {kind}" for k, kind in FAULTS),
                            "ch09 residual patterns after a fault at 30 s (nominal truth)"),
           reconstructed=True,
-          note="Bounds of this project's acceptance check 7; the S2 UIO decouples its pair's "
-               "mean moment direction, and thruster 5's own direction is 3° off it "
-               "(README#g19).", where="Section 4 (the bank's isolation logic)",
+          note="Bounds of this project's acceptance check 7; each UIO decouples its set's "
+               "dominant direction and attenuates the rest of a signature grid that moves B and "
+               "M with the CoM (README#g19).", where="Section 4 (the bank's isolation logic)",
           criterion="every residual ratio below its bound (listed in the measured value)"),
     Claim("mc-false", NO_NUMBERS + "; false alarms of the detector", None, (),
           check_false_alarms, _calibration_figure, reconstructed=True,

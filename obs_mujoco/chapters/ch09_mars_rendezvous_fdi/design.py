@@ -7,7 +7,7 @@ The Padé filter runs on the commands outside the observers (u_d is known), so e
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from functools import lru_cache
 
 import numpy as np
@@ -23,18 +23,20 @@ SIGMA_TAU = 0.01                       # N m: the detector filter's process-nois
 IMU_R = 1e-5                           # rad/s: its measurement noise
 #: the version of the UIO construction (signature grid, directions, Theorem 1) in the key of a
 #: cached design: raise it when any of them changes
-CONSTRUCTION = 1
+CONSTRUCTION = 2
 #: a cached design's gains must satisfy N = P A - (L1 + N L2) C to this fraction of |P A|
 GAIN_RTOL = 1e-9
 
 
 def signature_grid(p: Chaser, name: str) -> np.ndarray:
-    """G = [K_S(c_1) ... K_S(c_7)]: the set's fault signatures B M(c)[:, S] at the nominal CoM
-    and ±5 cm along each axis (A nominal)."""
-    _, B, _ = linear_model(p)
+    """G = [K_S(c_1) ... K_S(c_7)]: the set's fault signatures B(c) M(c)[:, S] at the nominal
+    CoM and ±5 cm along each axis (A nominal). Both factors move with the CoM: M through the
+    thrusters' lever arms, B through the tanks' (r_i = tank_i - c in the sloshing rows of (9.32)),
+    so a set's grid spans five directions (README#directions)."""
     cols = [k - 1 for k in SETS[name]]
     offsets = [np.zeros(3)] + [s * COM_GRID * e for e in np.eye(3) for s in (1, -1)]
-    return np.hstack([B @ p.thrust_matrix(p.com + o)[:, cols] for o in offsets])
+    return np.hstack([linear_model(replace(p, com=p.com + o))[1]
+                      @ p.thrust_matrix(p.com + o)[:, cols] for o in offsets])
 
 
 def set_directions(p: Chaser, name: str) -> tuple[np.ndarray, np.ndarray]:
