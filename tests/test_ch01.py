@@ -178,12 +178,16 @@ def test_observer_based_A19(controller: str) -> None:
     run = shared_run(claims.PS[controller])
     assert all(t is not None and t <= 5 for t in _settle(run))
     assert settling_time(run.t, run["signals/eps_norm"], 0.02) <= 6
-    assert max(np.abs(run["u/u1"]).max(), np.abs(run["u/u2"]).max()) < 6
+    peak = max(np.abs(run["u/u1"]).max(), np.abs(run["u/u2"]).max())
+    assert 3.85 <= peak <= 4.05          # README: max |u| 3.9-4.0 pu
     assert np.abs(run.stack("state", list(STATE_NAMES))[-1]).max() < 1e-3
 
 
 def test_state_feedback_A20() -> None:
-    assert all(t is not None and t <= 3.5 for t in _settle(shared_run(claims.PS["sf_poly"])))
+    run = shared_run(claims.PS["sf_poly"])
+    assert all(t is not None and t <= 3.5 for t in _settle(run))
+    peak = max(np.abs(run["u/u1"]).max(), np.abs(run["u/u2"]).max())
+    assert 9.75 <= peak <= 9.85          # README: max |u| 9.8 pu
 
 
 def test_local_observers_read_only_their_machine() -> None:

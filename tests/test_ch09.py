@@ -136,6 +136,7 @@ def test_nominal_isolation_patterns_7() -> None:
     for key, run in runs.items():      # and every nominal fault is isolated to its set
         m = run.meta["metrics"]["scenario"]
         assert m["detected"] == 1.0 and m["correct"] == 1.0, key
+        assert 0.06 - 1e-9 <= m["isolation_time"] <= 0.35 + 1e-9, key   # README: 0.06-0.35 s
 
 
 def _fake_run(t: np.ndarray, glr: np.ndarray, norms: dict[str, np.ndarray]) -> Run:
