@@ -17,6 +17,12 @@ from . import design
 from .model import RPM
 
 STEP_UP, STEP_DOWN = 20.0, 80.0
+#: a design change of the settling time larger than this fraction is "significant" (Fig 2.11)
+SIGNIFICANT = 0.2
+#: a pitch has settled once it stays within this fraction of the pitch step it makes
+PITCH_BAND = 0.02
+#: "well above the desired damping ratio" D = 0.7 (Section 4.4.1): at least 0.1 above it
+WELL_ABOVE_D = 0.8
 BAND = 0.05 / RPM          # 0.05 rpm in rad/s
 
 
@@ -78,21 +84,49 @@ def check_eps(runs: dict[str, Run]) -> Outcome:
                    all(r["feasible"] for r in res.values()))
 
 
+def moved(poles: np.ndarray, first: np.ndarray) -> float:
+    """How far the gain optimisation moved a loop's poles: the largest displacement of the sorted
+    poles, relative to the largest pole magnitude."""
+    a, b = np.sort_complex(np.asarray(poles)), np.sort_complex(np.asarray(first))
+    return float(np.max(np.abs(a - b)) / np.max(np.abs(b)))
+
+
+def damping(poles: np.ndarray) -> float:
+    """The smallest damping ratio -Re(p)/|p| of a loop's poles."""
+    p = np.asarray(poles)
+    return float(np.min(-p.real / np.abs(p)))
+
+
 def check_poles(runs: dict[str, Run]) -> Outcome:
-    ok, moved = True, {}
+    """Fig 2.8's text: the optimisation moves the TS-obs poles most, toward the minimum decay
+    rate alpha, and changes TS-v and TS-I little."""
+    parts, ok = [], True
     for d in design.DESIGNS:
-        r = Region(0.0, design.RADIUS[d], design.DAMPING)
-        for loop in ("ts_v", "ts_i"):
-            c = design.control(loop, d)
-            ok &= r.contains(c["poles"]) and r.contains(c["first_poles"])
+        v, i = (moved(design.control(loop, d)["poles"], design.control(loop, d)["first_poles"])
+                for loop in ("ts_v", "ts_i"))
         o = design.observer(d)
-        ro = Region(design.ALPHA_OBS[d], design.RADIUS[d], design.DAMPING)
-        ok &= ro.contains(o["poles"]) and ro.contains(o["first_poles"])
-        moved[d] = float(np.max(np.abs(np.sort_complex(o["poles"]) -
-                                       np.sort_complex(o["first_poles"]))))
-    return Outcome("every pole of TS-v, TS-I (pairs (2.59)) and TS-obs (j = i) in its region "
-                   "before and after the optimisation; TS-obs poles moved by up to " +
-                   ", ".join(f"{v:.3f}" for v in moved.values()) + " 1/s", ok)
+        before, after = (float(np.max(np.asarray(x).real)) for x in (o["first_poles"], o["poles"]))
+        alpha = -design.ALPHA_OBS[d]
+        ok &= moved(o["poles"], o["first_poles"]) > max(v, i) and abs(after - alpha) < \
+            abs(before - alpha)
+        parts.append(f"{d}: moved TS-obs {moved(o['poles'], o['first_poles']):.3f}, TS-v "
+                     f"{v:.3f}, TS-I {i:.3f}; slowest TS-obs pole {before:.3f} -> {after:.3f} "
+                     f"(-alpha = {alpha:g}) 1/s")
+    return Outcome("; ".join(parts), ok)
+
+
+def check_damping(runs: dict[str, Run]) -> Outcome:
+    """Section 4.4.1: the damping ratios are well above D = 0.7, and gamma decreases from the
+    slow to the fast design."""
+    zeta = {(loop, d): damping(design.control(loop, d)["poles"]) for loop in ("ts_v", "ts_i")
+            for d in design.DESIGNS}
+    gamma = {loop: [design.control(loop, d)["gamma"] for d in design.DESIGNS]
+             for loop in ("ts_v", "ts_i")}
+    decreasing = all(g[0] > g[1] > g[2] for g in gamma.values())
+    text = "; ".join(f"{loop}: smallest damping ratio " + ", ".join(
+        f"{zeta[(loop, d)]:.3f}" for d in design.DESIGNS) + " (slow / nominal / fast), gamma " +
+        " > ".join(f"{g:.4f}" for g in gamma[loop]) for loop in ("ts_v", "ts_i"))
+    return Outcome(text, decreasing and min(zeta.values()) >= WELL_ABOVE_D)
 
 
 def check_estimate(runs: dict[str, Run]) -> Outcome:
@@ -100,13 +134,26 @@ def check_estimate(runs: dict[str, Run]) -> Outcome:
     return Outcome(f"|v̂ - v| < 0.1 m/s from {t:.1f} s after the up-step", t <= 11.0)
 
 
+def pitch_settling(run: Run) -> float:
+    """Time after the up-step from which the pitch stays within :data:`PITCH_BAND` of the pitch
+    step it makes (its value just before the down-step against the one before the up-step)."""
+    beta = run["state/beta"]
+    inside = (run.t >= STEP_UP) & (run.t < STEP_DOWN)
+    final, start = beta[inside][-1], beta[run.t < STEP_UP][-1]
+    bad = np.nonzero(np.abs(beta[inside] - final) > PITCH_BAND * abs(final - start))[0]
+    return 0.0 if len(bad) == 0 else float(run.t[inside][bad[-1]] - STEP_UP)
+
+
 def check_response(runs: dict[str, Run]) -> Outcome:
-    st = {k: settling_after(runs[k], STEP_UP, STEP_DOWN) for k in ("tsv", "tsi", "pi")}
+    """The observer-based pitch decays faster toward its stationary value than TS-I's, and so
+    the rotor overspeeds less."""
+    st = {k: pitch_settling(runs[k]) for k in ("tsv", "tsi", "pi")}
     pk = {k: overspeed(runs[k]) for k in ("tsv", "tsi", "pi")}
-    return Outcome(f"settling to 0.05 rpm after the up-step: TS-v&obs {st['tsv']:.1f} s, TS-I "
-                   f"{st['tsi']:.1f} s, GS-PI {st['pi']:.1f} s; overspeed peak {pk['tsv']:.3f} / "
-                   f"{pk['tsi']:.3f} / {pk['pi']:.3f} rpm", st["tsv"] < st["tsi"] and
-                   pk["tsv"] <= pk["tsi"])
+    less = 100 * (1 - pk["tsv"] / pk["tsi"])
+    return Outcome(f"pitch within {PITCH_BAND:.0%} of its step after the up-step: TS-v&obs "
+                   f"{st['tsv']:.1f} s, TS-I {st['tsi']:.1f} s, GS-PI {st['pi']:.1f} s; overspeed "
+                   f"peak {pk['tsv']:.3f} / {pk['tsi']:.3f} / {pk['pi']:.3f} rpm (TS-v&obs "
+                   f"{less:.1f} % below TS-I)", st["tsv"] < st["tsi"] and pk["tsv"] < pk["tsi"])
 
 
 def check_components(runs: dict[str, Run]) -> Outcome:
@@ -119,14 +166,19 @@ def check_components(runs: dict[str, Run]) -> Outcome:
 
 
 def check_designs(runs: dict[str, Run]) -> Outcome:
+    """Section 4.4.5: for TS-v&obs both the slow and the fast design change the settling
+    significantly (by more than :data:`SIGNIFICANT` of the nominal's, in their own direction);
+    for TS-I the fast design settles faster than the nominal and the slow one within
+    :data:`SIGNIFICANT` of it ("no significant difference")."""
     st = {k: settling_after(r, STEP_UP, STEP_DOWN) for k, r in runs.items()}
     v = [st[f"ts_v_obs_{d}"] for d in design.DESIGNS]
     i = [st[f"ts_i_{d}"] for d in design.DESIGNS]
-    spread_i = max(i) / min(i) - 1
+    slow_i = i[0] / i[1] - 1
     return Outcome("settling after the up-step (slow / nominal / fast): TS-v&obs " +
                    " / ".join(f"{x:.1f}" for x in v) + " s; TS-I " +
-                   " / ".join(f"{x:.1f}" for x in i) + " s",
-                   v[0] > v[1] > v[2] and v[0] / v[2] > 2 and spread_i <= 0.2)
+                   " / ".join(f"{x:.1f}" for x in i) + f" s (TS-I slow {slow_i:+.0%} of nominal)",
+                   v[0] > (1 + SIGNIFICANT) * v[1] and v[2] < (1 - SIGNIFICANT) * v[1]
+                   and i[2] < i[1] and abs(slow_i) <= SIGNIFICANT)
 
 
 def check_literal(runs: dict[str, Run]) -> Outcome:
@@ -198,6 +250,31 @@ def _poles_figure(runs: dict[str, Run], path: Path) -> Path:
                 a.set_ylabel("Im [1/s]")
     axes[0, 0].legend(fontsize=6)
     fig.suptitle("ch02 Fig 2.8 (nominal): closed-loop and observer poles in their regions")
+    return save_figure(fig, path)
+
+
+def _damping_figure(runs: dict[str, Run], path: Path) -> Path:
+    """Each loop's smallest damping ratio against D = 0.7 and the 'well above' line, and its
+    attained gamma, per design."""
+    fig = Figure(figsize=(9, 3.6))
+    left, right = fig.subplots(1, 2)
+    x = np.arange(len(design.DESIGNS))
+    for k, (loop, name) in enumerate((("ts_v", "TS-v"), ("ts_i", "TS-I"))):
+        res = [design.control(loop, d) for d in design.DESIGNS]
+        left.bar(x + 0.35 * k, [damping(r["poles"]) for r in res], 0.35, label=name)
+        line, = right.plot(x, [r["gamma"] for r in res], "o-", label=f"{name} (this project)")
+        right.plot(x, [design.BOOK_GAMMA[loop][d] for d in design.DESIGNS], "s--", mfc="none",
+                   color=line.get_color(), label=f"{name} (book, Table 2.1)")
+    left.axhline(design.DAMPING, color="k", ls="--", lw=0.8, label="D = 0.7 (the region)")
+    left.axhline(WELL_ABOVE_D, color="r", ls=":", lw=0.9, label=f"well above: {WELL_ABOVE_D}")
+    left.set_xticks(x + 0.175, design.DESIGNS)
+    left.set_ylabel("smallest damping ratio [1]")
+    left.set_ylim(0.5, 1.05)
+    left.legend(fontsize=7, loc="lower right")
+    right.set_xticks(x, design.DESIGNS)
+    right.set_ylabel("attained gamma [1]")
+    right.legend(fontsize=7)
+    fig.suptitle("ch02 Section 4.4.1: damping ratios and gamma of the three designs")
     return save_figure(fig, path)
 
 
@@ -276,12 +353,26 @@ for claim in (
           note="Feasibility of (2.43) with the region (2.37) needs eps times the spread of the "
                "A_i to stay below the available decay; the aerodynamic damping varies by 0.43 1/s "
                "over the grid (README#g5)."),
-    Claim("2.8", "all poles in their regions, before and after the gain optimisation",
-          "“As can be seen, the resulting closedloop eigenvalues are confined to the LMI region "
-          "S(α, r, θ )”",
-          (), check_poles, _poles_figure, where="Fig 2.8",
-          criterion="every closed-loop pole of TS-v, TS-I and TS-obs inside its region "
-                    "S(alpha, r, theta)"),
+    Claim("2.8", "the gain optimisation moves the observer's poles most, toward the minimum "
+          "decay rate, and those of TS-v and TS-I little",
+          "“The subsequent optimization aim in this desi ... minimum decay rate α. For the "
+          "control syntheses of TS-v and TS-I, the change from the optimization is rather "
+          "small”", (), check_poles, _poles_figure, where="Section 4.4.2, on Fig 2.8",
+          criterion="for every design the TS-obs poles move more than the TS-v and TS-I poles "
+                    "(largest displacement over the largest pole), and the slowest TS-obs pole "
+                    "ends closer to -alpha (the poles staying in their regions is not tested: "
+                    "the syntheses reject any gain whose poles leave it)"),
+    Claim("2.8-damping", "the closed-loop damping ratios are well above D = 0.7 and gamma "
+          "decreases from the slow to the fast design",
+          "“the resulting damping ratios are well above the%desired damping ratio” ... “The "
+          "attainable disturbance attenuation gain γ as given in Table 2.1 decreases as the "
+          "dynamic is getting faster”", (), check_damping, _damping_figure,
+          where="Section 4.4.1, on Fig 2.8 and Table 2.1",
+          criterion=f"every TS-v and TS-I pole's damping ratio at least {WELL_ABOVE_D} (0.1 "
+                    f"above D = 0.7) and gamma slow > nominal > fast for both loops",
+          note="TS-v's poles are real (damping 1); TS-I keeps a pole pair on the region's "
+               "damping boundary (0.71) in every design. The gammas come from the grid "
+               "calibrated to Table 2.1 (rows T2.1-*)."),
     Claim("2.9-obs", "the wind estimate converges to the true wind within about 10 s after a "
           "step", "converges to the real wind speed after the step within ≈ 10 s",
           (("tsv", S1["tsv"]),), check_estimate, where="Section 4.4, on Fig 2.9",
@@ -289,11 +380,13 @@ for claim in (
           figure=_response_figure(("tsv",), "ch02 Fig 2.9 (S1): the TS wind observer after the steps",
                            ("wind",))),
     Claim("2.9-pitch", "TS-v&obs reaches the stationary pitch faster than TS-I, with less "
-          "overspeed", "the pitch signal of the observer-based control approach decays faster "
-          "toward its stationary value", tuple(S1.items()), check_response,
-          where="Section 4.4, on Fig 2.9",
-          criterion="settling to 0.05 rpm after the up-step sooner than TS-I, with a peak "
-                    "overspeed no larger",
+          "overspeed", "“the pitch signal of the observer-based control approach decays faster "
+          "toward its stationary value compared to the pitch signal from the nominal TS-I. This "
+          "results in reduced over speeding of the rotor”", tuple(S1.items()), check_response,
+          where="Section 4.4.3, on Fig 2.9",
+          criterion=f"after the up-step the TS-v&obs pitch settles (within {PITCH_BAND:.0%} of "
+                    f"its step) sooner than TS-I's and its peak overspeed is lower (the margin "
+                    f"is measured)",
           figure=_response_figure(("tsv", "tsi", "pi"), "ch02 Fig 2.9 (S1): rotor speed and pitch",
                            ("rpm", "pitch"))),
     Claim("2.10", "the TS-I integral part first decreases after a step up; the TS-v&obs "
@@ -307,13 +400,18 @@ for claim in (
     Claim("2.11", "the designs change TS-v&obs clearly, TS-I hardly (slow close to nominal)",
           "“the small variation of the targeted dynamic in the design process is more directly "
           "adjustable for the TS-v&obs combination, as both the slow and fast variant "
-          "significantly affect the resulting dynamic compared to the nominal case ... imposing "
-          "a slower dynamic within this small variation of desired LMI region results in ... a "
-          "response of the closed-loop system with no significant difference from the nominal "
-          "design”", tuple(DESIGN_RUNS.items()), check_designs, _designs_figure,
-          where="Section 4.4.5, on Fig 2.11",
-          criterion="TS-v&obs settling slow > nominal > fast with slow/fast above 2; TS-I "
-                    "settling spread at most 20 %"),
+          "significantly affect the resulting dynamic compared to the nominal case. The "
+          "variation for the TS-I results in a faster decay compared to the nominal case ... "
+          "However, imposing a slower dynamic within this small variation of desired LMI region "
+          "results in ... a response of the closed-loop system with no significant difference "
+          "from the nominal design”", tuple(DESIGN_RUNS.items()), check_designs,
+          _designs_figure, where="Section 4.4.5, on Fig 2.11",
+          criterion=f"TS-v&obs: slow settles more than {SIGNIFICANT:.0%} later and fast more "
+                    f"than {SIGNIFICANT:.0%} sooner than nominal; TS-I: fast sooner than "
+                    f"nominal, slow within {SIGNIFICANT:.0%} of it",
+          note="TS-I's slow design settles slightly before its nominal one: inside the band "
+               "the book calls no significant difference, though opposite to the direction a "
+               "slower design would suggest."),
     Claim("2.55", "with the wind model (2.55)-(2.56) as printed the observer estimates the "
           "wind", "converges to the real wind speed after the step within ≈ 10 s",
           (("literal", LITERAL),), check_literal, where="(2.55)-(2.56); Section 4.4",
