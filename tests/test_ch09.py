@@ -110,7 +110,9 @@ def test_one_set_recomputed_from_scratch_matches_the_cache() -> None:
 
 @pytest.mark.slow
 def test_pade_augmented_is_infeasible_5() -> None:
+    """With this project's speed limit and without one (the book's Theorem 2 has none)."""
     assert claims.pade_attempt() in ("infeasible", "infeasible_inaccurate")
+    assert claims.pade_attempt(None) in ("infeasible", "infeasible_inaccurate")
 
 
 def test_theorem2_printed_condition_is_not_reproduced() -> None:

@@ -132,3 +132,14 @@ def test_hinf_uio_needs_a_decouplable_input_and_a_feasible_box():
         hinf_uio(A4, C4, ED, None, 5.0, 4.0, name="box")      # alpha above alpha_max
     with pytest.raises(SynthesisInfeasible, match="^synthesis 'H-infinity UIO' infeasible"):
         hinf_uio(A4, C4, ED, None, 5.0, 4.0)
+
+
+def test_hinf_uio_without_a_speed_limit_places_no_lower_bound():
+    """alpha_max=None drops the speed-limit LMI: the design is verified by its decay rate and
+    decoupling only, and is free to place a mode faster than a limit would allow."""
+    alpha = 0.3
+    free = hinf_uio(A4, C4, ED, None, alpha, None)
+    eig = np.linalg.eigvals(free.N)
+    assert eig.real.max() <= -alpha + 1e-6 and np.abs(free.P @ ED).max() <= 1e-10
+    np.testing.assert_allclose(free.P, np.eye(4) + free.L2 @ C4, atol=1e-12)
+    np.testing.assert_allclose(free.N @ free.P + free.L1 @ C4, free.P @ A4, atol=1e-8)

@@ -64,7 +64,7 @@ class HinfUIO:
 
 
 def hinf_uio(A: np.ndarray, C: np.ndarray, E_d: np.ndarray, E_w: np.ndarray | None,
-             alpha: float, alpha_max: float, name: str = "H-infinity UIO") -> HinfUIO:
+             alpha: float, alpha_max: float | None, name: str = "H-infinity UIO") -> HinfUIO:
     """Chapter 9's Theorem 1 (with ``E_w``) or Theorem 2 (``E_w=None``) in the parametrised form
     U = -E_d (C E_d)^+, V = I - (C E_d)(C E_d)^+, Φ = X (I + U C) A + Y V C A - K C:
 
@@ -86,8 +86,9 @@ def hinf_uio(A: np.ndarray, C: np.ndarray, E_d: np.ndarray, E_w: np.ndarray | No
     Y, K = cp.Variable((n, p)), cp.Variable((n, p))
     Phi = X @ (Pa @ A) + Y @ (V @ C @ A) - K @ C
     S = sym(Phi + Phi.T)
-    cons = [X >> np.eye(n), S + 2 * alpha * X << -1e-7 * np.eye(n),
-            S + 2 * alpha_max * X >> 1e-7 * np.eye(n)]
+    cons = [X >> np.eye(n), S + 2 * alpha * X << -1e-7 * np.eye(n)]
+    if alpha_max is not None:           # None: no speed limit (the book's Theorem 2 has none)
+        cons.append(S + 2 * alpha_max * X >> 1e-7 * np.eye(n))
     g = None
     if E_w is not None:
         g = cp.Variable()
@@ -107,8 +108,9 @@ def hinf_uio(A: np.ndarray, C: np.ndarray, E_d: np.ndarray, E_w: np.ndarray | No
     L1 = Kg - N @ L2
     eig = np.linalg.eigvals(N)
     decoupled = float(np.abs(P @ E_d).max())
-    tol = 1e-6 * alpha_max
-    if decoupled > 1e-10 or eig.real.max() > -alpha + tol or eig.real.min() < -alpha_max - tol:
+    tol = 1e-6 * (alpha_max if alpha_max is not None else max(1.0, float(np.abs(eig).max())))
+    too_fast = alpha_max is not None and eig.real.min() < -alpha_max - tol
+    if decoupled > 1e-10 or eig.real.max() > -alpha + tol or too_fast:
         raise SynthesisInfeasible(name, f"{status} but the gains fail verification (|P E_d| "
                                         f"{decoupled:.1e}, Re eig(N) in [{eig.real.min():.4g}, "
                                         f"{eig.real.max():.4g}])", solver)

@@ -456,6 +456,8 @@ for claim in (
           check_power_lmi, _gram_figure,
           note="Δω enters no nonlinear term and is not measured (nor is ΔE'), so the quartic "
                "Gram diagonal at those error squares is 0 for any P and any gains (README#g11). "
+               "The verdict rests on this reconstruction's measured outputs (the rotor angles "
+               "only, README#g16); other output choices are not checked here. "
                "The full 714 x 714 LMI is not solved: CLARABEL fails on it (chordal "
                "decomposition panic, or about 520 GB without it); the structural check "
                "replaces it.", where="Theorem 1; Sections 3-4 (lost)",

@@ -295,7 +295,9 @@ for claim in (
           "no number in the text; the figures' axes read x1 1.6-3.0, x3 4-18, u1 0.495-0.525, "
           "u2 0.034-0.044, ...",
           (("S1", S1), ("S1u", S1U)), check_axes, _states_figure, where="Figs 4.1-4.9",
-          criterion="every trajectory inside its axis up to 5 % of the span",
+          criterion="every trajectory inside its axis up to 5 % of the span (one-sided: it "
+                    "finds a trajectory that leaves the book's plotted range, not one whose "
+                    "shape differs inside it)",
           note="x4(0) = 0.7, x6(0) = 55, u1(0) = 0.527 and u2(0) = 0.034 are the book's own "
                "initial values, just outside their axes."),
     Claim("4.10-4.17", "the observer-based tracking (parallel design) converges",
@@ -304,10 +306,16 @@ for claim in (
           _observer_figure, where="Section 5.2.1, Figs 4.10-4.17",
           criterion="relative estimation error below 1 % from at most 15 d and relative "
                     "tracking error at most 1 % after 25 d"),
-    Claim("4.27-4.30", "the simultaneous design needs more control effort at first and gives "
-          "higher peaks", "more control efforts are required by the simultaneous design ... and "
+    Claim("4.27-4.30", "the simultaneous design's controller (its printed K0, with the parallel "
+          "observer) needs more control effort at first and gives higher peaks",
+          "more control efforts are required by the simultaneous design ... and "
           "higher picks are obtained for the state reconstruction", (("S2", S2), ("S3", S3)),
           check_effort, _effort_figure, where="Section 5.2.2, Figs 4.27-4.30",
+          reconstructed=True,
+          note="A hybrid: the printed simultaneous K0 with the parallel design's observer, since "
+               "no reading of the printed simultaneous L0, L1 gives a stable estimation error "
+               "(README#g13). The book credits the extra effort to both the observer and the "
+               "controller gains; this row tests the controller's share only.",
           criterion="u1(0), max x1 and max x3 all larger with the simultaneous design"),
     Claim("domain", "the dilution rates stay in their acceptable domain",
           "the dilution rate of the system changes smoothly and remains in its acceptable "

@@ -86,22 +86,26 @@ def check_theorem2(runs: dict[str, Run]) -> Outcome:
 
 
 @lru_cache(maxsize=1)
-def pade_attempt() -> str:
-    """Theorem 2 (alpha = 0, alpha_max = 20) on the 43-state Padé-augmented model (9.38)."""
+def pade_attempt(alpha_max: float | None = ALPHA_MAX) -> str:
+    """Theorem 2 (alpha = 0) on the 43-state Padé-augmented model (9.38), with this project's
+    speed limit ``alpha_max`` or, with None, without one (the book's Theorem 2 states none)."""
     Abar, Kbar, Cbar = pade_augmented(P)
     G = Kbar[:, [k - 1 for k in SETS["S2"]]]
     _, _, Vt = np.linalg.svd(Cbar @ G)
     try:
-        hinf_uio(Abar, Cbar, G @ Vt[:1].T, None, 0.0, ALPHA_MAX, "ch09 Padé-augmented UIO S2")
+        hinf_uio(Abar, Cbar, G @ Vt[:1].T, None, 0.0, alpha_max, "ch09 Padé-augmented UIO S2")
     except SynthesisInfeasible as exc:
         return exc.status
     return "feasible"
 
 
 def check_pade(runs: dict[str, Run]) -> Outcome:
-    status = pade_attempt()
-    return Outcome(f"43-state model (9.38), S2, Theorem 2 with alpha = 0 and the speed limit "
-                   f"alpha_max = {ALPHA_MAX:g}: {status}", status == "feasible")
+    """The book's verdict is the design without a speed limit; the one with this project's
+    limit is reported beside it."""
+    book, limited = pade_attempt(None), pade_attempt(ALPHA_MAX)
+    return Outcome(f"43-state model (9.38), S2, Theorem 2 with alpha = 0: without a speed limit "
+                   f"(the book's) {book}; with this project's alpha_max = {ALPHA_MAX:g} "
+                   f"{limited}", book == "feasible")
 
 
 # ------------------------------------------------------------------ nominal simulations
@@ -168,6 +172,13 @@ def check_false_alarms(runs: dict[str, Run]) -> Outcome:
                    f"false alarms in {len(mc.faults)} fault runs: {fa}", fa == 0)
 
 
+#: the share of effective faults to detect within 10 s, the largest median delay (s) and the
+#: share of the detected to isolate correctly, for faults that may have no effect
+DETECTED_SHARE, MEDIAN_DELAY, ISOLATED_SHARE = 0.6, 5.0, 0.5
+PARTIAL_CRITERION = (f"of the effective faults >= {DETECTED_SHARE:.0%} detected within 10 s, "
+                     f"median delay < {MEDIAN_DELAY:g} s, >= {ISOLATED_SHARE:.0%} of the "
+                     f"detected isolated correctly")
+
 COUNTS = ("runs", "effective", "detected", "detected_10s", "isolated_correctly", "false_alarms",
           "without_effect")
 
@@ -189,23 +200,28 @@ def check_stuck_open(runs: dict[str, Run]) -> Outcome:
                    and r["isolation_max_s"] < 3)
 
 
-def check_stuck_closed(runs: dict[str, Run]) -> Outcome:
-    r = _row("stuck_closed")
+def _partial_faults(kind: str) -> Outcome:
+    """A fault that may have no effect (an idle thruster stuck closed, a thrust loss): of the
+    effective ones at least :data:`DETECTED_SHARE` detected within 10 s with a median delay
+    below :data:`MEDIAN_DELAY`, and at least :data:`ISOLATED_SHARE` of the detected isolated
+    correctly."""
+    r = _row(kind)
     eff = max(r["effective"], 1)
     return Outcome(f"{r['without_effect']} of {r['runs']} faults without effect (thruster idle); "
                    f"of {r['effective']} effective: {r['detected_10s']} detected within 10 s "
                    f"(median delay {r['delay_median_s']:.1f} s), {r['isolated_correctly']} of "
                    f"{r['detected']} detected isolated correctly",
-                   r["effective"] > 0 and r["detected_10s"] >= 0.6 * eff
-                   and r["delay_median_s"] < 5
-                   and r["isolated_correctly"] >= 0.5 * max(r["detected"], 1))
+                   r["effective"] > 0 and r["detected_10s"] >= DETECTED_SHARE * eff
+                   and r["delay_median_s"] < MEDIAN_DELAY
+                   and r["isolated_correctly"] >= ISOLATED_SHARE * max(r["detected"], 1))
+
+
+def check_stuck_closed(runs: dict[str, Run]) -> Outcome:
+    return _partial_faults("stuck_closed")
 
 
 def check_loss(runs: dict[str, Run]) -> Outcome:
-    r = _row("loss")
-    return Outcome(f"{r['without_effect']} of {r['runs']} without effect; of {r['effective']} "
-                   f"effective {r['detected']} detected, {r['isolated_correctly']} isolated "
-                   f"correctly (reported only)", r["runs"] == 24)
+    return _partial_faults("loss")
 
 
 # ------------------------------------------------------------------ figures
@@ -353,11 +369,13 @@ for claim in (
     Claim("pade", "the UIOs designed on the Padé-augmented model (9.37)-(9.38)", "“it can be verified "
           "that the model of the chaser can be written according to ... (9.37)”", (), check_pade,
           _status_figure(lambda: check_pade({}).measured, "ch09 Padé-augmented design model"),
-          note="Its Padé poles at -2/tau0 = -80 1/s are fixed modes of the error dynamics, "
-               "outside the speed limit; the bank filters the commands by the Padé model outside "
-               "the observers instead (README#pade).", where="(9.37)-(9.38)",
-          criterion="the S2 UIO LMIs feasible on the 43-state Padé-augmented model under the "
-                    "speed limit"),
+          note="Infeasible with and without this project's speed limit (a clean infeasibility "
+               "certificate both times), so the limit is not what fails it; the bank filters "
+               "the commands by the Padé model outside the observers instead (README#pade).",
+          where="(9.37)-(9.38)",
+          criterion="the S2 UIO LMIs feasible on the 43-state Padé-augmented model without a "
+                    "speed limit, as the book's Theorem 2 states them (the verdict under this "
+                    "project's speed limit is reported beside it)"),
     Claim("nominal", "fault-free, the UIO output errors stay at numerical level", None,
           (("nominal", NOMINAL),), check_nominal,
           _residual_figure(("nominal",), "ch09 fault-free residuals, nominal truth"),
@@ -387,13 +405,12 @@ for claim in (
     Claim("mc-closed", NO_NUMBERS + "; stuck-closed faults", None, (), check_stuck_closed,
           _mc_figure("stuck_closed", "scenario.delay", "detection delay [s]"),
           reconstructed=True,
-          where="Section 5 (lost)",
-          criterion="of the effective faults >= 60 % detected within 10 s, median delay < 5 s, "
-                    ">= 50 % of the detected isolated correctly"),
+          where="Section 5 (lost)", criterion=PARTIAL_CRITERION),
     Claim("mc-loss", NO_NUMBERS + "; 50 % loss of thrust (added by this project)", None, (),
           check_loss, _mc_figure("loss", "scenario.effect", "fault effect (mean |Δu|)"),
-          reconstructed=True, note="Reported only; the faults are 0.1-0.3 N.",
-          where="not in the book (added by this project)",
-          criterion="reported only: the row holds when all 24 runs of the campaign completed"),
+          reconstructed=True, note="The book considers stuck-open and stuck-closed faults only "
+          "(Section 3); a 50 % loss (0.1-0.3 N) is this project's harder case, judged by the "
+          "stuck-closed row's criterion.",
+          where="not in the book (added by this project)", criterion=PARTIAL_CRITERION),
 ):
     declare("ch09", claim)
