@@ -137,7 +137,35 @@ def check_simultaneous(runs: dict[str, Run]) -> Outcome:
                    gap <= 0.1 * np.abs(K0_BOOK_SIM).max())
 
 
+def check_eps10(runs: dict[str, Run]) -> Outcome:
+    """Theorem 3's LMIs (4.57) at the book's eps = 10: solved and verified at the returned
+    point (:func:`theorem3` raises otherwise), every vertex eigenvalue stable."""
+    result = theorem3()
+    if isinstance(result, str):
+        return Outcome(f"Theorem 3 at eps = 10: {result}", False)
+    _, cert = result
+    slowest = float(np.max(np.real(cert.eigenvalues)))
+    return Outcome(f"Theorem 3 at eps = 10: {cert.solver} {cert.status}, verified at the "
+                   f"returned point; slowest vertex eigenvalue {slowest:.3g} 1/day", slowest < 0)
+
+
 # ------------------------------------------------------------------------------ figures
+def _eps10_figure(runs: dict[str, Run], path: Path) -> Path:
+    fig = Figure(figsize=(6, 3.5))
+    a = fig.subplots()
+    result = theorem3()
+    if not isinstance(result, str):
+        eig = np.asarray(result[1].eigenvalues).ravel()
+        a.plot(eig.real, eig.imag, ".", ms=3, label="Theorem 3 (eps = 10), all vertices")
+    a.axvline(0, color="k", lw=0.6, label="stability boundary")
+    a.set_xscale("symlog", linthresh=0.1)
+    a.set_xlabel("Re [1/day]")
+    a.set_ylabel("Im [1/day]")
+    a.legend(fontsize=7)
+    fig.suptitle("ch04: the simultaneous design's LMIs (4.57) at the book's eps = 10")
+    return save_figure(fig, path)
+
+
 def _states_figure(runs: dict[str, Run], path: Path) -> Path:
     run, base = runs["S1"], runs.get("S1u")
     fig = Figure(figsize=(9, 9))
@@ -334,6 +362,11 @@ for claim in (
           where="Section 5.2.1 (Theorem 2)",
           criterion="the LMI solved and verified at beta = 0.06, with every error eigenvalue in "
                     "the left half-plane"),
+    Claim("eps10", "the simultaneous design's LMIs are feasible at the book's eps",
+          "“found the LMI conditions (4.57) feasible for ... = 10” (the symbol, ε, is lost in "
+          "the text)", (), check_eps10, _eps10_figure, where="Section 5.2.2 (Theorem 3)",
+          criterion="Theorem 3 solved at eps = 10 and verified at the returned point, every "
+                    "vertex eigenvalue in the left half-plane"),
     Claim("sim-gains", "the simultaneous design's printed gains", "K0 printed with “0.1989 −0.0571” in "
           "its first two rows (K0(1,4) = 0.1989); L0, L1 with entries such as “77,611”, "
           "“81,081”, “−82,473”", (), check_simultaneous, _simultaneous_figure,

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
+from controllers.thruster_fdi import UIOBank
 from ...claims import Claim, Outcome, declare, describe, output_dir
 from ...errors import SynthesisInfeasible
 from ...figures import save_figure
@@ -224,6 +225,21 @@ def check_loss(runs: dict[str, Run]) -> Outcome:
     return _partial_faults("loss")
 
 
+#: the book's detector: an H-infinity/H-minus filter F(s) with a GLR test (Section 4)
+BOOK_DETECTOR = "Hinf/H- filter F(s) + GLR"
+
+
+def check_detector(runs: dict[str, Run]) -> Outcome:
+    """Which detector the scenario runs beside the UIO bank: the book's is an H-inf/H- filter
+    with a GLR test; this project's is the GLR on whitened Kalman innovations."""
+    setup = Scenario.make("ch09.fault").build()
+    detectors = [type(m).__name__ for m in setup.monitors if not isinstance(m, UIOBank)]
+    built = ", ".join(detectors) or "none"
+    return Outcome(f"detector built: {built} (GLR on the whitened innovations of a steady-state "
+                   f"Kalman filter of the nominal model); the book's {BOOK_DETECTOR} is not "
+                   f"built (README#g15)", any("Hinf" in d for d in detectors))
+
+
 # ------------------------------------------------------------------ figures
 def _geometry_figure(runs: dict[str, Run], path: Path) -> Path:
     M = P.thrust_matrix()
@@ -376,6 +392,15 @@ for claim in (
           criterion="the S2 UIO LMIs feasible on the 43-state Padé-augmented model without a "
                     "speed limit, as the book's Theorem 2 states them (the verdict under this "
                     "project's speed limit is reported beside it)"),
+    Claim("detector", "the fault detector is the book's H-inf/H- filter with a GLR test",
+          "“(i) A robust fault detector composed of a H∞ /H− dynamical filter F (s) associated "
+          "with a generalized likelihood ratio (GLR) test for decision making”", (),
+          check_detector, _status_figure(lambda: check_detector({}).measured,
+                                         "ch09: the detector beside the UIO bank"),
+          note="The filter's design section is lost; a GLR on Kalman innovations takes its place "
+               "(README#g15). Every detection row rests on that substitute.",
+          where="Section 4, Fig 9.5", criterion="the detector run beside the bank is an "
+                                                "H-inf/H- filter with a GLR test"),
     Claim("nominal", "fault-free, the UIO output errors stay at numerical level", None,
           (("nominal", NOMINAL),), check_nominal,
           _residual_figure(("nominal",), "ch09 fault-free residuals, nominal truth"),
