@@ -150,6 +150,14 @@ def check_eps10(runs: dict[str, Run]) -> Outcome:
 
 
 # ------------------------------------------------------------------------------ figures
+def eigen_axes(ax) -> None:  # noqa: ANN001
+    """A complex plane of eigenvalues in 1/day, the real axis symmetric-log (slow and fast
+    modes together)."""
+    ax.set_xscale("symlog", linthresh=0.1)
+    ax.set_xlabel("Re [1/day]")
+    ax.set_ylabel("Im [1/day]")
+
+
 def _eps10_figure(runs: dict[str, Run], path: Path) -> Path:
     fig = Figure(figsize=(6, 3.5))
     a = fig.subplots()
@@ -158,9 +166,7 @@ def _eps10_figure(runs: dict[str, Run], path: Path) -> Path:
         eig = np.asarray(result[1].eigenvalues).ravel()
         a.plot(eig.real, eig.imag, ".", ms=3, label="Theorem 3 (eps = 10), all vertices")
     a.axvline(0, color="k", lw=0.6, label="stability boundary")
-    a.set_xscale("symlog", linthresh=0.1)
-    a.set_xlabel("Re [1/day]")
-    a.set_ylabel("Im [1/day]")
+    eigen_axes(a)
     a.legend(fontsize=7)
     fig.suptitle("ch04: the simultaneous design's LMIs (4.57) at the book's eps = 10")
     return save_figure(fig, path)
@@ -282,9 +288,7 @@ def _lmi_figure(runs: dict[str, Run], path: Path) -> Path:
     b.axvline(-BETA / 2, color="r", lw=0.6, label="-beta/2")
     b.set_title("Theorem 2 error system, all vertices", fontsize=8)
     for ax in (a, b):
-        ax.set_xscale("symlog", linthresh=0.1)
-        ax.set_xlabel("Re [1/day]")
-        ax.set_ylabel("Im [1/day]")
+        eigen_axes(ax)
     b.legend(fontsize=7)
     fig.suptitle("ch04: vertex eigenvalues of the verified syntheses")
     return save_figure(fig, path)
