@@ -9,13 +9,14 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from ...claims import Claim, Outcome, declare, describe
+from ...claims import TOLERANCE, Claim, Outcome, declare, describe
 from ...errors import SynthesisInfeasible
 from ...figures import axis_label, save_figure
 from ...run import Run
 from ...scenario import Scenario
 from ...synthesis import dmvt
-from .model import AM2, BOX_OBS, BOX_SF, C_OUT, K0_BOOK_SIM, L0_BOOK, L1_BOOK, RHO_MAX, RHO_MIN
+from .model import (AM2, BOX_OBS, BOX_SF, C_OUT, K0_BOOK, K0_BOOK_SIM, L0_BOOK, L1_BOOK,
+                    RHO_MAX, RHO_MIN)
 from .scenarios import BETA, MU_DESIGN, dmvt_model, theorem1, theorem2
 
 S1, S1U = Scenario("ch04.s1"), Scenario("ch04.s1u")
@@ -130,11 +131,26 @@ def check_simultaneous(runs: dict[str, Run]) -> Outcome:
     if isinstance(result, str):
         return Outcome(f"Theorem 3 (eps = 10): {result}", False)
     (K, L0, L1), cert = result
-    gap = float(np.max(np.abs(K - K0_BOOK_SIM)))
-    return Outcome(f"Theorem 3 (eps = 10): {cert.status}, verified, K(1,4) = {K[0, 3]:.4f} "
-                   f"(printed {K0_BOOK_SIM[0, 3]}), max |K - K0_printed| = {gap:.3f}; L0 = 0 to "
-                   f"{np.abs(L0).max():.0e}, max |L1| = {np.abs(L1).max():.0f}",
-                   gap <= 0.1 * np.abs(K0_BOOK_SIM).max())
+    text, close = against_printed(K, K0_BOOK_SIM)
+    return Outcome(f"Theorem 3 (eps = 10): {cert.status}, verified, {text}; L0 = 0 to "
+                   f"{np.abs(L0).max():.0e}, max |L1| = {np.abs(L1).max():.0f}", close)
+
+
+def against_printed(K: np.ndarray, printed: np.ndarray) -> tuple[str, bool]:
+    """A synthesised gain against the printed one: K(1,4) and the largest difference, close
+    when that is within :data:`~obs_mujoco.claims.TOLERANCE` of the printed gain's largest
+    entry."""
+    gap = float(np.max(np.abs(K - printed)))
+    return (f"K(1,4) = {K[0, 3]:.4f} (printed {printed[0, 3]}), max |K - K0_printed| = "
+            f"{gap:.3f}", gap <= TOLERANCE * float(np.abs(printed).max()))
+
+
+def check_theorem1_gains(runs: dict[str, Run]) -> Outcome:
+    """Theorem 1's synthesis against the printed K0 of Sections 5.1 and 5.2.1 (solved at this
+    project's mu, the book's being infeasible here, README#g11)."""
+    K, cert = theorem1(P)
+    text, close = against_printed(K, K0_BOOK)
+    return Outcome(f"Theorem 1 (mu = {MU_DESIGN:g}): {cert.status}, verified, {text}", close)
 
 
 def check_eps10(runs: dict[str, Run]) -> Outcome:
@@ -294,19 +310,31 @@ def _lmi_figure(runs: dict[str, Run], path: Path) -> Path:
     return save_figure(fig, path)
 
 
-def _simultaneous_figure(runs: dict[str, Run], path: Path) -> Path:
-    fig = Figure(figsize=(8, 3.2))
-    a = fig.subplots()
+def _gains_figure(printed: np.ndarray, synthesised: np.ndarray | None, what: str,
+                  path: Path) -> Path:
+    """Both rows of a printed gain against the synthesised one, per state."""
+    fig = Figure(figsize=(8, 4.6))
+    axes = fig.subplots(2, 1, sharex=True)
     idx = np.arange(6)
-    a.bar(idx - 0.2, K0_BOOK_SIM[0], 0.4, label="printed simultaneous K0, row 1")
-    result = theorem3()
-    if not isinstance(result, str):
-        a.bar(idx + 0.2, result[0][0][0], 0.4, label="Theorem 3 here, row 1")
-    a.set_xticks(idx, [f"x{i + 1}" for i in idx])
-    a.set_ylabel("gain [(1/day) per state unit]")
-    a.legend(fontsize=7)
-    fig.suptitle("ch04: simultaneous-design gain, printed against synthesised")
+    for row, a in enumerate(axes):
+        a.bar(idx - 0.2, printed[row], 0.4, label=f"printed, row {row + 1}")
+        if synthesised is not None:
+            a.bar(idx + 0.2, synthesised[row], 0.4, label=f"synthesised here, row {row + 1}")
+        a.set_ylabel("gain [(1/day) per state unit]", fontsize=8)
+        a.legend(fontsize=7)
+    axes[-1].set_xticks(idx, [f"x{i + 1}" for i in idx])
+    fig.suptitle(f"ch04: {what}, printed against synthesised")
     return save_figure(fig, path)
+
+
+def _simultaneous_figure(runs: dict[str, Run], path: Path) -> Path:
+    result = theorem3()
+    return _gains_figure(K0_BOOK_SIM, None if isinstance(result, str) else result[0][0],
+                         "the simultaneous design's K0 (Theorem 3)", path)
+
+
+def _theorem1_figure(runs: dict[str, Run], path: Path) -> Path:
+    return _gains_figure(K0_BOOK, theorem1(P)[0], "the state-feedback K0 (Theorem 1)", path)
 
 
 describe("ch04", "The model section of the chapter is lost (the text starts in Theorem 1): the "
@@ -366,6 +394,13 @@ for claim in (
           where="Section 5.2.1 (Theorem 2)",
           criterion="the LMI solved and verified at beta = 0.06, with every error eigenvalue in "
                     "the left half-plane"),
+    Claim("thm1-gains", "Theorem 1's synthesis gives the printed state-feedback K0",
+          "K0 printed with “0.0722 −0.0209” (its x4 column; K0(1,4) = 0.0722)", (),
+          check_theorem1_gains, _theorem1_figure, where="Sections 5.1, 5.2.1 (Theorem 1)",
+          criterion="Theorem 1 verified with a K0 within 10 % (of its largest entry) of the "
+                    "printed one",
+          note="Solved at this project's mu, the book's mu = 0.5 being infeasible with this "
+               "model (row mu, README#g11); the printed K0 is what ch04.s1 and ch04.s2 run."),
     Claim("eps10", "the simultaneous design's LMIs are feasible at the book's eps",
           "“found the LMI conditions (4.57) feasible for ... = 10” (the symbol, ε, is lost in "
           "the text)", (), check_eps10, _eps10_figure, where="Section 5.2.2 (Theorem 3)",
