@@ -397,8 +397,8 @@ for claim in (
     Claim("thm1-gains", "Theorem 1's synthesis gives the printed state-feedback K0",
           "K0 printed with “0.0722 −0.0209” (its x4 column; K0(1,4) = 0.0722)", (),
           check_theorem1_gains, _theorem1_figure, where="Sections 5.1, 5.2.1 (Theorem 1)",
-          criterion="Theorem 1 verified with a K0 within 10 % (of its largest entry) of the "
-                    "printed one",
+          criterion=f"Theorem 1 verified with a K0 within {TOLERANCE:.0%} (of its largest "
+                    f"entry) of the printed one",
           note="Solved at this project's mu, the book's mu = 0.5 being infeasible with this "
                "model (row mu, README#g11); the printed K0 is what ch04.s1 and ch04.s2 run."),
     Claim("eps10", "the simultaneous design's LMIs are feasible at the book's eps",
@@ -410,8 +410,8 @@ for claim in (
           "its first two rows (K0(1,4) = 0.1989); L0, L1 with entries such as “77,611”, "
           "“81,081”, “−82,473”", (), check_simultaneous, _simultaneous_figure,
           where="Section 5.2.2",
-          criterion="Theorem 3 verified with a K0 within 10 % (of its largest entry) of the "
-                    "printed one",
+          criterion=f"Theorem 3 verified with a K0 within {TOLERANCE:.0%} (of its largest "
+                    f"entry) of the printed one",
           note="No reading of the printed simultaneous L0, L1 gives a stable estimation error "
                "with this model (README#g13). Theorem 3 here is feasible and verified, with "
                "L(rho) = rho L1 (L0 = 0, L1 of the size of the printed parallel L1) and a K close "
