@@ -7,6 +7,7 @@ from __future__ import annotations
 from functools import lru_cache
 from pathlib import Path
 
+import matplotlib
 import numpy as np
 from matplotlib.figure import Figure
 
@@ -225,6 +226,17 @@ def check_loss(runs: dict[str, Run]) -> Outcome:
     return _partial_faults("loss")
 
 
+def check_allocation(runs: dict[str, Run]) -> Outcome:
+    """The book's allocation, the Moore-Penrose inverse of M_T, on the nominal run's torque
+    demand: admissible only if every duty lies in [0, 1] (thrusters only push)."""
+    duties = runs["nominal"]["signals/tau_c"] @ np.linalg.pinv(P.thrust_matrix()[:3]).T
+    outside = np.any((duties < 0) | (duties > 1), axis=1)
+    return Outcome(f"pinv(M_T) tau_c outside [0, 1] in {outside.mean():.1%} of the nominal run's "
+                   f"samples (duties {duties.min():.2g} to {duties.max():.2g}); the controller "
+                   f"allocates by bounded least squares on [0, 1] instead (README#g17)",
+                   not outside.any())
+
+
 #: the book's detector: an H-infinity/H-minus filter F(s) with a GLR test (Section 4)
 BOOK_DETECTOR = "Hinf/H- filter F(s) + GLR"
 
@@ -280,6 +292,26 @@ def _bank_figure(runs: dict[str, Run], path: Path) -> Path:
     b.set_ylabel("-Re eig(N) [1/s]")
     b.legend(fontsize=7)
     fig.suptitle("ch09 Theorem 1 bank: attenuation levels and observer modes", fontsize=9)
+    return save_figure(fig, path)
+
+
+def _allocation_figure(runs: dict[str, Run], path: Path) -> Path:
+    """The Moore-Penrose duties of the nominal run against the admissible band [0, 1]."""
+    run = runs["nominal"]
+    duties = run["signals/tau_c"] @ np.linalg.pinv(P.thrust_matrix()[:3]).T
+    fig = Figure(figsize=(9, 3.4))
+    a = fig.subplots()
+    cmap = matplotlib.colormaps["tab20"]
+    for k in range(duties.shape[1]):
+        a.plot(run.t, duties[:, k], lw=0.8, color=cmap(k), label=f"u{k + 1}")
+    a.axhspan(0.0, 1.0, color="0.9", zorder=0, label="admissible [0, 1]")
+    a.axhline(0.0, color="k", lw=0.6)
+    a.set_ylim(min(-1e-4, 1.2 * duties.min()), max(1e-4, 1.2 * duties.max()))
+    a.set_xlabel("t [s]")
+    a.set_ylabel("Moore-Penrose duty [duty]")
+    a.legend(fontsize=6, ncol=7, loc="upper right")
+    fig.suptitle("ch09 (9.13): pinv(M_T) of the nominal run's torque demand (negative: "
+                 "inadmissible)")
     return save_figure(fig, path)
 
 
@@ -392,6 +424,13 @@ for claim in (
           criterion="the S2 UIO LMIs feasible on the 43-state Padé-augmented model without a "
                     "speed limit, as the book's Theorem 2 states them (the verdict under this "
                     "project's speed limit is reported beside it)"),
+    Claim("allocation", "the torque allocation is the Moore-Penrose inverse of M_T",
+          "“M stands for the torque allocation unit that is modeled in this work, as the "
+          "Moore-Penrose inverse of MT”", (("nominal", NOMINAL),), check_allocation,
+          _allocation_figure,
+          where="Section 4, Fig 9.5, (9.13)",
+          criterion="the Moore-Penrose duties of the nominal run's torque demand all within "
+                    "[0, 1]"),
     Claim("detector", "the fault detector is the book's H-inf/H- filter with a GLR test",
           "“(i) A robust fault detector composed of a H∞ /H− dynamical filter F (s) associated "
           "with a generalized likelihood ratio (GLR) test for decision making”", (),
