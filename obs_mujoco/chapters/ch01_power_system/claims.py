@@ -105,6 +105,62 @@ def check_power_lmi(runs: dict[str, Run]) -> Outcome:
                    not zero)
 
 
+#: the agreement a quadratic form must have with V' to count as equal (relative)
+FORM_RTOL = 1e-9
+
+
+@lru_cache(maxsize=1)
+def split_forms(n: int = 1000, seed: int = 2) -> dict[str, np.ndarray]:
+    """On the two-state example's augmented system (its certified gains and P): V' = 2 Zᵀ P Z'
+    and the quadratic form of (1.22)-(1.27) with the book's split (1, 1) and the exact (1/2,
+    1/2), at ``n`` random Z, with the book's excess 2 Zᵀ P 𝔸2 Z^[2]."""
+    from ...synthesis.kronecker import kron_power
+    gains, _ = two_state(1.5)
+    AA = poly.augmented(two_state_system(1.5), gains)
+    P = poly.analysis(AA).values["P"]
+    q = P.shape[0]
+    SP = poly.script_P(P, q)
+    ops = {s: poly.lyapunov_operator(AA, s) for s in ((1.0, 1.0), (0.5, 0.5))}
+    rng = np.random.default_rng(seed)
+    out: dict[str, list[float]] = {"vdot": [], "book": [], "exact": [], "excess": []}
+    for Z in rng.normal(size=(n, q)):
+        ZZ = np.concatenate([Z, kron_power(Z, 2)])
+        out["vdot"].append(2 * Z @ P @ poly.augmented_rate(AA, Z))
+        for key, s in (("book", (1.0, 1.0)), ("exact", (0.5, 0.5))):
+            out[key].append(ZZ @ (SP @ ops[s] + ops[s].T @ SP) @ ZZ)
+        out["excess"].append(2 * Z @ P @ AA[1] @ kron_power(Z, 2))
+    return {k: np.array(v) for k, v in out.items()}
+
+
+def check_split(runs: dict[str, Run]) -> Outcome:
+    """(1.22)-(1.27) as printed put all of 𝔸2 in both off-diagonal blocks: their quadratic form
+    is V' plus 2 Zᵀ P 𝔸2 Z^[2], not V' (README#g4)."""
+    f = split_forms()
+    scale = np.abs(f["vdot"]).max()
+    book, exact = (float(np.abs(f[k] - f["vdot"]).max() / scale) for k in ("book", "exact"))
+    excess = float(np.abs(f["book"] - f["vdot"] - f["excess"]).max() / scale)
+    return Outcome(f"over {len(f['vdot'])} random Z: the printed form differs from V' by up to "
+                   f"{book:.2g} of max |V'| (the difference is 2 Zᵀ P 𝔸2 Z^[2] to {excess:.0e}); "
+                   f"the split (1/2, 1/2) matches V' to {exact:.0e}", book <= FORM_RTOL)
+
+
+def _split_figure(runs: dict[str, Run], path: Path) -> Path:
+    f = split_forms()
+    scale = np.abs(f["vdot"]).max()
+    fig = Figure(figsize=(6.5, 4))
+    a = fig.subplots()
+    x = np.abs(f["vdot"]) / scale
+    for key, label in (("book", "printed (1.22)-(1.27): split (1, 1)"),
+                       ("exact", "split (1/2, 1/2)")):
+        a.loglog(x, np.abs(f[key] - f["vdot"]) / scale + 1e-17, ".", ms=2, label=label)
+    a.axhline(FORM_RTOL, color="r", ls="--", lw=0.8, label=f"criterion {FORM_RTOL:g}")
+    a.set_xlabel("|V'(Z)| / max |V'| [1]")
+    a.set_ylabel("|form - V'| / max |V'| [1]")
+    a.legend(fontsize=7)
+    fig.suptitle("ch01 (1.22)-(1.27): the quadratic term counted twice")
+    return save_figure(fig, path)
+
+
 # ------------------------------------------------------------------ the two-state example
 @lru_cache(maxsize=1)
 def certificates() -> dict[str, float]:
@@ -451,6 +507,14 @@ for claim in (
                           "(a = 1.5): infeasible with or without slack"),
           where="Theorem 1, (1.43)",
           criterion="(1.43) feasible (t* < 0) with or without the Gram slack"),
+    Claim("1.27-split", "the matrix inequality (1.22)-(1.27) is V' written as a quadratic form",
+          "“(1.27) A1 M2,1 (A2 )” ... “M1,2 (A2 ) M2,2 (A3 )” (𝓜 with all of A2 in both "
+          "off-diagonal blocks)", (), check_split, _split_figure,
+          where="(1.22)-(1.27)",
+          criterion=f"the printed form equals V' = 2 Zᵀ P Z' to {FORM_RTOL:g} of max |V'| at "
+                    f"random Z (the two-state example's certified loop)",
+          note="A book erratum: the quadratic term is counted twice; Theorem 1 here keeps the "
+               "printed split, the certificates use (1/2, 1/2) (README#g4)."),
     Claim("1.43-power", "Section 3-4 (lost): decentralised observer-based control of the power "
           "system from the LMI", "“globally asymptotically stabilizable” (Theorem 1)", (),
           check_power_lmi, _gram_figure,
