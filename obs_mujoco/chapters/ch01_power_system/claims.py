@@ -161,6 +161,52 @@ def _split_figure(runs: dict[str, Run], path: Path) -> Path:
     return save_figure(fig, path)
 
 
+#: the index pairs (i, j) on which Lemma 1 (1.34) is checked
+LEMMA1_PAIRS = ((1, 1), (1, 2), (2, 1), (2, 2), (3, 1))
+
+
+def lemma1_errors(n: int = 3, m: int = 4, seed: int = 3) -> dict[tuple[int, int], tuple[bool,
+                                                                                      float]]:
+    """Lemma 1 (1.34), M_ij(G H) = (G ⊗ I) M_ij(H), on random G (n × m), H (m × n^{i+j-1}): per
+    (i, j), whether the printed factor I_{n^i} is conformable with M_ij(H), and the largest
+    error with the corrected factor I_{n^{i-1}} (README#g8)."""
+    from ...synthesis.kronecker import M_op
+    rng = np.random.default_rng(seed)
+    out = {}
+    for i, j in LEMMA1_PAIRS:
+        G, H = rng.normal(size=(n, m)), rng.normal(size=(m, n ** (i + j - 1)))
+        printed = np.kron(G, np.eye(n ** i)).shape[1] == M_op(H, i, j, n).shape[0]
+        fixed = np.kron(G, np.eye(n ** (i - 1))) @ M_op(H, i, j, n)
+        out[(i, j)] = (printed, float(np.abs(M_op(G @ H, i, j, n) - fixed).max()))
+    return out
+
+
+def check_lemma1(runs: dict[str, Run]) -> Outcome:
+    e = lemma1_errors()
+    conformable = [ij for ij, (ok, _) in e.items() if ok]
+    return Outcome(f"(G ⊗ I_(n^i)) M_ij(H) as printed: conformable for {len(conformable)} of "
+                   f"{len(e)} index pairs {list(e)}; with I_(n^(i-1)) the identity holds to "
+                   f"{max(err for _, err in e.values()):.0e}", len(conformable) == len(e))
+
+
+def _lemma1_figure(runs: dict[str, Run], path: Path) -> Path:
+    e = lemma1_errors()
+    fig = Figure(figsize=(6.5, 3.4))
+    a = fig.subplots()
+    x = np.arange(len(e))
+    a.bar(x, [err + 1e-17 for _, err in e.values()], label="error with I_(n^(i-1)) (corrected)")
+    a.set_yscale("log")
+    a.set_xticks(x, [f"(i, j) = {ij}" for ij in e], fontsize=7)
+    a.set_ylabel("max |M_ij(GH) - (G ⊗ I) M_ij(H)| [1]")
+    a.set_ylim(1e-18, 1.0)
+    conformable = sum(ok for ok, _ in e.values())
+    a.text(0.02, 0.9, f"as printed, I_(n^i): conformable for {conformable} of {len(e)} pairs",
+           transform=a.transAxes, fontsize=8, color="r")
+    a.legend(fontsize=7, loc="center right")
+    fig.suptitle("ch01 Lemma 1 (1.34): the identity factor's index")
+    return save_figure(fig, path)
+
+
 # ------------------------------------------------------------------ the two-state example
 @lru_cache(maxsize=1)
 def certificates() -> dict[str, float]:
@@ -515,6 +561,13 @@ for claim in (
                     f"random Z (the two-state example's certified loop)",
           note="A book erratum: the quadratic term is counted twice; Theorem 1 here keeps the "
                "printed split, the certificates use (1/2, 1/2) (README#g4)."),
+    Claim("1.34-lemma1", "Lemma 1 (1.34) holds as printed",
+          "“Let G ∈ Rn×m and H ∈ Rm×n , we have Mij (G.H) = (G ⊗ Ini )Mij (H)”", (),
+          check_lemma1, _lemma1_figure, where="Lemma 1, (1.34)",
+          criterion="(G ⊗ I_(n^i)) M_ij(H) is defined and equals M_ij(G H) for every checked "
+                    "(i, j)",
+          note="A book erratum: the factor is I_(n^(i-1)); with it the lemma holds to machine "
+               "precision, and the project uses it (README#g8)."),
     Claim("1.43-power", "Section 3-4 (lost): decentralised observer-based control of the power "
           "system from the LMI", "“globally asymptotically stabilizable” (Theorem 1)", (),
           check_power_lmi, _gram_figure,
