@@ -102,16 +102,15 @@ def check_poles(runs: dict[str, Run]) -> Outcome:
     rate alpha, and changes TS-v and TS-I little."""
     parts, ok = [], True
     for d in design.DESIGNS:
-        v, i = (moved(design.control(loop, d)["poles"], design.control(loop, d)["first_poles"])
-                for loop in ("ts_v", "ts_i"))
+        v, i = (moved(c["poles"], c["first_poles"]) for c in (design.control(loop, d)
+                                                             for loop in ("ts_v", "ts_i")))
         o = design.observer(d)
+        obs = moved(o["poles"], o["first_poles"])
         before, after = (float(np.max(np.asarray(x).real)) for x in (o["first_poles"], o["poles"]))
         alpha = -design.ALPHA_OBS[d]
-        ok &= moved(o["poles"], o["first_poles"]) > max(v, i) and abs(after - alpha) < \
-            abs(before - alpha)
-        parts.append(f"{d}: moved TS-obs {moved(o['poles'], o['first_poles']):.3f}, TS-v "
-                     f"{v:.3f}, TS-I {i:.3f}; slowest TS-obs pole {before:.3f} -> {after:.3f} "
-                     f"(-alpha = {alpha:g}) 1/s")
+        ok &= obs > max(v, i) and abs(after - alpha) < abs(before - alpha)
+        parts.append(f"{d}: moved TS-obs {obs:.3f}, TS-v {v:.3f}, TS-I {i:.3f}; slowest TS-obs "
+                     f"pole {before:.3f} -> {after:.3f} (-alpha = {alpha:g}) 1/s")
     return Outcome("; ".join(parts), ok)
 
 
