@@ -14,6 +14,7 @@ from obs_mujoco.chapters.ch01_power_system.model import (STATE_NAMES, ThreeMachi
 from obs_mujoco.errors import SynthesisInfeasible
 from obs_mujoco.metrics import settling_time
 from obs_mujoco.synthesis import polynomial as pl
+from obs_mujoco.synthesis.kronecker import kron_power
 from obs_mujoco.synthesis.taylor import Truncated
 from tests.shared import shared_run
 
@@ -52,6 +53,59 @@ def test_theorem1_controller_on_the_stable_example_is_the_open_loop() -> None:
     assert np.array_equal(a.arrays["state"]["x1"], b.arrays["state"]["x1"])
     nx = np.linalg.norm(a.stack("state", ["x1", "x2"]), axis=1)
     assert 3.5 <= settling_time(a.t, nx, 1e-2) <= 4.5
+
+
+# ------------------------------------------------------------------ (1.11), (1.32): the signs
+def _two_state_loop() -> tuple[pl.PolySystem, pl.PolyGains]:
+    return two_state_system(1.5), design.two_state(1.5)[0]
+
+
+def _field(v: np.ndarray, M: tuple[np.ndarray, ...]) -> np.ndarray:
+    return sum(Mk @ kron_power(v, k) for k, Mk in enumerate(M, start=1))
+
+
+def test_signs_of_1_7_1_9_1_10_build_the_closed_loop_G2_G3() -> None:
+    sys, gains = _two_state_loop()
+    built = claims.augmented_from(claims.exact_pattern, sys, gains)
+    for Bk, Ak in zip(built, pl.augmented(sys, gains)):
+        assert np.abs(Bk - Ak).max() < 1e-12
+    # the closed loop itself: X' = A(X) - B K(X̂), ε' = A(X) - A(X̂) - L (C X)^[k] + L (C X̂)^[k]
+    rng = np.random.default_rng(0)
+    for Z in rng.normal(size=(5, 2 * sys.n)):
+        X, eps = Z[: sys.n], Z[sys.n:]
+        Xh = X - eps
+        u = -_field(Xh, gains.K)
+        Xdot = _field(X, sys.A) + sys.B @ u
+        Xhdot = (_field(Xh, sys.A) + sys.B @ u + _field(sys.C @ X, gains.L) - _field(sys.C @ Xh, gains.L))
+        rate = pl.augmented_rate(built, Z)
+        assert np.abs(rate - np.concatenate([Xdot, Xdot - Xhdot])).max() < 1e-9
+
+
+def test_printed_1_11_is_the_loop_with_u_plus_k_G2() -> None:
+    sys, gains = _two_state_loop()
+    flipped = pl.PolyGains(tuple(-K for K in gains.K), gains.L)
+    printed = claims.augmented_from(claims.printed_1_11, sys, gains)
+    for Bk, Ak in list(zip(printed, pl.augmented(sys, flipped)))[:claims.READABLE_1_11]:
+        assert np.abs(Bk - Ak).max() < 1e-12
+    assert claims.printed_rates()["(1.11) eig"][0] > 0 > claims.printed_rates()["exact eig"][0]
+    assert not claims.check_sign_1_11({}).holds
+
+
+def test_printed_1_32_differs_only_on_two_epsilon_columns_G3() -> None:
+    sys, gains = _two_state_loop()
+    printed = claims.augmented_from(claims.printed_1_32, sys, gains)
+    exact = pl.augmented(sys, gains)
+    assert np.abs(printed[0] - exact[0]).max() < 1e-12
+    x, e = (np.eye(2 * sys.n)[: sys.n].sum(0), np.eye(2 * sys.n)[sys.n:].sum(0))
+    for k in (2, 3):
+        for c in product((x, e), repeat=k):
+            z = c[0]
+            for factor in c[1:]:
+                z = np.kron(z, factor)
+            n_eps = sum(f is e for f in c)
+            gap = np.abs((printed[k - 1] - exact[k - 1]) @ z).max()
+            assert (gap > 1e-6) == (n_eps == 2), (k, n_eps, gap)
+    assert claims.printed_rates()["(1.32)"][1:].min() > 0.1
 
 
 # ------------------------------------------------------------------ two-step design

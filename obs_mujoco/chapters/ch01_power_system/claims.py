@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from functools import lru_cache
 from pathlib import Path
+from typing import Any, Callable
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -204,6 +205,148 @@ def _lemma1_figure(runs: dict[str, Run], path: Path) -> Path:
            transform=a.transAxes, fontsize=8, color="r")
     a.legend(fontsize=7, loc="center right")
     fig.suptitle("ch01 Lemma 1 (1.34): the identity factor's index")
+    return save_figure(fig, path)
+
+
+#: the coefficient of one column of Z^[k] (a product with e factors ε): the block rows (X', ε')
+Pattern = Callable[[poly.PolySystem, poly.PolyGains, int, int], tuple[np.ndarray, np.ndarray]]
+
+
+def _feedback(sys: poly.PolySystem, gains: poly.PolyGains, k: int) -> tuple[np.ndarray, ...]:
+    """A_k, B K_k and the error block F_k = A_k - L_k C^[k]."""
+    from ...synthesis.kronecker import matrix_power
+    A, BK = sys.A[k - 1], sys.B @ gains.K[k - 1]
+    return A, BK, A - gains.L[k - 1] @ matrix_power(sys.C, k)
+
+
+def exact_pattern(sys: poly.PolySystem, gains: poly.PolyGains, k: int,
+                  e: int) -> tuple[np.ndarray, np.ndarray]:
+    """With U = -K X̂ (1.7) and X^[k] - X̂^[k] of (1.9), (1.10): X' gets A_k - B K_k on X^[k] and
+    (-1)^(e+1) B K_k on a column with e >= 1 factors ε; ε' gets (-1)^(e+1) F_k."""
+    A, BK, F = _feedback(sys, gains, k)
+    if e == 0:
+        return A - BK, np.zeros_like(F)
+    return (-1) ** (e + 1) * BK, (-1) ** (e + 1) * F
+
+
+def printed_1_11(sys: poly.PolySystem, gains: poly.PolyGains, k: int,
+                 e: int) -> tuple[np.ndarray, np.ndarray]:
+    """(1.11) as printed: A_k + B K_k on X^[k] and (-1)^e B K_k elsewhere (U = +K X̂)."""
+    A, BK, F = _feedback(sys, gains, k)
+    if e == 0:
+        return A + BK, np.zeros_like(F)
+    return (-1) ** e * BK, (-1) ** (e + 1) * F
+
+
+def printed_1_32(sys: poly.PolySystem, gains: poly.PolyGains, k: int,
+                 e: int) -> tuple[np.ndarray, np.ndarray]:
+    """(1.32) as printed, Ā_k = 𝒜_k + ℬ𝒦_k + ℒ_k 𝒞_k with 𝒜_k = [A_k 0 ... 0; 0 A_k ... A_k]:
+    ε' gets A_k + (-1)^e L_k C^[k] on every column with e >= 1 factors ε."""
+    A, BK, F = _feedback(sys, gains, k)
+    if e == 0:
+        return A - BK, np.zeros_like(F)
+    return (-1) ** (e + 1) * BK, A + (-1) ** e * (A - F)
+
+
+def augmented_from(pattern: Pattern, sys: poly.PolySystem,
+                   gains: poly.PolyGains) -> tuple[np.ndarray, ...]:
+    """Ā_k = Σ_c [X' block; ε' block](e_c) S_c over the 2^k columns c of Z^[k], Z = [X; ε],
+    S_c the selector of the product z_c1 ⊗ ... ⊗ z_ck."""
+    from itertools import product
+
+    from ...synthesis.kronecker import selectors
+    Ex, Ee, _ = selectors(sys.n)
+    out = []
+    for k in (1, 2, 3):
+        Ak = 0.0
+        for c in product((0, 1), repeat=k):
+            S = np.ones((1, 1))
+            for factor in reversed(c):
+                S = np.kron((Ex, Ee)[factor], S)
+            Ak = Ak + np.vstack(pattern(sys, gains, k, sum(c))) @ S
+        out.append(Ak)
+    return tuple(out)
+
+
+#: the (1.11) blocks readable in the source (the cubic block is garbled)
+READABLE_1_11 = 2
+
+
+@lru_cache(maxsize=1)
+def printed_rates(n: int = 1000, seed: int = 4) -> dict[str, np.ndarray]:
+    """On the two-state example's certified loop: per degree k, |Ā_k Z^[k] - 𝔸_k Z^[k]| / max
+    |Z'| at ``n`` random Z for (1.11) and (1.32) as printed and for the signs of (1.7), (1.9),
+    (1.10); and max Re eig of the linear blocks."""
+    from ...synthesis.kronecker import kron_power
+    sys = two_state_system(1.5)
+    gains, _ = two_state(1.5)
+    AA = poly.augmented(sys, gains)
+    Zs = np.random.default_rng(seed).normal(size=(n, 2 * sys.n))
+    scale = max(float(np.abs(poly.augmented_rate(AA, Z)).max()) for Z in Zs)
+    out: dict[str, np.ndarray] = {}
+    for name, pattern in (("(1.11)", printed_1_11), ("(1.32)", printed_1_32),
+                          ("exact", exact_pattern)):
+        blocks = augmented_from(pattern, sys, gains)
+        out[name] = np.array([max(float(np.abs((Bk - Ak) @ kron_power(Z, k)).max()) for Z in Zs)
+                              for k, (Bk, Ak) in enumerate(zip(blocks, AA), start=1)]) / scale
+        out[name + " eig"] = np.array([np.linalg.eigvals(blocks[0]).real.max()])
+    out["exact eig"] = np.array([np.linalg.eigvals(AA[0]).real.max()])
+    return out
+
+
+def check_sign_1_11(runs: dict[str, Run]) -> Outcome:
+    """(1.11) prints A1 + B K1, -B K1 (U = +K X̂) where (1.7) has U = -K X̂ (README#g2)."""
+    r = printed_rates()
+    err = r["(1.11)"][:READABLE_1_11]
+    return Outcome(f"at random Z on the certified two-state loop, the printed Ā1, Ā2 give Z' off "
+                   f"by up to {err.max():.2g} of max |Z'| (k = 1: {err[0]:.2g}, k = 2: "
+                   f"{err[1]:.2g}); the printed Ā1 has max Re eig {r['(1.11) eig'][0]:+.2f} "
+                   f"where the loop's is {r['exact eig'][0]:+.2f}; with U = -K X̂ the blocks "
+                   f"match to {r['exact'].max():.0e}", bool(err.max() <= FORM_RTOL))
+
+
+def check_sign_1_32(runs: dict[str, Run]) -> Outcome:
+    """(1.32) prints 𝒜_2, 𝒜_3 with +A_k on every ε column: the minus signs of (1.9), (1.10) on
+    the columns with two factors ε are lost (README#g3)."""
+    r = printed_rates()
+    err = r["(1.32)"]
+    return Outcome(f"at random Z on the certified two-state loop, the printed Ā_k give Z' off "
+                   f"by {', '.join(f'k = {k}: {v:.2g}' for k, v in enumerate(err, start=1))} "
+                   f"of max |Z'| (the printed blocks differ on the columns with two factors ε); with the signs "
+                   f"of (1.9), (1.10) they match to {r['exact'].max():.0e}",
+                   bool(err.max() <= FORM_RTOL))
+
+
+def _signs_bars(printed: str, degrees: int) -> tuple[Figure, Any]:
+    """The printed blocks' rate error per degree against those of (1.7), (1.9), (1.10)."""
+    r = printed_rates()
+    fig = Figure(figsize=(6.5, 4.2))
+    a = fig.subplots()
+    k = np.arange(1, degrees + 1)
+    for i, (name, label) in enumerate(((printed, f"{printed} as printed"),
+                                       ("exact", "signs of (1.7), (1.9), (1.10)"))):
+        a.bar(k + (i - 0.5) * 0.35, r[name][:degrees] + 1e-17, width=0.35, label=label)
+    a.axhline(FORM_RTOL, color="r", ls="--", lw=0.8, label=f"criterion {FORM_RTOL:g}")
+    a.set_yscale("log")
+    a.set_ylim(1e-18, 10.0)
+    a.set_xticks(k, [f"Ā{i} Z^[{i}]" for i in k])
+    a.set_ylabel("max |printed - Z'| / max |Z'| [1]")
+    a.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=3)
+    return fig, a
+
+
+def _sign_1_11_figure(runs: dict[str, Run], path: Path) -> Path:
+    fig, a = _signs_bars("(1.11)", READABLE_1_11)
+    r = printed_rates()
+    a.set_title(f"max Re eig Ā1: printed {r['(1.11) eig'][0]:+.2f} 1/s, the loop's "
+                f"{r['exact eig'][0]:+.2f} 1/s", fontsize=8)
+    fig.suptitle("ch01 (1.11): the sign of the feedback on the two-state loop (k = 3 garbled)")
+    return save_figure(fig, path)
+
+
+def _sign_1_32_figure(runs: dict[str, Run], path: Path) -> Path:
+    fig, _ = _signs_bars("(1.32)", 3)
+    fig.suptitle("ch01 (1.32): the lost minus signs on the two-state loop")
     return save_figure(fig, path)
 
 
@@ -553,6 +696,20 @@ for claim in (
                           "(a = 1.5): infeasible with or without slack"),
           where="Theorem 1, (1.43)",
           criterion="(1.43) feasible (t* < 0) with or without the Gram slack"),
+    Claim("1.11-sign", "the augmented system (1.11) is the closed loop of (1.4), (1.5), (1.7)",
+          "“A1 + BK1 0 −BK1 A1 − L1 C” ... “A2 + BK2 0 −BK2 A2 − L2 C[2]” (Ā1, Ā2 of (1.11))",
+          (), check_sign_1_11, _sign_1_11_figure, where="(1.11)",
+          criterion=f"the printed Ā1, Ā2 give Z' to {FORM_RTOL:g} of max |Z'| at random Z (the "
+                    f"two-state example's certified loop)",
+          note="A book erratum: (1.11) has the sign of U = +K X̂, (1.7) and (1.32) that of U = "
+               "-K X̂; the project follows (1.7) (README#g2)."),
+    Claim("1.32-signs", "(1.32) develops Ā1, Ā2, Ā3 of (1.11)",
+          "“A2 0 0 0 0 , K2 = −K2 K2 K2 −K2 , L2 = , A2 = L2 0 A2 A2 A2” ... “A3 = 0 A3 A3 "
+          "A3 A3 A3 A3 A3” (𝒜2, 𝒜3 of (1.32), as extracted)", (), check_sign_1_32, _sign_1_32_figure, where="(1.32)",
+          criterion=f"the printed Ā_k = 𝒜_k + ℬ𝒦_k + ℒ_k 𝒞_k give Z' to {FORM_RTOL:g} of max "
+                    f"|Z'| at random Z (the two-state example's certified loop)",
+          note="A book erratum: 𝒜_k loses the minus signs of (1.9), (1.10) on the columns with "
+               "two factors ε; 𝒦_k and 𝒞_k keep them; the project uses them (README#g3)."),
     Claim("1.27-split", "the matrix inequality (1.22)-(1.27) is V' written as a quadratic form",
           "“(1.27) A1 M2,1 (A2 )” ... “M1,2 (A2 ) M2,2 (A3 )” (𝓜 with all of A2 in both "
           "off-diagonal blocks)", (), check_split, _split_figure,
