@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from obs_mujoco import Scenario, run_scenario
-from obs_mujoco.chapters.ch02_wind_turbine import design
+from obs_mujoco.chapters.ch02_wind_turbine import claims, design
 from obs_mujoco.chapters.ch02_wind_turbine.claims import (STEP_DOWN, STEP_UP, estimate_time,
                                                           integral_dip, overspeed,
                                                           settling_after)
@@ -110,6 +110,28 @@ def test_10_12_overspeed_and_pitch_components():
     ff = tsv["signals/beta_FF"][(tsv.t >= 20) & (tsv.t <= 40)]
     assert np.all(np.diff(ff) >= -1e-12)
     assert np.abs(tsv["signals/beta_FB"]).max() < np.abs(tsi["signals/beta_P"]).max()
+
+
+def test_remark3_iss_input_decays_and_the_integrator_holds_the_pitch():
+    tsv, tsi = s1("ts_v_obs"), s1("ts_i")
+    ts = ts_model()
+    # δ is the feedforward's mismatch: β_FF (the controller's own signal) minus Σ h_i(v) β_0,i
+    truth = tsv["signals/beta_FF"] - np.array([ts.weights(v) @ ts.beta0 for v in tsv["w/v"]])
+    delta = claims.iss_input(tsv)
+    assert np.abs(delta - truth).max() < 1e-12
+    assert np.degrees(np.abs(delta)).max() > 4.0
+    assert claims.check_offset({"tsv": tsv, "tsi": tsi}).holds
+    end = (tsi.t > STEP_DOWN - claims.LEVEL_END) & (tsi.t < STEP_DOWN)
+    x_I = tsi["signals/x_I"][end].mean()
+    assert x_I > 0.8 and abs(np.degrees(tsi["signals/beta_int"][end]).mean() - 14.80) < 0.05
+
+
+def test_eps_42_follows_from_no_norm_of_x_max_and_e_max():
+    r = claims.norm_ratios()
+    assert r[("2", "2")] == pytest.approx(np.hypot(1.5, 35.0) / np.hypot(0.5, 0.5))
+    assert r[("1", "∞")] == pytest.approx(36.5 / 0.5)
+    assert not claims.check_eps_derivation({}).holds
+    assert min(abs(v / 42 - 1) for v in r.values()) > claims.TOLERANCE
 
 
 def test_14_the_printed_wind_model_biases_the_estimate():

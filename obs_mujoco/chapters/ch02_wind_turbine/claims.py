@@ -14,7 +14,7 @@ from ...run import Run
 from ...scenario import Scenario
 from ...synthesis.ts_lmi import Region
 from . import design
-from .model import RPM
+from .model import RPM, ts_model
 
 STEP_UP, STEP_DOWN = 20.0, 80.0
 #: a design change of the settling time larger than this fraction is "significant" (Fig 2.11)
@@ -24,6 +24,8 @@ PITCH_BAND = 0.02
 #: "well above the desired damping ratio" D = 0.7 (Section 4.4.1): at least 0.1 above it
 WELL_ABOVE_D = 0.8
 BAND = 0.05 / RPM          # 0.05 rpm in rad/s
+#: a number agrees with the book's printed one within this fraction
+TOLERANCE = 0.10
 
 
 def sc(controller: str, design_: str = "nominal", **settings) -> Scenario:  # noqa: ANN003
@@ -71,7 +73,7 @@ def check_gamma(loop: str):  # noqa: ANN202
         got = {d: design.control(loop, d)["gamma"] for d in design.DESIGNS}
         rel = {d: got[d] / design.BOOK_GAMMA[loop][d] - 1 for d in design.DESIGNS}
         return Outcome("; ".join(f"{d}: {got[d]:.4f} ({100 * rel[d]:+.1f} %)"
-                                 for d in design.DESIGNS), max(map(abs, rel.values())) <= 0.10)
+                                 for d in design.DESIGNS), max(map(abs, rel.values())) <= TOLERANCE)
     return check
 
 
@@ -82,6 +84,114 @@ def check_eps(runs: dict[str, Run]) -> Outcome:
                                             for d, r in res.items()) +
                    "; largest feasible eps: " + ", ".join(f"{d} {e:.3f}" for d, e in eps.items()),
                    all(r["feasible"] for r in res.values()))
+
+
+#: the norms (2.44)'s margin could be taken in: ord of numpy.linalg.norm -> its name
+NORMS = {1: "1", 2: "2", np.inf: "∞"}
+
+
+def norm_ratios() -> dict[tuple[str, str], float]:
+    """||x_max||_p / ||e_max||_q for p, q in NORMS: the margin ε of (2.44), ||x|| <= ε ||e||."""
+    return {(NORMS[p], NORMS[q]): float(np.linalg.norm(design.X_MAX, p)
+                                        / np.linalg.norm(design.E_MAX, q))
+            for p in NORMS for q in NORMS}
+
+
+def check_eps_derivation(runs: dict[str, Run]) -> Outcome:
+    """ε of (2.44) from x_max and e_max (Section 4.3): the printed (2.44) takes 2-norms."""
+    r = norm_ratios()
+    own = r[("2", "2")]
+    near = {k: v for k, v in r.items() if abs(v / design.BOOK_EPS - 1) <= TOLERANCE}
+    closest = min(r, key=lambda k: abs(r[k] / design.BOOK_EPS - 1))
+    return Outcome(f"||x_max||₂/||e_max||₂ = {own:.1f} ({own / design.BOOK_EPS - 1:+.0%} against 42); "
+                   f"over the 1-, 2- and ∞-norms {len(near)} of {len(r)} ratios within "
+                   f"{TOLERANCE:.0%} of 42, the closest ||x_max||_{closest[0]}/||e_max||_"
+                   f"{closest[1]} = {r[closest]:.1f}",
+                   abs(own / design.BOOK_EPS - 1) <= TOLERANCE)
+
+
+def iss_input(run: Run) -> np.ndarray:
+    """Remark 3's bounded input of TS-v&obs, δ = Σ h_j(v̂) β_0,j - Σ h_i(v) β_0,i (rad): the
+    feedforward's mismatch from the wind estimate."""
+    ts = ts_model()
+    return np.array([ts.weights(vh) @ ts.beta0 - ts.weights(v) @ ts.beta0
+                     for vh, v in zip(run["signals/obs.v_hat"], run["w/v"])])
+
+
+#: the end of a wind level over which stationary values are taken (s before the next step)
+LEVEL_END = 5.0
+#: "decreases": the ISS input ends below this fraction of its peak after the step (Remark 3)
+DECAYED = 0.01
+
+
+def level_ends(run: Run) -> dict[str, np.ndarray]:
+    """The samples of the last LEVEL_END s before each wind step and before the end."""
+    return {f"{t - LEVEL_END:g}-{t:g} s": (run.t >= t - LEVEL_END) & (run.t < t)
+            for t in (STEP_UP, STEP_DOWN, run.t[-1] + run.t[1] - run.t[0])}
+
+
+def check_offset(runs: dict[str, Run]) -> Outcome:
+    """Remark 3: TS-v&obs's ISS input decays as v̂ converges; TS-I's integral state keeps an
+    offset, its integral part holding the stationary pitch."""
+    d = np.degrees(np.abs(iss_input(runs["tsv"])))
+    after = (runs["tsv"].t >= STEP_UP) & (runs["tsv"].t < STEP_DOWN)
+    peak, end = d[after].max(), d[level_ends(runs["tsv"])[f"{STEP_DOWN - LEVEL_END:g}-"
+                                                        f"{STEP_DOWN:g} s"]].max()
+    tsi = runs["tsi"]
+    held = {k: (float(tsi["signals/x_I"][m].mean()),
+                float(np.abs(tsi["signals/beta_int"][m] / tsi["state/beta"][m] - 1).max()))
+            for k, m in level_ends(tsi).items()}
+    return Outcome(f"TS-v&obs |δ|: peak {peak:.2f} deg after the up-step, at most {end:.1e} deg "
+                   f"before the down-step; TS-I x_I at the end of each level "
+                   + ", ".join(f"{x:.3f} rad·s" for x, _ in held.values())
+                   + f", its integral part within {max(e for _, e in held.values()):.1e} of the "
+                     f"pitch", end <= DECAYED * peak
+                   and all(x != 0 and e <= DECAYED for x, e in held.values()))
+
+
+def _offset_figure(runs: dict[str, Run], path: Path) -> Path:
+    fig = Figure(figsize=(8, 5))
+    top, bottom = fig.subplots(2, 1, sharex=True)
+    tsv, tsi = runs["tsv"], runs["tsi"]
+    top.semilogy(tsv.t, np.degrees(np.abs(iss_input(tsv))) + 1e-12, lw=0.9,
+                 label="TS-v&obs |δ| = |Σ h_j(v̂) β_0,j - Σ h_i(v) β_0,i|")
+    after = (tsv.t >= STEP_UP) & (tsv.t < STEP_DOWN)
+    top.axhline(DECAYED * np.degrees(np.abs(iss_input(tsv)))[after].max(), color="r", ls="--",
+                lw=0.8, label=f"criterion: {DECAYED:.0%} of the peak after the up-step")
+    top.set_ylabel("ISS input [deg]")
+    top.set_ylim(1e-12, 10)
+    bottom.plot(tsi.t, np.degrees(tsi["signals/beta_int"]), lw=0.9, label="TS-I integral part")
+    bottom.plot(tsi.t, np.degrees(tsi["state/beta"]), "k--", lw=0.7, label="pitch")
+    bottom.set_ylabel("pitch [deg]")
+    bottom.set_xlabel("time [s]")
+    for a in (top, bottom):
+        for k, m in level_ends(tsi).items():
+            a.axvspan(tsi.t[m][0], tsi.t[m][-1], color="0.85", lw=0,
+                      label="stationary windows" if k.startswith(f"{STEP_UP - LEVEL_END:g}-")
+                      else None)
+        a.legend(fontsize=7, loc="upper right")
+    fig.suptitle("ch02 Remark 3 (S1): the TS-v&obs ISS input decays, the TS-I integrator holds "
+                 "the pitch", fontsize=9)
+    return save_figure(fig, path)
+
+
+def _eps_derivation_figure(runs: dict[str, Run], path: Path) -> Path:
+    r = norm_ratios()
+    fig = Figure(figsize=(7, 3.4))
+    a = fig.subplots()
+    x = np.arange(len(r))
+    a.bar(x, list(r.values()), 0.6, color=["C1" if k == ("2", "2") else "C0" for k in r],
+          label="||x_max||_p / ||e_max||_q (orange: the 2-norms of (2.44))")
+    a.axhline(design.BOOK_EPS, color="r", lw=0.8, label="book: ε ≈ 42")
+    a.axhspan(design.BOOK_EPS * (1 - TOLERANCE), design.BOOK_EPS * (1 + TOLERANCE), color="r",
+              alpha=0.1, lw=0, label=f"± {TOLERANCE:.0%}")
+    a.set_xticks(x, [f"p={p}, q={q}" for p, q in r], fontsize=7)
+    a.set_ylabel("ε [1]")
+    a.set_ylim(0, 100)
+    a.legend(fontsize=7, loc="upper left", ncol=2)
+    fig.suptitle("ch02 Section 4.3: ε from x_max = [1.5 rad/s, 35 m/s], e_max = [0.5 rad/s, "
+                 "0.5 m/s]", fontsize=9)
+    return save_figure(fig, path)
 
 
 def moved(poles: np.ndarray, first: np.ndarray) -> float:
@@ -339,11 +449,13 @@ describe("ch02", "The turbine model section is lost (README#g1): the plant is th
 for claim in (
     Claim("T2.1-TSv", "the attained gamma of TS-v", "“0.0505” / “0.0403” / “0.0335” "
           "(slow / nominal / fast)", (), check_gamma("ts_v"), _gamma_figure("ts_v", "TS-v"),
-          calibrated=True, where="Table 2.1", criterion="each design's gamma within 10 %",
+          calibrated=True, where="Table 2.1",
+          criterion=f"each design's gamma within {TOLERANCE:.0%}",
           note="The operating-point grid was chosen to reproduce Table 2.1 (README#g7)."),
     Claim("T2.1-TSI", "the attained gamma of TS-I", "“0.1405” / “0.0907” / “0.0651” "
           "(slow / nominal / fast)", (), check_gamma("ts_i"), _gamma_figure("ts_i", "TS-I"),
-          calibrated=True, where="Table 2.1", criterion="each design's gamma within 10 %",
+          calibrated=True, where="Table 2.1",
+          criterion=f"each design's gamma within {TOLERANCE:.0%}",
           note="Same grid as TS-v (README#g7)."),
     Claim("eps", "the observer LMI (2.43) is solved with the ISS margin eps of about 42",
           "an ≈ 42 results, which is used in the observer synthesis", (), check_eps,
@@ -352,6 +464,25 @@ for claim in (
           note="Feasibility of (2.43) with the region (2.37) needs eps times the spread of the "
                "A_i to stay below the available decay; the aerodynamic damping varies by 0.43 1/s "
                "over the grid (README#g5)."),
+    Claim("eps-derivation", "ε ≈ 42 follows from x_max and e_max by (2.44)",
+          "“Let us define the maximum state xmax = [ ω v]T = [1.5 rad/s 35 m/s]T” ... “we define "
+          "the maximum resulting error (only with regard to the offset stemming from the states) "
+          "as emax = [0.5 rad/s 0.5 m/s]T . From these conditions, an ≈ 42 results”", (),
+          check_eps_derivation, _eps_derivation_figure, where="Section 4.3, after (2.44)",
+          criterion=f"||x_max||₂/||e_max||₂ (the margin of (2.44), ||x||₂ <= ε ||e||₂) within "
+                    f"{TOLERANCE:.0%} of 42",
+          note="The symbol ε and the norms of (2.44) are lost in the source; its subscripts 2 "
+               "read as 2-norms. Other norms are listed: none gives 42 either (README#g5)."),
+    Claim("remark3", "TS-v&obs's ISS input decays as the wind estimate converges; TS-I keeps a "
+          "state offset", "“While for the observer-based TS-v approach, the bounded input "
+          "decreases as the windspeed observer converges toward the real wind speed, the TS-I "
+          "always shows an offset in the states, which will not vanish.”",
+          (("tsv", S1["tsv"]), ("tsi", S1["tsi"])), check_offset, _offset_figure,
+          where="Remark 3, Section 4.2",
+          criterion=f"S1: TS-v&obs |δ| over the last {LEVEL_END:g} s before the down-step below "
+                    f"{DECAYED:.0%} of its peak after the up-step; TS-I x_I nonzero at the end of "
+                    f"every wind level, its integral part within {DECAYED:.0%} of the pitch "
+                    f"there"),
     Claim("2.8", "the gain optimisation moves the observer's poles most, toward the minimum "
           "decay rate, and those of TS-v and TS-I little",
           "“The subsequent optimization aim in this desi ... minimum decay rate α. For the "

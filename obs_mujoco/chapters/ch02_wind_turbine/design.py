@@ -20,6 +20,9 @@ DAMPING = 0.7
 BOOK_GAMMA = {"ts_i": {"slow": 0.1405, "nominal": 0.0907, "fast": 0.0651},
               "ts_v": {"slow": 0.0505, "nominal": 0.0403, "fast": 0.0335}}
 BOOK_EPS = 42.0
+#: the bounds the book derives BOOK_EPS from (Section 4.3): x_max = [ω, v], e_max (rad/s, m/s)
+X_MAX = np.array([1.5, 35.0])
+E_MAX = np.array([0.5, 0.5])
 Q_BOOK = 1e-4 * np.eye(2)
 C_OBS = np.array([[1.0, 0.0]])
 HALVINGS = 10
