@@ -5,13 +5,15 @@ import pytest
 
 from controllers.kalman import KalmanFilter, steady_state_gain
 from obs_mujoco import Scenario, run_scenario
+from obs_mujoco.chapters.ch03_dg_graphical_games import claims
 from obs_mujoco.chapters.ch03_dg_graphical_games.claims import pooled_sync_rms
 from obs_mujoco.chapters.ch03_dg_graphical_games.learning import VARIANTS, Learning, learn
 from obs_mujoco.chapters.ch03_dg_graphical_games.model import TS, DGNetwork, leader
 from obs_mujoco.chapters.ch03_dg_graphical_games.scenarios import UNITS
 from obs_mujoco.errors import ModelError
 from obs_mujoco.plants import DiscretePlant, PlantSpec, SignalGroup
-from obs_mujoco.synthesis.graphical_game import quadratic_basis, weights_to_matrix
+from obs_mujoco.synthesis.graphical_game import (Episodes, policy_iteration, quadratic_basis,
+                                                 weights_to_matrix)
 
 NET = DGNetwork()
 
@@ -95,6 +97,59 @@ def test_k3_reference_learning():
     assert max(h.rho) < 1
     assert h.dK[7] < 1e-3
     assert 0.950 <= h.rho[-1] <= 0.962
+
+
+def exact_values(K: np.ndarray) -> np.ndarray:
+    """V_i(z) = Σ_k U_i(k) of the noise-free stacked errors z(k+1) = M(K) z(k) under u_j = K_j
+    z_j: P_i = M' P_i M + S_i, S_i the stage cost (3.6) as a quadratic form in z."""
+    from scipy.linalg import solve_discrete_lyapunov
+    N, M = NET.N, NET.closed_loop(K)
+    gain = np.zeros((N, 2 * N))                    # u = gain @ z
+    for j in range(N):
+        gain[j, 2 * j:2 * j + 2] = K[j]
+    out = []
+    for i in range(N):
+        S = NET.R * np.outer(gain[i], gain[i])
+        S += NET.R_cross * sum(NET.E[i, j] * np.outer(gain[j], gain[j]) for j in range(N))
+        S[2 * i:2 * i + 2, 2 * i:2 * i + 2] += NET.Q * np.eye(2)
+        out.append(solve_discrete_lyapunov(M.T, 0.5 * S))
+    return np.array(out)
+
+
+def test_the_recorded_value_functions_are_the_policies_values_and_grow():
+    """Theorem 1 part 2 fails on this reconstruction: the recorded critics equal the exact
+    values of the policies (discrete Lyapunov equation), and some unit's value grows."""
+    h = learn(NET, VARIANTS["reference"])
+    assert len(h.P) == len(h.K) - 1
+    for K, P in zip(h.K, h.P):
+        exact = exact_values(K)
+        assert np.abs(P - exact).max() < 1e-6 * np.abs(exact).max()
+    first, second = exact_values(h.K[0]), exact_values(h.K[1])
+    grew = [np.linalg.eigvalsh(second[i] - first[i]).max() for i in range(NET.N)]
+    assert max(grew) > 0.5 * np.linalg.eigvalsh(first[3]).max()
+    assert not claims.check_values({}).holds
+
+
+def test_the_policy_iteration_reads_no_drift_but_the_filters_do():
+    """(3.29) from the same data gives the same gains whatever drift the game reports; the
+    learning with filters that assume no drift loses admissibility."""
+    data = Episodes(*(np.random.default_rng(0).normal(size=s) for s in
+                      ((200, NET.N, 2), (200, NET.N, 2), (200, NET.N))),
+                    U=np.random.default_rng(1).random((200, NET.N)))
+
+    class NoDrift:
+        N, R = NET.N, NET.R
+        input_direction = staticmethod(NET.input_direction)
+
+        @staticmethod
+        def spectral_radius(K: np.ndarray) -> float:
+            return float("nan")
+
+    a = policy_iteration(NET, lambda K: data, NET.initial_gains(), 2)
+    b = policy_iteration(NoDrift(), lambda K: data, NET.initial_gains(), 2)
+    assert all(np.array_equal(x, y) for x, y in zip(a.K, b.K))
+    no_drift = learn(NET, claims.DRIFT_LEARNINGS["no drift (A = I)"])
+    assert max(no_drift.rho) > 1 and not claims.check_drift({}).holds
 
 
 def test_k4_learning_with_filters_and_noise():

@@ -46,16 +46,18 @@ class Game(Protocol):
 @dataclass
 class PolicyIteration:
     """The history of a learning run: gains K^l (l = 0..L), rho(M(K^l)), max_i |K^l - K^{l-1}|,
-    and the largest relative residual of the critic fits of each iteration."""
+    the largest relative residual of the critic fits of each iteration, and the value functions
+    V_i^l(z) = z' P_i^l z of the policies K^l (l = 0..L-1; (N, dim z, dim z) per iteration)."""
 
     K: list[np.ndarray] = field(default_factory=list)
     rho: list[float] = field(default_factory=list)
     dK: list[float] = field(default_factory=list)
     residual: list[float] = field(default_factory=list)
+    P: list[np.ndarray] = field(default_factory=list)
 
     def record(self) -> dict[str, list]:
         return {"K": [k.tolist() for k in self.K], "rho": self.rho, "dK": self.dK,
-                "residual": self.residual}
+                "residual": self.residual, "P": [p.tolist() for p in self.P]}
 
 
 def quadratic_basis(z: np.ndarray) -> np.ndarray:
@@ -100,7 +102,7 @@ def policy_iteration(game: Game, collect: Callable[[np.ndarray], Episodes], K0: 
     for _ in range(iterations):
         K, data = hist.K[-1], collect(hist.K[-1])
         S = len(data.u)
-        K_new, worst = np.zeros_like(K), 0.0
+        K_new, worst, values = np.zeros_like(K), 0.0, []
         for i in range(game.N):
             if critic == "global":
                 z, z_next, b = data.eps.reshape(S, -1), data.eps_next.reshape(S, -1), \
@@ -109,9 +111,11 @@ def policy_iteration(game: Game, collect: Callable[[np.ndarray], Episodes], K0: 
                 z, z_next = data.eps[:, i], data.eps_next[:, i]
                 b = game.input_direction(i)[2 * i:2 * i + 2]
             P, res = fit_critic(z, z_next, data.U[:, i])
+            values.append(P)
             K_new[i] = improved_gain(P, b, z_next, data.u[:, i], data.eps[:, i], game.R)
             worst = max(worst, res)
         hist.K.append(K_new)
+        hist.P.append(np.stack(values))
         hist.rho.append(game.spectral_radius(K_new))
         hist.dK.append(float(np.max(np.abs(K_new - K))))
         hist.residual.append(worst)

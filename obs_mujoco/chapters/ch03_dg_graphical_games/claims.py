@@ -13,8 +13,8 @@ from ...claims import Claim, Outcome, declare, describe
 from ...figures import save_figure
 from ...run import Run
 from ...scenario import Scenario
-from .learning import VARIANTS, learn
-from .model import TS, DGNetwork
+from .learning import VARIANTS, Learning, learn
+from .model import THETA, TS, DGNetwork
 from .scenarios import UNITS
 
 NET = DGNetwork()
@@ -83,6 +83,94 @@ def check_faster(runs: dict[str, Run]) -> Outcome:
     k0 = max(float(runs["K0"][f"signals/sync_{i}"][200]) for i in UNITS)
     return Outcome(f"noise-free, from sample 200: max |x_i - x_0| = {late:.4f} pu with the "
                    f"learned gains, {k0:.3f} pu with K0 at sample 200", late < 0.01 and k0 > 0.05)
+
+
+#: V^(l+1) <= V^l: λ_max(P^(l+1) - P^l) at most this fraction of λ_max(P^l) (roundoff)
+MONOTONE_RTOL = 1e-9
+#: the learnings Theorem 1 part 2 is checked on: the reference and the book's local critic
+MONOTONE_ON = ("reference", "local")
+
+
+def value_increases(variant: str) -> np.ndarray:
+    """λ_max(P_i^(l+1) - P_i^l) / λ_max(P_i^l) per iteration step l (rows) and unit i: positive
+    where V_i^(l+1)(z) > V_i^l(z) for some z."""
+    P = np.array(learn(NET, VARIANTS[variant]).P)
+    return np.array([[np.linalg.eigvalsh(P[l + 1, i] - P[l, i]).max()
+                      / np.linalg.eigvalsh(P[l, i]).max() for i in range(NET.N)]
+                     for l in range(len(P) - 1)])
+
+
+def check_values(runs: dict[str, Run]) -> Outcome:
+    """Theorem 1 part 2: each unit's value function is non-increasing over the iterations."""
+    parts, ok = [], True
+    for v in MONOTONE_ON:
+        up = value_increases(v)
+        l, i = np.unravel_index(np.argmax(up), up.shape)
+        steps = int(np.sum(up.max(axis=1) > MONOTONE_RTOL))
+        parts.append(f"{v}: V_i^(l+1) > V_i^l somewhere in {steps} of {len(up)} iteration "
+                     f"steps, the largest λ_max(P^(l+1) - P^l) = {up[l, i]:.2g} λ_max(P^l) "
+                     f"(unit {i + 1}, l = {l})")
+        ok &= steps == 0
+    return Outcome("; ".join(parts), ok)
+
+
+#: the learning with filters that know no drift (a random-walk model, A = I) and with a 10 % wrong
+#: one; the learning with the right drift is VARIANTS["filters"]
+DRIFT_LEARNINGS = {"no drift (A = I)": Learning(filters=True, noise=True, filter_drift=0.0),
+                   "drift 10 % off": Learning(filters=True, noise=True, filter_drift=1.1 * THETA)}
+#: the gains count as the same as the reference's within this (PI-KF's tolerance)
+SAME_GAINS = 0.3
+
+
+def check_drift(runs: dict[str, Run]) -> Outcome:
+    """(3.29) reads only B_i and the graph; the Kalman filters (3.11)-(3.20) predict with A."""
+    ref = learn(NET, VARIANTS["reference"])
+    parts, ok = [], True
+    for name, L in DRIFT_LEARNINGS.items():
+        h = learn(NET, L)
+        gap = float(np.max(np.abs(h.K[-1] - ref.K[-1])))
+        parts.append(f"filters with {name}: max rho {max(h.rho):.4f}, max |K - K_ref| {gap:.3f}")
+        ok &= max(h.rho) < 1 and gap < SAME_GAINS
+    return Outcome("; ".join(parts) + " (the policy iteration itself reads only B_i and the "
+                   "graph)", ok)
+
+
+def _values_figure(runs: dict[str, Run], path: Path) -> Path:
+    fig = Figure(figsize=(8, 5))
+    axes = fig.subplots(len(MONOTONE_ON), 1, sharex=True)
+    for a, v in zip(axes, MONOTONE_ON):
+        up = value_increases(v)
+        for i in range(NET.N):
+            a.semilogy(range(len(up)), np.maximum(up[:, i], 1e-16), "o-", ms=3, lw=0.8,
+                       label=f"unit {i + 1}")
+        a.axhline(MONOTONE_RTOL, color="r", ls="--", lw=0.8,
+                  label=f"criterion {MONOTONE_RTOL:g} (above: V_i grew)")
+        a.set_ylabel(f"{v}: λ_max(ΔP)/λ_max(P) [1]", fontsize=8)
+        a.legend(fontsize=6, ncol=3)
+    axes[-1].set_xlabel("iteration step l -> l+1")
+    fig.suptitle("ch03 Theorem 1 part 2: the value functions V_i^l over the policy iterations")
+    return save_figure(fig, path)
+
+
+def _drift_figure(runs: dict[str, Run], path: Path) -> Path:
+    fig = Figure(figsize=(8, 5))
+    a, b = fig.subplots(2, 1, sharex=True)
+    ref = learn(NET, VARIANTS["reference"])
+    runs_ = {"filters with the drift": learn(NET, VARIANTS["filters"]),
+             **{f"filters with {k}": learn(NET, L) for k, L in DRIFT_LEARNINGS.items()}}
+    for name, h in runs_.items():
+        a.plot(range(len(h.rho)), h.rho, "o-", ms=3, lw=0.8, label=name)
+        b.semilogy(range(len(h.K)), [np.abs(K - ref.K[-1]).max() for K in h.K], "o-", ms=3,
+                   lw=0.8, label=name)
+    a.axhline(1.0, color="r", lw=0.8, label="admissibility limit rho = 1")
+    a.set_ylabel("rho(M(K^l))")
+    a.legend(fontsize=7)
+    b.axhline(SAME_GAINS, color="r", ls="--", lw=0.8, label=f"criterion {SAME_GAINS:g}")
+    b.set_ylabel("max |K^l - K_ref| [1]")
+    b.set_xlabel("policy iteration l")
+    b.legend(fontsize=7)
+    fig.suptitle("ch03: Algorithm 1's filters need the drift A")
+    return save_figure(fig, path)
 
 
 def _filter_figure(runs: dict[str, Run], path: Path) -> Path:
@@ -196,6 +284,25 @@ for claim in (
           reconstructed=True, where="Theorem 1",
           criterion="every iterate's spectral radius < 1, gain change < 1e-3 by iteration 8, "
                     "final rho in [0.950, 0.962] (this reconstruction), critic residual < 1e-8"),
+    Claim("Thm1-values", "policy iteration gives every unit a non-increasing sequence of value "
+          "functions", "“2. The PI algorithm results in a set of value function sequences so "
+          "that ˜ l+1 ≤ V ˜ l , ∀i and these sequences converge”", (), check_values,
+          _values_figure, reconstructed=True, where="Theorem 1, part 2",
+          criterion=f"for the reference and the local learning, every unit and every iteration "
+                    f"step: λ_max(P_i^(l+1) - P_i^l) <= {MONOTONE_RTOL:g} λ_max(P_i^l) (V_i^(l+1) "
+                    f"<= V_i^l for every z)",
+          note="Both learnings start from admissible policies and take R_ij = 0.1 R_jj "
+               "(README#g9); each unit's value grows for some errors in the first iterations, "
+               "while its neighbours' policies change."),
+    Claim("drift", "Algorithm 1 needs no drift dynamics, only the input matrices",
+          "“The PI process does not require knowing and using the drift dynamics of the "
+          "distributed generation units; it only uses the control input matrices.”", (),
+          check_drift, _drift_figure, reconstructed=True, where="after (3.29)",
+          criterion=f"with Kalman filters and noise, filters whose model has no drift (A = I) or "
+                    f"a 10 % wrong one still learn admissible gains within {SAME_GAINS:g} of the "
+                    f"reference",
+          note="The policy evaluation and improvement read only B_i and the graph (tested); the "
+               "whole scheme does not: the filters predict with A."),
     Claim("PI-KF", "Algorithm 1 with Kalman filters and noise learns the same policy", None, (),
           check_learning_filters, _learning_figure(("reference", "filters"), "ch03: learning "
                                                    "with filters and noise against the "

@@ -11,13 +11,14 @@ import numpy as np
 
 from controllers.kalman import KalmanFilter
 from ...synthesis.graphical_game import Episodes, PolicyIteration, policy_iteration
-from .model import TS, DGNetwork, leader
+from .model import TS, DGNetwork, leader, rotation
 
 
 @dataclass(frozen=True)
 class Learning:
     """One learning run: critic (global / local), Kalman filters and noise on or off, the number
-    of episodes and steps per iteration, iterations, and the seed of its draws."""
+    of episodes and steps per iteration, iterations, the seed of its draws, and the drift the
+    filters' model assumes (rad per sample; None: the network's own)."""
 
     critic: str = "global"
     filters: bool = False
@@ -26,6 +27,7 @@ class Learning:
     steps: int = 40
     iterations: int = 15
     seed: int = 0
+    filter_drift: float | None = None
 
 
 #: the three learning runs of the chapter's scenarios
@@ -43,10 +45,11 @@ def collector(net: DGNetwork, L: Learning):  # noqa: ANN201
     w = net.sigma_w * rng.standard_normal((E, n, N)) * L.noise
     v = net.sigma_v * rng.standard_normal((E, n, N, 2)) * L.noise
     Lw, Lv = np.array([[net.sigma_w ** 2]]), net.sigma_v ** 2 * np.eye(2)
+    A = net.A if L.filter_drift is None else rotation(L.filter_drift)
 
     def collect(K: np.ndarray) -> Episodes:
         X = X0.copy()
-        filters = [KalmanFilter(f"kf{i + 1}", net.A, net.Bmat[i][:, None], net.Bd, np.eye(2), Lw,
+        filters = [KalmanFilter(f"kf{i + 1}", A, net.Bmat[i][:, None], net.Bd, np.eye(2), Lw,
                                 Lv, X0[:, i] + offsets[:, i], 0.05 ** 2 * np.eye(2), (), ())
                    for i in range(N)] if L.filters else []
         for f in filters:

@@ -22,6 +22,11 @@ TS = THETA / (2 * pi * F0)       # s (3.1831e-4)
 X0_DEMO = ((0.2, -0.5), (-0.6, 0.3), (0.5, 0.5), (-0.3, -0.8), (0.8, -0.2))
 
 
+def rotation(theta: float) -> np.ndarray:
+    """The drift of (3.1): the phasor turned by ``theta`` rad per sample."""
+    return np.array([[cos(theta), sin(theta)], [-sin(theta), cos(theta)]])
+
+
 @dataclass(frozen=True)
 class DGNetwork:
     """Five heterogeneous units, edges (i, j) meaning unit i receives from unit j, unit 1 pinned
@@ -43,7 +48,7 @@ class DGNetwork:
 
     @property
     def A(self) -> np.ndarray:
-        return np.array([[cos(THETA), sin(THETA)], [-sin(THETA), cos(THETA)]])
+        return rotation(THETA)
 
     @property
     def Bmat(self) -> np.ndarray:
