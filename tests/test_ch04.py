@@ -1,6 +1,7 @@
 """Chapter 4 acceptance checks 1-14 (obs_mujoco/chapters/ch04_anaerobic_digestion/README.md#checks)
 and the stiff ODE plant option they run on."""
 from functools import lru_cache
+from itertools import product
 
 import numpy as np
 import pytest
@@ -150,6 +151,32 @@ def test_the_book_levels_of_theorem1_are_not_attainable():
     lo, hi = P.phi_bounds(BOX_SF)
     with pytest.raises(SynthesisInfeasible):
         dmvt.state_feedback(dmvt_model(P), lo, hi, (RHO_MIN, RHO_MAX), 0.5)
+
+
+def test_theorem3_at_the_printed_level_is_infeasible_and_each_level_is_tried_on_its_theorem():
+    from obs_mujoco.chapters.ch04_anaerobic_digestion import claims
+    lo, hi = P.phi_bounds(BOX_SF)
+    with pytest.raises(SynthesisInfeasible):
+        dmvt.simultaneous(dmvt_model(P), lo, hi, P.phi_bounds(BOX_OBS)[1], (RHO_MIN, RHO_MAX),
+                          0.48, 10.0)
+    tried = claims.mu_attempts()
+    assert {mu for (t, mu) in tried if t.startswith("Theorem 3")} == {0.48}
+    assert tried[("Theorem 1 (4.28)", 1e6)] == "verified"
+
+
+def test_the_printed_parallel_gains_satisfy_theorem2_and_zero_gains_do_not():
+    phi_hi = P.phi_bounds(BOX_OBS)[1]
+    (L0, L1), cert = dmvt.observer(dmvt_model(P), phi_hi, (RHO_MIN, RHO_MAX), 0.06,
+                                   gains=(L0_BOOK, L1_BOOK))
+    assert np.abs(L0 - L0_BOOK).max() < 1e-9 * np.abs(L0_BOOK).max()
+    # independently: every (rho, phi) vertex error system decays at least at beta / 2
+    worst = max(np.linalg.eigvals(dmvt_model(P).A(rho, np.array(phi))
+                                  - (L0_BOOK + rho * L1_BOOK) @ C_OUT).real.max()
+                for rho in (RHO_MIN, RHO_MAX) for phi in product(*zip(0 * phi_hi, phi_hi)))
+    assert worst <= -0.03 and cert.eigenvalues.real.max() == pytest.approx(worst)
+    zero = np.zeros_like(L0_BOOK)
+    with pytest.raises(SynthesisInfeasible):
+        dmvt.observer(dmvt_model(P), phi_hi, (RHO_MIN, RHO_MAX), 0.06, gains=(zero, zero))
 
 
 def test_observer_reads_only_the_measured_outputs():

@@ -108,18 +108,24 @@ def state_feedback(model: DMVTModel, phi_lo: np.ndarray, phi_hi: np.ndarray,
 
 
 def observer(model: DMVTModel, phi_hi: np.ndarray, rhos: tuple[float, ...], beta: float,
-             solvers: tuple[str, ...] | None = None,
-             name: str = "Theorem 2 observer") -> tuple[tuple[np.ndarray, np.ndarray], Certificate]:
+             solvers: tuple[str, ...] | None = None, name: str = "Theorem 2 observer",
+             gains: tuple[np.ndarray, np.ndarray] | None = None,
+             ) -> tuple[tuple[np.ndarray, np.ndarray], Certificate]:
     """The observer LMI (4.43)-(4.47) with K_i ≡ 0 and φ ∈ [0, φ̄]: e' = (A(ρ) - L(ρ) C +
     Σ φ_ij G_i h_ij) e decays at rate β/2 in V = e' Q e.
 
         𝒜o = A(ρ)ᵀ Q + Q A(ρ) - Cᵀ X(ρ) - X(ρ)ᵀ C + β Q,  M_ij = Q G_i + h_ijᵀ s_ij,
         [[𝒜o, M], [Mᵀ, -diag(2 s_ij/φ̄_ij)]] ⪯ 0,  Q ⪰ I,  minimise |X0|_F + |X1|_F;
-        L_j = Q⁻¹ X_jᵀ, X(ρ) = X0 + ρ X1."""
+        L_j = Q⁻¹ X_jᵀ, X(ρ) = X0 + ρ X1. With ``gains`` (L0, L1) given, X_j = L_jᵀ Q and only
+        Q, s are sought: whether the LMI certifies those gains."""
     s = model.scaled()
     n, p = s.A0.shape[0], s.C.shape[0]
     Q = cp.Variable((n, n), symmetric=True)
-    X0, X1 = cp.Variable((p, n)), cp.Variable((p, n))
+    if gains is None:
+        X0, X1 = cp.Variable((p, n)), cp.Variable((p, n))
+    else:
+        Ti = np.diag(1 / model.scale)
+        X0, X1 = ((Ti @ L).T @ Q for L in gains)
     sv = cp.Variable(len(phi_hi), nonneg=True)
     blocks = []
     for rho in rhos:
@@ -130,8 +136,8 @@ def observer(model: DMVTModel, phi_hi: np.ndarray, rhos: tuple[float, ...], beta
         blocks.append(cp.bmat([[Ao, M], [M.T, -_diag([2 * sv[k] / phi_hi[k]
                                                        for k in range(len(phi_hi))])]]))
     cons = [(B + B.T) / 2 << 0 for B in blocks] + [Q >> np.eye(n)]
-    problem = cp.Problem(cp.Minimize(cp.norm(X0, "fro") + cp.norm(X1, "fro")), cons)
-    solver, status = solve(problem, name, solvers)
+    objective = cp.norm(X0, "fro") + cp.norm(X1, "fro") if gains is None else 0
+    solver, status = solve(cp.Problem(cp.Minimize(objective), cons), name, solvers)
     worst = verify(name, solver, status, [B.value for B in blocks] + [np.eye(n) - Q.value], TOL,
                    relative=True)
     T = np.diag(model.scale)

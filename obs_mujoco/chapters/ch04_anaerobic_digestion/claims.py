@@ -26,7 +26,14 @@ P = AM2()
 AXES_S1 = {"state/x1": (1.6, 3.0), "state/x2": (0.35, 0.75), "state/x3": (4.0, 18.0),
            "state/x4": (0.8, 1.8), "state/x5": (60.0, 280.0), "state/x6": (60.0, 280.0),
            "u/u1": (0.495, 0.525), "u/u2": (0.034, 0.044)}
-BOOK_MU = {"S1": 0.5, "S2": 0.43, "S3": 0.48}
+#: the H-infinity level each design prints, by the theorem whose LMI it is the level of (the
+#: parallel design's controller, (4.48)-(4.51), repeats Theorem 1's LMIs)
+BOOK_MU = {"Theorem 1 (4.28), S1": 0.5, "Theorem 2's controller (4.48), S2": 0.43,
+           "Theorem 3 (4.56), S3": 0.48}
+#: the larger levels Theorem 1 is tried at, to show where it becomes feasible
+MU_LADDER = (1e3, 1e5, MU_DESIGN)
+#: the simultaneous design's Young multiplier, "feasible for ... = 10" (Section 5.2.2)
+EPS_BOOK = 10.0
 
 
 def check_quality(runs: dict[str, Run]) -> Outcome:
@@ -84,24 +91,33 @@ def check_domain(runs: dict[str, Run]) -> Outcome:
                    f"[{RHO_MIN}, {RHO_MAX}])", RHO_MIN <= lo and hi <= RHO_MAX)
 
 
-@lru_cache(maxsize=1)
-def mu_attempts() -> dict[float, str]:
-    """Theorem 1 on the tracking box at the book's levels and larger ones: the outcome of each."""
+def _level(theorem: str, mu: float) -> str:
+    """"verified" if the theorem's LMI holds at level mu on the rebuilt model, else the solver's
+    status."""
     lo, hi = P.phi_bounds(BOX_SF)
-    out = {}
-    for mu in (0.43, 0.5, 1e3, 1e5, MU_DESIGN):
-        try:
+    try:
+        if theorem.startswith("Theorem 3"):
+            dmvt.simultaneous(dmvt_model(P), lo, hi, P.phi_bounds(BOX_OBS)[1],
+                              (RHO_MIN, RHO_MAX), mu, EPS_BOOK)
+        else:
             dmvt.state_feedback(dmvt_model(P), lo, hi, (RHO_MIN, RHO_MAX), mu)
-            out[mu] = "verified"
-        except SynthesisInfeasible as exc:
-            out[mu] = exc.status
-    return out
+    except SynthesisInfeasible as exc:
+        return exc.status
+    return "verified"
+
+
+@lru_cache(maxsize=1)
+def mu_attempts() -> dict[tuple[str, float], str]:
+    """Each printed level on its own theorem, and Theorem 1 at larger levels: the outcome."""
+    tried = [*BOOK_MU.items(), *(("Theorem 1 (4.28)", mu) for mu in MU_LADDER)]
+    return {(theorem, mu): _level(theorem, mu) for theorem, mu in tried}
 
 
 def check_mu(runs: dict[str, Run]) -> Outcome:
     tried = mu_attempts()
-    text = "; ".join(f"mu = {mu:g}: {status}" for mu, status in tried.items())
-    return Outcome(text, tried[0.5] == "verified")
+    text = "; ".join(f"{theorem} at mu = {mu:g}: {status}" for (theorem, mu), status in
+                     tried.items())
+    return Outcome(text, all(tried[k] == "verified" for k in BOOK_MU.items()))
 
 
 def check_observer_lmi(runs: dict[str, Run]) -> Outcome:
@@ -116,12 +132,68 @@ def check_observer_lmi(runs: dict[str, Run]) -> Outcome:
 
 
 @lru_cache(maxsize=1)
+def theorem2_at_printed() -> tuple[tuple[np.ndarray, np.ndarray], dmvt.Certificate] | str:
+    """Theorem 2's observer LMI (4.43) at beta = 0.06 with the printed L0, L1 fixed (only Q and
+    the multipliers sought), or the solver's status."""
+    try:
+        return dmvt.observer(dmvt_model(P), P.phi_bounds(BOX_OBS)[1], (RHO_MIN, RHO_MAX), BETA,
+                             name="Theorem 2 at the printed L0, L1", gains=(L0_BOOK, L1_BOOK))
+    except SynthesisInfeasible as exc:
+        return exc.status
+
+
+def check_theorem2_gains(runs: dict[str, Run]) -> Outcome:
+    """The printed parallel L0, L1 (Section 5.2.1) against Theorem 2's LMI and its synthesis."""
+    (L0, L1), _ = theorem2(P)
+    own = f"this project's synthesis (min |X|) gives max |L0| = {np.abs(L0).max():.3g}, max " \
+          f"|L1| = {np.abs(L1).max():.2g} (printed {np.abs(L0_BOOK).max():.4g}, " \
+          f"{np.abs(L1_BOOK).max():.4g})"
+    result = theorem2_at_printed()
+    if isinstance(result, str):
+        return Outcome(f"(4.43) at beta = {BETA} with the printed L0, L1: {result}; {own}", False)
+    _, cert = result
+    return Outcome(f"(4.43) at beta = {BETA} with the printed L0, L1: {cert.solver} "
+                   f"{cert.status}, verified; slowest vertex error mode "
+                   f"{cert.eigenvalues.real.max():.3f} 1/day; {own}",
+                   bool(cert.eigenvalues.real.max() < 0))
+
+
+def _theorem2_gains_figure(runs: dict[str, Run], path: Path) -> Path:
+    (L0, L1), own = theorem2(P)
+    fig = Figure(figsize=(8, 3.6))
+    a, b = fig.subplots(1, 2)
+    result = theorem2_at_printed()
+    if not isinstance(result, str):
+        eig = result[1].eigenvalues.ravel()
+        a.plot(eig.real, eig.imag, ".", ms=4, label="printed L0, L1 (certified by (4.43))")
+    a.plot(own.eigenvalues.real.ravel(), own.eigenvalues.imag.ravel(), "x", ms=4,
+           label="this project's L0, L1")
+    a.axvline(-BETA / 2, color="r", lw=0.6, label="-beta/2")
+    eigen_axes(a)
+    a.set_title("error system, every (rho, phi) vertex", fontsize=8)
+    a.legend(fontsize=6)
+    names = ("L0", "L1")
+    b.bar(np.arange(2) - 0.2, [np.abs(M).max() for M in (L0_BOOK, L1_BOOK)], 0.4,
+          label="printed")
+    b.bar(np.arange(2) + 0.2, [np.abs(M).max() + 1e-12 for M in (L0, L1)], 0.4,
+          label="this project (min |X|)")
+    b.set_yscale("log")
+    b.set_xticks(range(2), names)
+    b.set_ylabel("largest |entry| [1/day, state per output units]", fontsize=7)
+    b.set_ylim(1e-10, 1e6)
+    b.legend(fontsize=7)
+    fig.suptitle("ch04 Section 5.2.1: the printed parallel observer gains and Theorem 2 at "
+                 "beta = 0.06")
+    return save_figure(fig, path)
+
+
+@lru_cache(maxsize=1)
 def theorem3() -> tuple[tuple[np.ndarray, np.ndarray, np.ndarray], dmvt.Certificate] | str:
     """Theorem 3 at eps = 10 (the book's value) and mu = 1e6, or the solver's status."""
     lo, hi = P.phi_bounds(BOX_SF)
     try:
         return dmvt.simultaneous(dmvt_model(P), lo, hi, P.phi_bounds(BOX_OBS)[1],
-                                 (RHO_MIN, RHO_MAX), MU_DESIGN, 10.0)
+                                 (RHO_MIN, RHO_MAX), MU_DESIGN, EPS_BOOK)
     except SynthesisInfeasible as exc:
         return exc.status
 
@@ -271,24 +343,20 @@ def _domain_figure(runs: dict[str, Run], path: Path) -> Path:
 
 def _mu_figure(runs: dict[str, Run], path: Path) -> Path:
     tried = mu_attempts()
-    fig = Figure(figsize=(8, 3.2))
+    fig = Figure(figsize=(8, 3.6))
     a = fig.subplots()
-    mus = list(tried)
-    ok = [1.0 if tried[m] == "verified" else 0.0 for m in mus]
-    a.semilogx(mus, ok, "o", ms=8)
-    short = {m: "verified" if v == "verified" else "rejected: LMI violated" if "violated" in v
-             else v.split()[0] for m, v in tried.items()}
-    for k, m in enumerate(mus):
-        a.annotate(f"mu = {m:g}\n{short[m]}", (m, ok[k]), textcoords="offset points",
-                   xytext=(0, 12 if ok[k] == 0 and k % 2 else -26 if ok[k] == 0 else -26),
-                   ha="center", fontsize=6)
-    for v in BOOK_MU.values():
-        a.axvline(v, color="r", lw=0.6)
-    a.annotate("book: mu = 0.43, 0.48, 0.5", (0.6, 0.5), fontsize=7, color="r")
-    a.set_ylim(-0.4, 1.3)
-    a.set_yticks([0, 1], ["no verified solution", "verified"])
-    a.set_xlabel("H-infinity level mu of Theorem 1")
-    fig.suptitle("ch04: Theorem 1 on the rebuilt model, the book's mu is not attainable")
+    rows = list(tried)
+    for y, key in enumerate(rows):
+        verified = tried[key] == "verified"
+        a.semilogx(key[1], y, "o" if verified else "x", ms=8, color="C2" if verified else "r")
+        a.annotate(tried[key] if len(tried[key]) < 30 else "rejected: the LMI is violated at "
+                   "the returned point", (key[1], y), textcoords="offset points", xytext=(8, -3),
+                   fontsize=6)
+    a.set_yticks(range(len(rows)), [f"{t}{' (book)' if (t, m) in BOOK_MU.items() else ''}"
+                                    for t, m in rows], fontsize=7)
+    a.set_xlim(0.1, 1e8)
+    a.set_xlabel("H-infinity level mu [1] (o verified, x no verified solution)")
+    fig.suptitle("ch04: the book's mu on its own theorem, and Theorem 1 at larger levels")
     return save_figure(fig, path)
 
 
@@ -384,7 +452,9 @@ for claim in (
           criterion="D = u1 + u2 within the design range [rho_min, rho_max] in S1, S2, S3"),
     Claim("mu", "the H-infinity levels attained", "“μ = 0.5” (S1), “μ = 0.43” (S2), “μ = 0.48” (S3)",
           (), check_mu, _mu_figure, where="Sections 5.1, 5.2.1, 5.2.2 (Theorems 1-3)",
-          criterion="Theorem 1 verified (solver optimal, certificate checked) at mu = 0.5",
+          criterion="each printed level verified (solver optimal, certificate checked) on its "
+                    "own theorem: Theorem 1 at 0.5, the parallel design's controller (4.48), "
+                    "Theorem 1's LMIs, at 0.43, Theorem 3 at 0.48 with eps = 10",
           note="The slow bacteria modes (about alpha rho_min = 0.05 1/day) make the open-loop "
                "H-infinity norm from the scheduling mismatch to the error of order 1e7; the book's "
                "levels would need every closed-loop mode faster than about 1.4 1/day with inputs "
@@ -394,6 +464,15 @@ for claim in (
           where="Section 5.2.1 (Theorem 2)",
           criterion="the LMI solved and verified at beta = 0.06, with every error eigenvalue in "
                     "the left half-plane"),
+    Claim("thm2-gains", "the printed parallel observer gains L0, L1 are Theorem 2's",
+          "“K1 = 0, μ = 0.43, and the following observer parameters” L0 with “77.0743”, L1 with "
+          "“120.7145”", (), check_theorem2_gains, _theorem2_gains_figure,
+          where="Section 5.2.1 (Theorem 2)",
+          criterion="(4.43) at beta = 0.06 holds with the printed L0, L1 fixed (Q and the "
+                    "multipliers sought), verified, every vertex error eigenvalue in the left "
+                    "half-plane",
+          note="The LMI does not fix the gains: this project's minimum-norm synthesis "
+               "certifies gains about 100 times smaller, and the book states no objective."),
     Claim("thm1-gains", "Theorem 1's synthesis gives the printed state-feedback K0",
           "K0 printed with “0.0722 −0.0209” (its x4 column; K0(1,4) = 0.0722)", (),
           check_theorem1_gains, _theorem1_figure, where="Sections 5.1, 5.2.1 (Theorem 1)",
