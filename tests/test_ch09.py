@@ -183,3 +183,20 @@ def test_monte_carlo_8_to_11(tmp_path) -> None:
     assert c["delay_median_s"] < 5 and c["isolated_correctly"] >= 0.5 * c["detected"]
     assert t.loc["loss", "runs"] == 24                                      # 11, reported
     assert "## Detection and isolation" in (tmp_path / "faults" / "report.md").read_text()
+
+
+def test_property1_pairs_on_the_attitude_model_without_the_pade_states():
+    """The Padé filter multiplies every channel by the same scalar (2/τ0 - s)/(2/τ0 + s), so the
+    rank of two fault signatures is that of C (sI - A)⁻¹ [B M_i, B M_j] of (9.32): S14, S23 rank
+    1, the S2-S5 pairs rank 2 (isolable in principle), as the ledger's Padé-model ratios say."""
+    p = Chaser()
+    A, B, C = linear_model(p)
+    BM = B @ p.thrust_matrix()
+    w = claims.FREQUENCIES[10]
+    ratios = claims.signature_ratios()
+    for i, j in claims.NOT_ISOLABLE:
+        G = C @ np.linalg.solve(1j * w * np.eye(A.shape[0]) - A, BM[:, [i - 1, j - 1]])
+        sv = np.linalg.svd(G, compute_uv=False)
+        assert sv[1] / sv[0] == pytest.approx(ratios[(i, j)][10], rel=1e-6, abs=1e-14)
+        assert (sv[1] / sv[0] < 1e-12) == ((i, j) in ((1, 4), (2, 3)))
+    assert not claims.check_property1({}).holds

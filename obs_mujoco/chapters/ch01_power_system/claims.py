@@ -761,8 +761,8 @@ for claim in (
           criterion="max Re eig(A1 - B K1) <= -α, of (A1^D - L1 C) <= -β, of the augmented "
                     "linear part < -0.5"),
     Claim("ps-sim", "the observer-based design performs on the three-machine power system (no "
-          "number survives)", "Simulation studies on three machine power systems demonstrate "
-          "the potential performances of the design approach",
+          "number survives)", "“Simulation studies on three machine power systems demonstrate "
+          "the potential performances of the design approach”",
           tuple(PS.items()), check_simulation, _simulation_figure, reconstructed=True,
           where="Preface (chapter 1 summary)",
           criterion="open loop still outside 0.01 rad after 10 s with max |Δω1| in 2.5-2.8 "

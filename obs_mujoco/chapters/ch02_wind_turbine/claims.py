@@ -458,7 +458,7 @@ for claim in (
           criterion=f"each design's gamma within {TOLERANCE:.0%}",
           note="Same grid as TS-v (README#g7)."),
     Claim("eps", "the observer LMI (2.43) is solved with the ISS margin eps of about 42",
-          "an ≈ 42 results, which is used in the observer synthesis", (), check_eps,
+          "“an ≈ 42 results, which is used in the observer synthesis”", (), check_eps,
           _eps_figure, where="Section 4.3, after (2.44)",
           criterion="(2.43) with the region (2.37) feasible at eps = 42 for all three designs",
           note="Feasibility of (2.43) with the region (2.37) needs eps times the spread of the "
@@ -504,7 +504,7 @@ for claim in (
                "damping boundary (0.71) in every design. The gammas come from the grid "
                "calibrated to Table 2.1 (rows T2.1-*)."),
     Claim("2.9-obs", "the wind estimate converges to the true wind within about 10 s after a "
-          "step", "converges to the real wind speed after the step within ≈ 10 s",
+          "step", "“converges to the real wind speed after the step within ≈ 10 s”",
           (("tsv", S1["tsv"]),), check_estimate, where="Section 4.4, on Fig 2.9",
           criterion="|v_hat - v| < 0.1 m/s from at most 11 s after the up-step (10 s + 10 %)",
           figure=_response_figure(("tsv",), "ch02 Fig 2.9 (S1): the TS wind observer after the steps",
@@ -520,8 +520,8 @@ for claim in (
           figure=_response_figure(("tsv", "tsi", "pi"), "ch02 Fig 2.9 (S1): rotor speed and pitch",
                            ("rpm", "pitch"))),
     Claim("2.10", "the TS-I integral part first decreases after a step up; the TS-v&obs "
-          "feedback stays below TS-I's", "the TS-I controller performs oppositely to the "
-          "desired behavior until ... the integrator state governs", tuple(S1.items()),
+          "feedback stays below TS-I's", "“the TS-I controller performs oppositely to the "
+          "desired behavior until ... the integrator state governs”", tuple(S1.items()),
           check_components, where="Section 4.4, on Fig 2.10",
           criterion="TS-I integral part dips by at least 0.1 deg after the up-step and the "
                     "peak TS-v&obs feedback is below TS-I's",
@@ -543,7 +543,7 @@ for claim in (
                "the book calls no significant difference, though opposite to the direction a "
                "slower design would suggest."),
     Claim("2.55", "with the wind model (2.55)-(2.56) as printed the observer estimates the "
-          "wind", "converges to the real wind speed after the step within ≈ 10 s",
+          "wind", "“converges to the real wind speed after the step within ≈ 10 s”",
           (("literal", LITERAL),), check_literal, where="(2.55)-(2.56); Section 4.4",
           criterion="steady wind-estimate error below 0.1 m/s between the steps",
           figure=_response_figure(("literal",), "ch02: the observer with the wind model (2.55) as "

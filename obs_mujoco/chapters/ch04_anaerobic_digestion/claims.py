@@ -412,7 +412,7 @@ describe("ch04", "The model section of the chapter is lost (the text starts in T
          "(README#g13). Time in days, LSODA between samples of 0.025 day.")
 for claim in (
     Claim("4.7", "the biogas quality is enhanced from 30 % to 20.5 % of CO2",
-          "the biogas quality is enhanced from 30% to 20.5% of the countenance of CO2 gas",
+          "“the biogas quality is enhanced from 30% to 20.5% of the countenance of CO2 gas”",
           (("S1", S1), ("S1u", S1U)), check_quality, _quality_figure, calibrated=True,
           where="Section 5.1, on Fig 4.7",
           criterion="CO2 fraction at 50 d within 0.2 points of 20.5 % (controlled) and 0.3 "
@@ -436,8 +436,8 @@ for claim in (
                     "tracking error at most 1 % after 25 d"),
     Claim("4.27-4.30", "the simultaneous design's controller (its printed K0, with the parallel "
           "observer) needs more control effort at first and gives higher peaks",
-          "more control efforts are required by the simultaneous design ... and "
-          "higher picks are obtained for the state reconstruction", (("S2", S2), ("S3", S3)),
+          "“more control efforts are required by the simultaneous design ... and "
+          "higher picks are obtained for the state reconstruction”", (("S2", S2), ("S3", S3)),
           check_effort, _effort_figure, where="Section 5.2.2, Figs 4.27-4.30",
           reconstructed=True,
           note="A hybrid: the printed simultaneous K0 with the parallel design's observer, since "
@@ -446,8 +446,8 @@ for claim in (
                "controller gains; this row tests the controller's share only.",
           criterion="u1(0), max x1 and max x3 all larger with the simultaneous design"),
     Claim("domain", "the dilution rates stay in their acceptable domain",
-          "the dilution rate of the system changes smoothly and remains in its acceptable "
-          "domain of variation", (("S1", S1), ("S2", S2), ("S3", S3)), check_domain,
+          "“the dilution rate of the system changes smoothly and remains in its acceptable "
+          "domain of variation”", (("S1", S1), ("S2", S2), ("S3", S3)), check_domain,
           _domain_figure, where="Section 5.1",
           criterion="D = u1 + u2 within the design range [rho_min, rho_max] in S1, S2, S3"),
     Claim("mu", "the H-infinity levels attained", "“μ = 0.5” (S1), “μ = 0.43” (S2), “μ = 0.48” (S3)",
@@ -460,7 +460,7 @@ for claim in (
                "levels would need every closed-loop mode faster than about 1.4 1/day with inputs "
                "that do not act on X1, X2 (README#g11)."),
     Claim("Thm2", "the observer LMI is feasible for beta = 0.06 and the error converges",
-          "found to be feasible for β = 0.06", (), check_observer_lmi, _lmi_figure,
+          "“found to be feasible for β = 0.06”", (), check_observer_lmi, _lmi_figure,
           where="Section 5.2.1 (Theorem 2)",
           criterion="the LMI solved and verified at beta = 0.06, with every error eigenvalue in "
                     "the left half-plane"),

@@ -29,6 +29,11 @@ FAULTS = {(k, kind): Scenario.make("ch09.fault", settings={"thruster": k, "fault
                           (3, "stuck_closed"))}
 WINDOW = (30.0, 35.0)
 NO_NUMBERS = "Section 5 (lost): no number survives"
+#: the chapter's one statement of its results (Section 1); Section 5 itself is lost
+RESULT_CLAIM = ("“Intensive simulations from a high-fidelity simulator of the rendezvous phase "
+                "of the MSR mission demonstrate that the proposed FDI scheme is able to cope "
+                "with the considered thruster faults under highly realistic conditions.” "
+                "(Section 1; Section 5 is lost)")
 
 
 # ------------------------------------------------------------------ geometry and synthesis
@@ -69,6 +74,68 @@ def check_bank(runs: dict[str, Run]) -> Outcome:
         f"[{eig.min():.3f}, {eig.max():.4f}] 1/s", status == {"optimal"} and dec < 1e-10
         and eig.min() >= -ALPHA_MAX and eig.max() <= -ALPHA and max(beta.values()) < 10
         and max(beta, key=beta.get) == "S1")
+
+
+#: the thruster pairs Property 1 declares not isolable (Section 3.4), and a pair of different
+#: sets shown beside them
+NOT_ISOLABLE = ((1, 4), (2, 3), (5, 12), (6, 11), (7, 10), (8, 9))
+ACROSS_SETS = (1, 5)
+#: the frequencies (rad/s) the fault signatures are compared at, and the rank-1 threshold on
+#: σ2/σ1 of a pair's two signatures
+FREQUENCIES = np.logspace(-3, 2, 30)
+RANK_ONE = 1e-6
+
+
+@lru_cache(maxsize=1)
+def signature_ratios() -> dict[tuple[int, int], np.ndarray]:
+    """σ2/σ1 of [G_i(jω) G_j(jω)], G_k = C̄ (jωI - Ā)⁻¹ K̄_k on the Padé-augmented model (9.38),
+    per pair and frequency: 0 when the two faults' images in (9.44) coincide (not isolable)."""
+    A, K, C = pade_augmented(P)
+    n = A.shape[0]
+    out = {}
+    for i, j in (*NOT_ISOLABLE, ACROSS_SETS):
+        r = []
+        for w in FREQUENCIES:
+            G = C @ np.linalg.solve(1j * w * np.eye(n) - A, K[:, [i - 1, j - 1]])
+            sv = np.linalg.svd(G, compute_uv=False)
+            r.append(sv[1] / sv[0])
+        out[(i, j)] = np.array(r)
+    return out
+
+
+def check_property1(runs: dict[str, Run]) -> Outcome:
+    """Property 1 (9.44): the six pairs' fault images coincide; and its premise |K_i| = |K_j|."""
+    r = signature_ratios()
+    A, B, _ = linear_model(P)
+    BM = B @ P.thrust_matrix()
+    premise = max(float(np.abs(np.abs(BM[:, i - 1]) - np.abs(BM[:, j - 1])).max()
+                        / np.abs(BM[:, i - 1]).max()) for i, j in NOT_ISOLABLE)
+    rank_one = [ij for ij in NOT_ISOLABLE if r[ij].max() < RANK_ONE]
+    text = ", ".join(f"{ij} {r[ij].min():.2g}-{r[ij].max():.2g}" for ij in NOT_ISOLABLE)
+    return Outcome(f"σ2/σ1 of the two fault signatures over {FREQUENCIES[0]:g}-"
+                   f"{FREQUENCIES[-1]:g} rad/s: {text} (across sets {ACROSS_SETS} "
+                   f"{r[ACROSS_SETS].min():.2g}-{r[ACROSS_SETS].max():.2g}); rank 1 for "
+                   f"{len(rank_one)} of {len(NOT_ISOLABLE)} pairs; | |K_i| - |K_j| | up to "
+                   f"{premise:.2g} of max |K_i|", len(rank_one) == len(NOT_ISOLABLE))
+
+
+def _property1_figure(runs: dict[str, Run], path: Path) -> Path:
+    r = signature_ratios()
+    fig = Figure(figsize=(8, 4))
+    a = fig.subplots()
+    for ij, v in r.items():
+        a.loglog(FREQUENCIES, np.maximum(v, 1e-17), "--" if ij == ACROSS_SETS else "-o", ms=3,
+                 lw=0.9, label=f"thrusters {ij}" + (" (different sets)" if ij == ACROSS_SETS
+                                                    else ""))
+    a.axhline(RANK_ONE, color="r", ls=":", lw=0.8, label=f"rank 1 (not isolable) below "
+                                                         f"{RANK_ONE:g}")
+    a.set_xlabel("ω [rad/s]")
+    a.set_ylabel("σ2/σ1 of [G_i(jω) G_j(jω)] [1]")
+    a.set_ylim(1e-17, 2)
+    a.legend(fontsize=7, ncol=2, loc="center right")
+    fig.suptitle("ch09 Property 1 (9.44) on the Padé-augmented model: which pairs are not "
+                 "isolable", fontsize=9)
+    return save_figure(fig, path)
 
 
 @lru_cache(maxsize=1)
@@ -399,6 +466,19 @@ for claim in (
           note="The geometry is this project's, built for these properties (README#g3).",
           where="(9.16)-(9.18), Fig 9.4",
           criterion="the printed equalities hold to 1e-12 and each pair's moments within 15°"),
+    Claim("prop1", "Property 1 (9.44): the faults of the two thrusters of S14, S23 and of each "
+          "S2-S5 pair cannot be isolated from the attitude model",
+          "“it is thus impossible to distinguish a faulty thruster from another one, in a given "
+          "set Sk , k = 2, . . . , 5, S14 and S23 , using a model-based solution based on the "
+          "attitude model” ... “This gives the formal proof of the fault isolation problem.”",
+          (), check_property1, _property1_figure, reconstructed=True,
+          where="Section 3.4, Property 1, (9.44)",
+          criterion=f"on the Padé-augmented model (9.38), every listed pair's two fault "
+                    f"signatures C̄(jωI - Ā)⁻¹K̄ have rank 1 (σ2/σ1 < {RANK_ONE:g}) at every "
+                    f"frequency",
+          note="The premise |K_i| = |K_j| fails on this model, whose forces reach the sloshing "
+               "masses; S14 and S23 are still exactly rank 1 (opposite moments), the S2-S5 pairs "
+               "only nearly (their moments differ by a few degrees, README#g3)."),
     Claim("thm1", "Theorem 1: a UIO per set, decoupling its dominant direction, with an "
           "H-infinity bound on the rest", "the book prints no "
           "numerical result for the bank (Theorem 1 states its LMIs only)", (), check_bank,
@@ -454,19 +534,20 @@ for claim in (
                "dominant direction and attenuates the rest of a signature grid that moves B and "
                "M with the CoM (README#g19).", where="Section 4 (the bank's isolation logic)",
           criterion="every residual ratio below its bound (listed in the measured value)"),
-    Claim("mc-false", NO_NUMBERS + "; false alarms of the detector", None, (),
+    Claim("mc-false", NO_NUMBERS + "; false alarms of the detector", RESULT_CLAIM, (),
           check_false_alarms, _calibration_figure, reconstructed=True,
           note="The threshold is calibrated on 12 separate fault-free runs (1.5 x their "
                "maximum); the false alarms counted are those of the 72 fault runs before "
                "their fault.", where="Section 5 (lost)",
           criterion="no alarm before the fault in any of the 72 fault runs"),
-    Claim("mc-open", NO_NUMBERS + "; stuck-open faults", None, (), check_stuck_open,
+    Claim("mc-open", NO_NUMBERS + "; stuck-open faults", RESULT_CLAIM, (), check_stuck_open,
           _mc_figure("stuck_open", "scenario.isolation_time", "isolation time [s]"),
           reconstructed=True,
           where="Section 5 (lost)",
           criterion="all detected, median delay < 0.5 s, all isolated to the right fine set, "
                     "median isolation time < 1 s, max < 3 s"),
-    Claim("mc-closed", NO_NUMBERS + "; stuck-closed faults", None, (), check_stuck_closed,
+    Claim("mc-closed", NO_NUMBERS + "; stuck-closed faults", RESULT_CLAIM, (),
+          check_stuck_closed,
           _mc_figure("stuck_closed", "scenario.delay", "detection delay [s]"),
           reconstructed=True,
           where="Section 5 (lost)", criterion=PARTIAL_CRITERION),
