@@ -47,14 +47,32 @@ class Rig:
             raise ScenarioError(f"horizon must be > 0, got {self.horizon}")
         if self.disturbance is None:
             self.disturbance = Zero(self.plant.spec.w.names)
+        self.sensors.bind(self.plant.spec.y)
+        self.actuators.bind(self.plant.spec.u)
 
     def random_elements(self) -> dict[str, Any]:
         """Every element of the rig that draws random numbers (sensor noise, a random
-        disturbance, a plant with random parameters or initial conditions), by its role: each
-        draws from the run's stream of that name (:func:`~obs_mujoco.loop.stream`)."""
-        roles = {"sensors.noise": self.sensors.noise, "disturbance": self.disturbance,
+        disturbance, a plant with random parameters or initial conditions, and what they hold:
+        a fault, a MuJoCo perturbation), by its role: each draws from the run's stream of that
+        name (:func:`~obs_mujoco.loop.stream`), so adding or removing one never changes another's
+        draws."""
+        roles = {"sensors.noise": self.sensors.noise, "sensors": self.sensors,
+                 "actuators": self.actuators, "disturbance": self.disturbance,
                  "plant": self.plant}
-        return {role: x for role, x in roles.items() if hasattr(x, "reseed")}
+        out: dict[str, Any] = {}
+        for role, x in roles.items():
+            out |= random_parts(role, x)
+        return out
+
+
+def random_parts(role: str, element: object) -> dict[str, Any]:
+    """``element`` (if it has ``reseed``) and, recursively, the parts its ``random_parts()``
+    lists, each by ``<role>.<part>``."""
+    out = {role: element} if hasattr(element, "reseed") else {}
+    parts = getattr(element, "random_parts", None)
+    for name, part in (parts() if parts is not None else {}).items():
+        out |= random_parts(f"{role}.{name}", part)
+    return out
 
 
 @dataclass

@@ -8,11 +8,13 @@ evaluate it at their own substep times (RK4 stages, physics substeps).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Callable, Sequence
+from typing import Callable, Protocol, Sequence
 
 import numpy as np
 
 from .errors import ScenarioError
+from .plants.base import SignalGroup
+from .wiring import resolve
 
 
 def sig(x: np.ndarray | float, a: float) -> np.ndarray | float:
@@ -179,29 +181,28 @@ class Pulse:
 # ---------------------------------------------------------------------------------------- noise
 @dataclass
 class GaussianNoise:
-    """White Gaussian noise with per-channel standard deviation; with ``channels`` only those
-    entries of the signal are noisy (one draw each per sample). Its generator comes from the
-    run's seed (:meth:`reseed`, called by the loop with a spawned ``SeedSequence``)."""
+    """White Gaussian noise with per-channel standard deviation; with ``channels`` (measurement
+    names) only those entries of the signal are noisy (one draw each per sample). Its generator
+    comes from the run's seed (:meth:`reseed`, called by the loop with the stream of its role);
+    its channels are resolved once against the plant's measurements (:meth:`Sensors.bind`)."""
 
     std: np.ndarray
-    channels: tuple[int, ...] | None = None
+    channels: tuple[str, ...] | None = None
     rng: np.random.Generator | None = field(default=None, repr=False)
-
-    def __post_init__(self) -> None:
-        self._index = None if self.channels is None else np.array(self.channels, dtype=int)
 
     def reseed(self, seed: np.random.SeedSequence) -> None:
         self.rng = np.random.default_rng(seed)
 
-    def add(self, y: np.ndarray) -> None:
+    def add(self, y: np.ndarray, index: np.ndarray | None) -> None:
+        """y[index] += noise (the whole of y when ``index`` is None)."""
         if self.rng is None:
             raise ScenarioError("GaussianNoise has no generator: the run's seed was not spawned "
                                 "to it (reseed)")
         noise = self.rng.standard_normal(self.std.shape) * self.std
-        if self.channels is None:
+        if index is None:
             y += noise
         else:
-            y[self._index] += noise
+            y[index] += noise
 
 
 @dataclass
@@ -234,29 +235,46 @@ class SampledNoise:
 
 
 # --------------------------------------------------------------------------------------- faults
-@dataclass(frozen=True)
-class AdditiveBias:
-    """For ``t0 <= t < t1``, channel ``channel`` reads (sensor) or delivers (actuator)
-    ``x + value``."""
+class Fault(Protocol):
+    """A sensor or actuator fault on the signal named ``channel``: ``apply(t, x, i)`` changes
+    entry ``i`` (the channel's position, resolved once by :meth:`Sensors.bind` or
+    :meth:`Actuators.bind`) in place; ``reset()`` forgets what a previous run left."""
 
-    channel: int
+    channel: str
+
+    def apply(self, t: float, x: np.ndarray, i: int) -> None: ...
+    def reset(self) -> None: ...
+
+
+class _Memoryless:
+    """A fault that keeps nothing between samples."""
+
+    def reset(self) -> None:
+        """Nothing to forget."""
+
+
+@dataclass(frozen=True)
+class AdditiveBias(_Memoryless):
+    """For ``t0 <= t < t1``, the channel reads (sensor) or delivers (actuator) ``x + value``."""
+
+    channel: str
     t0: float
     value: float
     t1: float = float("inf")
 
-    def apply(self, t: float, x: np.ndarray) -> None:
+    def apply(self, t: float, x: np.ndarray, i: int) -> None:
         if self.t0 <= t < self.t1:
-            x[self.channel] += self.value
+            x[i] += self.value
 
     def value_at(self, t: float) -> float:
         return self.value if self.t0 <= t < self.t1 else 0.0
 
 
 @dataclass(frozen=True)
-class LossOfEffectiveness:
-    """From ``t0`` on, actuator ``channel`` delivers ``factor * u`` (0 <= factor <= 1)."""
+class LossOfEffectiveness(_Memoryless):
+    """From ``t0`` on, the actuator delivers ``factor * u`` (0 <= factor <= 1)."""
 
-    channel: int
+    channel: str
     t0: float
     factor: float
 
@@ -264,45 +282,60 @@ class LossOfEffectiveness:
         if not 0.0 <= self.factor <= 1.0:
             raise ScenarioError(f"LossOfEffectiveness.factor must be in [0, 1], got {self.factor}")
 
-    def apply(self, t: float, x: np.ndarray) -> None:
+    def apply(self, t: float, x: np.ndarray, i: int) -> None:
         if t >= self.t0:
-            x[self.channel] *= self.factor
+            x[i] *= self.factor
 
 
 @dataclass
 class StuckActuator:
-    """From ``t0`` on, actuator ``channel`` stays at ``value`` (default: the value it had at t0)."""
+    """From ``t0`` on, the actuator stays at ``value`` (default: the value it had at t0)."""
 
-    channel: int
+    channel: str
     t0: float
     value: float | None = None
     _held: float | None = field(default=None, init=False, repr=False)
 
-    def apply(self, t: float, x: np.ndarray) -> None:
+    def apply(self, t: float, x: np.ndarray, i: int) -> None:
         if t < self.t0:
             return
         if self._held is None:
-            self._held = float(x[self.channel]) if self.value is None else float(self.value)
-        x[self.channel] = self._held
+            self._held = float(x[i]) if self.value is None else float(self.value)
+        x[i] = self._held
 
     def reset(self) -> None:
         self._held = None
 
 
 @dataclass(frozen=True)
-class SensorDrift:
-    """From ``t0`` on, sensor ``channel`` reads ``y + rate * (t - t0)``."""
+class SensorDrift(_Memoryless):
+    """From ``t0`` on, the sensor reads ``y + rate * (t - t0)``."""
 
-    channel: int
+    channel: str
     t0: float
     rate: float
 
-    def apply(self, t: float, x: np.ndarray) -> None:
+    def apply(self, t: float, x: np.ndarray, i: int) -> None:
         if t >= self.t0:
-            x[self.channel] += self.rate * (t - self.t0)
+            x[i] += self.rate * (t - self.t0)
 
 
-Fault = AdditiveBias | LossOfEffectiveness | StuckActuator | SensorDrift
+def fault_parts(faults: Sequence[Fault]) -> dict[str, object]:
+    """The faults by a stable key, ``fault.<channel>.<class>`` (a random fault's stream name)."""
+    out: dict[str, object] = {}
+    for f in faults:
+        key = f"fault.{f.channel}.{type(f).__name__}"
+        if key in out:
+            raise ScenarioError(f"two {type(f).__name__} faults on channel '{f.channel}'")
+        out[key] = f
+    return out
+
+
+def channel_positions(faults: Sequence[Fault], group: SignalGroup, who: str,
+                      what: str) -> list[int]:
+    """Each fault's channel position in ``group`` (one line naming a missing one and listing
+    the valid names)."""
+    return [int(i) for i in resolve(tuple(f.channel for f in faults), group, who, what)]
 
 
 @dataclass(frozen=True)
@@ -322,44 +355,65 @@ class Saturation:
 
 @dataclass
 class Actuators:
-    """What reaches the plant: ``u' = faults(sat(u))`` (limits first, then actuator faults)."""
+    """What reaches the plant: ``u' = faults(sat(u))`` (limits first, then actuator faults);
+    the faults' channels are input names, resolved by :meth:`bind`."""
 
     saturation: Saturation | None = None
     faults: list[Fault] = field(default_factory=list)
+    _at: list[int] = field(default_factory=list, init=False, repr=False)
 
     @property
     def active(self) -> bool:
         return self.saturation is not None or bool(self.faults)
 
+    def bind(self, inputs: SignalGroup) -> None:
+        """Resolve the faults' channels against the plant's inputs."""
+        self._at = channel_positions(self.faults, inputs, "actuator fault", "input")
+
+    def random_parts(self) -> dict[str, object]:
+        return fault_parts(self.faults)
+
     def reset(self) -> None:
         for f in self.faults:
-            if isinstance(f, StuckActuator):
-                f.reset()
+            f.reset()
 
     def __call__(self, t: float, u: np.ndarray) -> np.ndarray:
         out = np.array(u, dtype=float)
         if self.saturation is not None:
             self.saturation.apply(out)
-        for f in self.faults:
-            f.apply(t, out)
+        for f, i in zip(self.faults, self._at, strict=True):
+            f.apply(t, out, i)
         return out
 
 
 @dataclass
 class Sensors:
-    """What the controller reads: ``y_m = faults(y + noise)``."""
+    """What the controller reads: ``y_m = faults(y + noise)``; the noise's and the faults'
+    channels are measurement names, resolved by :meth:`bind`."""
 
     noise: GaussianNoise | None = None
     faults: list[Fault] = field(default_factory=list)
+    _noise_at: np.ndarray | None = field(default=None, init=False, repr=False)
+    _at: list[int] = field(default_factory=list, init=False, repr=False)
 
     @property
     def active(self) -> bool:
         return self.noise is not None or bool(self.faults)
 
+    def bind(self, measurements: SignalGroup) -> None:
+        """Resolve the noise's and the faults' channels against the plant's measurements."""
+        if self.noise is not None and self.noise.channels is not None:
+            self._noise_at = resolve(self.noise.channels, measurements, "sensor noise",
+                                     "measurement")
+        self._at = channel_positions(self.faults, measurements, "sensor fault", "measurement")
+
+    def random_parts(self) -> dict[str, object]:
+        return fault_parts(self.faults)
+
     def __call__(self, t: float, y: np.ndarray) -> np.ndarray:
         out = np.array(y, dtype=float)
         if self.noise is not None:
-            self.noise.add(out)
-        for f in self.faults:
-            f.apply(t, out)
+            self.noise.add(out, self._noise_at)
+        for f, i in zip(self.faults, self._at, strict=True):
+            f.apply(t, out, i)
         return out

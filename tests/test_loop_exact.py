@@ -309,8 +309,8 @@ def test_each_random_element_draws_the_stream_of_its_role_whatever_else_is_there
 
 def test_sensor_and_actuator_faults_see_the_sample_time():
     from obs_mujoco.signals import LossOfEffectiveness, SensorDrift
-    r = rig(horizon=0.3, sensors=Sensors(faults=[SensorDrift(0, 0.0, 5.0)]),
-            actuators=Actuators(faults=[LossOfEffectiveness(0, 0.15, 0.5)]))
+    r = rig(horizon=0.3, sensors=Sensors(faults=[SensorDrift("y", 0.0, 5.0)]),
+            actuators=Actuators(faults=[LossOfEffectiveness("u", 0.15, 0.5)]))
     ctrl = Log()
     run = simulate(r, ctrl)
     np.testing.assert_allclose(run["y/y"], 10 * run["state/x"] + 5.0 * run.t, rtol=1e-12)

@@ -193,6 +193,15 @@ def test_compiled_rhs_matches_the_python_scheme_and_renormalises():
     assert abs(np.linalg.norm(drift) - 1.0) > 1e-6
 
 
+def test_a_compiled_rhs_refuses_w_channels_it_would_never_evaluate():
+    spec = PlantSpec(u=QUAT_SPEC.u, w=SignalGroup.of(("gust",), "N"), y=QUAT_SPEC.y,
+                     state=QUAT_SPEC.state)
+    with pytest.raises(ModelError, match=r"^a compiled right-hand side takes no disturbance, "
+                                         r"but the plant declares w channels gust"):
+        OdePlant(spec, CompiledRhs(_spin, np.array([3.0])), lambda t, x, u: x.copy(),
+                 np.array([1.0, 0.0, 0.0, 0.0]), 0.01)
+
+
 # ---- MJCF validation --------------------------------------------------------------------------
 
 def el(xml: str) -> ET.Element:

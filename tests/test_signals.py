@@ -2,6 +2,7 @@ import numpy as np
 import pytest
 
 from obs_mujoco.errors import ScenarioError
+from obs_mujoco.plants import SignalGroup
 from obs_mujoco.signals import (Actuators, AdditiveBias, Constant, GaussianNoise,
                                 LossOfEffectiveness, Pulse, Saturation, SensorDrift, Sensors,
                                 Sinusoid, StuckActuator, sig)
@@ -38,8 +39,9 @@ def test_pulse_is_on_only_in_its_window():
 
 def test_actuator_chain_saturates_then_applies_faults():
     act = Actuators(Saturation(np.array([-1.0, -1, -1]), np.array([1.0, 1, 1])),
-                    [LossOfEffectiveness(0, 1.0, 0.5), AdditiveBias(1, 2.0, 0.25),
-                     StuckActuator(2, 1.5)])
+                    [LossOfEffectiveness("u1", 1.0, 0.5), AdditiveBias("u2", 2.0, 0.25),
+                     StuckActuator("u3", 1.5)])
+    act.bind(SignalGroup.of(("u1", "u2", "u3"), "1"))
     np.testing.assert_allclose(act(0.0, np.array([3.0, 0.2, -0.3])), [1.0, 0.2, -0.3])
     np.testing.assert_allclose(act(1.5, np.array([3.0, 0.2, 0.9])), [0.5, 0.2, 0.9])
     np.testing.assert_allclose(act(2.0, np.array([0.4, 0.2, -0.8])), [0.2, 0.45, 0.9])
@@ -49,17 +51,26 @@ def test_actuator_chain_saturates_then_applies_faults():
 
 def test_loss_of_effectiveness_factor_is_checked():
     with pytest.raises(ScenarioError, match="factor"):
-        LossOfEffectiveness(0, 0.0, 1.5)
+        LossOfEffectiveness("u1", 0.0, 1.5)
+
+
+Y2 = SignalGroup.of(("y1", "y2"), "1")
+
+
+def _bound(sensors: Sensors) -> Sensors:
+    sensors.bind(Y2)
+    return sensors
 
 
 def test_sensor_noise_is_seeded_and_drift_grows():
-    make = lambda: Sensors(GaussianNoise(np.full(2, 0.1), rng=np.random.default_rng(7)),
-                           [SensorDrift(1, 1.0, 0.5)])
+    def make() -> Sensors:
+        return _bound(Sensors(GaussianNoise(np.full(2, 0.1), rng=np.random.default_rng(7)),
+                              [SensorDrift("y2", 1.0, 0.5)]))
     a, b = make(), make()
     ya = [a(t, np.zeros(2)) for t in (0.0, 2.0)]
     yb = [b(t, np.zeros(2)) for t in (0.0, 2.0)]
     assert all(np.array_equal(p, q) for p, q in zip(ya, yb))
-    clean = Sensors(faults=[SensorDrift(1, 1.0, 0.5)])
+    clean = _bound(Sensors(faults=[SensorDrift("y2", 1.0, 0.5)]))
     assert clean(3.0, np.zeros(2))[1] == pytest.approx(1.0)
 
 

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from obs_mujoco.errors import ScenarioError
+from obs_mujoco.plants import SignalGroup
 from obs_mujoco.signals import (Actuators, AdditiveBias, Constant, GaussianNoise,
                                 LossOfEffectiveness, Pulse, SampledNoise, Saturation, SensorDrift,
                                 Sensors, SineWave, Sinusoid, StuckActuator, TimeFunction, Zero,
@@ -81,63 +82,77 @@ def test_sampled_noise_is_one_draw_per_sample_in_order_from_the_seed():
 
 
 def test_gaussian_noise_adds_scaled_draws_to_its_channels_only():
-    g = GaussianNoise(np.array([2.0, 0.1]), channels=(0, 2))
+    g = GaussianNoise(np.array([2.0, 0.1]), channels=("a", "c"))
+    sensors = Sensors(g)
+    sensors.bind(SignalGroup.of(("a", "b", "c"), "1"))
     y = np.array([1.0, 5.0, -1.0])
     with pytest.raises(ScenarioError, match="GaussianNoise has no generator.*reseed"):
-        g.add(y)
+        sensors(0.0, y)
     g.reseed(np.random.SeedSequence(3))
     noise = np.random.default_rng(np.random.SeedSequence(3)).standard_normal(2) * [2.0, 0.1]
-    g.add(y)
-    assert np.array_equal(y, [1.0 + noise[0], 5.0, -1.0 + noise[1]])
+    assert np.array_equal(sensors(0.0, y), [1.0 + noise[0], 5.0, -1.0 + noise[1]])
     every = GaussianNoise(np.array([1.0, 1.0]))
     every.reseed(np.random.SeedSequence(3))
     y2 = np.zeros(2)
-    every.add(y2)
+    every.add(y2, None)
     assert np.array_equal(y2, np.random.default_rng(np.random.SeedSequence(3)).standard_normal(2))
+
+
+def test_a_channel_the_plant_lacks_is_refused_naming_it_and_the_valid_ones():
+    y = SignalGroup.of(("a", "b"), "1")
+    with pytest.raises(ScenarioError, match="^sensor noise: no plant measurement named 'c'; "
+                                            "valid: a, b$"):
+        Sensors(GaussianNoise(np.ones(1), channels=("c",))).bind(y)
+    with pytest.raises(ScenarioError, match="sensor fault: no plant measurement named 'z'"):
+        Sensors(faults=[SensorDrift("z", 0.0, 1.0)]).bind(y)
+    with pytest.raises(ScenarioError, match="actuator fault: no plant input named 'u9'"):
+        Actuators(faults=[StuckActuator("u9", 0.0)]).bind(SignalGroup.of(("u1",), "N"))
 
 
 def test_faults_act_on_their_channel_from_their_time():
     x = np.array([1.0, 2.0])
-    AdditiveBias(1, 1.0, 0.5, 2.0).apply(1.0, x)
+    AdditiveBias("b", 1.0, 0.5, 2.0).apply(1.0, x, 1)
     assert np.array_equal(x, [1.0, 2.5])
-    AdditiveBias(1, 1.0, 0.5, 2.0).apply(2.0, x)             # t1 excluded
+    AdditiveBias("b", 1.0, 0.5, 2.0).apply(2.0, x, 1)             # t1 excluded
     assert np.array_equal(x, [1.0, 2.5])
-    b = AdditiveBias(0, 1.0, -3.0, 2.0)
+    b = AdditiveBias("a", 1.0, -3.0, 2.0)
     assert (b.value_at(0.99), b.value_at(1.0), b.value_at(2.0)) == (0.0, -3.0, 0.0)
-    LossOfEffectiveness(0, 1.0, 0.25).apply(1.0, x)
+    LossOfEffectiveness("a", 1.0, 0.25).apply(1.0, x, 0)
     assert x[0] == 0.25
     with pytest.raises(ScenarioError, match=r"factor must be in \[0, 1\], got 1.5"):
-        LossOfEffectiveness(0, 0.0, 1.5)
+        LossOfEffectiveness("a", 0.0, 1.5)
     drift = np.array([0.0, 0.0])
-    SensorDrift(1, 2.0, 0.5).apply(4.0, drift)
-    SensorDrift(1, 2.0, 0.5).apply(1.0, drift)
+    SensorDrift("b", 2.0, 0.5).apply(4.0, drift, 1)
+    SensorDrift("b", 2.0, 0.5).apply(1.0, drift, 1)
     assert np.array_equal(drift, [0.0, 1.0])
-    stuck = StuckActuator(0, 1.0)
+    stuck = StuckActuator("a", 1.0)
     u = np.array([3.0])
-    stuck.apply(0.5, u)
+    stuck.apply(0.5, u, 0)
     assert u[0] == 3.0
-    stuck.apply(1.0, u)
+    stuck.apply(1.0, u, 0)
     u[0] = 7.0
-    stuck.apply(1.5, u)
+    stuck.apply(1.5, u, 0)
     assert u[0] == 3.0                                         # held at its value at t0
     stuck.reset()
-    stuck.apply(2.0, u)
-    assert u[0] == 3.0 and StuckActuator(0, 0.0, 9.0)._held is None
+    stuck.apply(2.0, u, 0)
+    assert u[0] == 3.0 and StuckActuator("a", 0.0, 9.0)._held is None
     v = np.array([1.0])
-    StuckActuator(0, 0.0, 9.0).apply(0.0, v)
+    StuckActuator("a", 0.0, 9.0).apply(0.0, v, 0)
     assert v[0] == 9.0
 
 
 def test_actuators_saturate_then_apply_faults_and_sensors_add_noise_then_faults():
     sat = Saturation(np.array([-1.0, -1.0]), np.array([1.0, 2.0]))
-    act = Actuators(sat, [AdditiveBias(0, 0.0, 0.5)])
+    act = Actuators(sat, [AdditiveBias("u1", 0.0, 0.5)])
+    act.bind(SignalGroup.of(("u1", "u2"), "1"))
     u = np.array([3, -5])                                   # ints are converted
     out = act(0.0, u)
     assert np.array_equal(out, [1.5, -1.0]) and np.array_equal(u, [3, -5]) and act.active
-    assert not Actuators().active and Actuators(faults=[AdditiveBias(0, 0, 1)]).active
+    assert not Actuators().active and Actuators(faults=[AdditiveBias("u1", 0, 1)]).active
     with pytest.raises(ScenarioError, match="Saturation lower"):
         Saturation(np.array([1.0]), np.array([0.0]))
-    s = Sensors(faults=[SensorDrift(0, 0.0, 1.0)])
+    s = Sensors(faults=[SensorDrift("a", 0.0, 1.0)])
+    s.bind(SignalGroup.of(("a", "b"), "1"))
     y = np.array([1.0, 1.0])
     assert np.array_equal(s(2.0, y), [3.0, 1.0]) and np.array_equal(y, [1.0, 1.0])
     assert s.active and not Sensors().active
@@ -167,7 +182,9 @@ def test_integer_values_become_floats_and_shapes_are_the_channels():
     assert sample_reference(IntRef(), np.arange(2.0)).dtype == float
     assert Pulse(("a",), (2,), 0.0, 1.0)(0.5).dtype == float
     assert TimeFunction(("a", "b"), lambda t: [[1.0], [2.0]])(0.0).shape == (2,)
-    assert Sensors(faults=[SensorDrift(0, 0.0, 0.5)])(1.0, np.array([1, 1])).tolist() == [1.5, 1.0]
+    drift = Sensors(faults=[SensorDrift("a", 0.0, 0.5)])
+    drift.bind(SignalGroup.of(("a", "b"), "1"))
+    assert drift(1.0, np.array([1, 1])).tolist() == [1.5, 1.0]
     from obs_mujoco.signals import Trajectory
     assert Trajectory(("x",), lambda t: np.array([[t]]))(2.5)[0, 0] == 2.5
 
@@ -175,7 +192,7 @@ def test_integer_values_become_floats_and_shapes_are_the_channels():
 def test_exact_error_messages_of_unseeded_noise_and_a_generator_given_at_construction():
     with pytest.raises(ScenarioError, match=r"^GaussianNoise has no generator: the run's seed was "
                                             r"not spawned to it \(reseed\)$"):
-        GaussianNoise(np.array([1.0])).add(np.zeros(1))
+        GaussianNoise(np.array([1.0])).add(np.zeros(1), None)
     with pytest.raises(ScenarioError, match=r"^SampledNoise has no generator: the run's seed was "
                                             r"not spawned to it \(reseed\)$"):
         SampledNoise(("a",), (1.0,), 0.1)(0.0)
@@ -184,8 +201,8 @@ def test_exact_error_messages_of_unseeded_noise_and_a_generator_given_at_constru
 
 
 def test_limits_and_factors_at_their_boundaries_are_accepted():
-    LossOfEffectiveness(0, 0.0, 0.0)
-    LossOfEffectiveness(0, 0.0, 1.0)
+    LossOfEffectiveness("u", 0.0, 0.0)
+    LossOfEffectiveness("u", 0.0, 1.0)
     u = np.array([5.0])
     Saturation(np.array([1.0]), np.array([1.0])).apply(u)
     assert u[0] == 1.0

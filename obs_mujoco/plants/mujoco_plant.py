@@ -282,6 +282,17 @@ class MujocoPlant(Plant):
             y_units += [_sensor_unit(m, sid)] * dim
         return y_names, y_idx, y_units
 
+    def random_parts(self) -> dict[str, Perturbation]:
+        """The perturbations by ``perturbation.<class>[.<truth names>]`` (the stream a random
+        one draws from)."""
+        out: dict[str, Perturbation] = {}
+        for p in self.perturbations:
+            key = ".".join(("perturbation", type(p).__name__, *p.names))
+            if key in out:
+                raise ModelError(f"two perturbations named {key}: give them truth names")
+            out[key] = p
+        return out
+
     def _disturbance_maps(self, disturbances: Sequence[ForceChannel]
                           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The constant maps of w: qfrc_applied = Wq w, xfrc_applied = Wx w, and the kinematic

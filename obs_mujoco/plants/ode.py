@@ -69,6 +69,10 @@ class OdePlant(Plant):
             raise ModelError(f"integration step must be >= {MIN_TIMESTEP:g} s, got {step}")
         if method != "rk4" and method not in STIFF:
             raise ModelError(f"ODE method '{method}' is not one of rk4, {', '.join(STIFF)}")
+        if isinstance(rhs, CompiledRhs) and len(spec.w):
+            raise ModelError(f"a compiled right-hand side takes no disturbance, but the plant "
+                             f"declares w channels {', '.join(spec.w.names)}: give the "
+                             f"disturbance to the rhs's parameters or use a Python rhs")
         self.method, self.rtol, self.atol = method, rtol, atol
         self.spec = spec
         self.rhs = rhs

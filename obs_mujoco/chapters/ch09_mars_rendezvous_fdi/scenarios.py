@@ -62,14 +62,14 @@ SETTINGS = (
 
 
 def _faults(s: dict[str, Any]) -> list:
-    k, kind, t0 = int(s["thruster"]) - 1, str(s["fault"]), float(s["fault_time"])
+    k, kind, t0 = int(s["thruster"]), str(s["fault"]), float(s["fault_time"])
     if kind == "none":
         return []
-    if not 0 <= k < 12:
-        raise ScenarioError(f"setting 'thruster' must be 1-12, got {k + 1}")
+    if not 1 <= k <= 12:
+        raise ScenarioError(f"setting 'thruster' must be 1-12, got {k}")
     if kind == "loss":
-        return [LossOfEffectiveness(k, t0, 1 - LOSS)]
-    return [StuckActuator(k, t0, 1.0 if kind == "stuck_open" else 0.0)]
+        return [LossOfEffectiveness(U_NAMES[k - 1], t0, 1 - LOSS)]
+    return [StuckActuator(U_NAMES[k - 1], t0, 1.0 if kind == "stuck_open" else 0.0)]
 
 
 def _derived(s: dict[str, Any]):  # noqa: ANN202
@@ -90,7 +90,7 @@ def _derived(s: dict[str, Any]):  # noqa: ANN202
 
 def build(s: dict[str, Any]) -> Setup:
     plant = ChaserPlant(int(s["level"]))
-    noise = (GaussianNoise(np.full(3, IMU_STD), channels=(3, 4, 5)) if s["noise"] else None)
+    noise = GaussianNoise(np.full(3, IMU_STD), channels=RATE_NAMES) if s["noise"] else None
     rig = Rig(plant=plant, Ts=DT, horizon=60.0, reference=Constant(("theta_ref",), (0.0,)),
               sensors=Sensors(noise=noise),
               actuators=Actuators(Saturation(np.zeros(12), np.ones(12)), _faults(s)),

@@ -76,9 +76,9 @@ def build(s: dict[str, Any]) -> Setup:
                      y=SignalGroup(("a_y", "r", "v_x"), ("m/s^2", "rad/s", "m/s")),
                      state=SignalGroup(("v_y", "r"), ("m/s", "rad/s")))
     plant = OdePlant(spec, bike.rhs, bike.output, np.zeros(2), dt)
-    fa = AdditiveBias(0, T_FA, float(s["fa"]), T_FA_END)
-    fs = AdditiveBias(1, T_FS, float(s["fs"]))
-    noise = GaussianNoise(np.array([0.05, 0.001]), channels=(0, 1)) if s["noise"] else None
+    fa = AdditiveBias("delta", T_FA, float(s["fa"]), T_FA_END)
+    fs = AdditiveBias("r", T_FS, float(s["fs"]))
+    noise = GaussianNoise(np.array([0.05, 0.001]), channels=("a_y", "r")) if s["noise"] else None
     design = design_lpv_uio(model.vertex_matrices(), Ebar(model.p), CBAR, float(s["alpha"]))
     h = np.array([s["h_a"], s["h_s"]], dtype=float)
     uio = LPVUnknownInputObserver(design, model, dt, np.array(ZETA0), float(s["tau_e"]),
