@@ -10,14 +10,17 @@ A controller sees only its measurements and the reference ``r`` (``r[k]`` is the
 of the reference), never the plant's state. Its own states (observers, adaptive gains) are
 integrated inside ``__call__`` at the control period; each controller documents its scheme.
 """
+
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import Callable
+from collections.abc import Callable, Mapping
+from typing import Any
 
 import numpy as np
 
-Signals = dict[str, float | np.ndarray]
+#: named values a controller or observer reports (read only: a subclass may narrow the values)
+Signals = Mapping[str, float | np.ndarray]
 
 
 def write_flat(values: Signals, row: np.ndarray) -> None:
@@ -29,7 +32,7 @@ def write_flat(values: Signals, row: np.ndarray) -> None:
             a += 1
         else:
             v = np.ravel(v)
-            row[a:a + v.size] = v
+            row[a : a + v.size] = v
             a += v.size
 
 
@@ -47,10 +50,15 @@ class ReportsSignals:
         """A class that redefines :meth:`signals` keeps the flattening writer or redefines
         :meth:`write_signals` with it: an inherited direct writer would write another layout."""
         super().__init_subclass__(**kwargs)
-        if ("signals" in cls.__dict__ and "write_signals" not in cls.__dict__
-                and cls.write_signals is not ReportsSignals.write_signals):
-            raise TypeError(f"{cls.__name__} redefines signals() but inherits the row writer "
-                            f"of a base class: define write_signals() too")
+        if (
+            "signals" in cls.__dict__
+            and "write_signals" not in cls.__dict__
+            and cls.write_signals is not ReportsSignals.write_signals
+        ):
+            raise TypeError(
+                f"{cls.__name__} redefines signals() but inherits the row writer "
+                f"of a base class: define write_signals() too"
+            )
 
     def signals(self) -> Signals:
         """The signals of the last sample."""
@@ -117,7 +125,9 @@ class Observer(ReportsSignals, ABC):
 
 
 #: a control law on top of an observer: ``u = law(t, y, r, estimates)``
-Law = Callable[[float, np.ndarray, np.ndarray, Signals], np.ndarray]
+#: u = law(t, y, r, estimates), the estimates the observer's :meth:`Observer.estimates` (a law
+#: reads them as its observer reports them, float or array)
+Law = Callable[[float, np.ndarray, np.ndarray, Any], np.ndarray]
 
 
 class ObserverBased(Controller):
@@ -126,23 +136,32 @@ class ObserverBased(Controller):
     ``u_0..u_{k-1}``) and ``y_k``, then the observer takes ``y_k`` and the input just computed. The controller reads the union of the
     law's and the observer's measurements (``law_reads`` first)."""
 
-    def __init__(self, observer: Observer, law: Law, law_reads: tuple[str, ...],
-                 commands: tuple[str, ...], law_units: dict[str, str] | None = None,
-                 law_signals: Callable[[], Signals] | None = None) -> None:
+    def __init__(
+        self,
+        observer: Observer,
+        law: Law,
+        law_reads: tuple[str, ...],
+        commands: tuple[str, ...],
+        law_units: dict[str, str] | None = None,
+        law_signals: Callable[[], Signals] | None = None,
+    ) -> None:
         if set(observer.reads_u) - set(commands):
-            raise ValueError(f"observer '{observer.name}' reads inputs "
-                             f"{sorted(set(observer.reads_u) - set(commands))} the law does "
-                             f"not command")
+            raise ValueError(
+                f"observer '{observer.name}' reads inputs "
+                f"{sorted(set(observer.reads_u) - set(commands))} the law does "
+                f"not command"
+            )
         self.observer, self.law = observer, law
         self.reads = law_reads + tuple(n for n in observer.reads if n not in law_reads)
         self.commands = tuple(commands)
         self._law_y = np.array([self.reads.index(n) for n in law_reads], dtype=int)
         self._obs_y = np.array([self.reads.index(n) for n in observer.reads], dtype=int)
         self._obs_u = np.array([self.commands.index(n) for n in observer.reads_u], dtype=int)
-        self.signal_units = {f"{observer.name}.{k}": v for k, v in
-                             observer.signal_units.items()} | dict(law_units or {})
+        self.signal_units = {
+            f"{observer.name}.{k}": v for k, v in observer.signal_units.items()
+        } | dict(law_units or {})
         self._law_signals = law_signals
-        self._observer_width: int | None = None   # the observer's share of the signal row
+        self._observer_width: int | None = None  # the observer's share of the signal row
 
     def reseed(self, seed: np.random.SeedSequence) -> None:
         """Hand the run's seed to an observer that draws random numbers (its initial estimate)."""
@@ -163,7 +182,7 @@ class ObserverBased(Controller):
 
     def signals(self) -> Signals:
         out = {f"{self.observer.name}.{k}": v for k, v in self.observer.signals().items()}
-        return out | (self._law_signals() if self._law_signals is not None else {})
+        return {**out, **(self._law_signals() if self._law_signals is not None else {})}
 
     def write_signals(self, row: np.ndarray) -> None:
         """The observer's signals, then the law's, as in :meth:`signals`."""
@@ -182,8 +201,9 @@ class JointErrorTracking(Controller):
 
     signal_units = {"e": "rad", "e_dot": "rad/s"}
 
-    def __init__(self, q_names: tuple[str, ...], v_names: tuple[str, ...],
-                 u_names: tuple[str, ...]) -> None:
+    def __init__(
+        self, q_names: tuple[str, ...], v_names: tuple[str, ...], u_names: tuple[str, ...]
+    ) -> None:
         if len(q_names) != len(v_names):
             raise ValueError(f"{len(q_names)} joint positions but {len(v_names)} rates")
         self.reads = tuple(q_names) + tuple(v_names)
@@ -197,7 +217,7 @@ class JointErrorTracking(Controller):
 
     def errors(self, y: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q, q̇) from the measurement; stores e and ė."""
-        q, v = y[:self.n], y[self.n:]
+        q, v = y[: self.n], y[self.n :]
         self._e = q - r[0]
         self._ed = v - r[1]
         return q, v
@@ -206,5 +226,5 @@ class JointErrorTracking(Controller):
         return {"e": self._e, "e_dot": self._ed}
 
     def write_signals(self, row: np.ndarray) -> None:
-        row[:self.n] = self._e
-        row[self.n:] = self._ed
+        row[: self.n] = self._e
+        row[self.n :] = self._ed

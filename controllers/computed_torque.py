@@ -5,10 +5,11 @@
 evaluated as one inverse-dynamics call of the nominal model (RNEA for Pinocchio), so that, when
 the nominal model is exact, ë + kd ė + kp e = 0. No internal states.
 """
+
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 
@@ -24,10 +25,14 @@ class ComputedTorqueGains:
 class ComputedTorque(JointErrorTracking):
     """Inverse-dynamics tracking of ``r = [qd, qd_dot, qd_ddot]``."""
 
-    def __init__(self, inverse_dynamics: Callable[[np.ndarray, np.ndarray, np.ndarray],
-                                                  np.ndarray],
-                 q_names: tuple[str, ...], v_names: tuple[str, ...], u_names: tuple[str, ...],
-                 gains: ComputedTorqueGains) -> None:
+    def __init__(
+        self,
+        inverse_dynamics: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray],
+        q_names: tuple[str, ...],
+        v_names: tuple[str, ...],
+        u_names: tuple[str, ...],
+        gains: ComputedTorqueGains,
+    ) -> None:
         super().__init__(q_names, v_names, u_names)
         self.inverse_dynamics = inverse_dynamics
         self.gains = gains

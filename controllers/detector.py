@@ -1,5 +1,6 @@
 """Threshold fault detector: alarm j when |residual_j| > h_j, evaluated after ``t_start``
 (the observer transient is excluded)."""
+
 from __future__ import annotations
 
 import numpy as np

@@ -7,6 +7,7 @@ roll on); (5.31c) gives the chained state. The chained controller returns (v1, v
 (5.Ea) the demanded accelerations are omega' = v1, v' = v2 + x3'_hat u1 + x3 v1, so
 eta' = ((v' + b/2 omega')/r, (v' - b/2 omega')/r) and tau = M_red eta' + h_red(eta), clipped.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -17,22 +18,31 @@ import numpy as np
 
 from obs_mujoco.rotations import unwrap, yaw
 from obs_mujoco.unicycle import from_chained, to_chained
+
 from .base import Controller
-from .recursive_tsmc import ReferenceModel, RecursiveTSMC
+from .recursive_tsmc import RecursiveTSMC, ReferenceModel
 
 TAU_MAX = 3.0
 #: what both controllers read: chassis position (x, y), chassis quaternion (w, x, y, z) and the
 #: right and left wheel rates
-READS = ("chassis_pos_0", "chassis_pos_1", "chassis_quat_0", "chassis_quat_1", "chassis_quat_2",
-         "chassis_quat_3", "wR", "wL")
+READS = (
+    "chassis_pos_0",
+    "chassis_pos_1",
+    "chassis_quat_0",
+    "chassis_quat_1",
+    "chassis_quat_2",
+    "chassis_quat_3",
+    "wR",
+    "wL",
+)
 COMMANDS = ("tau_R", "tau_L")
 
 
 class WheelDynamics(Protocol):
     """The robot's reduced (rolling, no-slip) dynamics on the nominal model."""
 
-    r: float   # wheel radius (m)
-    b: float   # track (m)
+    r: float  # wheel radius (m)
+    b: float  # track (m)
 
     def torques(self, eta_dot: np.ndarray, eta: np.ndarray) -> np.ndarray: ...
     def wheel_rates(self, v: float, omega: float) -> np.ndarray: ...
@@ -44,12 +54,19 @@ class _Odometry:
     def __init__(self, r: float, b: float) -> None:
         self.theta, self.r, self.b = 0.0, r, b
 
-    def __call__(self, y: np.ndarray, first: bool = False) -> tuple[float, float, float, float, float]:
+    def __call__(
+        self, y: np.ndarray, first: bool = False
+    ) -> tuple[float, float, float, float, float]:
         raw = yaw(y[2:6])
         self.theta = raw if first else unwrap(self.theta, raw)
         wR, wL = y[6], y[7]
-        return (float(y[0]), float(y[1]), self.theta, self.r * (wR + wL) / 2,
-                self.r * (wR - wL) / self.b)
+        return (
+            float(y[0]),
+            float(y[1]),
+            self.theta,
+            self.r * (wR + wL) / 2,
+            self.r * (wR - wL) / self.b,
+        )
 
 
 class ChainedTorqueAdapter(Controller):
@@ -74,7 +91,7 @@ class ChainedTorqueAdapter(Controller):
         s = self.inner.signals()
         u1, x3 = x[3], x[2]
         omega_dot = v1
-        v_dot = v2 + s["x3_dot_hat"] * u1 + x3 * v1                  # (5.Ea)
+        v_dot = v2 + s["x3_dot_hat"] * u1 + x3 * v1  # (5.Ea)
         eta_dot = self.reduced.wheel_rates(v_dot, omega_dot)
         tau = np.clip(self.reduced.torques(eta_dot, np.array([y[6], y[7]])), -TAU_MAX, TAU_MAX)
         xd = self.inner.reference.xd
@@ -105,8 +122,9 @@ class KanayamaTracker(Controller):
     signal_units = {"e_x": "m", "e_y": "m", "e_th": "rad"}
     reads, commands = READS, COMMANDS
 
-    def __init__(self, reference: ReferenceModel, reduced: WheelDynamics, Ts: float,
-                 gains: KanayamaGains) -> None:
+    def __init__(
+        self, reference: ReferenceModel, reduced: WheelDynamics, Ts: float, gains: KanayamaGains
+    ) -> None:
         self.reference, self.reduced, self.Ts, self.g = reference, reduced, Ts, gains
         self.odometry = _Odometry(reduced.r, reduced.b)
         self._out: dict[str, float] = {}
@@ -120,7 +138,7 @@ class KanayamaTracker(Controller):
         xd = self.reference.xd
         u1d, u2d = self.reference.inputs(t)
         xr, yr, thr = from_chained(*xd)
-        v_r, om_r = u2d[0] + xd[2] * u1d[0], u1d[0]                     # (5.31c) inverse map
+        v_r, om_r = u2d[0] + xd[2] * u1d[0], u1d[0]  # (5.31c) inverse map
         c, s = cos(th), sin(th)
         ex, ey = c * (xr - px) + s * (yr - py), -s * (xr - px) + c * (yr - py)
         eth = thr - th
@@ -130,8 +148,16 @@ class KanayamaTracker(Controller):
         eta = np.array([y[6], y[7]])
         tau = self.reduced.torques(g.k_wheel * (self.reduced.wheel_rates(v, om) - eta), eta)
         x = to_chained(px, py, th, 0.0, 0.0)
-        self._out = {"e_x": ex, "e_y": ey, "e_th": eth, "x1e": th - xd[0], "x2e": x[1] - xd[1],
-                     "x3e": x[2] - xd[2], "ref_x": xr, "ref_y": yr}
+        self._out = {
+            "e_x": ex,
+            "e_y": ey,
+            "e_th": eth,
+            "x1e": th - xd[0],
+            "x2e": x[1] - xd[1],
+            "x3e": x[2] - xd[2],
+            "ref_x": xr,
+            "ref_y": yr,
+        }
         self.reference.advance(t, self.Ts)
         return np.clip(tau, -TAU_MAX, TAU_MAX)
 

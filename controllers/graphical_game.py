@@ -7,6 +7,7 @@ estimates its in-neighbours send and (pinned units) the leader state x_0, applie
 u_i = K_i eps_hat_i and predicts its filter with it. Without filters the units exchange their
 measured states (the noise-free reference case). The leader is the loop's reference r.
 """
+
 from __future__ import annotations
 
 from typing import Protocol
@@ -18,7 +19,10 @@ from .kalman import KalmanFilter
 
 
 class Graph(Protocol):
-    N: int
+    """The graph a unit's errors (3.4) are formed on."""
+
+    @property
+    def N(self) -> int: ...
 
     def errors(self, X: np.ndarray, x0: np.ndarray) -> np.ndarray: ...
 
@@ -27,9 +31,15 @@ class DistributedPolicy(Controller):
     """Reads every unit's two measured voltage components (``y_names``, unit by unit); commands
     ``u_names``. ``synthesis``: the record of the learning that produced ``K`` (run.json)."""
 
-    def __init__(self, graph: Graph, K: np.ndarray, filters: list[KalmanFilter] | None,
-                 y_names: tuple[str, ...], u_names: tuple[str, ...],
-                 synthesis: dict | None = None) -> None:
+    def __init__(
+        self,
+        graph: Graph,
+        K: np.ndarray,
+        filters: list[KalmanFilter] | None,
+        y_names: tuple[str, ...],
+        u_names: tuple[str, ...],
+        synthesis: dict | None = None,
+    ) -> None:
         self.graph, self.K, self.filters = graph, np.asarray(K, float), filters
         self.reads, self.commands = tuple(y_names), tuple(u_names)
         self.synthesis = synthesis
@@ -51,14 +61,17 @@ class DistributedPolicy(Controller):
 
     def __call__(self, t: float, y: np.ndarray, r: np.ndarray) -> np.ndarray:
         Y = y.reshape(self.graph.N, 2)
-        X_hat = Y if self.filters is None else \
-            np.array([f.correct(Y[i]) for i, f in enumerate(self.filters)])
+        X_hat = (
+            Y
+            if self.filters is None
+            else np.array([f.correct(Y[i]) for i, f in enumerate(self.filters)])
+        )
         eps = self.graph.errors(X_hat, r[0])
         u = np.sum(self.K * eps, axis=1)
         trace = np.zeros(self.graph.N)
         for i, f in enumerate(self.filters or []):
             trace[i] = np.trace(f.Psi)
-            f.predict(u[i:i + 1])
+            f.predict(u[i : i + 1])
         self._out = {"x_hat": X_hat.reshape(-1), "eps_hat": eps.reshape(-1), "trace_Psi": trace}
         return u
 

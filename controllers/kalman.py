@@ -10,6 +10,7 @@ The estimate may carry leading batch axes (independent episodes sharing one cova
 gains are the same). The initial estimate is x̂(0|-1) = ``x_hat0`` plus, with ``init_std`` > 0, a
 Gaussian draw from the run's seed.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -21,9 +22,21 @@ from .base import Observer
 class KalmanFilter(Observer):
     """One filter; ``reads`` and ``reads_u`` name its measurements and inputs."""
 
-    def __init__(self, name: str, A: np.ndarray, B: np.ndarray, Bd: np.ndarray, C: np.ndarray,
-                 Lw: np.ndarray, Lv: np.ndarray, x_hat0: np.ndarray, Psi0: np.ndarray,
-                 reads: tuple[str, ...], reads_u: tuple[str, ...], init_std: float = 0.0) -> None:
+    def __init__(
+        self,
+        name: str,
+        A: np.ndarray,
+        B: np.ndarray,
+        Bd: np.ndarray,
+        C: np.ndarray,
+        Lw: np.ndarray,
+        Lv: np.ndarray,
+        x_hat0: np.ndarray,
+        Psi0: np.ndarray,
+        reads: tuple[str, ...],
+        reads_u: tuple[str, ...],
+        init_std: float = 0.0,
+    ) -> None:
         self.name, self.reads, self.reads_u = name, tuple(reads), tuple(reads_u)
         self.A, self.B, self.C = (np.atleast_2d(np.asarray(M, float)) for M in (A, B, C))
         Bd = np.asarray(Bd, float).reshape(len(self.A), -1)
@@ -43,11 +56,13 @@ class KalmanFilter(Observer):
         return {"initial_offset": self.initial_error.tolist()}
 
     def reset(self, t0: float, y0: np.ndarray) -> None:
-        offset = 0.0
+        offset: float | np.ndarray = 0.0
         if self.init_std > 0:
             if self.rng is None:
-                raise ValueError(f"Kalman filter '{self.name}' draws its initial estimate but "
-                                 f"has no generator (reseed)")
+                raise ValueError(
+                    f"Kalman filter '{self.name}' draws its initial estimate but "
+                    f"has no generator (reseed)"
+                )
             offset = self.rng.standard_normal(self.x_hat0.shape) * self.init_std
         self.initial_error = np.broadcast_to(offset, self.x_hat0.shape).copy()
         self.x_prior, self.Psi_prior = self.x_hat0 + offset, self.Psi0.copy()
@@ -80,8 +95,9 @@ class KalmanFilter(Observer):
         return self._out
 
 
-def steady_state_gain(A: np.ndarray, C: np.ndarray, Qw: np.ndarray,
-                      Lv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def steady_state_gain(
+    A: np.ndarray, C: np.ndarray, Qw: np.ndarray, Lv: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """The stationary gain and posterior covariance of the filter, from the discrete algebraic
     Riccati equation of the prior covariance P = A P Aᵀ - A P Cᵀ (C P Cᵀ + Λv)⁻¹ C P Aᵀ + Qw."""
     P = solve_discrete_are(A.T, C.T, Qw, Lv)

@@ -8,10 +8,11 @@ continuous; here it runs at the control period with y, q_c and u held over the p
 integrated by RK4 in ``substeps`` steps (its fast modes, about 440 1/day with the book's gains,
 need a step well below 2.8/440 day). γ is evaluated at max(ϑ̂, 0).
 """
+
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
@@ -40,10 +41,20 @@ class LPVObserver(Observer):
     name = "obs"
     signal_units = {"x_hat": "mixed (state units)", "rho": "1/day"}
 
-    def __init__(self, model: LPVModel, L0: np.ndarray, L1: np.ndarray, x_hat0: np.ndarray,
-                 Ts: float, y_names: tuple[str, ...], qc_name: str, u_names: tuple[str, ...],
-                 K0: np.ndarray | None = None, K1: np.ndarray | None = None,
-                 substeps: int = 10) -> None:
+    def __init__(
+        self,
+        model: LPVModel,
+        L0: np.ndarray,
+        L1: np.ndarray,
+        x_hat0: np.ndarray,
+        Ts: float,
+        y_names: tuple[str, ...],
+        qc_name: str,
+        u_names: tuple[str, ...],
+        K0: np.ndarray | None = None,
+        K1: np.ndarray | None = None,
+        substeps: int = 10,
+    ) -> None:
         self.m, self.L0, self.L1 = model, np.asarray(L0, float), np.asarray(L1, float)
         p, k = model.C.shape[0], model.H.shape[0]
         self.K0 = np.zeros((k, p)) if K0 is None else np.asarray(K0, float)
@@ -63,8 +74,13 @@ class LPVObserver(Observer):
         m, rho = self.m, float(u.sum())
         innovation = y - m.C @ x
         theta = np.maximum(m.H @ x + (self.K0 + rho * self.K1) @ innovation, 0.0)
-        return ((m.A0 + rho * m.A1) @ x + m.G @ m.gamma(theta) + m.B @ u + m.E * qc
-                + (self.L0 + rho * self.L1) @ innovation)
+        return (
+            (m.A0 + rho * m.A1) @ x
+            + m.G @ m.gamma(theta)
+            + m.B @ u
+            + m.E * qc
+            + (self.L0 + rho * self.L1) @ innovation
+        )
 
     def update(self, t: float, y: np.ndarray, u: np.ndarray) -> None:
         self._out = {"x_hat": self.x_hat.copy(), "rho": float(u.sum())}

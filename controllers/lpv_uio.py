@@ -12,8 +12,10 @@ Per sample t_k (period dt), with measurement y_k = [a_y, r, v_x] and the steerin
   while y was measured; low-pass fl_k = fl_{k-1} + dt/(tau_e + dt) (fhat_k - fl_{k-1});
 * detection: |fl_j| > h_j for t > t_start.
 """
+
 from __future__ import annotations
 
+from typing import Any
 
 import numpy as np
 
@@ -28,11 +30,24 @@ class LPVUnknownInputObserver(Observer):
     name = "uio"
     reads = ("a_y", "r", "v_x")
     reads_u = ("delta",)
-    signal_units = {"vy_hat": "m/s", "r_hat": "rad/s", "fa_hat": "rad", "fs_hat": "rad/s",
-                    "fa_lp": "rad", "fs_lp": "rad/s"}
+    signal_units = {
+        "vy_hat": "m/s",
+        "r_hat": "rad/s",
+        "fa_hat": "rad",
+        "fs_hat": "rad/s",
+        "fa_lp": "rad",
+        "fs_lp": "rad/s",
+    }
 
-    def __init__(self, design, model, dt: float, zeta0: np.ndarray, tau_e: float,  # noqa: ANN001
-                 detector: ThresholdDetector) -> None:
+    def __init__(
+        self,
+        design: Any,
+        model: Any,
+        dt: float,
+        zeta0: np.ndarray,
+        tau_e: float,
+        detector: ThresholdDetector,
+    ) -> None:
         """``design``: a UIODesign; ``model``: the chapter's nominal matrices (C(v), D, Df,
         weights, Bbar, filter bandwidths) as a :class:`VehicleModel`."""
         self.design, self.model, self.dt = design, model, float(dt)
@@ -54,8 +69,9 @@ class LPVUnknownInputObserver(Observer):
         self.u_prev = 0.0
         self._out: dict[str, float | np.ndarray] = {}
 
-    def _rhs(self, zeta: np.ndarray, z: np.ndarray, F: np.ndarray, K: np.ndarray,
-             delta: float) -> np.ndarray:
+    def _rhs(
+        self, zeta: np.ndarray, z: np.ndarray, F: np.ndarray, K: np.ndarray, delta: float
+    ) -> np.ndarray:
         return F @ zeta + self._TB * delta + K @ z
 
     def estimates(self) -> dict[str, float]:
@@ -75,9 +91,16 @@ class LPVUnknownInputObserver(Observer):
         fhat = self._Dfinv @ (ym - m.C(vx) @ xhat - m.D * self.u_prev - (self.z - zhat))
         self.fl = self.fl + self._lp * (fhat - self.fl)
         alarm = self.detector(t, self.fl)
-        self._out = {"vy_hat": X[0], "r_hat": X[1], "fa_hat": fhat[0], "fs_hat": fhat[1],
-                     "fa_lp": self.fl[0], "fs_lp": self.fl[1], "alarm_a": alarm[0],
-                     "alarm_s": alarm[1]}
+        self._out = {
+            "vy_hat": X[0],
+            "r_hat": X[1],
+            "fa_hat": fhat[0],
+            "fs_hat": fhat[1],
+            "fa_lp": self.fl[0],
+            "fs_lp": self.fl[1],
+            "alarm_a": alarm[0],
+            "alarm_s": alarm[1],
+        }
         # advance over [t, t + dt]: the filter exactly, the observer by RK4
         z_next = self._decay * self.z + (1 - self._decay) * ym
         delta, h, z0 = float(u[0]), self.dt, self.z

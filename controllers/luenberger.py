@@ -6,6 +6,7 @@ both residuals react to both faults and its state estimate is biased by them.
 
 integrated by forward Euler at the sample period; L from the decay-rate LMI (dual).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -22,8 +23,16 @@ class LuenbergerObserver(Observer):
     reads_u = ("delta",)
     signal_units = {"vy_hat": "m/s", "r_hat": "rad/s", "res_ay": "m/s^2", "res_r": "rad/s"}
 
-    def __init__(self, A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray,
-                 L: np.ndarray, dt: float, detector: ThresholdDetector) -> None:
+    def __init__(
+        self,
+        A: np.ndarray,
+        B: np.ndarray,
+        C: np.ndarray,
+        D: np.ndarray,
+        L: np.ndarray,
+        dt: float,
+        detector: ThresholdDetector,
+    ) -> None:
         self.A, self.B, self.C, self.D, self.L = A, B, C, D, L
         self.dt = float(dt)
         self.detector = detector
@@ -39,8 +48,14 @@ class LuenbergerObserver(Observer):
     def update(self, t: float, y: np.ndarray, u: np.ndarray) -> None:
         res = y - self.C @ self.x - self.D * self.u_prev
         alarm = self.detector(t, res)
-        self._out = {"vy_hat": self.x[0], "r_hat": self.x[1], "res_ay": res[0], "res_r": res[1],
-                     "alarm_a": alarm[0], "alarm_s": alarm[1]}
+        self._out = {
+            "vy_hat": self.x[0],
+            "r_hat": self.x[1],
+            "res_ay": res[0],
+            "res_r": res[1],
+            "alarm_a": alarm[0],
+            "alarm_s": alarm[1],
+        }
         delta = float(u[0])
         # the input held over the coming step drives the prediction; the residual of this
         # sample was produced under the previous one

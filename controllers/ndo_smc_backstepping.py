@@ -14,15 +14,20 @@ Everything nominal is evaluated at the rigid configuration (delta = 0, omega_del
 Pinocchio model; eps = 1 / lambda_min(Hbar22 K_f) at theta = 0 (README#g11) unless given.
 The NDO is discretised exactly for its input held over the control period.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from math import exp, sqrt
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numba import njit
 
 from .base import Controller
+
+if TYPE_CHECKING:
+    from obs_mujoco.nominal import NominalModel
 
 
 @dataclass(frozen=True)
@@ -31,27 +36,48 @@ class CompositeGains:
 
     k: float = field(default=10.0, metadata={"doc": "sliding gain k", "minimum": 0.0})
     rho: float = field(default=10.0, metadata={"doc": "switching gain rho (tanh)", "minimum": 0.0})
-    n_obs: float = field(default=10.0, metadata={"doc": "NDO gain n", "minimum": 0.0,
-                                                  "exclusive": True})
+    n_obs: float = field(
+        default=10.0, metadata={"doc": "NDO gain n", "minimum": 0.0, "exclusive": True}
+    )
     R1: float = field(default=10.0, metadata={"doc": "backstepping gain R1b", "minimum": 0.0})
     R2: float = field(default=10.0, metadata={"doc": "backstepping gain R2b", "minimum": 0.0})
-    eps: float = field(default=0.0, metadata={"doc": "time-scale eps (0: auto by eps_rule)",
-                                              "minimum": 0.0})
-    eps_rule: str = field(default="modal", metadata={
-        "doc": "auto eps: modal = 1/lambda_min(Hbar22 K_f), joint = 1/min k_ij (literal)",
-        "choices": ("modal", "joint")})
+    eps: float = field(
+        default=0.0, metadata={"doc": "time-scale eps (0: auto by eps_rule)", "minimum": 0.0}
+    )
+    eps_rule: str = field(
+        default="modal",
+        metadata={
+            "doc": "auto eps: modal = 1/lambda_min(Hbar22 K_f), joint = 1/min k_ij (literal)",
+            "choices": ("modal", "joint"),
+        },
+    )
     fast: bool = field(default=True, metadata={"doc": "fast (backstepping) part on"})
-    fast_law: str = field(default="book", metadata={"doc": "book (6.61) or exact (+e1f)",
-                                                    "choices": ("book", "exact")})
-    fast_inverse: str = field(default="energy_lsq", metadata={
-        "doc": "inverse of the non-square Hbar21", "choices": ("energy_lsq", "pinv")})
-    quasi_steady: bool = field(default=True, metadata={"doc": "use delta_bar (off: ablation, README#g13)"})
+    fast_law: str = field(
+        default="book",
+        metadata={"doc": "book (6.61) or exact (+e1f)", "choices": ("book", "exact")},
+    )
+    fast_inverse: str = field(
+        default="energy_lsq",
+        metadata={"doc": "inverse of the non-square Hbar21", "choices": ("energy_lsq", "pinv")},
+    )
+    quasi_steady: bool = field(
+        default=True, metadata={"doc": "use delta_bar (off: ablation, README#g13)"}
+    )
 
 
 @njit(cache=True)
-def composite_step(q: np.ndarray, v: np.ndarray, M: np.ndarray, h: np.ndarray, ref: np.ndarray,
-                   p: np.ndarray, joints: np.ndarray, arm: np.ndarray, g: np.ndarray,
-                   out: np.ndarray) -> None:
+def composite_step(
+    q: np.ndarray,
+    v: np.ndarray,
+    M: np.ndarray,
+    h: np.ndarray,
+    ref: np.ndarray,
+    p: np.ndarray,
+    joints: np.ndarray,
+    arm: np.ndarray,
+    g: np.ndarray,
+    out: np.ndarray,
+) -> None:
     """joints = [rigid (2), flexible (nf)] indices of q; arm = [K_f (nf), D_r (2)];
     g = [k, rho, n, R1, R2, eps, fast, exact, energy, quasi_steady, decay];
     out = [tau (2), tau_s (2), tau_f (2), dhat (2), e1 (2), s (2), delta_bar (nf), z1 (nf)];
@@ -110,21 +136,39 @@ def composite_step(q: np.ndarray, v: np.ndarray, M: np.ndarray, h: np.ndarray, r
     out[6:8] = dhat
     out[8:10] = e1
     out[10:12] = s
-    out[12:12 + nf] = delta_bar
-    out[12 + nf:12 + 2 * nf] = z1
+    out[12 : 12 + nf] = delta_bar
+    out[12 + nf : 12 + 2 * nf] = z1
     decay = g[10]
-    p[:] = decay * p + (1 - decay) * (-(n * theta + omega_t))   # (6.26), exact for the hold
+    p[:] = decay * p + (1 - decay) * (-(n * theta + omega_t))  # (6.26), exact for the hold
 
 
 class CompositeFlexibleControl(Controller):
     """NDO-SMC (slow) + backstepping (fast) on the lumped flexible arm."""
 
-    signal_units = {"tau_s": "N*m", "tau_f": "N*m", "d_hat": "rad/s", "e": "rad", "s": "rad/s",
-                    "delta_bar": "rad", "z1": "rad", "eps": "1"}
+    signal_units = {
+        "tau_s": "N*m",
+        "tau_f": "N*m",
+        "d_hat": "rad/s",
+        "e": "rad",
+        "s": "rad/s",
+        "delta_bar": "rad",
+        "z1": "rad",
+        "eps": "1",
+    }
 
-    def __init__(self, nominal, rigid: np.ndarray, flexible: np.ndarray, K_f: np.ndarray,  # noqa: ANN001
-                 D_r: np.ndarray, q_names: tuple[str, ...], v_names: tuple[str, ...],
-                 u_names: tuple[str, ...], Ts: float, gains: CompositeGains) -> None:
+    def __init__(
+        self,
+        nominal: NominalModel,
+        rigid: np.ndarray,
+        flexible: np.ndarray,
+        K_f: np.ndarray,
+        D_r: np.ndarray,
+        q_names: tuple[str, ...],
+        v_names: tuple[str, ...],
+        u_names: tuple[str, ...],
+        Ts: float,
+        gains: CompositeGains,
+    ) -> None:
         """``q_names``, ``v_names``: every joint's position and rate signal in the nominal
         model's order; ``rigid``, ``flexible``: positions of the hub and spring joints in it."""
         self.nominal = nominal
@@ -134,10 +178,21 @@ class CompositeFlexibleControl(Controller):
         self.n = len(q_names)
         self.gains = gains
         self.eps = gains.eps if gains.eps > 0 else self.auto_eps(gains.eps_rule)
-        self.g = np.array([gains.k, gains.rho, gains.n_obs, gains.R1, gains.R2, self.eps,
-                           float(gains.fast), float(gains.fast_law == "exact"),
-                           float(gains.fast_inverse == "energy_lsq"), float(gains.quasi_steady),
-                           exp(-gains.n_obs * Ts)])
+        self.g = np.array(
+            [
+                gains.k,
+                gains.rho,
+                gains.n_obs,
+                gains.R1,
+                gains.R2,
+                self.eps,
+                float(gains.fast),
+                float(gains.fast_law == "exact"),
+                float(gains.fast_inverse == "energy_lsq"),
+                float(gains.quasi_steady),
+                exp(-gains.n_obs * Ts),
+            ]
+        )
         self._joints = np.concatenate((self.r, self.f)).astype(np.int64)
         self._arm = np.concatenate((self.K_f, self.D_r))
         self._rigid = np.zeros(self.n)
@@ -156,10 +211,10 @@ class CompositeFlexibleControl(Controller):
 
     def reset(self, t0: float, y0: np.ndarray, r0: np.ndarray) -> None:
         """p(0) = -n theta(0), so that dhat(0) = 0."""
-        self.p = -self.gains.n_obs * y0[:self.n][self.r]
+        self.p = -self.gains.n_obs * y0[: self.n][self.r]
 
     def __call__(self, t: float, y: np.ndarray, r: np.ndarray) -> np.ndarray:
-        q, v = y[:self.n], y[self.n:]
+        q, v = y[: self.n], y[self.n :]
         # the rigid configuration: flexible coordinates set to +0.0 (the + 0.0 turns -0.0 to 0.0)
         qbar, vbar = q * self._rigid + 0.0, v * self._rigid + 0.0
         M = self.nominal.M(qbar)
@@ -169,8 +224,16 @@ class CompositeFlexibleControl(Controller):
 
     def signals(self) -> dict[str, float | np.ndarray]:
         o, nf = self.out, len(self.f)
-        return {"tau_s": o[2:4], "tau_f": o[4:6], "d_hat": o[6:8], "e": o[8:10], "s": o[10:12],
-                "delta_bar": o[12:12 + nf], "z1": o[12 + nf:12 + 2 * nf], "eps": self.eps}
+        return {
+            "tau_s": o[2:4],
+            "tau_f": o[4:6],
+            "d_hat": o[6:8],
+            "e": o[8:10],
+            "s": o[10:12],
+            "delta_bar": o[12 : 12 + nf],
+            "z1": o[12 + nf : 12 + 2 * nf],
+            "eps": self.eps,
+        }
 
     def write_signals(self, row: np.ndarray) -> None:
         row[:-1] = self.out[2:]

@@ -1,8 +1,9 @@
 """An open-loop input profile on the controller interface (no feedback)."""
+
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 

@@ -1,11 +1,12 @@
 """Baseline: joint PD with gravity compensation from the nominal model.
 
-    u = -kp e - kd ė + g0(q),   e = q - qd
+u = -kp e - kd ė + g0(q),   e = q - qd
 """
+
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 
@@ -21,8 +22,14 @@ class PDGains:
 class PDGravity(JointErrorTracking):
     """Joint-space PD plus the nominal gravity torque."""
 
-    def __init__(self, gravity: Callable[[np.ndarray], np.ndarray], q_names: tuple[str, ...],
-                 v_names: tuple[str, ...], u_names: tuple[str, ...], gains: PDGains) -> None:
+    def __init__(
+        self,
+        gravity: Callable[[np.ndarray], np.ndarray],
+        q_names: tuple[str, ...],
+        v_names: tuple[str, ...],
+        u_names: tuple[str, ...],
+        gains: PDGains,
+    ) -> None:
         super().__init__(q_names, v_names, u_names)
         self.gravity = gravity
         self.gains = gains

@@ -4,20 +4,34 @@
 
 with Bbar_r, Hbar_r of the nominal model at the rigid configuration (delta = 0, omega_delta = 0).
 """
+
 from __future__ import annotations
+
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .base import Controller
 from .computed_torque import ComputedTorqueGains
 
+if TYPE_CHECKING:
+    from obs_mujoco.nominal import NominalModel
+
 
 class RigidComputedTorque(Controller):
     signal_units = {"e": "rad"}
 
-    def __init__(self, nominal, rigid: np.ndarray, flexible: np.ndarray, D_r: np.ndarray,  # noqa: ANN001
-                 q_names: tuple[str, ...], v_names: tuple[str, ...], u_names: tuple[str, ...],
-                 gains: ComputedTorqueGains) -> None:
+    def __init__(
+        self,
+        nominal: NominalModel,
+        rigid: np.ndarray,
+        flexible: np.ndarray,
+        D_r: np.ndarray,
+        q_names: tuple[str, ...],
+        v_names: tuple[str, ...],
+        u_names: tuple[str, ...],
+        gains: ComputedTorqueGains,
+    ) -> None:
         """``q_names``, ``v_names``: every joint's signals in the nominal model's order."""
         self.nominal, self.r, self.f = nominal, np.asarray(rigid), np.asarray(flexible)
         self.D_r = np.asarray(D_r, float)
@@ -30,7 +44,7 @@ class RigidComputedTorque(Controller):
         self._e = np.zeros(2)
 
     def __call__(self, t: float, y: np.ndarray, r: np.ndarray) -> np.ndarray:
-        q, v = y[:self.n].copy(), y[self.n:].copy()
+        q, v = y[: self.n].copy(), y[self.n :].copy()
         q[self.f] = 0.0
         v[self.f] = 0.0
         M, h = self.nominal.M(q), self.nominal.bias(q, v)

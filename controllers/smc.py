@@ -4,10 +4,11 @@
 
 so that ṡ = D - k s - K sgn(s): s reaches 0 in finite time when K > max|D_i|.
 """
+
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 
@@ -16,8 +17,9 @@ from .base import Controller
 
 @dataclass(frozen=True)
 class SMCGains:
-    lam: float = field(default=3.0, metadata={"doc": "λ of s = ė + λe", "minimum": 0.0,
-                                              "exclusive": True})
+    lam: float = field(
+        default=3.0, metadata={"doc": "λ of s = ė + λe", "minimum": 0.0, "exclusive": True}
+    )
     k: float = field(default=2.5, metadata={"doc": "proportional gain", "minimum": 0.0})
     K: float = field(default=2.0, metadata={"doc": "fixed switching gain", "minimum": 0.0})
 
@@ -27,9 +29,15 @@ class SlidingModeControl(Controller):
 
     signal_units = {"s": "rad/s", "e": "rad"}
 
-    def __init__(self, B0: Callable[[np.ndarray], np.ndarray],
-                 n0: Callable[[np.ndarray, np.ndarray], np.ndarray], q_names: tuple[str, ...],
-                 v_names: tuple[str, ...], u_names: tuple[str, ...], gains: SMCGains) -> None:
+    def __init__(
+        self,
+        B0: Callable[[np.ndarray], np.ndarray],
+        n0: Callable[[np.ndarray, np.ndarray], np.ndarray],
+        q_names: tuple[str, ...],
+        v_names: tuple[str, ...],
+        u_names: tuple[str, ...],
+        gains: SMCGains,
+    ) -> None:
         self.B0, self.n0 = B0, n0
         self.reads, self.commands = tuple(q_names) + tuple(v_names), tuple(u_names)
         self.n = len(q_names)
@@ -42,7 +50,7 @@ class SlidingModeControl(Controller):
 
     def __call__(self, t: float, y: np.ndarray, r: np.ndarray) -> np.ndarray:
         g = self.gains
-        q, v = y[:self.n], y[self.n:]
+        q, v = y[: self.n], y[self.n :]
         e, ed = q - r[0], v - r[1]
         s = ed + g.lam * e
         self._s, self._e = s, e

@@ -7,10 +7,11 @@ bounded least-squares thrust allocation (the book's pseudo-inverse gives negativ
 K_p = diag(J) ωn², K_d = diag(J) 2 ζ ωn, K_i = diag(J) 0.2 ωn³ (per axis). It runs at every
 ``period`` (a multiple of the loop's sample time) and holds its ON times in between.
 """
+
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 from scipy.optimize import lsq_linear
@@ -20,8 +21,10 @@ from .base import Controller
 
 @dataclass(frozen=True)
 class AttitudeGains:
-    wn: float = field(default=0.08, metadata={"doc": "PID natural frequency (rad/s)",
-                                              "minimum": 0.0, "exclusive": True})
+    wn: float = field(
+        default=0.08,
+        metadata={"doc": "PID natural frequency (rad/s)", "minimum": 0.0, "exclusive": True},
+    )
     zeta: float = field(default=0.8, metadata={"doc": "PID damping ratio", "minimum": 0.0})
 
 
@@ -31,13 +34,21 @@ class PIDAllocation(Controller):
 
     signal_units = {"tau_c": "N*m", "F_ref": "N"}
 
-    def __init__(self, gains: AttitudeGains, inertia_diag: np.ndarray, M: np.ndarray,
-                 force_demand: Callable[[float], np.ndarray], period: float, Ts: float,
-                 theta_names: tuple[str, ...], rate_names: tuple[str, ...],
-                 u_names: tuple[str, ...]) -> None:
+    def __init__(
+        self,
+        gains: AttitudeGains,
+        inertia_diag: np.ndarray,
+        M: np.ndarray,
+        force_demand: Callable[[float], np.ndarray],
+        period: float,
+        Ts: float,
+        theta_names: tuple[str, ...],
+        rate_names: tuple[str, ...],
+        u_names: tuple[str, ...],
+    ) -> None:
         wn, z = gains.wn, gains.zeta
-        self.Kp, self.Kd = inertia_diag * wn ** 2, inertia_diag * 2 * z * wn
-        self.Ki = inertia_diag * 0.2 * wn ** 3
+        self.Kp, self.Kd = inertia_diag * wn**2, inertia_diag * 2 * z * wn
+        self.Ki = inertia_diag * 0.2 * wn**3
         self.M, self.F_ref, self.period = M, force_demand, period
         self.every = int(round(period / Ts))
         if abs(self.every * Ts - period) > 1e-9 * period:
@@ -58,8 +69,9 @@ class PIDAllocation(Controller):
             self.integ = self.integ + theta * self.period
             self.tau = -(self.Kp * theta + self.Kd * w + self.Ki * self.integ)
             self.F = self.F_ref(t)
-            target = np.concatenate([self.W @ np.concatenate([self.tau, self.F]),
-                                     np.zeros(len(self.commands))])
+            target = np.concatenate(
+                [self.W @ np.concatenate([self.tau, self.F]), np.zeros(len(self.commands))]
+            )
             self.u = lsq_linear(self.stacked, target, bounds=(0.0, 1.0), method="bvls").x
         self.k += 1
         return self.u.copy()

@@ -7,6 +7,7 @@ exactly discretised at the sample time.
     GLR:    ν_w = W (y - C x),  x+ = A_d x + B_u u_d + K ν;  s_k = Σ ν_w,
             g_k = max_{1 <= m <= M_w} ||s_k - s_{k-m}||² / (2 m)
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -63,21 +64,26 @@ class UIOBank(Observer):
 
     name = "uio"
 
-    def __init__(self, members: list[tuple[str, np.ndarray, np.ndarray, np.ndarray]],
-                 pade: PadeFilter, rate_names: tuple[str, ...], u_names: tuple[str, ...]) -> None:
+    def __init__(
+        self,
+        members: list[tuple[str, np.ndarray, np.ndarray, np.ndarray]],
+        pade: PadeFilter,
+        rate_names: tuple[str, ...],
+        u_names: tuple[str, ...],
+    ) -> None:
         self.pade = pade
         self.reads, self.reads_u = tuple(rate_names), tuple(u_names)
         self.signal_units = {f"{k}_{m[0]}": "rad/s" for m in members for k in ("e", "norm")}
         self.n = members[0][1].shape[0]
-        self._Phi = np.stack([m[1] for m in members])             # (members, n, n)
-        self._Gamma = np.stack([m[2] for m in members])           # (members, n, inputs)
-        self._L2 = np.stack([m[3] for m in members])              # (members, n, 3)
+        self._Phi = np.stack([m[1] for m in members])  # (members, n, n)
+        self._Gamma = np.stack([m[2] for m in members])  # (members, n, inputs)
+        self._L2 = np.stack([m[3] for m in members])  # (members, n, 3)
         self._keys = [f"{k}_{m[0]}" for m in members for k in ("e", "norm")]
 
     def reset(self, t0: float, y0: np.ndarray) -> None:
         x0 = np.zeros(self.n)
         x0[:3] = y0
-        self.z = x0 + self._L2 @ y0                                # x̂(0) = [y(0); 0]
+        self.z = x0 + self._L2 @ y0  # x̂(0) = [y(0); 0]
         self.pade.reset()
         self._e, self._norms = np.zeros((len(self._Phi), 3)), np.zeros(len(self._Phi))
 
@@ -87,9 +93,9 @@ class UIOBank(Observer):
     def update(self, t: float, y: np.ndarray, u: np.ndarray) -> None:
         ud = self.pade(u)
         inputs = np.concatenate([ud, y])
-        e = y - (self.z[:, :3] - self._L2[:, :3] @ y)            # e_y,j = y - C x̂_j
+        e = y - (self.z[:, :3] - self._L2[:, :3] @ y)  # e_y,j = y - C x̂_j
         norms = np.sqrt(np.einsum("ij,ij->i", e, e))
-        self.z = np.einsum("mij,mj->mi", self._Phi, self.z) + self._Gamma @ inputs   # (9.51)
+        self.z = np.einsum("mij,mj->mi", self._Phi, self.z) + self._Gamma @ inputs  # (9.51)
         self._e, self._norms = e, norms
 
     def signals(self) -> dict[str, np.ndarray | float]:
@@ -109,9 +115,18 @@ class InnovationGLR(Observer):
     name = "detector"
     signal_units = {"glr": "1", "innovation": "1"}
 
-    def __init__(self, Ad: np.ndarray, Bu: np.ndarray, C: np.ndarray, K: np.ndarray,
-                 W: np.ndarray, pade: PadeFilter, window: int, rate_names: tuple[str, ...],
-                 u_names: tuple[str, ...]) -> None:
+    def __init__(
+        self,
+        Ad: np.ndarray,
+        Bu: np.ndarray,
+        C: np.ndarray,
+        K: np.ndarray,
+        W: np.ndarray,
+        pade: PadeFilter,
+        window: int,
+        rate_names: tuple[str, ...],
+        u_names: tuple[str, ...],
+    ) -> None:
         self.Ad, self.Bu, self.C, self.K, self.W = Ad, Bu, C, K, W
         self.pade, self.window = pade, window
         self.reads, self.reads_u = tuple(rate_names), tuple(u_names)
@@ -119,7 +134,7 @@ class InnovationGLR(Observer):
     def reset(self, t0: float, y0: np.ndarray) -> None:
         self.x = np.zeros(self.Ad.shape[0])
         self.x[:3] = y0
-        self.sums = np.zeros((self.window + 1, 3))      # s_{k-M_w} .. s_k, a ring
+        self.sums = np.zeros((self.window + 1, 3))  # s_{k-M_w} .. s_k, a ring
         self.k, self._g, self._nu_w = 0, 0.0, np.zeros(3)
         self.pade.reset()
         self._twice_m = 2.0 * np.arange(1, self.window + 1)
@@ -135,7 +150,7 @@ class InnovationGLR(Observer):
         k, size = self.k, self.window + 1
         s_k = self.sums[(k - 1) % size] + nu_w if k else nu_w
         self.sums[k % size] = s_k
-        g = glr_statistic(self.sums, k, min(k, self.window), self._twice_m)   # lags 1..m exist
+        g = glr_statistic(self.sums, k, min(k, self.window), self._twice_m)  # lags 1..m exist
         self.k += 1
         self._g, self._nu_w = g, nu_w
 

@@ -5,6 +5,7 @@
 reading the state it declares (``state_names``), or, as the law of an observer-based controller,
 the observer's estimate (``from_estimates``: u = u_d - K (x̂ - x_d), (4.40b)).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -22,9 +23,16 @@ class TrackingGains:
 class TrackingFeedback(Controller):
     signal_units = {"rho": "1/day"}
 
-    def __init__(self, K: np.ndarray, xd: np.ndarray, ud: np.ndarray,
-                 state_names: tuple[str, ...], u_names: tuple[str, ...], u_min: float = 0.0,
-                 synthesis: dict | None = None) -> None:
+    def __init__(
+        self,
+        K: np.ndarray,
+        xd: np.ndarray,
+        ud: np.ndarray,
+        state_names: tuple[str, ...],
+        u_names: tuple[str, ...],
+        u_min: float = 0.0,
+        synthesis: dict | None = None,
+    ) -> None:
         self.K, self.xd, self.ud = (np.asarray(a, float) for a in (K, xd, ud))
         self.reads, self.commands, self.u_min = tuple(state_names), tuple(u_names), u_min
         self.synthesis = synthesis
@@ -40,8 +48,9 @@ class TrackingFeedback(Controller):
     def __call__(self, t: float, y: np.ndarray, r: np.ndarray) -> np.ndarray:
         return self.law(y)
 
-    def from_estimates(self, t: float, y: np.ndarray, r: np.ndarray,
-                       estimates: dict[str, np.ndarray]) -> np.ndarray:
+    def from_estimates(
+        self, t: float, y: np.ndarray, r: np.ndarray, estimates: dict[str, np.ndarray]
+    ) -> np.ndarray:
         return self.law(estimates["x_hat"])
 
     def signals(self) -> dict[str, float]:

@@ -12,6 +12,7 @@
 * :class:`GainScheduledPI`, the NREL 5-MW baseline of Jonkman et al.: β_c = GK(β_m)(K_P e +
   K_I ∫e), e = N_g dw_m, GK = 1/(1 + β_m/θ_K).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -26,11 +27,19 @@ COMMANDS = ("beta_c",)
 
 
 class TSData(Protocol):
-    v0: np.ndarray
-    beta0: np.ndarray
-    a: np.ndarray
-    b: np.ndarray
-    bd: np.ndarray
+    """The TS model (2.49) the controllers read: operating points v_0,i, beta_0,i, slopes a_i,
+    b_i, b_d,i, the memberships and the wind inferred from a pitch."""
+
+    @property
+    def v0(self) -> np.ndarray: ...
+    @property
+    def beta0(self) -> np.ndarray: ...
+    @property
+    def a(self) -> np.ndarray: ...
+    @property
+    def b(self) -> np.ndarray: ...
+    @property
+    def bd(self) -> np.ndarray: ...
 
     def weights(self, v: float) -> np.ndarray: ...
     def wind_from_pitch(self, beta: float) -> float: ...
@@ -40,8 +49,10 @@ class TSData(Protocol):
 class TSGains:
     """The design of Table 2.1 (slow, nominal or fast): the scenario's synthesis."""
 
-    design: str = field(default="nominal", metadata={"doc": "Table 2.1 design",
-                                                     "choices": ("slow", "nominal", "fast")})
+    design: str = field(
+        default="nominal",
+        metadata={"doc": "Table 2.1 design", "choices": ("slow", "nominal", "fast")},
+    )
 
 
 class TSWindObserver(Observer):
@@ -49,8 +60,15 @@ class TSWindObserver(Observer):
     reads, reads_u = READS, ()
     signal_units = {"dw_hat": "rad/s", "v_hat": "m/s"}
 
-    def __init__(self, ts: TSData, L: list[np.ndarray], tau: float, Ts: float,
-                 v_hat0: float, literal: bool = False) -> None:
+    def __init__(
+        self,
+        ts: TSData,
+        L: list[np.ndarray],
+        tau: float,
+        Ts: float,
+        v_hat0: float,
+        literal: bool = False,
+    ) -> None:
         self.ts, self.L = ts, np.array([np.asarray(l, float).ravel() for l in L])
         self.tau, self.Ts, self.v_hat0, self.literal = tau, Ts, v_hat0, literal
 
@@ -94,8 +112,9 @@ class TSvLaw:
         self.ts, self.k = ts, np.asarray(k, float).ravel()
         self._out: dict[str, float] = {"beta_FF": 0.0, "beta_FB": 0.0}
 
-    def __call__(self, t: float, y: np.ndarray, r: np.ndarray,
-                 estimates: dict[str, float]) -> np.ndarray:
+    def __call__(
+        self, t: float, y: np.ndarray, r: np.ndarray, estimates: dict[str, float]
+    ) -> np.ndarray:
         h = self.ts.weights(estimates["v_hat"])
         ff, fb = float(h @ self.ts.beta0), -float(h @ self.k) * float(y[0])
         self._out = {"beta_FF": ff, "beta_FB": fb}
@@ -111,8 +130,8 @@ class TSIntegralControl(Controller):
 
     def __init__(self, ts: TSData, K: list[np.ndarray], Ts: float) -> None:
         self.ts, self.Ts = ts, Ts
-        K = np.array([np.asarray(k, float).ravel() for k in K])
-        self.k, self.kI = K[:, 0], K[:, 1]
+        rows = np.array([np.asarray(k, float).ravel() for k in K])
+        self.k, self.kI = rows[:, 0], rows[:, 1]
 
     def reset(self, t0: float, y0: np.ndarray, r0: np.ndarray) -> None:
         """Bumpless: x_I(0) = -β(0) / Σ h_j(Φ⁻¹(β(0))) k_I,j."""
@@ -139,8 +158,10 @@ class GSPIGains:
 
     K_P: float = field(default=0.01882681, metadata={"doc": "proportional gain (s)"})
     K_I: float = field(default=0.008068634, metadata={"doc": "integral gain"})
-    theta_K_deg: float = field(default=6.302336, metadata={"doc": "gain-scheduling pitch (deg)",
-                                                            "minimum": 0.0, "exclusive": True})
+    theta_K_deg: float = field(
+        default=6.302336,
+        metadata={"doc": "gain-scheduling pitch (deg)", "minimum": 0.0, "exclusive": True},
+    )
 
 
 class GainScheduledPI(Controller):
@@ -154,7 +175,7 @@ class GainScheduledPI(Controller):
         return 1.0 / (1.0 + beta / np.radians(self.g.theta_K_deg))
 
     def reset(self, t0: float, y0: np.ndarray, r0: np.ndarray) -> None:
-        self.int_e = float(y0[1]) / (self._GK(float(y0[1])) * self.g.K_I)   # bumpless
+        self.int_e = float(y0[1]) / (self._GK(float(y0[1])) * self.g.K_I)  # bumpless
         self._gk = self._GK(float(y0[1]))
 
     def __call__(self, t: float, y: np.ndarray, r: np.ndarray) -> np.ndarray:

@@ -13,9 +13,16 @@ The public API (see the README's "In Python" section and ``examples/``):
 * :mod:`obs_mujoco.env` - dm_env environments (``obs_mujoco.env.make``);
 * :func:`plot_run` - the figure of a run; the errors a caller can catch.
 """
+
 from .compare import compare
-from .errors import (ModelError, ObsMujocoError, OutputError, ScenarioError, SimulationDiverged,
-                     SynthesisInfeasible)
+from .errors import (
+    ModelError,
+    ObsMujocoError,
+    OutputError,
+    ScenarioError,
+    SimulationDiverged,
+    SynthesisInfeasible,
+)
 from .figures import plot_run
 from .loop import simulate
 from .outputs import run_to_dir, save_run
@@ -24,7 +31,24 @@ from .run import Run
 from .runner import run_scenario
 from .scenario import Scenario, get, registry
 
-__all__ = ["ModelError", "ObsMujocoError", "OutputError", "Rig", "Run", "Scenario",
-           "ScenarioError", "Setup", "SimulationDiverged", "SynthesisInfeasible", "View",
-           "compare", "get", "plot_run", "registry", "run_scenario", "run_to_dir", "save_run",
-           "simulate"]
+__all__ = [
+    "ModelError",
+    "ObsMujocoError",
+    "OutputError",
+    "Rig",
+    "Run",
+    "Scenario",
+    "ScenarioError",
+    "Setup",
+    "SimulationDiverged",
+    "SynthesisInfeasible",
+    "View",
+    "compare",
+    "get",
+    "plot_run",
+    "registry",
+    "run_scenario",
+    "run_to_dir",
+    "save_run",
+    "simulate",
+]

@@ -6,19 +6,36 @@ Each script in ``benchmarks/`` defines ``NAME``, ``TARGET``, ``UNIT`` and ``meas
 its target from above, every other from below) (``value`` null with a ``note`` when a figure needs a
 chapter that is not there yet).
 """
+
 from __future__ import annotations
 
 import importlib.util
 import json
 import platform
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
+from types import ModuleType
+from typing import TYPE_CHECKING, Any
+
+from .errors import OutputError
+
+if TYPE_CHECKING:
+    from .scenario import Scenario
 
 BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
-ORDER = ("plain_loop_ratio", "loop_overhead", "recording_cost", "ode_step_ratio",
-         "flexible_arm_ratio", "flexible_arm_ode_s", "scaling", "campaign_speedup",
-         "peak_memory_mb", "reproduce_all_s")
+ORDER = (
+    "plain_loop_ratio",
+    "loop_overhead",
+    "recording_cost",
+    "ode_step_ratio",
+    "flexible_arm_ratio",
+    "flexible_arm_ode_s",
+    "scaling",
+    "campaign_speedup",
+    "peak_memory_mb",
+    "reproduce_all_s",
+)
 
 
 def best_time(fn: Callable[[], object], repeat: int = 3) -> float:
@@ -31,8 +48,10 @@ def best_time(fn: Callable[[], object], repeat: int = 3) -> float:
     return best
 
 
-def _load(path: Path):
+def _load(path: Path) -> ModuleType:
     spec = importlib.util.spec_from_file_location(f"benchmarks.{path.stem}", path)
+    if spec is None or spec.loader is None:
+        raise OutputError(f"cannot load the benchmark {path}")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
@@ -40,28 +59,40 @@ def _load(path: Path):
 
 def run_all(out: Path, on_figure: Callable[[str], None] | None = None) -> dict[str, dict]:
     mods = {m.NAME: m for m in (_load(p) for p in sorted(BENCHMARKS.glob("*.py")))}
-    figures: dict[str, dict] = {}
+    figures: dict[str, Any] = {}
     for name in ORDER:
         if on_figure is not None:
             on_figure(name)
         mod = mods.get(name)
         if mod is None:
-            figures[name] = {"value": None, "target": None, "unit": "",
-                             "note": "no benchmark script yet"}
+            figures[name] = {
+                "value": None,
+                "target": None,
+                "unit": "",
+                "note": "no benchmark script yet",
+            }
             continue
         value, note = mod.measure()
         higher = getattr(mod, "HIGHER_IS_BETTER", False)
-        meets = None if value is None else (value >= mod.TARGET if higher else
-                                            value <= mod.TARGET)
-        figures[name] = {"value": value, "target": mod.TARGET, "unit": mod.UNIT,
-                         "meets": meets, "higher_is_better": higher, "note": note}
-    result = {"machine": f"{platform.machine()}, {platform.processor() or 'cpu'}, "
-                         f"Python {platform.python_version()}", **figures}
+        meets = None if value is None else (value >= mod.TARGET if higher else value <= mod.TARGET)
+        figures[name] = {
+            "value": value,
+            "target": mod.TARGET,
+            "unit": mod.UNIT,
+            "meets": meets,
+            "higher_is_better": higher,
+            "note": note,
+        }
+    result = {
+        "machine": f"{platform.machine()}, {platform.processor() or 'cpu'}, "
+        f"Python {platform.python_version()}",
+        **figures,
+    }
     out.write_text(json.dumps(result, indent=2))
     return result
 
 
-def closed_loop_step(scenario, record: bool) -> float:  # type: ignore[no-untyped-def]
+def closed_loop_step(scenario: Scenario, record: bool) -> float:
     """Seconds per control step of a run: simulate and (``record``) write the .rrd. Building the
     scenario (parsing the MJCF, once per run) is outside the timed part."""
     import tempfile
@@ -98,10 +129,11 @@ def bare_robot_step(mjcf: str | Path, steps: int = 4000) -> float:
             mujoco.mj_step(m, d)
             pin.crba(model, data, q)
             pin.nonLinearEffects(model, data, q, v)
+
     return best_time(once) / steps
 
 
-def timed_run(scenario, warm_up):  # type: ignore[no-untyped-def]
+def timed_run(scenario: Scenario, warm_up: Scenario) -> tuple[float, float]:
     """Wall time of one whole run and its time per control step, after ``warm_up`` (a short
     run that compiles the numba kernels or loads them from the cache)."""
     from .runner import run_scenario

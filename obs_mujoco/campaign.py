@@ -9,6 +9,7 @@ row with its status and message; every part has one schema (floats stay floats, 
 missing value), so ``pd.read_parquet(DIR / "results")`` reads the whole table. A campaign
 folder is bound to its specification (``campaign.json``): a different one is refused.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -20,9 +21,10 @@ import signal
 import sys
 import time
 import uuid
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Callable, Iterator, Sequence
+from typing import Any
 
 import pandas as pd
 import pyarrow as pa
@@ -31,12 +33,12 @@ import pyarrow.parquet as pq
 from .errors import ObsMujocoError, OutputError, ScenarioError
 from .folders import CAMPAIGN_SPEC, check_campaign_folder, locked
 from .metrics import run_metrics
-from .runner import package_versions, run_scenario
 from .run import Run
+from .runner import package_versions, run_scenario
 from .scenario import Scenario
 from .variation import check_count
 
-SCHEDULER_TIMEOUT = 10.0   # s
+SCHEDULER_TIMEOUT = 10.0  # s
 #: the dask setting (logging.distributed) the local workers read from their environment
 WORKER_LOG_LEVEL = "DASK_LOGGING__DISTRIBUTED"
 #: where parts that are not this campaign's points are moved (never deleted)
@@ -45,16 +47,23 @@ SET_ASIDE = "set_aside"
 SHOWN_POINTS = 3
 
 
-def points(name: str, controller: str | None, varied: Sequence[dict[str, Any]],
-           seeds: Sequence[int], fixed: dict[str, Any] | None = None) -> list[Scenario]:
+def points(
+    name: str,
+    controller: str | None,
+    varied: Sequence[dict[str, Any]],
+    seeds: Sequence[int],
+    fixed: dict[str, Any] | None = None,
+) -> list[Scenario]:
     """Each varied combination (see :func:`obs_mujoco.variation.combinations`) with each seed
     and the fixed settings, validated up front (a bad name or value, or more than
     :data:`~obs_mujoco.variation.MAX_CAMPAIGN_POINTS` points, raises :class:`ScenarioError`
     before anything runs). The run seed is the campaign's own axis (``seeds``)."""
     check_count(len(varied or [{}]) * len(seeds))
     if "seed" in (fixed or {}) or any("seed" in c for c in varied):
-        raise ScenarioError("the run seed is the campaign's own axis: give --seeds N for the "
-                            "seeds 0..N-1 (not --vary seed=... or --set seed=...)")
+        raise ScenarioError(
+            "the run seed is the campaign's own axis: give --seeds N for the "
+            "seeds 0..N-1 (not --vary seed=... or --set seed=...)"
+        )
     out = []
     for combo in varied or [{}]:
         for seed in seeds:
@@ -81,21 +90,34 @@ def _float(v: Any) -> float:
 def evaluate_point(sc: Scenario) -> dict[str, Any]:
     """Simulate one point (divergence is a result, not an error) and flatten its metrics; a
     point that cannot run is a row with status ``error`` and the message."""
-    row: dict[str, Any] = {"key": point_key(sc), "scenario": sc.name, "controller": sc.controller,
-                           "status": "done", "message": "", "diverged_at": float("nan")}
+    row: dict[str, Any] = {
+        "key": point_key(sc),
+        "scenario": sc.name,
+        "controller": sc.controller,
+        "status": "done",
+        "message": "",
+        "diverged_at": float("nan"),
+    }
     row.update({f"setting.{k}": v for k, v in sc.settings().items()})
     row.update({f"version.{k}": v for k, v in package_versions().items()})
     start = time.perf_counter()
     try:
         run = run_scenario(sc, raise_on_divergence=False)
     except ObsMujocoError as exc:
-        return row | {"status": "error", "message": str(exc), "units": "{}",
-                      "wall_time": time.perf_counter() - start}
+        return row | {
+            "status": "error",
+            "message": str(exc),
+            "units": "{}",
+            "wall_time": time.perf_counter() - start,
+        }
     row["wall_time"] = time.perf_counter() - start
     if run.diverged_at is not None:
-        row.update(status="diverged", message=run.meta.get("divergence", ""),
-                   diverged_at=_float(run.diverged_at))
-    metrics = run.meta.get("metrics") or run_metrics(run)   # with the scenario's own group
+        row.update(
+            status="diverged",
+            message=run.meta.get("divergence", ""),
+            diverged_at=_float(run.diverged_at),
+        )
+    metrics = run.meta.get("metrics") or run_metrics(run)  # with the scenario's own group
     for group, values in metrics.items():
         for metric, v in values.items():
             row[f"{group}.{metric}"] = _float(v)
@@ -110,9 +132,18 @@ def metric_units(run: Run, metrics: dict[str, dict[str, Any]]) -> dict[str, str]
     out = {}
     inputs = set(run.units.get("u", {}).values())
     u_in = inputs.pop() if len(inputs) == 1 else "mixed"
-    per = {"iae": "{u}*s", "ise": "({u})^2*s", "itae": "{u}*s^2", "rms": "{u}", "max": "{u}",
-           "final": "{u}", "settling_time": "s", "energy": "({u})^2*s", "peak": "{u}",
-           "total_variation": "{u}"}
+    per = {
+        "iae": "{u}*s",
+        "ise": "({u})^2*s",
+        "itae": "{u}*s^2",
+        "rms": "{u}",
+        "max": "{u}",
+        "final": "{u}",
+        "settling_time": "s",
+        "energy": "({u})^2*s",
+        "peak": "{u}",
+        "total_variation": "{u}",
+    }
     for group, values in metrics.items():
         if group == "input":
             unit = u_in
@@ -146,13 +177,14 @@ def _part_key(path: Path) -> str | None:
     """The key a part holds (None: not one readable row)."""
     try:
         keys = pq.read_table(path, columns=["key"]).column("key").to_pylist()
-    except Exception:  # noqa: BLE001 - any damage means: not a part of this campaign
+    except Exception:
         return None
     return keys[0] if len(keys) == 1 else None
 
 
-def set_aside(out_dir: Path, path: Path, why: str,
-              on_note: Callable[[str], None] | None = None) -> Path:
+def set_aside(
+    out_dir: Path, path: Path, why: str, on_note: Callable[[str], None] | None = None
+) -> Path:
     """Move a file out of the results into ``DIR/set_aside/`` (never deleted) and say so."""
     folder = out_dir / SET_ASIDE
     folder.mkdir(exist_ok=True)
@@ -161,8 +193,9 @@ def set_aside(out_dir: Path, path: Path, why: str,
     while dest.exists():
         dest, n = folder / f"{path.stem}.{n}{path.suffix}", n + 1
     os.replace(path, dest)
-    (on_note or _warn)(f"warning: {path} {why}; moved to {dest} (recomputed if it is a point "
-                       f"of this campaign)")
+    (on_note or _warn)(
+        f"warning: {path} {why}; moved to {dest} (recomputed if it is a point of this campaign)"
+    )
     return dest
 
 
@@ -170,8 +203,11 @@ def _warn(text: str) -> None:
     print(text, file=sys.stderr)
 
 
-def done_keys(out_dir: str | Path, expected: set[str] | None = None,
-              on_note: Callable[[str], None] | None = None) -> set[str]:
+def done_keys(
+    out_dir: str | Path,
+    expected: set[str] | None = None,
+    on_note: Callable[[str], None] | None = None,
+) -> set[str]:
     """The points whose part reads back with its own key (the file's name) and, with
     ``expected``, is one of the campaign's points. A damaged part, a part under another
     point's name or a part of another campaign is set aside (:func:`set_aside`)."""
@@ -199,11 +235,15 @@ def read_spec(out_dir: Path) -> dict[str, Any] | None:
     try:
         spec = json.loads(path.read_text())
     except (OSError, ValueError) as exc:
-        raise OutputError(f"{path}: unreadable campaign specification ({exc}); move it away or "
-                          f"choose another --out") from None
+        raise OutputError(
+            f"{path}: unreadable campaign specification ({exc}); move it away or "
+            f"choose another --out"
+        ) from None
     if not isinstance(spec, dict):
-        raise OutputError(f"{path}: not a campaign specification (a JSON object); move it away "
-                          f"or choose another --out")
+        raise OutputError(
+            f"{path}: not a campaign specification (a JSON object); move it away "
+            f"or choose another --out"
+        )
     return spec
 
 
@@ -214,14 +254,18 @@ def check_bound(out_dir: Path, spec: dict[str, Any]) -> None:
         return
     diff = [k for k in sorted(set(old) | set(spec)) if old.get(k) != spec.get(k)]
     if diff:
-        shown = "; ".join(f"{k}: {_short(old.get(k))} here, {_short(spec.get(k))} asked"
-                          for k in diff)
+        shown = "; ".join(
+            f"{k}: {_short(old.get(k))} here, {_short(spec.get(k))} asked" for k in diff
+        )
         raise ScenarioError(f"{out_dir} holds another campaign ({shown}); choose another --out")
 
 
 def _short(value: Any) -> str:
-    return f"{len(value)} points" if isinstance(value, list) and len(value) > SHOWN_POINTS \
+    return (
+        f"{len(value)} points"
+        if isinstance(value, list) and len(value) > SHOWN_POINTS
         else repr(value)
+    )
 
 
 def bind(out_dir: Path, spec: dict[str, Any]) -> None:
@@ -245,10 +289,13 @@ def bind(out_dir: Path, spec: dict[str, Any]) -> None:
 def specification(todo: list[Scenario], varied: Sequence[str] = ()) -> dict[str, Any]:
     """What a campaign folder is bound to: its points, the settings it varies and the package
     versions."""
-    return {"points": sorted(point_key(sc) for sc in todo), "varied": list(varied),
-            "scenarios": sorted({sc.name for sc in todo}),
-            "controllers": sorted({str(sc.controller) for sc in todo}),
-            "versions": dict(package_versions())}
+    return {
+        "points": sorted(point_key(sc) for sc in todo),
+        "varied": list(varied),
+        "scenarios": sorted({sc.name for sc in todo}),
+        "controllers": sorted({str(sc.controller) for sc in todo}),
+        "versions": dict(package_versions()),
+    }
 
 
 def parts(results: Path) -> list[Path]:
@@ -264,14 +311,19 @@ def unify(results: Path) -> None:
     schemas = {p: pq.read_schema(p) for p in parts(results)}
     if not schemas:
         return
-    common = pa.unify_schemas([s.remove_metadata() for s in schemas.values()],
-                              promote_options="permissive")
+    common = pa.unify_schemas(
+        [s.remove_metadata() for s in schemas.values()], promote_options="permissive"
+    )
     for p, schema in schemas.items():
         if schema.remove_metadata().equals(common):
             continue
         table = pq.read_table(p)
-        columns = [table.column(f.name).cast(f.type) if f.name in table.column_names
-                   else pa.nulls(len(table), f.type) for f in common]
+        columns = [
+            table.column(f.name).cast(f.type)
+            if f.name in table.column_names
+            else pa.nulls(len(table), f.type)
+            for f in common
+        ]
         tmp = p.with_name(f".{p.name}.partial-{os.getpid()}-{uuid.uuid4().hex[:8]}")
         try:
             pq.write_table(pa.Table.from_arrays(columns, schema=common), tmp)
@@ -294,10 +346,15 @@ def load_results(out_dir: str | Path) -> pd.DataFrame:
     return table.sort_values(order, kind="stable").reset_index(drop=True)
 
 
-def run_campaign(todo: list[Scenario], out_dir: str | Path, scheduler: str | None = None,
-                 workers: int = 2, on_done: Callable[[dict[str, Any], int], None] | None = None,
-                 varied: Sequence[str] = (),
-                 on_note: Callable[[str], None] | None = None) -> pd.DataFrame:
+def run_campaign(
+    todo: list[Scenario],
+    out_dir: str | Path,
+    scheduler: str | None = None,
+    workers: int = 2,
+    on_done: Callable[[dict[str, Any], int], None] | None = None,
+    varied: Sequence[str] = (),
+    on_note: Callable[[str], None] | None = None,
+) -> pd.DataFrame:
     """Run the points not yet in ``out_dir/results`` and return the whole table;
     ``on_done(row, pending)`` after each point written, ``on_note(text)`` for a part set
     aside. ``varied`` names the settings the campaign varies (for its report).
@@ -323,8 +380,14 @@ def run_campaign(todo: list[Scenario], out_dir: str | Path, scheduler: str | Non
         return load_results(out)
 
 
-def _run_pending(pending: list[Scenario], out: Path, spec: dict[str, Any], scheduler: str | None,
-                 workers: int, on_done: Callable[[dict[str, Any], int], None] | None) -> None:
+def _run_pending(
+    pending: list[Scenario],
+    out: Path,
+    spec: dict[str, Any],
+    scheduler: str | None,
+    workers: int,
+    on_done: Callable[[dict[str, Any], int], None] | None,
+) -> None:
     """Connect (a local cluster or ``scheduler``), bind the folder, then run and write each
     pending point as it finishes."""
     from distributed import Client, as_completed
@@ -334,8 +397,9 @@ def _run_pending(pending: list[Scenario], out: Path, spec: dict[str, Any], sched
         try:
             client = Client(scheduler or cluster, timeout=SCHEDULER_TIMEOUT)
         except (OSError, TimeoutError) as exc:
-            raise ScenarioError(f"no Dask scheduler answers at {scheduler} within "
-                                f"{SCHEDULER_TIMEOUT:g} s ({exc})") from None
+            raise ScenarioError(
+                f"no Dask scheduler answers at {scheduler} within {SCHEDULER_TIMEOUT:g} s ({exc})"
+            ) from None
         with client:
             bind(out, spec)
             results = out / "results"
@@ -347,7 +411,7 @@ def _run_pending(pending: list[Scenario], out: Path, spec: dict[str, Any], sched
                     on_done(row, len(pending))
     finally:
         if cluster is not None:
-            with _silenced("distributed"):    # its shutdown warnings say nothing to a user
+            with _silenced("distributed"):  # its shutdown warnings say nothing to a user
                 cluster.close()
 
 
@@ -357,12 +421,14 @@ def _local_cluster(workers: int) -> Any:
     log only errors (a point's failure is its row; the cancelled tasks of an interrupted
     campaign say nothing to a user)."""
     from distributed import LocalCluster
-    handler = signal.signal(signal.SIGINT, signal.SIG_IGN)   # inherited by the processes
+
+    handler = signal.signal(signal.SIGINT, signal.SIG_IGN)  # inherited by the processes
     level = os.environ.get(WORKER_LOG_LEVEL)
-    os.environ[WORKER_LOG_LEVEL] = "error"                   # read by each worker's dask
+    os.environ[WORKER_LOG_LEVEL] = "error"  # read by each worker's dask
     try:
-        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                            dashboard_address=None)
+        return LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+        )
     finally:
         signal.signal(signal.SIGINT, handler)
         if level is None:

@@ -2,6 +2,7 @@
 outcome (done / diverged / error) rate per value of each varied setting, and one figure per
 varied setting (each metric against it: a box per value for a few values, a scatter for draws).
 """
+
 from __future__ import annotations
 
 import json
@@ -16,7 +17,7 @@ from .figures import save_figure
 
 QUANTILES = (0.05, 0.25, 0.5, 0.75, 0.95)
 OUTCOMES = ("done", "diverged", "error")
-MAX_BOXES = 12      # more distinct values than this: a scatter plot
+MAX_BOXES = 12  # more distinct values than this: a scatter plot
 _TRACKING = (".rms", ".max", ".settling_time")
 _INPUT = ("input.peak", "input.energy")
 
@@ -24,18 +25,26 @@ _INPUT = ("input.peak", "input.energy")
 def metric_columns(table: pd.DataFrame) -> list[str]:
     """The figures of merit a report shows: tracking RMS, max and settling time per tracked
     signal, peak and energy of the input, and the scenario's own metrics."""
-    return [c for c in table.columns
-            if (c.endswith(_TRACKING) and not c.startswith(("setting.", "version.")))
-            or c in _INPUT or c.startswith("scenario.")]
+    return [
+        c
+        for c in table.columns
+        if (c.endswith(_TRACKING) and not c.startswith(("setting.", "version.")))
+        or c in _INPUT
+        or c.startswith("scenario.")
+    ]
 
 
 def quantile_table(table: pd.DataFrame, metrics: list[str]) -> pd.DataFrame:
     """Quantiles of each metric over the points that ran to the end."""
     done = table[table["status"] == "done"]
-    rows = {m: [float(done[m].quantile(q)) if done[m].notna().any() else np.nan
-                for q in QUANTILES] + [int(done[m].notna().sum())] for m in metrics}
-    return pd.DataFrame.from_dict(rows, orient="index",
-                                  columns=[f"q{int(100 * q)}" for q in QUANTILES] + ["n"])
+    rows = {
+        m: [float(done[m].quantile(q)) if done[m].notna().any() else np.nan for q in QUANTILES]
+        + [int(done[m].notna().sum())]
+        for m in metrics
+    }
+    return pd.DataFrame.from_dict(
+        rows, orient="index", columns=[f"q{int(100 * q)}" for q in QUANTILES] + ["n"]
+    )
 
 
 def _groups(values: pd.Series) -> pd.Series:
@@ -76,8 +85,9 @@ def _figure(table: pd.DataFrame, setting: str, metrics: list[str], path: Path) -
         if boxes:
             values = sorted(table[col].unique())
             data = [done.loc[done[col] == v, m].dropna().to_numpy() for v in values]
-            a.boxplot(data, tick_labels=[f"{v:g}" if isinstance(v, float) else str(v)
-                                         for v in values])
+            a.boxplot(
+                data, tick_labels=[f"{v:g}" if isinstance(v, float) else str(v) for v in values]
+            )
         else:
             a.plot(done[col], done[m], ".", ms=4, label="done")
             a.legend(fontsize=7)
@@ -98,8 +108,9 @@ def _figure(table: pd.DataFrame, setting: str, metrics: list[str], path: Path) -
     ax.legend(fontsize=7)
     for a in axes[n:]:
         a.set_visible(False)
-    fig.suptitle(f"campaign: metrics against {setting} ({len(done)} of {len(table)} points done)",
-                 fontsize=9)
+    fig.suptitle(
+        f"campaign: metrics against {setting} ({len(done)} of {len(table)} points done)", fontsize=9
+    )
     return save_figure(fig, path)
 
 
@@ -111,7 +122,7 @@ def units_of(table: pd.DataFrame) -> dict[str, str]:
     """The metric units the points recorded (the first point that has them)."""
     for text in table.get("units", pd.Series(dtype=str)).dropna():
         units = json.loads(text) if text else {}
-        if units:       # a failed point records none
+        if units:  # a failed point records none
             return units
     return {}
 
@@ -146,28 +157,47 @@ def write_report(out_dir: str | Path) -> Path:
         raise OutputError(f"{out}/results holds no finished point")
     metrics = metric_columns(table)
     counts = table["status"].value_counts().reindex(OUTCOMES, fill_value=0)
-    lines = [f"# Campaign {', '.join(spec.get('scenarios', []))} "
-             f"({', '.join(spec.get('controllers', []))})", "",
-             f"{len(table)} points: {counts['done']} done, {counts['diverged']} diverged, "
-             f"{counts['error']} failed. Varied: {', '.join(spec.get('varied', [])) or 'seed'}. "
-             "Read the whole table with `obs_mujoco.campaign.load_results(\"DIR\")`, DIR this "
-             "folder.", "",
-             "## Quantiles of the metrics (points done)", "",
-             markdown_table(_with_units(quantile_table(table, metrics), units_of(table))), ""]
+    lines = [
+        f"# Campaign {', '.join(spec.get('scenarios', []))} "
+        f"({', '.join(spec.get('controllers', []))})",
+        "",
+        f"{len(table)} points: {counts['done']} done, {counts['diverged']} diverged, "
+        f"{counts['error']} failed. Varied: {', '.join(spec.get('varied', [])) or 'seed'}. "
+        'Read the whole table with `obs_mujoco.campaign.load_results("DIR")`, DIR this '
+        "folder.",
+        "",
+        "## Quantiles of the metrics (points done)",
+        "",
+        markdown_table(_with_units(quantile_table(table, metrics), units_of(table))),
+        "",
+    ]
     for setting in spec.get("varied", []):
         if f"setting.{setting}" not in table:
             continue
         fig = _figure(table, setting, metrics, out / f"report_{setting}.png")
-        lines += [f"## Against {setting}", "", f"![{setting}]({fig.name})", "",
-                  "Outcomes per value (share of its points, and their count):", "",
-                  markdown_table(outcome_shares(table, setting)), ""]
+        lines += [
+            f"## Against {setting}",
+            "",
+            f"![{setting}]({fig.name})",
+            "",
+            "Outcomes per value (share of its points, and their count):",
+            "",
+            markdown_table(outcome_shares(table, setting)),
+            "",
+        ]
     failed = table[table["status"] != "done"]
     if len(failed):
-        lines += ["## Points not done", "", "| key | status | diverged at | message |",
-                  "|---|---|---|---|"]
+        lines += [
+            "## Points not done",
+            "",
+            "| key | status | diverged at | message |",
+            "|---|---|---|---|",
+        ]
         for _, r in failed.iterrows():
-            lines.append(f"| {r['key']} | {r['status']} | {r['diverged_at']:.4g} | "
-                         f"{str(r['message'])[:120].replace('|', '/')} |")
+            lines.append(
+                f"| {r['key']} | {r['status']} | {r['diverged_at']:.4g} | "
+                f"{str(r['message'])[:120].replace('|', '/')} |"
+            )
     path = out / "report.md"
     path.write_text("\n".join(lines) + "\n")
     return path

@@ -4,12 +4,13 @@ A chapter module registers :class:`Claim` objects. ``reproduce`` runs every scen
 need (each once), evaluates each check on the runs, draws the figures and writes ``report.md``.
 A claim that fails is reported as ``not reproduced``; nothing is hidden.
 """
+
 from __future__ import annotations
 
+from collections.abc import Callable
 from contextvars import ContextVar
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
 
 from .chapters import CHAPTERS, link_readmes
 from .errors import OutputError, ScenarioError
@@ -42,6 +43,11 @@ class Outcome:
     holds: bool
 
 
+#: a row's check, from its runs to the outcome; and its figure, from its runs to the PNG written
+Check = Callable[[dict[str, Run]], Outcome]
+Draw = Callable[[dict[str, Run], Path], Path]
+
+
 @dataclass(frozen=True)
 class Claim:
     """One statement of the book (or of this project's reconstruction) checked on runs.
@@ -58,8 +64,8 @@ class Claim:
     text: str
     book_value: str | None
     runs: tuple[tuple[str, Scenario], ...]
-    check: Callable[[dict[str, Run]], Outcome]
-    figure: Callable[[dict[str, Run], Path], Path] | None = None
+    check: Check
+    figure: Draw | None = None
     reconstructed: bool = False
     note: str = ""  # why it does or does not reproduce (printed under the table)
     calibrated: bool = False
@@ -90,6 +96,8 @@ _OUTPUT: ContextVar[Path | None] = ContextVar("claims_output", default=None)
 def output_dir() -> Path | None:
     """The report folder of the evaluation in progress (None outside :func:`evaluate`)."""
     return _OUTPUT.get()
+
+
 _PREAMBLE: dict[str, str] = {}
 
 
@@ -121,9 +129,13 @@ def _run(sc: Scenario) -> Run:
     return run_scenario(sc, raise_on_divergence=False)
 
 
-def evaluate(chapter: str, out_dir: str | Path,
-             on_run: Callable[[str, int, int], None] | None = None,
-             run: Callable[[Scenario], Run] = _run, workers: int = 1) -> list[ClaimResult]:
+def evaluate(
+    chapter: str,
+    out_dir: str | Path,
+    on_run: Callable[[str, int, int], None] | None = None,
+    run: Callable[[Scenario], Run] = _run,
+    workers: int = 1,
+) -> list[ClaimResult]:
     """Run what the chapter's claims need (each distinct scenario once, by ``run``: a caller
     may pass one that reuses runs it already has) and check them. With ``workers`` > 1 the
     default ``run`` runs the scenarios on that many spawned processes (a script calling this
@@ -131,7 +143,7 @@ def evaluate(chapter: str, out_dir: str | Path,
     order. ``on_run(scenario, done, total)`` follows each finished run."""
     out = check_report_folder(Path(out_dir), chapter)
     out.mkdir(parents=True, exist_ok=True)
-    if not (out / "report.md").is_file():   # marks the folder as this chapter's report
+    if not (out / "report.md").is_file():  # marks the folder as this chapter's report
         (out / "report.md").write_text(f"{report_title(chapter)}\n\n(evaluation in progress)\n")
     token = _OUTPUT.set(out)
     try:
@@ -140,9 +152,15 @@ def evaluate(chapter: str, out_dir: str | Path,
         _OUTPUT.reset(token)
 
 
-def _evaluate(chapter: str, out: Path, on_run: Callable[[str, int, int], None] | None,
-              run: Callable[[Scenario], Run], workers: int) -> list[ClaimResult]:
+def _evaluate(
+    chapter: str,
+    out: Path,
+    on_run: Callable[[str, int, int], None] | None,
+    run: Callable[[Scenario], Run],
+    workers: int,
+) -> list[ClaimResult]:
     from .workers import map_completed
+
     claims = claims_of(chapter)
     needed = list(dict.fromkeys(sc for c in claims for _, sc in c.runs))
     cache: dict[Scenario, Run] = {}
@@ -163,6 +181,7 @@ def duplicate_figures(results: list[ClaimResult]) -> list[list[str]]:
     """Groups of claims whose figures are byte-identical (each claim must show what it
     measures, so a report should have none)."""
     import hashlib
+
     by_hash: dict[str, list[str]] = {}
     for r in results:
         if r.figure is not None and Path(r.figure).is_file():
@@ -178,27 +197,34 @@ def _cell(text: str | None) -> str:
 def write_report(chapter: str, results: list[ClaimResult], out_dir: str | Path) -> Path:
     out = refuse_protected(Path(out_dir))
     if not is_report(out / "report.md", chapter) and (out / "report.md").exists():
-        raise OutputError(f"{out / 'report.md'} is not a report of {chapter}: choose a new "
-                          f"folder")
+        raise OutputError(f"{out / 'report.md'} is not a report of {chapter}: choose a new folder")
     out.mkdir(parents=True, exist_ok=True)
     counts = {s: sum(r.status == s for r in results) for s in STATUSES}
     lines = [report_title(chapter), ""]
     if chapter in _PREAMBLE:
         lines += [_PREAMBLE[chapter], ""]
-    lines += [", ".join(f"{n} {s}" for s, n in counts.items()), "",
-              "| claim | where | book value (as printed) | criterion | measured | status | "
-              "figure |", "|---|---|---|---|---|---|---|"]
+    lines += [
+        ", ".join(f"{n} {s}" for s, n in counts.items()),
+        "",
+        "| claim | where | book value (as printed) | criterion | measured | status | figure |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for r in results:
         c = r.claim
         fig = f"![{c.id}]({r.figure.name})" if r.figure else "-"
         book = _cell(c.book_value or BOOK_PRINTS_NONE)
-        lines.append(f"| **{c.id}**: {_cell(c.text)} | {_cell(c.where)} | {book} | "
-                     f"{_cell(c.criterion)} | {_cell(r.outcome.measured)} | {r.status} | {fig} |")
+        lines.append(
+            f"| **{c.id}**: {_cell(c.text)} | {_cell(c.where)} | {book} | "
+            f"{_cell(c.criterion)} | {_cell(r.outcome.measured)} | {r.status} | {fig} |"
+        )
     notes = [f"- **{r.claim.id}**: {r.claim.note}" for r in results if r.claim.note]
     if notes:
         lines += ["", "## Notes", ""] + notes
     path = out / "report.md"
-    text = link_readmes("\n".join(lines), chapter, out, markdown=True) \
-        if chapter in CHAPTERS else "\n".join(lines)
+    text = (
+        link_readmes("\n".join(lines), chapter, out, markdown=True)
+        if chapter in CHAPTERS
+        else "\n".join(lines)
+    )
     path.write_text(text + "\n")
     return path

@@ -19,6 +19,7 @@ The scenario's own controller is built and seeded with every episode (:attr:`con
 controller can be driven through the environment (and its signals are recorded). An episode is
 a :class:`Run` (:meth:`run`) and can be saved with its recording like any run (:meth:`save`).
 """
+
 from __future__ import annotations
 
 from collections import OrderedDict
@@ -32,8 +33,7 @@ from dm_env import specs
 from controllers.base import Controller
 
 from .errors import ScenarioError, SimulationDiverged
-from .loop import (Stepper, _assemble, drawn_truth, new_record, preflight,
-                   seed_random_elements)
+from .loop import Stepper, _assemble, drawn_truth, new_record, preflight, seed_random_elements
 from .outputs import save_run
 from .run import Run
 from .runner import complete
@@ -47,30 +47,38 @@ class ScenarioEnv(dm_env.Environment):
     def __init__(self, scenario: Scenario, reward: bool = False) -> None:
         self.scenario, self.with_reward = scenario, reward
         self.setup = scenario.build()
-        self.rig, self.controller = self.setup.rig, self.setup.controller
+        self.rig, self.controller = self.setup.rig, self.setup.built()
         self.spec = self.rig.plant.spec
         self._wire, self._order = wire_controller(self.controller, self.spec)
         self._mwires = [(m, wire_observer(m, self.spec)) for m in self.setup.monitors]
         self._r0 = np.asarray(self.rig.reference(0.0), dtype=float)
         self._n = preflight(self.rig, self._r0)
         self._t = np.arange(self._n) * self.rig.Ts
-        self._tracking = [self._locator(m) + self._locator(r)
-                          for m, r in self.setup.view.tracking
-                          if reward and m.split("/")[0] in ("state", "y")]
+        self._tracking = [
+            self._locator(m) + self._locator(r)
+            for m, r in self.setup.view.tracking
+            if reward and m.split("/")[0] in ("state", "y")
+        ]
         if reward and not self._tracking:
-            raise ScenarioError(f"scenario '{scenario.name}' tracks no measured or true state, "
-                                f"so it has no tracking reward: make it with reward=False and "
-                                f"judge the episode by its run's metrics (env.run().metrics)")
+            raise ScenarioError(
+                f"scenario '{scenario.name}' tracks no measured or true state, "
+                f"so it has no tracking reward: make it with reward=False and "
+                f"judge the episode by its run's metrics (env.run().metrics)"
+            )
         self._stepper: Stepper | None = None
+        self._failure: SimulationDiverged | None = None
         self._done = True
 
     # ------------------------------------------------------------------ specs
     def observation_spec(self) -> OrderedDict:
-        out = OrderedDict((n, specs.Array((), np.float64, name=f"{n} [{u}]"))
-                          for n, u in zip(self.spec.y.names, self.spec.y.units))
+        out = OrderedDict(
+            (n, specs.Array((), np.float64, name=f"{n} [{u}]"))
+            for n, u in zip(self.spec.y.names, self.spec.y.units)
+        )
         ref = ", ".join(self.rig.reference.names)
-        out["reference"] = specs.Array(self._r0.shape, np.float64,
-                                       name=f"reference ({ref}; derivatives along axis 0)")
+        out["reference"] = specs.Array(
+            self._r0.shape, np.float64, name=f"reference ({ref}; derivatives along axis 0)"
+        )
         return out
 
     def action_spec(self) -> specs.Array:
@@ -107,7 +115,7 @@ class ScenarioEnv(dm_env.Environment):
         return u if self._order is None else u[self._order]
 
     def step(self, action: Any) -> dm_env.TimeStep:
-        if self._done:
+        if self._done or self._stepper is None:
             return self.reset()
         u = self._action(action)
         k = self._k
@@ -133,17 +141,26 @@ class ScenarioEnv(dm_env.Environment):
         if self._stepper is None:
             raise ScenarioError("no episode yet: call reset()")
         done = self._completed
-        run = _assemble(self.rig, self.controller, self.setup.monitors, self._t[:done],
-                        self._rec, done)
-        run.meta.update(seed=self._root.entropy, Ts=self.rig.Ts, horizon=self.rig.horizon,
-                        diverged_at=None, source="dm_env episode")
+        run = _assemble(
+            self.rig, self.controller, self.setup.monitors, self._t[:done], self._rec, done
+        )
+        run.meta.update(
+            seed=self._root.entropy,
+            Ts=self.rig.Ts,
+            horizon=self.rig.horizon,
+            diverged_at=None,
+            source="dm_env episode",
+        )
         drawn = drawn_truth(self.rig, self.controller, self.setup.monitors)
         if drawn:
             run.meta["drawn"] = drawn
         if self._failure is not None:
             f: SimulationDiverged = self._failure
-            run.meta.update(diverged_at=f.time, divergence=str(f),
-                            diverged_state=dict(zip(self.spec.state.names, f.state.tolist())))
+            run.meta.update(
+                diverged_at=f.time,
+                divergence=str(f),
+                diverged_state=dict(zip(self.spec.state.names, f.state.tolist())),
+            )
         return complete(run, self.scenario, self.setup)
 
     def save(self, out_dir: str | Path, record: bool = True) -> Run:
@@ -163,15 +180,18 @@ class ScenarioEnv(dm_env.Environment):
             raise ScenarioError(f"action is {what}; the inputs {names} take real numbers")
         u = raw.astype(float)
         if u.shape != (len(self.spec.u),):
-            raise ScenarioError(f"action has shape {u.shape}, the inputs {names} need "
-                                f"({len(self.spec.u)},)")
+            raise ScenarioError(
+                f"action has shape {u.shape}, the inputs {names} need ({len(self.spec.u)},)"
+            )
         if not np.isfinite(u).all():
             bad = [n for n, v in zip(self.spec.u.names, u) if not np.isfinite(v)]
             raise ScenarioError(f"action is not finite for {', '.join(bad)}: {u.tolist()}")
         return u
 
     def _observation(self) -> OrderedDict:
-        out = OrderedDict((n, np.float64(v)) for n, v in zip(self.spec.y.names, self._y))
+        out: OrderedDict[str, Any] = OrderedDict(
+            (n, np.float64(v)) for n, v in zip(self.spec.y.names, self._y)
+        )
         out["reference"] = np.array(self._r, dtype=float)
         return out
 
@@ -197,12 +217,14 @@ class ScenarioEnv(dm_env.Environment):
     def _reward(self, k: int) -> np.float64:
         if not self.with_reward:
             return np.float64(0.0)
-        return -np.float64(sum((self._value(k, p[:3]) - self._value(k, p[3:])) ** 2
-                               for p in self._tracking))
+        return -np.float64(
+            sum((self._value(k, p[:3]) - self._value(k, p[3:])) ** 2 for p in self._tracking)
+        )
 
 
-def make(name: str, controller: str | None = None, *, reward: bool = False,
-         **settings: Any) -> ScenarioEnv:
+def make(
+    name: str, controller: str | None = None, *, reward: bool = False, **settings: Any
+) -> ScenarioEnv:
     """The environment of scenario ``name`` with its settings (any scenario or controller
     setting by name, validated); ``controller`` chooses the scenario controller that
     :meth:`ScenarioEnv.controller_action` runs (default: the scenario's)."""

@@ -1,4 +1,5 @@
 """Error hierarchy: every message names the file, parameter, value or time at fault."""
+
 from __future__ import annotations
 
 import difflib
@@ -13,7 +14,9 @@ class ObsMujocoError(Exception):
     it was made with (an error raised in a worker process arrives whole: type, message and
     attributes), whatever its subclass's constructor takes."""
 
-    def __new__(cls, *args: Any, **kwargs: Any) -> "ObsMujocoError":
+    _given: tuple[tuple[Any, ...], dict[str, Any]]
+
+    def __new__(cls, *args: Any, **kwargs: Any) -> ObsMujocoError:
         self = super().__new__(cls, *args)
         self._given = (args, kwargs)
         return self
@@ -32,8 +35,13 @@ class ScenarioError(ObsMujocoError):
     (the name asked for) the close matches among ``valid`` are suggested instead of the whole
     list; with no close match the whole list is shown."""
 
-    def __init__(self, message: str, valid: list[str] | None = None,
-                 given: str | None = None, where: str = "") -> None:
+    def __init__(
+        self,
+        message: str,
+        valid: list[str] | None = None,
+        given: str | None = None,
+        where: str = "",
+    ) -> None:
         close = _close(given, valid or []) if given else []
         if close:
             more = f" ({len(valid or [])} valid{': ' + where if where else ''})"
@@ -47,8 +55,9 @@ class ScenarioError(ObsMujocoError):
 def _close(given: str, valid: list[str]) -> list[str]:
     """The (at most three) names of ``valid`` closest to ``given``, case aside."""
     lower = {v.lower(): v for v in valid}
-    return [lower[m] for m in difflib.get_close_matches(given.lower(), list(lower), n=3,
-                                                         cutoff=0.6)]
+    return [
+        lower[m] for m in difflib.get_close_matches(given.lower(), list(lower), n=3, cutoff=0.6)
+    ]
 
 
 class OutputError(ObsMujocoError):
@@ -69,8 +78,9 @@ class SynthesisInfeasible(ObsMujocoError):
 class SimulationDiverged(ObsMujocoError):
     """The state became non-finite or left the scenario bound; carries the partial Run."""
 
-    def __init__(self, time: float, state: np.ndarray, names: list[str], reason: str,
-                 run: Any = None) -> None:
+    def __init__(
+        self, time: float, state: np.ndarray, names: list[str], reason: str, run: Any = None
+    ) -> None:
         shown = ", ".join(f"{n}={v:.4g}" for n, v in zip(names, np.asarray(state, float)))
         super().__init__(f"simulation diverged at t={time:.6g} s ({reason}); state: {shown}")
         self.time = time

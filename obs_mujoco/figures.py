@@ -9,16 +9,20 @@ the panel's title). A line of more than 8000 samples is drawn through the first,
 highest sample of each of 2000 equal runs of samples (more than the pixel columns of a panel, so
 the same pixels in a fraction of the drawing time).
 """
+
 from __future__ import annotations
 
 import os
 import re
+from collections.abc import Callable, Sequence, Set
 from pathlib import Path
-from typing import Callable
+from typing import Any
 
 import matplotlib
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 
 from .run import Run
 
@@ -39,8 +43,8 @@ LEGEND_COLUMNS = 6
 SECTION = object()
 #: the most figures (pages) of one run
 MAX_PAGES = 3
-CLIP = (0.5, 99.5)     # percentiles that set a panel's limits when one spike would dominate
-BUCKETS = 2000         # per line: more than the pixel columns of any panel at the saved dpi
+CLIP = (0.5, 99.5)  # percentiles that set a panel's limits when one spike would dominate
+BUCKETS = 2000  # per line: more than the pixel columns of any panel at the saved dpi
 
 
 def save_figure(fig: Figure, path: str | Path) -> Path:
@@ -75,7 +79,7 @@ def envelope_indices(x: np.ndarray, y: np.ndarray, buckets: int = BUCKETS) -> np
     return np.unique(np.concatenate([starts, ends, first_min, first_max]))
 
 
-def thin_line(line) -> None:  # noqa: ANN001
+def thin_line(line: Line2D) -> None:
     """Replace a long line's data by its per-bucket envelope (`envelope_indices`); lines with
     markers keep every point."""
     if line.get_marker() not in ("None", None, "", " "):
@@ -99,7 +103,7 @@ def axis_label(run: Run, path: str) -> str:
     return f"{name} [{unit}]" if unit else name
 
 
-def robust_limits(ax, values: np.ndarray) -> bool:  # noqa: ANN001
+def robust_limits(ax: Axes, values: np.ndarray) -> bool:
     """Clip the y-limits to the 0.5-99.5 % quantiles when the full range is more than 5 times
     theirs (one initial spike); True when clipped."""
     v = np.asarray(values, dtype=float)
@@ -130,8 +134,9 @@ def display_time(run: Run) -> tuple[float, str]:
     shown = run.meta.get("time_display")
     if shown:
         name, length = shown
-        return 1.0 / float(length), f"t [{name}s, 1 {name} = {float(length):g} " \
-                                    f"{run.meta.get('time_unit', 's')}]"
+        return 1.0 / float(
+            length
+        ), f"t [{name}s, 1 {name} = {float(length):g} {run.meta.get('time_unit', 's')}]"
     return 1.0, f"t [{run.meta.get('time_unit', 's')}]"
 
 
@@ -141,24 +146,36 @@ def _title(run: Run) -> str:
     return f"{run.meta.get('scenario')} / {run.meta.get('controller')}{preset}"
 
 
-def mark_events(axes, run: Run) -> None:  # noqa: ANN001
+def mark_events(axes: Sequence[Axes], run: Run) -> None:
     """The scenario's events as dotted vertical lines, labelled on the first axis; a diverged
     run is marked in red where it stopped."""
     scale, _ = display_time(run)
     for label, t in run.meta.get("events", []):
         for a in axes:
             a.axvline(t * scale, color="0.35", ls=":", lw=0.9)
-        axes[0].annotate(label, (t * scale, 1.0), xycoords=("data", "axes fraction"),
-                         fontsize=7, rotation=90, va="top", ha="right", color="0.3")
+        axes[0].annotate(
+            label,
+            (t * scale, 1.0),
+            xycoords=("data", "axes fraction"),
+            fontsize=7,
+            rotation=90,
+            va="top",
+            ha="right",
+            color="0.3",
+        )
     if run.diverged_at is not None:
         for a in axes:
             a.axvline(run.diverged_at * scale, color="r", lw=0.8)
-        axes[0].annotate(f"diverged at {run.diverged_at:g} {run.meta.get('time_unit', 's')}",
-                         (run.diverged_at * scale, 0.9), xycoords=("data", "axes fraction"),
-                         color="r", fontsize=7)
+        axes[0].annotate(
+            f"diverged at {run.diverged_at:g} {run.meta.get('time_unit', 's')}",
+            (run.diverged_at * scale, 0.9),
+            xycoords=("data", "axes fraction"),
+            color="r",
+            fontsize=7,
+        )
 
 
-def plot_paths(a, run: Run) -> None:  # noqa: ANN001
+def plot_paths(a: Axes, run: Run) -> None:
     """The scenario's planar paths (reference, trail) in the plane, equal axes."""
     for name, (px, py) in run.meta.get("paths", {}).items():
         a.plot(run[px], run[py], lw=0.9, ls="--" if name == "reference" else "-", label=name)
@@ -166,17 +183,22 @@ def plot_paths(a, run: Run) -> None:  # noqa: ANN001
     a.set_xlabel(f"x [{unit_of(run, px) or '-'}]")
     a.set_ylabel(f"y [{unit_of(run, py) or '-'}]", fontsize=8)
     a.set_aspect("equal", adjustable="datalim")
-    a.legend(fontsize=7, loc="upper right", title="path in the plane (o: start)",
-             title_fontsize=7)
+    a.legend(fontsize=7, loc="upper right", title="path in the plane (o: start)", title_fontsize=7)
 
 
-def _lines(a, t: np.ndarray, series: list[tuple[str, np.ndarray]], log: bool,  # noqa: ANN001
-           emphasis: set[str] = frozenset(), dashed: set[str] = frozenset()) -> None:
+def _lines(
+    a: Axes,
+    t: np.ndarray,
+    series: list[tuple[str, np.ndarray]],
+    log: bool,
+    emphasis: Set[str] = frozenset(),
+    dashed: Set[str] = frozenset(),
+) -> None:
     """Named series on one axis: distinct colours (tab20 beyond 10 lines), the emphasised ones
     thick and black, a legend when there are several; |x| on a log scale with ``log``."""
     cmap = None if len(series) <= 10 else matplotlib.colormaps["tab20"]
     for i, (label, y) in enumerate(series):
-        style = {"lw": 0.8, "ls": "--" if label in dashed else "-"}
+        style: dict[str, Any] = {"lw": 0.8, "ls": "--" if label in dashed else "-"}
         if cmap is not None:
             style["color"] = cmap(i % 20)
         if label in emphasis:
@@ -197,9 +219,9 @@ def short_names(paths: list[str]) -> dict[str, str]:
     names = {p: p.partition("/")[2] or p for p in paths}
     if len(names) < 2:
         return names
-    common = os.path.commonprefix(list(names.values()))
+    common = os.path.commonprefix(list(names.values()))  # noqa: RUF071 (cut at . or _ below)
     cut = max(common.rfind("."), common.rfind("_")) + 1
-    if cut < MIN_SHARED_PREFIX:         # d_delta1 and d_delta1_ref keep their names
+    if cut < MIN_SHARED_PREFIX:  # d_delta1 and d_delta1_ref keep their names
         return names
     return {p: n[cut:] or n for p, n in names.items()}
 
@@ -231,13 +253,14 @@ class _Panels:
             self.thresholds.setdefault(path, []).append((float(value), label))
         self.shown: set[str] = set()
 
-    def series(self, paths: list[str], label: str, log: bool = False,
-               dashed: frozenset[str] = frozenset()) -> Callable:
+    def series(
+        self, paths: list[str], label: str, log: bool = False, dashed: frozenset[str] = frozenset()
+    ) -> Callable:
         """A panel of the arrays ``paths`` (vector ones by component), their thresholds and
         the y-label ``label``; limits clipped to the spike-free range on a linear axis."""
         run = self.run
 
-        def draw(a, t: np.ndarray) -> None:  # noqa: ANN001
+        def draw(a: Axes, t: np.ndarray) -> None:
             names = short_names(paths)
             series = []
             for p in paths:
@@ -245,8 +268,14 @@ class _Panels:
                 for i in range(cols.shape[1]):
                     name = names[p] if cols.shape[1] == 1 else f"{names[p]}[{i + 1}]"
                     series.append((name, cols[:, i]))
-            _lines(a, t, series, log, {names[p] for p in paths if p in self.emphasis},
-                   {names[p] for p in dashed})
+            _lines(
+                a,
+                t,
+                series,
+                log,
+                {names[p] for p in paths if p in self.emphasis},
+                {names[p] for p in dashed},
+            )
             for p in paths:
                 for value, text in self.thresholds.get(p, []):
                     a.axhline(value, color="r", lw=0.9, ls="--", label=text)
@@ -255,6 +284,7 @@ class _Panels:
             values = np.concatenate([np.ravel(run[p]) for p in paths])
             if not log and robust_limits(a, values):
                 a.set_title(f"{label} (limits clip the initial spike)", fontsize=7)
+
         return draw
 
     def tracking(self) -> list[Callable]:
@@ -267,10 +297,14 @@ class _Panels:
         for unit, group in _by_unit(run, [m for m, _ in pairs]).items():
             chosen = [(m, r) for m, r in pairs if m in group]
 
-            def errors(a, t: np.ndarray, chosen=chosen, unit=unit) -> None:  # noqa: ANN001
+            def errors(
+                a: Axes, t: np.ndarray, chosen: list[tuple[str, str]] = chosen, unit: str = unit
+            ) -> None:
                 _lines(a, t, [(f"{m} - {r}", run[m] - run[r]) for m, r in chosen], log=True)
-                a.set_ylabel(f"|tracking error| [{unit}]" if unit else "|tracking error|",
-                             fontsize=8)
+                a.set_ylabel(
+                    f"|tracking error| [{unit}]" if unit else "|tracking error|", fontsize=8
+                )
+
             out.append(errors)
         for unit, group in _by_unit(run, [f"u/{n}" for n in run.arrays["u"]]).items():
             out.append(self.series(group, f"u [{unit}]" if unit else "u"))
@@ -278,7 +312,7 @@ class _Panels:
 
     def estimates(self) -> list[Callable]:
         """Each estimated state over its truth, then the estimation errors per unit (log)."""
-        run, out = self.run, []
+        run, out = self.run, list[Callable]()
         for estimate, names in self.meta.get("estimates", []):
             if not _present(run, estimate):
                 continue
@@ -286,47 +320,77 @@ class _Panels:
             x_hat = np.asarray(run[estimate], dtype=float).reshape(len(run.t), -1)
             source = estimate.partition("/")[2]
             for i, name in enumerate(names):
-                def over(a, t: np.ndarray, i=i, truth=f"state/{name}") -> None:  # noqa: ANN001
+
+                def over(
+                    a: Axes,
+                    t: np.ndarray,
+                    i: int = i,
+                    truth: str = f"state/{name}",
+                    x_hat: np.ndarray = x_hat,
+                    source: str = source,
+                ) -> None:
                     a.plot(t, run[truth], lw=0.9, label=f"{truth} (truth)")
                     a.plot(t, x_hat[:, i], "--", lw=0.8, label=f"estimate ({source}[{i + 1}])")
                     a.legend(fontsize=7, loc="upper right")
                     a.set_ylabel(axis_label(run, truth), fontsize=8)
+
                 out.append(over)
             for unit, group in _by_unit(run, [f"state/{n}" for n in names]).items():
                 idx = [list(names).index(p.partition("/")[2]) for p in group]
 
-                def errors(a, t: np.ndarray, idx=idx, unit=unit) -> None:  # noqa: ANN001
-                    _lines(a, t, [(f"{names[i]} - estimate",
-                                   run[f"state/{names[i]}"] - x_hat[:, i]) for i in idx],
-                           log=True)
-                    a.set_ylabel(f"|estimation error| [{unit}]" if unit else
-                                 "|estimation error|", fontsize=8)
+                def errors(
+                    a: Axes,
+                    t: np.ndarray,
+                    idx: list[int] = idx,
+                    unit: str = unit,
+                    names: tuple[str, ...] = names,
+                    x_hat: np.ndarray = x_hat,
+                ) -> None:
+                    _lines(
+                        a,
+                        t,
+                        [
+                            (f"{names[i]} - estimate", run[f"state/{names[i]}"] - x_hat[:, i])
+                            for i in idx
+                        ],
+                        log=True,
+                    )
+                    a.set_ylabel(
+                        f"|estimation error| [{unit}]" if unit else "|estimation error|", fontsize=8
+                    )
+
                 out.append(errors)
         return out
 
     def overlays_and_categories(self) -> list[Callable]:
         """The declared overlays (log when they are errors or declared so) and the categorical
         signals as labelled steps."""
-        run, out = self.run, []
+        run, out = self.run, list[Callable]()
         for title, paths in self.meta.get("overlays", []):
             present = [p for p in paths if _present(run, p)]
             self.shown |= set(present)
             units = {unit_of(run, p) for p in present}
             if present:
                 log = any(is_error(p) or p in self.log for p in present)
-                out.append(self.series(present, f"{title} [{units.pop()}]" if len(units) == 1
-                                       else title, log))
+                out.append(
+                    self.series(
+                        present, f"{title} [{units.pop()}]" if len(units) == 1 else title, log
+                    )
+                )
         for path, labels in self.meta.get("categories", []):
             if not _present(run, path):
                 continue
             self.shown.add(path)
 
-            def steps(a, t: np.ndarray, path=path, labels=labels) -> None:  # noqa: ANN001
+            def steps(
+                a: Axes, t: np.ndarray, path: str = path, labels: tuple[str, ...] = labels
+            ) -> None:
                 v = np.asarray(run[path], dtype=float)
                 a.step(t, np.where(np.isfinite(v) & (v >= 0), v, -1), where="post", lw=1.0)
                 a.set_yticks(range(-1, len(labels)), ["none", *labels], fontsize=7)
                 a.set_ylim(-1.5, len(labels) - 0.5)
                 a.set_ylabel(path.partition("/")[2], fontsize=8)
+
             out.append(steps)
         return out
 
@@ -334,13 +398,20 @@ class _Panels:
         """The scenario's panels and the first controller signals not shown yet (none of
         mixed units)."""
         run = self.run
-        declared = [p for p in run.meta.get("panels", []) if p not in self.shown
-                    and _present(run, p)]
-        own = [f"signals/{n}" for n in run.arrays["signals"]
-               if f"signals/{n}" not in self.shown and f"signals/{n}" not in declared
-               and "mixed" not in unit_of(run, f"signals/{n}")][:MAX_SIGNAL_PANELS]
-        return [self.series([p], axis_label(run, p), is_error(p) or p in self.log)
-                for p in declared + own]
+        declared = [
+            p for p in run.meta.get("panels", []) if p not in self.shown and _present(run, p)
+        ]
+        own = [
+            f"signals/{n}"
+            for n in run.arrays["signals"]
+            if f"signals/{n}" not in self.shown
+            and f"signals/{n}" not in declared
+            and "mixed" not in unit_of(run, f"signals/{n}")
+        ][:MAX_SIGNAL_PANELS]
+        return [
+            self.series([p], axis_label(run, p), is_error(p) or p in self.log)
+            for p in declared + own
+        ]
 
 
 def run_panels(run: Run) -> list:
@@ -358,7 +429,8 @@ def run_panels(run: Run) -> list:
 def paginate(panels: list) -> list[list[Callable]]:
     """Pages of at most :data:`PAGE_PANELS` panels; a section (the panels between two
     :data:`SECTION` marks) that does not fit in what is left of a page starts a new one."""
-    sections, current = [], []
+    sections: list[list[Callable]] = []
+    current: list[Callable] = []
     for p in panels + [SECTION]:
         if p is SECTION:
             if current:
@@ -381,8 +453,10 @@ def page_paths(path: str | Path, pages: int) -> list[Path]:
     """``run.png`` and, for a run with more panels than one page holds, ``run_more.png``
     (and ``run_more2.png``, ...) beside it."""
     path = Path(path)
-    return [path] + [path.with_name(f"{path.stem}_more{'' if i == 1 else i}{path.suffix}")
-                     for i in range(1, pages)]
+    return [path] + [
+        path.with_name(f"{path.stem}_more{'' if i == 1 else i}{path.suffix}")
+        for i in range(1, pages)
+    ]
 
 
 def plot_run(run: Run, path: str | Path, title: str = "") -> Path:
@@ -431,7 +505,7 @@ def dominant(values: dict[str, np.ndarray]) -> tuple[str, tuple[float, float], f
     if len(spans) < 2:
         return None
     width = {k: hi - lo for k, (lo, hi, _) in spans.items()}
-    wide = max(width, key=width.get)
+    wide = max(width, key=lambda k: width[k])
     others = [k for k in spans if k != wide]
     rest = max(width[k] for k in others)
     if not rest > 0 or width[wide] <= DOMINANT * rest:
@@ -445,8 +519,7 @@ def dominant(values: dict[str, np.ndarray]) -> tuple[str, tuple[float, float], f
 def chattering(values: dict[str, np.ndarray]) -> set[str]:
     """The runs whose signal varies more than :data:`DOMINANT` times the smoothest one's (total
     variation per sample): a sliding-mode controller's chattering torque beside smooth ones."""
-    tv = {k: float(np.nanmean(np.abs(np.diff(v, axis=0)))) for k, v in values.items()
-          if len(v) > 1}
+    tv = {k: float(np.nanmean(np.abs(np.diff(v, axis=0)))) for k, v in values.items() if len(v) > 1}
     if len(tv) < 2 or not min(tv.values()) > 0:
         return set()
     smooth = min(tv.values())
@@ -462,8 +535,13 @@ def running_mean(y: np.ndarray, t: np.ndarray, window: float) -> np.ndarray:
     return num / np.convolve(np.ones_like(y), kernel, mode="same")
 
 
-def plot_overlay(runs: dict[str, Run], paths: list[str], path: str | Path,
-                 title: str = "", references: dict[str, str] | None = None) -> Path:
+def plot_overlay(
+    runs: dict[str, Run],
+    paths: list[str],
+    path: str | Path,
+    title: str = "",
+    references: dict[str, str] | None = None,
+) -> Path:
     """The same arrays of several runs (e.g. controllers) on shared axes; ``references`` maps a
     plotted path to the reference path drawn dashed (from the first run), and each such pair
     gets an error panel on a log scale. One legend for the figure."""
@@ -479,40 +557,61 @@ def plot_overlay(runs: dict[str, Run], paths: list[str], path: str | Path,
         if p in refs:
             a.plot(first.t * scale, first[refs[p]], "k--", lw=0.8, label="reference")
         values = []
-        rough = chattering({label: np.asarray(run[p], dtype=float) for label, run in
-                            runs.items()})
+        rough = chattering({label: np.asarray(run[p], dtype=float) for label, run in runs.items()})
         for label, run in runs.items():
             cols = np.asarray(run[p], dtype=float).reshape(len(run.t), -1)
             values.append(cols.ravel())
-            behind = label in rough       # drawn faint and below, so the others show
+            behind = label in rough  # drawn faint and below, so the others show
             for i in range(cols.shape[1]):
-                a.plot(run.t * scale, cols[:, i], lw=0.8, color=colors[label],
-                       alpha=ROUGH_ALPHA if behind else (1.0 if i == 0 else 0.6),
-                       zorder=1 if behind else 3, label=None if behind or i else label)
+                a.plot(
+                    run.t * scale,
+                    cols[:, i],
+                    lw=0.8,
+                    color=colors[label],
+                    alpha=ROUGH_ALPHA if behind else (1.0 if i == 0 else 0.6),
+                    zorder=1 if behind else 3,
+                    label=None if behind or i else label,
+                )
                 if behind:
-                    a.plot(run.t * scale, running_mean(cols[:, i], run.t, CHATTER_WINDOW),
-                           lw=1.2, color=colors[label], zorder=2)
+                    a.plot(
+                        run.t * scale,
+                        running_mean(cols[:, i], run.t, CHATTER_WINDOW),
+                        lw=1.2,
+                        color=colors[label],
+                        zorder=2,
+                    )
         a.set_ylabel(axis_label(first, p), fontsize=8)
         wide = dominant(dict(zip(runs, values)))
         if wide is not None:
             label, (lo, hi), reach = wide
             a.set_ylim(lo, hi)
-            a.set_title(f"{p}: limits set by the other runs; {label} reaches {reach:.3g} "
-                        f"{unit_of(first, p)}".rstrip(), fontsize=7)
+            a.set_title(
+                f"{p}: limits set by the other runs; {label} reaches {reach:.3g} "
+                f"{unit_of(first, p)}".rstrip(),
+                fontsize=7,
+            )
         elif robust_limits(a, np.concatenate(values)):
             a.set_title(f"{p} (limits clip the initial spike)", fontsize=7)
         if rough:
-            a.set_title(f"{a.get_title() or p}; faint: the chattering of {', '.join(sorted(rough))}"
-                        f", bold: its {CHATTER_WINDOW:g} s mean", fontsize=7)
+            a.set_title(
+                f"{a.get_title() or p}; faint: the chattering of {', '.join(sorted(rough))}"
+                f", bold: its {CHATTER_WINDOW:g} s mean",
+                fontsize=7,
+            )
         if p in refs:
             a = next(axes)
             for label, run in runs.items():
-                a.semilogy(run.t * scale, np.abs(run[p] - run[refs[p]]) + 1e-15, lw=0.8,
-                           color=colors[label])
+                a.semilogy(
+                    run.t * scale,
+                    np.abs(run[p] - run[refs[p]]) + 1e-15,
+                    lw=0.8,
+                    color=colors[label],
+                )
             unit = unit_of(first, p)
-            a.set_ylabel(f"|{p.partition('/')[2]} error|" + (f" [{unit}]" if unit else ""),
-                         fontsize=8)
-    handles = [h for h in fig.axes[0].get_lines() if not h.get_label().startswith("_")]
+            a.set_ylabel(
+                f"|{p.partition('/')[2]} error|" + (f" [{unit}]" if unit else ""), fontsize=8
+            )
+    handles = [h for h in fig.axes[0].get_lines() if not str(h.get_label()).startswith("_")]
     fig.legend(handles=handles, loc="upper right", fontsize=8, ncol=min(6, len(handles)))
     fig.axes[-1].set_xlabel(tlabel)
     mark_events(fig.axes, first)

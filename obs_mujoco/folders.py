@@ -15,20 +15,22 @@ simulates anything:
 Anything else is refused with :class:`~obs_mujoco.errors.OutputError` (exit 3) naming what the
 folder holds.
 """
+
 from __future__ import annotations
 
 import fcntl
 import os
+from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Iterator
 
 from .errors import OutputError
 
 #: the files one run folder holds (run.rrd without ``--no-record``; the figure's further pages
 #: when it has more panels than one page holds)
-RUN_FILES = frozenset({"run.npz", "run.json", "run.rrd", "run.png", "run_more.png",
-                       "run_more2.png"})
+RUN_FILES = frozenset(
+    {"run.npz", "run.json", "run.rrd", "run.png", "run_more.png", "run_more2.png"}
+)
 #: the file that makes a folder a campaign folder
 CAMPAIGN_SPEC = "campaign.json"
 #: what a chapter's report folder holds besides its figures and the campaigns its claims run
@@ -55,8 +57,7 @@ def is_campaign_folder(folder: Path) -> bool:
 def _holds_campaigns(folder: Path) -> bool:
     """A folder of campaign folders only (chapter 9's ``monte-carlo/`` in its report)."""
     names = _names(folder)
-    return folder.is_dir() and bool(names) and all(is_campaign_folder(folder / n)
-                                                  for n in names)
+    return folder.is_dir() and bool(names) and all(is_campaign_folder(folder / n) for n in names)
 
 
 def _names(folder: Path) -> set[str]:
@@ -68,8 +69,9 @@ def _names(folder: Path) -> set[str]:
 
 def _holds(folder: Path) -> str:
     names = sorted(_names(folder))
-    shown = ", ".join(names[:SHOWN]) + (f" and {len(names) - SHOWN} more" if len(names) > SHOWN
-                                        else "")
+    shown = ", ".join(names[:SHOWN]) + (
+        f" and {len(names) - SHOWN} more" if len(names) > SHOWN else ""
+    )
     return f"it holds {shown}"
 
 
@@ -78,14 +80,17 @@ def refuse_protected(out: Path, option: str = "--out") -> Path:
     folder and its ancestors, and any folder inside a run or campaign folder."""
     target = out.expanduser().resolve()
     cwd, home = Path.cwd().resolve(), Path.home().resolve()
-    if target == Path(target.anchor) or target == home or target == cwd or target in cwd.parents:
-        raise OutputError(f"{option} {out}: refusing to write into {target} (the root, the home "
-                          f"or the working folder, or a folder above it); choose a new folder")
+    if target in (Path(target.anchor), home, cwd) or target in cwd.parents:
+        raise OutputError(
+            f"{option} {out}: refusing to write into {target} (the root, the home "
+            f"or the working folder, or a folder above it); choose a new folder"
+        )
     for parent in target.parents:
         if holds_run(parent) or is_campaign_folder(parent):
             kind = "run" if holds_run(parent) else "campaign"
-            raise OutputError(f"{option} {out}: {parent} is a {kind} folder; choose a folder "
-                              f"outside it")
+            raise OutputError(
+                f"{option} {out}: {parent} is a {kind} folder; choose a folder outside it"
+            )
     if target.exists() and not target.is_dir():
         raise OutputError(f"{option} {out} is a file, not a folder")
     return target
@@ -96,8 +101,10 @@ def check_run_folder(out: Path, option: str = "--out") -> Path:
     holds)."""
     target = refuse_protected(out, option)
     if target.is_dir() and _names(target) and not is_run_folder(target):
-        raise OutputError(f"{option} {out} is not a run folder ({_holds(target)}); a run "
-                          f"replaces only an empty folder or an earlier run: choose a new folder")
+        raise OutputError(
+            f"{option} {out} is not a run folder ({_holds(target)}); a run "
+            f"replaces only an empty folder or an earlier run: choose a new folder"
+        )
     return target
 
 
@@ -105,8 +112,10 @@ def check_campaign_folder(out: Path, option: str = "--out") -> Path:
     """A folder a campaign may write: missing, empty or a campaign folder."""
     target = refuse_protected(out, option)
     if target.is_dir() and _names(target) and not is_campaign_folder(target):
-        raise OutputError(f"{option} {out} is not a campaign folder (no {CAMPAIGN_SPEC}; "
-                          f"{_holds(target)}): choose a new folder")
+        raise OutputError(
+            f"{option} {out} is not a campaign folder (no {CAMPAIGN_SPEC}; "
+            f"{_holds(target)}): choose a new folder"
+        )
     return target
 
 
@@ -130,11 +139,19 @@ def check_report_folder(out: Path, chapter: str, option: str = "--out") -> Path:
     target = refuse_protected(out, option)
     if not target.is_dir() or not _names(target):
         return target
-    strays = [p.name for p in target.iterdir() if p.name != REPORT and p.suffix != ".png"
-              and not is_campaign_folder(p) and not _holds_campaigns(p)]
+    strays = [
+        p.name
+        for p in target.iterdir()
+        if p.name != REPORT
+        and p.suffix != ".png"
+        and not is_campaign_folder(p)
+        and not _holds_campaigns(p)
+    ]
     if not is_report(target / REPORT, chapter) or strays:
-        raise OutputError(f"{option} {out} is not a report folder of {chapter} "
-                          f"({_holds(target)}): choose a new folder")
+        raise OutputError(
+            f"{option} {out} is not a report folder of {chapter} "
+            f"({_holds(target)}): choose a new folder"
+        )
     return target
 
 
@@ -147,21 +164,22 @@ def locked(out: Path, what: str = "run") -> Iterator[None]:
     lock = out.parent / f".{out.name}.lock"
     while True:
         try:
-            fh = open(lock, "a")
+            fh = open(lock, "a")  # noqa: SIM115 (held until the writer ends, then closed)
         except OSError as exc:
             raise OutputError(f"cannot create the lock {lock}: {exc.strerror}") from None
         try:
             fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             fh.close()
-            raise OutputError(f"another {what} is writing {out} now; wait for it or choose "
-                              f"another --out") from None
+            raise OutputError(
+                f"another {what} is writing {out} now; wait for it or choose another --out"
+            ) from None
         try:
             if os.stat(lock).st_ino == os.fstat(fh.fileno()).st_ino:
                 break
         except FileNotFoundError:
             pass
-        fh.close()               # the file was removed by its last holder: take a new one
+        fh.close()  # the file was removed by its last holder: take a new one
     try:
         yield
     finally:

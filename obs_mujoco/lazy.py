@@ -1,5 +1,6 @@
 """Deferred imports of heavy optional-path packages (a module object whose code runs at its first
 attribute access), so that ``import obs_mujoco`` and a run that needs no synthesis stay light."""
+
 from __future__ import annotations
 
 import importlib.util

@@ -15,18 +15,20 @@ computed from the recorded arrays after the loop. Arrays are preallocated for th
 a divergence truncates them to the samples completed and raises :class:`SimulationDiverged`
 carrying that partial run.
 """
+
 from __future__ import annotations
 
 import hashlib
-
 import math
 import os
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Callable, Sequence
+from typing import Any
 
 import numpy as np
 
 from controllers.base import Controller, Observer, ReportsSignals, Signals
+
 from .errors import ModelError, ScenarioError, SimulationDiverged
 from .rig import Rig
 from .run import Run
@@ -38,7 +40,7 @@ Progress = Callable[[float], None]
 _max = np.maximum.reduce
 #: the largest run the loop allocates (bytes of the per-sample arrays); override with the
 #: environment variable OBS_MUJOCO_MAX_RUN_BYTES
-MAX_RUN_BYTES = 4 * 2 ** 30
+MAX_RUN_BYTES = 4 * 2**30
 
 
 def preflight(rig: Rig, r0: np.ndarray) -> int:
@@ -47,12 +49,14 @@ def preflight(rig: Rig, r0: np.ndarray) -> int:
     spec = rig.plant.spec
     n = int(round(rig.horizon / rig.Ts)) + 1
     columns = len(spec.state) + len(spec.y) + 2 * len(spec.u) + len(spec.w) + r0.size
-    estimate = 3.0 * 8 * n * max(columns, 1)   # the groups, the controller's signals, copies
+    estimate = 3.0 * 8 * n * max(columns, 1)  # the groups, the controller's signals, copies
     limit = float(os.environ.get("OBS_MUJOCO_MAX_RUN_BYTES", MAX_RUN_BYTES))
     if estimate > limit:
-        raise ScenarioError(f"horizon {rig.horizon:g} s at a control period of {rig.Ts:g} s is "
-                            f"{n:.3g} samples, about {estimate / 2 ** 30:.3g} GiB of arrays; the "
-                            f"limit is {limit / 2 ** 30:.3g} GiB: shorten --duration")
+        raise ScenarioError(
+            f"horizon {rig.horizon:g} s at a control period of {rig.Ts:g} s is "
+            f"{n:.3g} samples, about {estimate / 2**30:.3g} GiB of arrays; the "
+            f"limit is {limit / 2**30:.3g} GiB: shorten --duration"
+        )
     return n
 
 
@@ -103,13 +107,18 @@ def random_roles(rig: Rig, controller: object, monitors: Sequence[object] = ()) 
     roles = dict(rig.random_elements())
     if hasattr(controller, "reseed"):
         roles["controller"] = controller
-    roles |= {f"monitor.{i}.{type(m).__name__}": m for i, m in enumerate(monitors)
-              if hasattr(m, "reseed")}
+    roles |= {
+        f"monitor.{i}.{type(m).__name__}": m for i, m in enumerate(monitors) if hasattr(m, "reseed")
+    }
     return roles
 
 
-def seed_random_elements(rig: Rig, seed: int | np.random.SeedSequence, controller: object = None,
-                         monitors: Sequence[object] = ()) -> np.random.SeedSequence:
+def seed_random_elements(
+    rig: Rig,
+    seed: int | np.random.SeedSequence,
+    controller: object = None,
+    monitors: Sequence[object] = (),
+) -> np.random.SeedSequence:
     """One ``SeedSequence`` for the run; each random element reseeded from the stream of its
     role (:func:`stream`, :func:`random_roles`)."""
     root = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(int(seed))
@@ -130,21 +139,32 @@ def new_record(rig: Rig, t: np.ndarray, r0: np.ndarray) -> _Record:
     functions of time) are sampled here, before the loop, not in it (``r0``: the reference at
     t = 0, which the sampled rows must match in shape)."""
     spec = rig.plant.spec
-    W = sample_disturbance(rig.disturbance, t)
+    W = sample_disturbance(rig.w, t)
     if W.shape[1:] != (len(spec.w),):
-        raise ScenarioError(f"disturbance gives shape {W.shape[1:]}, the plant's w channels "
-                            f"({', '.join(spec.w.names) or 'none'}) need ({len(spec.w)},)")
+        raise ScenarioError(
+            f"disturbance gives shape {W.shape[1:]}, the plant's w channels "
+            f"({', '.join(spec.w.names) or 'none'}) need ({len(spec.w)},)"
+        )
     R = sample_reference(rig.reference, t)
     if R.shape[1:] != r0.shape:
-        raise ScenarioError(f"reference gives shape {R.shape[1:]} when sampled, {r0.shape} at "
-                            f"t = 0")
-    return _Record(*(np.zeros((len(t), len(g))) for g in (spec.state, spec.y, spec.u)), W=W, R=R,
-                   applied=np.zeros((len(t), len(spec.u))) if rig.actuators.active else None)
+        raise ScenarioError(
+            f"reference gives shape {R.shape[1:]} when sampled, {r0.shape} at t = 0"
+        )
+    X, Y, U = (np.zeros((len(t), len(g))) for g in (spec.state, spec.y, spec.u))
+    return _Record(
+        X, Y, U, W=W, R=R, applied=np.zeros((len(t), len(spec.u))) if rig.actuators.active else None
+    )
 
 
-def simulate(rig: Rig, controller: Controller, *, seed: int | np.random.SeedSequence = 0,
-             monitors: Sequence[Observer] = (), raise_on_divergence: bool = True,
-             progress: Progress | None = None) -> Run:
+def simulate(
+    rig: Rig,
+    controller: Controller,
+    *,
+    seed: int | np.random.SeedSequence = 0,
+    monitors: Sequence[Observer] = (),
+    raise_on_divergence: bool = True,
+    progress: Progress | None = None,
+) -> Run:
     """Run the loop over the rig's horizon and return the :class:`Run`.
 
     With ``raise_on_divergence=False`` a diverged run is returned with ``meta['diverged_at']``
@@ -157,16 +177,20 @@ def simulate(rig: Rig, controller: Controller, *, seed: int | np.random.SeedSequ
     root = seed_random_elements(rig, seed, controller, monitors)
     t = np.arange(n) * rig.Ts
     rec = new_record(rig, t, r0)
-    done, failure = _run_loop(rig, controller, wire, order, list(zip(monitors, mwires)), t, rec,
-                              progress)
+    done, failure = _run_loop(
+        rig, controller, wire, order, list(zip(monitors, mwires)), t, rec, progress
+    )
     run = _assemble(rig, controller, monitors, t[:done], rec, done, copy=False)
     run.meta.update(seed=root.entropy, Ts=rig.Ts, horizon=rig.horizon, diverged_at=None)
     drawn = drawn_truth(rig, controller, monitors)
     if drawn:
         run.meta["drawn"] = drawn
     if failure is not None:
-        run.meta.update(diverged_at=failure.time, divergence=str(failure),
-                        diverged_state=dict(zip(spec.state.names, failure.state.tolist())))
+        run.meta.update(
+            diverged_at=failure.time,
+            divergence=str(failure),
+            diverged_state=dict(zip(spec.state.names, failure.state.tolist())),
+        )
         failure.run = run
         if raise_on_divergence:
             raise failure
@@ -187,8 +211,9 @@ class Stepper:
     and only when it fails (or, for a bound above 1e150, where x·x could overflow, always) is
     ``max |x_i| <= bound`` evaluated; with no bound, ``x·0 == 0`` (x finite) is enough."""
 
-    def __init__(self, rig: Rig, monitors: list[tuple[Observer, Wire]], t: np.ndarray,
-                 rec: _Record) -> None:
+    def __init__(
+        self, rig: Rig, monitors: list[tuple[Observer, Wire]], t: np.ndarray, rec: _Record
+    ) -> None:
         self.rig, self.monitors, self.t, self.rec = rig, monitors, t, rec
         self.n = len(t)
         self.sensors = rig.sensors if rig.sensors.active else None
@@ -213,8 +238,9 @@ class Stepper:
         plant = self.rig.plant
         return plant.measure() if self.sensors is None else self.sensors(tk, plant.measure())
 
-    def apply(self, k: int, tk: float, y: np.ndarray, u: np.ndarray,
-              reporter: ReportsSignals | None) -> SimulationDiverged | None:
+    def apply(
+        self, k: int, tk: float, y: np.ndarray, u: np.ndarray, reporter: ReportsSignals | None
+    ) -> SimulationDiverged | None:
         """Record sample k with the signals of ``reporter`` (its state row was written when
         the plant reached it; the reference and disturbance rows were sampled before the
         loop)."""
@@ -230,30 +256,43 @@ class Stepper:
         if k == self.n - 1:
             return None
         try:
-            rig.plant.advance(ua, rig.disturbance, rig.Ts)
+            rig.plant.advance(ua, rig.w, rig.Ts)
         except SimulationDiverged as exc:
             return exc
         x = rec.X[k + 1]
         rig.plant.write_state(x)
-        within = x.dot(x) <= self._sure if self._sure is not None else \
-            self._unbounded and x.dot(self._zero_x) == 0.0
+        within = (
+            x.dot(x) <= self._sure
+            if self._sure is not None
+            else self._unbounded and x.dot(self._zero_x) == 0.0
+        )
         if not within and not _max(np.abs(x)) <= rig.state_bound:  # NaN too
-            reason = ("state is not finite" if not np.all(np.isfinite(x)) else
-                      f"|state| exceeds the bound {rig.state_bound:g}")
+            reason = (
+                "state is not finite"
+                if not np.all(np.isfinite(x))
+                else f"|state| exceeds the bound {rig.state_bound:g}"
+            )
             return SimulationDiverged(self.t[k + 1], x.copy(), self.names, reason)
         return None
 
 
-def _run_loop(rig: Rig, ctrl: Controller, wire: Wire, order: np.ndarray | None,
-              monitors: list[tuple[Observer, Wire]], t: np.ndarray, rec: _Record,
-              progress: Progress | None) -> tuple[int, SimulationDiverged | None]:
+def _run_loop(
+    rig: Rig,
+    ctrl: Controller,
+    wire: Wire,
+    order: np.ndarray | None,
+    monitors: list[tuple[Observer, Wire]],
+    t: np.ndarray,
+    rec: _Record,
+    progress: Progress | None,
+) -> tuple[int, SimulationDiverged | None]:
     """The sampled-data loop; returns the number of samples completed and the failure."""
     step = Stepper(rig, monitors, t, rec)
     n, ysel, R = len(t), wire.y, rec.R
     y = step.start()
     ctrl.reset(0.0, wire.pick_y(y), R[0])
     report_every = max(1, n // 100)
-    times = t.tolist()   # Python floats, cheaper per step than indexing the array
+    times = t.tolist()  # Python floats, cheaper per step than indexing the array
     for k in range(n):
         tk = times[k]
         if k:
@@ -269,9 +308,16 @@ def _run_loop(rig: Rig, ctrl: Controller, wire: Wire, order: np.ndarray | None,
     return n, None
 
 
-def _put_signals(rec: _Record, k: int, n: int, reporter: ReportsSignals | None,
-                 monitors: list[tuple[Observer, Wire]], tk: float, y: np.ndarray,
-                 u: np.ndarray) -> None:
+def _put_signals(
+    rec: _Record,
+    k: int,
+    n: int,
+    reporter: ReportsSignals | None,
+    monitors: list[tuple[Observer, Wire]],
+    tk: float,
+    y: np.ndarray,
+    u: np.ndarray,
+) -> None:
     """The controller's signals of sample k (none when ``reporter`` is None: a dm_env action
     the controller did not compute), then each monitor's update and signals."""
     if reporter is not None:
@@ -285,13 +331,20 @@ def _put_signals(rec: _Record, k: int, n: int, reporter: ReportsSignals | None,
         m.write_signals(rec.monitors[i].data[k])
 
 
-def _assemble(rig: Rig, ctrl: Controller, monitors: Sequence[Observer], t: np.ndarray,
-              rec: _Record, done: int, copy: bool = True) -> Run:
+def _assemble(
+    rig: Rig,
+    ctrl: Controller,
+    monitors: Sequence[Observer],
+    t: np.ndarray,
+    rec: _Record,
+    done: int,
+    copy: bool = True,
+) -> Run:
     """Named arrays and units of the samples completed, ground truth computed from them. With
     ``copy=False`` the arrays are views of the record (the loop is over and drops it); an
     episode that goes on recording asks for copies."""
     spec = rig.plant.spec
-    cols = (lambda A: A[:done].T.copy()) if copy else (lambda A: A[:done].T)  # noqa: E731
+    cols = (lambda A: A[:done].T.copy()) if copy else (lambda A: A[:done].T)
     arrays = {
         "state": dict(zip(spec.state.names, cols(rec.X))),
         "y": dict(zip(spec.y.names, cols(rec.Y))),
@@ -300,22 +353,28 @@ def _assemble(rig: Rig, ctrl: Controller, monitors: Sequence[Observer], t: np.nd
         "w": dict(zip(spec.w.names, cols(rec.W))),
         "signals": rec.signals.upto(done, copy) if rec.signals is not None else {},
     }
-    units = {g: dict(zip(grp.names, grp.units)) for g, grp in
-             (("state", spec.state), ("y", spec.y), ("u", spec.u), ("w", spec.w))}
+    units = {
+        g: dict(zip(grp.names, grp.units))
+        for g, grp in (("state", spec.state), ("y", spec.y), ("u", spec.u), ("w", spec.w))
+    }
     units["signals"] = dict(ctrl.signal_units)
     for m, mcols in zip(monitors, rec.monitors):
         for name, a in mcols.upto(done, copy).items():
             if f"{m.name}.{name}" in arrays["signals"]:
-                raise ModelError(f"monitor '{m.name}' records signal '{m.name}.{name}', which "
-                                 f"the controller records too: rename the monitor")
+                raise ModelError(
+                    f"monitor '{m.name}' records signal '{m.name}.{name}', which "
+                    f"the controller records too: rename the monitor"
+                )
             arrays["signals"][f"{m.name}.{name}"] = a
             if name in m.signal_units:
                 units["signals"][f"{m.name}.{name}"] = m.signal_units[name]
     held = rec.U if rec.applied is None else rec.applied
     truth = rig.plant.truth(t, rec.X[:done], held[:done], rec.W[:done])
     if set(truth) != set(spec.truth.names):
-        raise ModelError(f"plant ground truth gives {sorted(truth)}, its spec declares "
-                         f"{sorted(spec.truth.names)}")
+        raise ModelError(
+            f"plant ground truth gives {sorted(truth)}, its spec declares "
+            f"{sorted(spec.truth.names)}"
+        )
     units["signals"].update({f"truth.{k}": u for k, u in zip(spec.truth.names, spec.truth.units)})
     for name, f in rig.truth.items():
         truth[name] = np.array([f(tk) for tk in t])
@@ -327,8 +386,9 @@ def _assemble(rig: Rig, ctrl: Controller, monitors: Sequence[Observer], t: np.nd
     return Run(t.copy(), arrays, units, {})
 
 
-def _reference_arrays(names: tuple[str, ...], R: np.ndarray,
-                      copy: bool = True) -> dict[str, np.ndarray]:
+def _reference_arrays(
+    names: tuple[str, ...], R: np.ndarray, copy: bool = True
+) -> dict[str, np.ndarray]:
     """Reference value ``<name>`` and derivatives ``<name>_d<k>`` from R of shape (N, K+1, n)."""
     out = {}
     if R.ndim == 2:  # a reference without derivatives

@@ -1,4 +1,5 @@
 """Performance metrics of a run (time axis first in every array)."""
+
 from __future__ import annotations
 
 from typing import Any
@@ -75,7 +76,7 @@ def chattering_index(u: np.ndarray, window: int) -> float:
     kernel = np.ones(window) / window
     smooth = np.column_stack([np.convolve(c, kernel, mode="valid") for c in u.T])
     lo = (window - 1) // 2
-    core = u[lo:lo + len(smooth)]
+    core = u[lo : lo + len(smooth)]
     tv = total_variation(core)
     return total_variation(core - smooth) / tv if tv > 0 else 0.0
 
@@ -117,9 +118,11 @@ def settled(t: np.ndarray, e: np.ndarray) -> tuple[float, str]:
     peak = max_abs(e)
     ts = settling_time(t, e, SETTLE_BAND * peak) if peak > 0 else float(t[0])
     if ts is None or ts > t[-1] - SETTLE_TAIL * (t[-1] - t[0]):
-        return float("nan"), (f"never settles: |e| leaves ±{SETTLE_BAND:.0%} of its peak "
-                              f"({SETTLE_BAND * peak:.3g}) within the last "
-                              f"{SETTLE_TAIL:.0%} of the run")
+        return float("nan"), (
+            f"never settles: |e| leaves ±{SETTLE_BAND:.0%} of its peak "
+            f"({SETTLE_BAND * peak:.3g}) within the last "
+            f"{SETTLE_TAIL:.0%} of the run"
+        )
     return float(ts), ""
 
 
@@ -137,13 +140,21 @@ def run_metrics(run: Run) -> dict[str, Any]:
         tw, ew = t[win] - t0, e[win]
         ts, _ = settled(t, e)
         out[measured] = {
-            "iae": iae(tw, ew), "ise": ise(tw, ew), "itae": itae(tw, ew), "rms": rms(ew),
-            "max": max_abs(ew), "final": float(abs(e[-1])), "settling_time": ts,
+            "iae": iae(tw, ew),
+            "ise": ise(tw, ew),
+            "itae": itae(tw, ew),
+            "rms": rms(ew),
+            "max": max_abs(ew),
+            "final": float(abs(e[-1])),
+            "settling_time": ts,
         }
     if run.arrays["u"]:
         u = run.stack("u", list(run.arrays["u"]))
-        out["input"] = {"energy": control_energy(t, u), "peak": peak_input(u),
-                        "total_variation": total_variation(u)}
+        out["input"] = {
+            "energy": control_energy(t, u),
+            "peak": peak_input(u),
+            "total_variation": total_variation(u),
+        }
     return out
 
 

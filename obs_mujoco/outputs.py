@@ -6,14 +6,15 @@ sample counts checked, and the folder is then swapped in by renames: a reader se
 the new run, never a mix. A second writer of the same folder fails at once (an exclusive lock on
 ``.<name>.lock`` beside it); folders left by a killed writer are removed by the next one.
 """
+
 from __future__ import annotations
 
 import os
 import shutil
 import uuid
+from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Iterator
 
 from .errors import OutputError
 from .figures import plot_run
@@ -54,12 +55,15 @@ def exclusive(out: Path) -> Iterator[None]:
 def verify_recording(path: Path, run: Run, points: int = MAX_POINTS) -> None:
     """Read the .rrd back: every series must be there with one row per recorded sample."""
     from .recording import rrd_contents, series_entities
+
     rows = rrd_contents(path)
     expected = len(kept_samples(len(run.t), points))
     bad = {e: rows.get(e, 0) for e in series_entities(run) if rows.get(e, 0) != expected}
     if not rows or bad:
-        raise OutputError(f"{path}: the recording read back is incomplete "
-                          f"({len(rows)} entities, rows {dict(list(bad.items())[:3])})")
+        raise OutputError(
+            f"{path}: the recording read back is incomplete "
+            f"({len(rows)} entities, rows {dict(list(bad.items())[:3])})"
+        )
 
 
 def swap_in(tmp: Path, out: Path) -> None:
@@ -82,8 +86,13 @@ def max_points(run: Run, record_hz: float) -> int:
     return len(run.t) if k == 1 else -(-len(run.t) // k) + 1
 
 
-def run_to_dir(scenario: Scenario, out_dir: str | Path, record: bool = True,
-               progress: Progress | None = None, record_hz: float = 0.0) -> Run:
+def run_to_dir(
+    scenario: Scenario,
+    out_dir: str | Path,
+    record: bool = True,
+    progress: Progress | None = None,
+    record_hz: float = 0.0,
+) -> Run:
     """Simulate and write everything, also (and especially) when the run diverges: the arrays
     up to the divergence are saved and ``run.json`` names its time and state."""
     out = check_output(Path(out_dir))
@@ -103,8 +112,9 @@ def save_run(run: Run, setup: Setup, out_dir: str | Path, record: bool = True) -
     return out
 
 
-def write_run(run: Run, setup: Setup, name: str, out: Path, record: bool = True,
-              record_hz: float = 0.0) -> None:
+def write_run(
+    run: Run, setup: Setup, name: str, out: Path, record: bool = True, record_hz: float = 0.0
+) -> None:
     """Write a finished run (and its recording) into ``out`` as one whole folder: everything
     goes to a partial sibling first, is read back, and is swapped in by renames."""
     tmp = out.parent / f".{out.name}.partial-{os.getpid()}-{uuid.uuid4().hex[:8]}"
@@ -113,13 +123,22 @@ def write_run(run: Run, setup: Setup, name: str, out: Path, record: bool = True,
         points = max_points(run, record_hz)
         run.save(tmp, max_points=points)
         if record:
-            from .recording import write_rrd   # rerun only when a recording is written
+            from .recording import write_rrd  # rerun only when a recording is written
+
             v = setup.view
-            write_rrd(run, tmp / "run.rrd", setup.rig.plant, v.ghost, name=name,
-                      paths=v.paths, scene=v.scene, max_points=points)
+            write_rrd(
+                run,
+                tmp / "run.rrd",
+                setup.rig.plant,
+                v.ghost,
+                name=name,
+                paths=v.paths,
+                scene=v.scene,
+                max_points=points,
+            )
             verify_recording(tmp / "run.rrd", run, points)
         plot_run(run, tmp / "run.png")
-        check_run_folder(out)    # still one run (or nothing) now that it is replaced
+        check_run_folder(out)  # still one run (or nothing) now that it is replaced
         swap_in(tmp, out)
     except OSError as exc:
         raise OutputError(f"writing {out}: {exc.strerror or exc}") from None

@@ -1,14 +1,17 @@
 """What a scenario builds: a :class:`Rig` (all that acts on the plant), the controller's typed
 context and monitors (its wiring), and a :class:`View` (how a run is shown)."""
+
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable, Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
 from controllers.base import Controller, Observer
+
 from .errors import ScenarioError
 from .plants.base import Disturbance, Plant
 from .signals import Actuators, Sensors, Zero
@@ -17,7 +20,8 @@ from .signals import Actuators, Sensors, Zero
 class Reference(Protocol):
     """A reference: ``names`` and ``r(t)`` of shape (order + 1, n) (row k: k-th derivative)."""
 
-    names: tuple[str, ...]
+    @property
+    def names(self) -> tuple[str, ...]: ...
 
     def __call__(self, t: float) -> np.ndarray: ...
 
@@ -50,15 +54,24 @@ class Rig:
         self.sensors.bind(self.plant.spec.y)
         self.actuators.bind(self.plant.spec.u)
 
+    @property
+    def w(self) -> Disturbance:
+        """The disturbance acting on the plant's w channels (zero when none was given)."""
+        return self.disturbance if self.disturbance is not None else Zero(self.plant.spec.w.names)
+
     def random_elements(self) -> dict[str, Any]:
         """Every element of the rig that draws random numbers (sensor noise, a random
         disturbance, a plant with random parameters or initial conditions, and what they hold:
         a fault, a MuJoCo perturbation), by its role: each draws from the run's stream of that
         name (:func:`~obs_mujoco.loop.stream`), so adding or removing one never changes another's
         draws."""
-        roles = {"sensors.noise": self.sensors.noise, "sensors": self.sensors,
-                 "actuators": self.actuators, "disturbance": self.disturbance,
-                 "plant": self.plant}
+        roles = {
+            "sensors.noise": self.sensors.noise,
+            "sensors": self.sensors,
+            "actuators": self.actuators,
+            "disturbance": self.disturbance,
+            "plant": self.plant,
+        }
         out: dict[str, Any] = {}
         for role, x in roles.items():
             out |= random_parts(role, x)
@@ -73,6 +86,10 @@ def random_parts(role: str, element: object) -> dict[str, Any]:
     for name, part in (parts() if parts is not None else {}).items():
         out |= random_parts(f"{role}.{name}", part)
     return out
+
+
+#: signals computed from a finished run (a View's ``derived``)
+Derived = Callable[[Any], dict[str, np.ndarray]]
 
 
 @dataclass
@@ -90,7 +107,7 @@ class View:
     e.g. days)."""
 
     tracking: list[tuple[str, str]] = field(default_factory=list)
-    derived: Callable[[Any], dict[str, np.ndarray]] | None = None
+    derived: Derived | None = None
     derived_units: dict[str, str] = field(default_factory=dict)
     scene: tuple[str, Callable[[Any], np.ndarray]] | None = None
     paths: dict[str, tuple[str, str]] = field(default_factory=dict)
@@ -129,3 +146,9 @@ class Setup:
     view: View = field(default_factory=View)
     monitors: list[Observer] = field(default_factory=list)
     controller: Controller | None = None
+
+    def built(self) -> Controller:
+        """The controller, once the scenario has built it (:meth:`Scenario.build`)."""
+        if self.controller is None:
+            raise ScenarioError("the scenario's controller is not built yet (Scenario.build)")
+        return self.controller

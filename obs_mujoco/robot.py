@@ -1,7 +1,9 @@
 """Pieces every robot scenario shares: the typed controller context (a nominal model and the
 names of the joint signals) and the baseline controllers that run on it."""
+
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -9,6 +11,7 @@ import numpy as np
 
 from controllers.computed_torque import ComputedTorque, ComputedTorqueGains
 from controllers.pd import PDGains, PDGravity
+
 from .errors import ModelError
 from .scenario import ControllerDef
 
@@ -16,7 +19,8 @@ from .scenario import ControllerDef
 class RigidModel(Protocol):
     """What a robot controller needs of its nominal model (Pinocchio or a book formula)."""
 
-    nv: int
+    @property
+    def nv(self) -> int: ...
 
     def M(self, q: np.ndarray) -> np.ndarray: ...
     def bias(self, q: np.ndarray, v: np.ndarray) -> np.ndarray: ...
@@ -27,6 +31,9 @@ class RigidModel(Protocol):
 
 class FormulaDynamics:
     """The two dynamics maps of a book-formula model from its own ``M`` and ``bias``."""
+
+    M: Callable[[np.ndarray], np.ndarray]
+    bias: Callable[[np.ndarray, np.ndarray], np.ndarray]
 
     def inverse_dynamics(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
         """τ = M(q) a + C(q, v) v + g(q)."""
@@ -52,8 +59,10 @@ class RobotContext:
     def __post_init__(self) -> None:
         n = self.nominal.nv
         if not len(self.q_names) == len(self.v_names) == n:
-            raise ModelError(f"{len(self.q_names)} position and {len(self.v_names)} rate "
-                             f"signals for a nominal model with {n} dofs")
+            raise ModelError(
+                f"{len(self.q_names)} position and {len(self.v_names)} rate "
+                f"signals for a nominal model with {n} dofs"
+            )
 
 
 def _computed_torque(ctx: RobotContext, gains: ComputedTorqueGains) -> ComputedTorque:
@@ -66,8 +75,13 @@ def _pd_gravity(ctx: RobotContext, gains: PDGains) -> PDGravity:
 
 
 BASELINES = (
-    ControllerDef("computed_torque", "baseline: inverse dynamics on the nominal model + PD",
-                  ComputedTorqueGains, _computed_torque),
-    ControllerDef("pd_gravity", "baseline: joint PD with nominal gravity compensation",
-                  PDGains, _pd_gravity),
+    ControllerDef(
+        "computed_torque",
+        "baseline: inverse dynamics on the nominal model + PD",
+        ComputedTorqueGains,
+        _computed_torque,
+    ),
+    ControllerDef(
+        "pd_gravity", "baseline: joint PD with nominal gravity compensation", PDGains, _pd_gravity
+    ),
 )

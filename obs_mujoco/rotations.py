@@ -1,4 +1,5 @@
 """Rotation helpers shared by plants and controllers (quaternions are scalar first, w x y z)."""
+
 from __future__ import annotations
 
 from math import atan2, pi
@@ -10,8 +11,9 @@ from numba import njit
 @njit(cache=True)
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """a × b of two 3-vectors (compiled, for the numba kernels)."""
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                     a[0] * b[1] - a[1] * b[0]])
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
 
 
 def yaw(quat_wxyz: np.ndarray) -> float:

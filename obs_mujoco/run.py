@@ -1,4 +1,5 @@
 """The result of one simulation: named arrays on a common time axis, saved as npz + json."""
+
 from __future__ import annotations
 
 import json
@@ -6,11 +7,14 @@ import os
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .errors import ObsMujocoError, OutputError
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 GROUPS = ("state", "y", "u", "r", "w", "signals")
 
@@ -69,25 +73,27 @@ class Run:
         """The run's metrics (tracking per pair, input, the scenario's own), as in run.json."""
         return self.meta.get("metrics", {})
 
-    def to_dataframe(self) -> "pandas.DataFrame":  # noqa: F821
+    def to_dataframe(self) -> pd.DataFrame:
         """Every array as a column ``group/name`` (a vector signal as ``group/name[i]``),
         indexed by time; the units are in ``DataFrame.attrs["units"]``."""
         import pandas as pd
+
         cols: dict[str, np.ndarray] = {}
         units: dict[str, str] = {}
         for g, arrs in self.arrays.items():
             for n, a in arrs.items():
                 unit = self.units.get(g, {}).get(n, "")
                 flat = a.reshape(len(a), -1)
-                names = [f"{g}/{n}"] if a.ndim == 1 else [f"{g}/{n}[{i}]"
-                                                          for i in range(flat.shape[1])]
+                names = (
+                    [f"{g}/{n}"] if a.ndim == 1 else [f"{g}/{n}[{i}]" for i in range(flat.shape[1])]
+                )
                 for name, col in zip(names, flat.T):
                     cols[name], units[name] = col, unit
         df = pd.DataFrame(cols, index=pd.Index(self.t, name="t"))
         df.attrs["units"] = units
         return df
 
-    def samples(self, idx: np.ndarray) -> "Run":
+    def samples(self, idx: np.ndarray) -> Run:
         """The run at the samples ``idx`` only (same metadata and units)."""
         arrays = {g: {n: a[idx] for n, a in arrs.items()} for g, arrs in self.arrays.items()}
         return Run(self.t[idx], arrays, self.units, self.meta)
@@ -107,13 +113,16 @@ class Run:
                 flat[f"{g}/{name}"] = a
         tmp = out / ".run.npz.partial"
         with open(tmp, "wb") as fh:
-            np.savez_compressed(fh, **flat)
+            np.savez_compressed(fh, **flat)  # type: ignore[arg-type]  # numpy's stub types **kwds as bool
         os.replace(tmp, out / "run.npz")
         header = dict(self.meta, units=self.units)
         if len(idx) < n:
-            header["saved"] = {"samples": len(idx), "of": n, "every": int(idx[1] - idx[0]),
-                               "note": "every k-th sample and the last; metrics are those of "
-                                       "all samples"}
+            header["saved"] = {
+                "samples": len(idx),
+                "of": n,
+                "every": int(idx[1] - idx[0]),
+                "note": "every k-th sample and the last; metrics are those of all samples",
+            }
         header, nulls = strict(header)
         notes = header.setdefault("metric_notes", {})
         for path in nulls:
@@ -124,7 +133,7 @@ class Run:
         return out
 
     @classmethod
-    def load(cls, out_dir: str | Path) -> "Run":
+    def load(cls, out_dir: str | Path) -> Run:
         out = Path(out_dir)
         for f in ("run.npz", "run.json"):
             if not (out / f).is_file():

@@ -1,5 +1,6 @@
 """A registered scenario from settings to a finished :class:`Run`: build, simulate, then attach
 the settings, derived signals, metrics and provenance."""
+
 from __future__ import annotations
 
 import importlib.metadata
@@ -10,6 +11,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from controllers.base import Controller
+
 from .errors import SimulationDiverged
 from .loop import Progress, simulate
 from .metrics import metric_notes, metrics_window, run_metrics
@@ -17,7 +19,7 @@ from .rig import Setup
 from .run import Run
 from .scenario import Scenario
 
-SOLVERS_AND_KERNELS = ("scs",)   # used through cvxpy, not declared by obs-mujoco itself
+SOLVERS_AND_KERNELS = ("scs",)  # used through cvxpy, not declared by obs-mujoco itself
 
 
 def _dependencies() -> list[str]:
@@ -49,17 +51,24 @@ def provenance() -> dict[str, str | None]:
     root = Path(__file__).resolve().parents[1]
     commit = None
     try:
-        head = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True,
-                              text=True, timeout=5)
+        head = subprocess.run(
+            ["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5
+        )
         if head.returncode == 0:
-            dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain",
-                                    "--untracked-files=no"], capture_output=True, text=True,
-                                   timeout=5).stdout.strip()
+            dirty = subprocess.run(
+                ["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+                capture_output=True,
+                text=True,
+                timeout=5,
+            ).stdout.strip()
             commit = head.stdout.strip() + ("+dirty" if dirty else "")
     except (OSError, subprocess.TimeoutExpired):
         pass
-    return {"python": platform.python_version(), "platform": platform.platform(),
-            "git_commit": commit}
+    return {
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "git_commit": commit,
+    }
 
 
 def model_files(setup: Setup) -> dict[str, str]:
@@ -75,28 +84,39 @@ def complete(run: Run, scenario: Scenario, setup: Setup) -> Run:
     """Attach to a simulated run what makes it a scenario's run: settings, view, versions, model
     files, the synthesis record, derived signals and metrics."""
     settings = scenario.settings()
-    if not settings["duration"]:           # name the horizon actually run
+    if not settings["duration"]:  # name the horizon actually run
         settings["duration"] = setup.rig.horizon
-    run.meta.update(scenario=scenario.name, controller=scenario.controller, settings=settings,
-                    tracking=setup.view.tracking, panels=list(setup.view.panels),
-                    time_unit=setup.view.time_unit, events=list(setup.view.events),
-                    time_display=setup.view.time_display,
-                    paths={k: list(v) for k, v in setup.view.paths.items()},
-                    versions=dict(package_versions()), provenance=dict(provenance()))
+    run.meta.update(
+        scenario=scenario.name,
+        controller=scenario.controller,
+        settings=settings,
+        tracking=setup.view.tracking,
+        panels=list(setup.view.panels),
+        time_unit=setup.view.time_unit,
+        events=list(setup.view.events),
+        time_display=setup.view.time_display,
+        paths={k: list(v) for k, v in setup.view.paths.items()},
+        versions=dict(package_versions()),
+        provenance=dict(provenance()),
+    )
     v = setup.view
-    run.meta["figure"] = {"estimates": [[e, list(n)] for e, n in v.estimates],
-                          "overlays": [[t, list(ps)] for t, ps in v.overlays],
-                          "categories": [[c, list(labels)] for c, labels in v.categories],
-                          "thresholds": [list(th) for th in v.thresholds],
-                          "log": list(v.log), "emphasis": list(v.emphasis)}
+    run.meta["figure"] = {
+        "estimates": [[e, list(n)] for e, n in v.estimates],
+        "overlays": [[t, list(ps)] for t, ps in v.overlays],
+        "categories": [[c, list(labels)] for c, labels in v.categories],
+        "thresholds": [list(th) for th in v.thresholds],
+        "log": list(v.log),
+        "emphasis": list(v.emphasis),
+    }
     run.meta["models"] = model_files(setup)
-    if setup.controller.synthesis is not None:
-        run.meta["synthesis"] = setup.controller.synthesis
+    if setup.built().synthesis is not None:
+        run.meta["synthesis"] = setup.built().synthesis
     if setup.view.derived is not None and len(run.t):
         derived = setup.view.derived(run)
         run.arrays["signals"].update(derived)
         run.units.setdefault("signals", {}).update(
-            {n: u for n, u in setup.view.derived_units.items() if n in derived})
+            {n: u for n, u in setup.view.derived_units.items() if n in derived}
+        )
     run.meta["metrics"] = run_metrics(run)
     run.meta["metrics_window"] = list(metrics_window(run))
     run.meta["metric_notes"] = metric_notes(run)
@@ -106,9 +126,14 @@ def complete(run: Run, scenario: Scenario, setup: Setup) -> Run:
     return run
 
 
-def run_scenario(scenario: Scenario, *, setup: Setup | None = None,
-                 controller: Controller | None = None, raise_on_divergence: bool = True,
-                 progress: Progress | None = None) -> Run:
+def run_scenario(
+    scenario: Scenario,
+    *,
+    setup: Setup | None = None,
+    controller: Controller | None = None,
+    raise_on_divergence: bool = True,
+    progress: Progress | None = None,
+) -> Run:
     """Simulate ``scenario`` (or its ``setup``, already built: the caller keeps the plant, e.g.
     for the recording) with its controller, or with ``controller`` (your own, wired by the names
     it declares). A diverged run raises :class:`SimulationDiverged` carrying the partial run,
@@ -118,8 +143,13 @@ def run_scenario(scenario: Scenario, *, setup: Setup | None = None,
         setup.controller = controller
     settings = scenario.settings()
     try:
-        run = simulate(setup.rig, setup.controller, seed=int(settings["seed"]),
-                       monitors=setup.monitors, progress=progress)
+        run = simulate(
+            setup.rig,
+            setup.built(),
+            seed=int(settings["seed"]),
+            monitors=setup.monitors,
+            progress=progress,
+        )
         failure = None
     except SimulationDiverged as exc:
         run, failure = exc.run, exc

@@ -6,14 +6,17 @@ defaults and a builder returning a :class:`~obs_mujoco.rig.Setup`. A :class:`Sce
 :meth:`Scenario.make`, :meth:`Scenario.with_settings`, unpickling), so it pickles and ships to
 another process or machine.
 """
+
 from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any, Callable, Sequence
+from typing import Any
 
 from controllers.base import Controller
+
 from .errors import ScenarioError
 from .rig import Setup
 
@@ -47,19 +50,20 @@ class Setting:
             else:
                 out = kind(value)
         except (TypeError, ValueError):
-            raise ScenarioError(f"setting '{self.name}' expects {kind.__name__}, "
-                                f"got {value!r}") from None
+            raise ScenarioError(
+                f"setting '{self.name}' expects {kind.__name__}, got {value!r}"
+            ) from None
         if isinstance(out, float) and not math.isfinite(out):
             raise ScenarioError(f"setting '{self.name}' must be finite, got {value!r}")
         if self.choices and out not in self.choices:
-            raise ScenarioError(f"setting '{self.name}' has no value {value!r}",
-                                [str(c) for c in self.choices])
+            raise ScenarioError(
+                f"setting '{self.name}' has no value {value!r}", [str(c) for c in self.choices]
+            )
         if self.minimum is not None and isinstance(out, (int, float)):
             bad = out <= self.minimum if self.exclusive else out < self.minimum
             if bad:
                 op = ">" if self.exclusive else ">="
-                raise ScenarioError(f"setting '{self.name}' must be {op} {self.minimum}, "
-                                    f"got {out}")
+                raise ScenarioError(f"setting '{self.name}' must be {op} {self.minimum}, got {out}")
         if self.maximum is not None and isinstance(out, (int, float)) and out > self.maximum:
             raise ScenarioError(f"setting '{self.name}' must be <= {self.maximum:g}, got {out}")
         return out
@@ -73,9 +77,17 @@ def gain_settings(gains_type: type) -> tuple[Setting, ...]:
         if not isinstance(default, (bool, int, float, str)):
             continue
         meta = f.metadata
-        out.append(Setting(f.name, default, meta.get("doc", ""), tuple(meta.get("choices", ())),
-                           meta.get("minimum"), meta.get("exclusive", False),
-                           meta.get("maximum")))
+        out.append(
+            Setting(
+                f.name,
+                default,
+                meta.get("doc", ""),
+                tuple(meta.get("choices", ())),
+                meta.get("minimum"),
+                meta.get("exclusive", False),
+                meta.get("maximum"),
+            )
+        )
     return tuple(out)
 
 
@@ -101,10 +113,19 @@ ONE_OF = "one of "
 
 COMMON = (
     Setting("seed", 0, "seed of every random generator of the run", minimum=0),
-    Setting("duration", 0.0, "horizon in the scenario's time unit, s unless it says otherwise "
-            "(0: the scenario's own)", minimum=0.0),
-    Setting("metrics_from", -1.0, "start of the window of the tracking metrics, after the "
-            "transient, in the run's time unit (-1: the second half of the run)", minimum=-1.0),
+    Setting(
+        "duration",
+        0.0,
+        "horizon in the scenario's time unit, s unless it says otherwise (0: the scenario's own)",
+        minimum=0.0,
+    ),
+    Setting(
+        "metrics_from",
+        -1.0,
+        "start of the window of the tracking metrics, after the "
+        "transient, in the run's time unit (-1: the second half of the run)",
+        minimum=-1.0,
+    ),
 )
 
 
@@ -136,18 +157,23 @@ class ScenarioDef:
         for c in self.controllers:
             if c.name == name:
                 return c
-        raise ScenarioError(f"scenario '{self.name}' has no controller '{name}'",
-                            [c.name for c in self.controllers], given=name,
-                            where=f"obs-mujoco show {self.name}")
+        raise ScenarioError(
+            f"scenario '{self.name}' has no controller '{name}'",
+            [c.name for c in self.controllers],
+            given=name,
+            where=f"obs-mujoco show {self.name}",
+        )
 
     def all_settings(self, controller: str | None) -> dict[str, Setting]:
         out = {s.name: s for s in COMMON + self.settings}
         for s in self.controller(controller).settings:
             if s.name in out:
-                raise ScenarioError(f"controller setting '{s.name}' clashes with a scenario "
-                                    f"setting of '{self.name}'")
+                raise ScenarioError(
+                    f"controller setting '{s.name}' clashes with a scenario "
+                    f"setting of '{self.name}'"
+                )
             out[s.name] = s
-        for name, value in self.defaults:   # a default for another controller's gain is skipped
+        for name, value in self.defaults:  # a default for another controller's gain is skipped
             if name in out:
                 out[name] = dataclasses.replace(out[name], default=out[name].parse(value))
         return out
@@ -170,6 +196,7 @@ def _load_all() -> None:
     if not _LOADED:
         _LOADED = True
         from .chapters import load_all
+
         load_all()
 
 
@@ -179,12 +206,13 @@ def registry() -> dict[str, ScenarioDef]:
 
 
 def get(name: str) -> ScenarioDef:
-    if name in _REGISTRY:   # also while the chapters are being loaded
+    if name in _REGISTRY:  # also while the chapters are being loaded
         return _REGISTRY[name]
     reg = registry()
     if name not in reg:
-        raise ScenarioError(f"unknown scenario '{name}'", list(reg), given=name,
-                            where="obs-mujoco list")
+        raise ScenarioError(
+            f"unknown scenario '{name}'", list(reg), given=name, where="obs-mujoco list"
+        )
     return reg[name]
 
 
@@ -207,13 +235,18 @@ class Scenario:
         parsed = {}
         for item in self.overrides:
             if not (isinstance(item, tuple) and len(item) == 2):
-                raise ScenarioError(f"scenario '{self.name}': overrides must be (name, value) "
-                                    f"pairs, got {item!r}")
+                raise ScenarioError(
+                    f"scenario '{self.name}': overrides must be (name, value) pairs, got {item!r}"
+                )
             key, value = item
             if key not in valid:
-                raise ScenarioError(f"unknown setting '{key}' for scenario '{self.name}' with "
-                                    f"controller '{controller}'", sorted(valid), given=key,
-                                    where=f"obs-mujoco show {self.name}")
+                raise ScenarioError(
+                    f"unknown setting '{key}' for scenario '{self.name}' with "
+                    f"controller '{controller}'",
+                    sorted(valid),
+                    given=key,
+                    where=f"obs-mujoco show {self.name}",
+                )
             parsed[key] = valid[key].parse(value)
         object.__setattr__(self, "controller", controller)
         object.__setattr__(self, "overrides", tuple(sorted(parsed.items())))
@@ -223,8 +256,12 @@ class Scenario:
         return (Scenario, (self.name, self.controller, self.overrides))
 
     @classmethod
-    def make(cls, name: str, controller: str | None = None,
-             settings: dict[str, Any] | Sequence[tuple[str, Any]] = ()) -> "Scenario":
+    def make(
+        cls,
+        name: str,
+        controller: str | None = None,
+        settings: dict[str, Any] | Sequence[tuple[str, Any]] = (),
+    ) -> Scenario:
         """From a mapping (or pairs) of settings, e.g. parsed from the command line."""
         return cls(name, controller, tuple(dict(settings).items()))
 
@@ -239,7 +276,7 @@ class Scenario:
         out.update(dict(self.overrides))
         return out
 
-    def with_settings(self, **changes: Any) -> "Scenario":
+    def with_settings(self, **changes: Any) -> Scenario:
         merged = dict(self.overrides)
         merged.update(changes)
         return Scenario.make(self.name, self.controller, merged)
@@ -249,7 +286,7 @@ class Scenario:
         defn = self.definition
         values = self.settings()
         setup = defn.build(values)
-        if values["duration"] > 0:
+        if float(values["duration"]) > 0:
             setup.rig.horizon = float(values["duration"])
         cdef = defn.controller(self.controller)
         gains = cdef.gains(**{s.name: values[s.name] for s in cdef.settings})

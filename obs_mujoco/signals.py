@@ -5,10 +5,12 @@ A reference evaluated at ``t`` returns an array of shape ``(order + 1, n)``: row
 k-th time derivative. A disturbance evaluated at ``t`` returns an array of shape ``(n,)``; plants
 evaluate it at their own substep times (RK4 stages, physics substeps).
 """
+
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Callable, Protocol, Sequence
+from typing import Protocol
 
 import numpy as np
 
@@ -41,6 +43,12 @@ class Sinusoid:
     phase: tuple[float, ...] = ()
     offset: tuple[float, ...] = ()
     order: int = 2
+    # derived in __post_init__: omega, amplitude omega^k, phase, k pi/2 and the offset rows
+    _w: np.ndarray = field(init=False, repr=False, compare=False)
+    _gain: np.ndarray = field(init=False, repr=False, compare=False)
+    _p: np.ndarray = field(init=False, repr=False, compare=False)
+    _quarter: np.ndarray = field(init=False, repr=False, compare=False)
+    _offset: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         n = len(self.names)
@@ -51,7 +59,7 @@ class Sinusoid:
         w = _vector("omega", self.omega, n)
         k = np.arange(self.order + 1)[:, None]
         object.__setattr__(self, "_w", w)
-        object.__setattr__(self, "_gain", a * w ** k)     # amplitude_i omega_i^k
+        object.__setattr__(self, "_gain", a * w**k)  # amplitude_i omega_i^k
         object.__setattr__(self, "_p", _vector("phase", self.phase or 0.0, n))
         object.__setattr__(self, "_quarter", k * (np.pi / 2))
         offset = np.zeros((self.order + 1, n))
@@ -74,6 +82,7 @@ class Constant:
     names: tuple[str, ...]
     value: tuple[float, ...]
     order: int = 2
+    _out: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         out = np.zeros((self.order + 1, len(self.names)))
@@ -100,7 +109,7 @@ class Trajectory:
         return self.fn(t)
 
 
-def sample_reference(reference: object, t: np.ndarray) -> np.ndarray:
+def sample_reference(reference: Callable[[float], np.ndarray], t: np.ndarray) -> np.ndarray:
     """``reference`` at every time of ``t``, shape (len(t), ...): in one vectorised call when it
     has ``sample``, else one call per time (before the loop, not in it)."""
     if hasattr(reference, "sample"):
@@ -114,6 +123,7 @@ class Zero:
     """No disturbance on any of the named channels (one read-only zero vector, shared)."""
 
     names: tuple[str, ...]
+    _zero: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         zero = np.zeros(len(self.names))
@@ -132,8 +142,9 @@ def sample_disturbance(disturbance: Callable[[float], np.ndarray], t: np.ndarray
     ``sample``, else one call per time in time order (a random one draws in sample order)."""
     if hasattr(disturbance, "sample"):
         return disturbance.sample(t)
-    return np.array([np.asarray(disturbance(tk), dtype=float) for tk in t.tolist()],
-                    dtype=float).reshape(len(t), -1)
+    return np.array(
+        [np.asarray(disturbance(tk), dtype=float) for tk in t.tolist()], dtype=float
+    ).reshape(len(t), -1)
 
 
 @dataclass(frozen=True)
@@ -154,6 +165,8 @@ class SineWave:
     names: tuple[str, ...]
     amplitude: tuple[float, ...]
     omega: tuple[float, ...]
+    _a: np.ndarray = field(init=False, repr=False, compare=False)
+    _w: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         n = len(self.names)
@@ -196,8 +209,9 @@ class GaussianNoise:
     def add(self, y: np.ndarray, index: np.ndarray | None) -> None:
         """y[index] += noise (the whole of y when ``index`` is None)."""
         if self.rng is None:
-            raise ScenarioError("GaussianNoise has no generator: the run's seed was not spawned "
-                                "to it (reseed)")
+            raise ScenarioError(
+                "GaussianNoise has no generator: the run's seed was not spawned to it (reseed)"
+            )
         noise = self.rng.standard_normal(self.std.shape) * self.std
         if index is None:
             y += noise
@@ -226,8 +240,9 @@ class SampledNoise:
 
     def __call__(self, t: float) -> np.ndarray:
         if self.rng is None:
-            raise ScenarioError("SampledNoise has no generator: the run's seed was not spawned "
-                                "to it (reseed)")
+            raise ScenarioError(
+                "SampledNoise has no generator: the run's seed was not spawned to it (reseed)"
+            )
         k = int(round(t / self.Ts))
         while len(self._draws) <= k:
             self._draws.append(self.rng.standard_normal(len(self.names)) * self._std)
@@ -240,7 +255,8 @@ class Fault(Protocol):
     entry ``i`` (the channel's position, resolved once by :meth:`Sensors.bind` or
     :meth:`Actuators.bind`) in place; ``reset()`` forgets what a previous run left."""
 
-    channel: str
+    @property
+    def channel(self) -> str: ...
 
     def apply(self, t: float, x: np.ndarray, i: int) -> None: ...
     def reset(self) -> None: ...
@@ -331,8 +347,9 @@ def fault_parts(faults: Sequence[Fault]) -> dict[str, object]:
     return out
 
 
-def channel_positions(faults: Sequence[Fault], group: SignalGroup, who: str,
-                      what: str) -> list[int]:
+def channel_positions(
+    faults: Sequence[Fault], group: SignalGroup, who: str, what: str
+) -> list[int]:
     """Each fault's channel position in ``group`` (one line naming a missing one and listing
     the valid names)."""
     return [int(i) for i in resolve(tuple(f.channel for f in faults), group, who, what)]
@@ -403,8 +420,9 @@ class Sensors:
     def bind(self, measurements: SignalGroup) -> None:
         """Resolve the noise's and the faults' channels against the plant's measurements."""
         if self.noise is not None and self.noise.channels is not None:
-            self._noise_at = resolve(self.noise.channels, measurements, "sensor noise",
-                                     "measurement")
+            self._noise_at = resolve(
+                self.noise.channels, measurements, "sensor noise", "measurement"
+            )
         self._at = channel_positions(self.faults, measurements, "sensor fault", "measurement")
 
     def random_parts(self) -> dict[str, object]:

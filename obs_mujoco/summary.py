@@ -1,5 +1,6 @@
 """What the command line prints about a run and about a scenario: the run summary after
 ``obs-mujoco run`` and the description of ``obs-mujoco show SCENARIO``."""
+
 from __future__ import annotations
 
 import dataclasses
@@ -14,14 +15,13 @@ from .metrics import metrics_window, run_metrics
 from .run import Run
 from .scenario import COMMON, FLAG, ONE_OF, Scenario, Setting, get
 
-
 #: above this many inputs of one unit, the summary shows their peaks on one row
 MANY_INPUTS = 4
 
 
 def _size(path: Path) -> str:
     n = path.stat().st_size
-    return f"{n / 2 ** 20:.1f} MB" if n >= 2 ** 20 else f"{n / 2 ** 10:.0f} kB"
+    return f"{n / 2**20:.1f} MB" if n >= 2**20 else f"{n / 2**10:.0f} kB"
 
 
 def _saved(out_dir: Path) -> dict:
@@ -41,15 +41,21 @@ def run_summary(run: Run, scenario: Scenario, out_dir: Path) -> Table:
     values = scenario.settings()
     gains = ", ".join(f"{s.name}={values[s.name]}" for s in cdef.settings)
     table = Table("", "", title=f"{scenario.name}", show_header=False)
-    add = lambda *cells: table.add_row(*map(escape, cells))  # noqa: E731
+
+    def add(*cells: str) -> None:
+        table.add_row(*map(escape, cells))
+
     add("scenario", defn.doc)
-    add("controller", f"{cdef.name}: {cdef.doc}" + (f" ({gains})" if gains else
-                                                      " (no tunable gains)"))
+    add(
+        "controller",
+        f"{cdef.name}: {cdef.doc}" + (f" ({gains})" if gains else " (no tunable gains)"),
+    )
     changed = ", ".join(f"{k}={v}" for k, v in scenario.overrides) or "none"
     add("settings changed", changed)
     t = run.t
-    add("horizon run", f"{t[-1]:g} {unit} ({len(t)} samples every "
-                                 f"{run.meta.get('Ts', 0):g} {unit})")
+    add(
+        "horizon run", f"{t[-1]:g} {unit} ({len(t)} samples every {run.meta.get('Ts', 0):g} {unit})"
+    )
     units = dict(defn.metric_units)
     for name, value in run.metrics.get("scenario", {}).items():
         add(name, merit(value, units.get(name, "")))
@@ -61,24 +67,35 @@ def run_summary(run: Run, scenario: Scenario, out_dir: Path) -> Table:
         u = run.units.get(measured.partition("/")[0], {}).get(measured.partition("/")[2], "")
         ts = m["settling_time"]
         settle = f"settles at {ts:.3g} {unit}" if np.isfinite(ts) else "never settles"
-        add(f"{measured} - {ref}", f"RMS {m['rms']:.3g}, max {m['max']:.3g} {u} for t >= "
-                                   f"{t0:g} {unit}; {settle}")
+        add(
+            f"{measured} - {ref}",
+            f"RMS {m['rms']:.3g}, max {m['max']:.3g} {u} for t >= {t0:g} {unit}; {settle}",
+        )
     inputs = run.arrays["u"]
     in_units = set(run.units.get("u", {}).get(n, "") for n in inputs)
-    if len(inputs) > MANY_INPUTS and len(in_units) == 1:     # one row: u1 0.04, u2 0.02, ...
-        add(f"peak |u| [{in_units.pop()}]", ", ".join(f"{n} {np.abs(u).max():.3g}"
-                                                       for n, u in inputs.items()))
-    for name, u in inputs.items() if len(inputs) <= MANY_INPUTS or len(in_units) else ():
-        add(f"peak |u/{name}|", f"{np.abs(u).max():.4g} {run.units['u'].get(name, '')}")
-    add("diverged", "no" if run.diverged_at is None else
-        f"at t = {run.diverged_at:g} {unit}: {run.meta.get('divergence', '')}")
+    if len(inputs) > MANY_INPUTS and len(in_units) == 1:  # one row: u1 0.04, u2 0.02, ...
+        add(
+            f"peak |u| [{in_units.pop()}]",
+            ", ".join(f"{n} {np.abs(u).max():.3g}" for n, u in inputs.items()),
+        )
+    for name, series in inputs.items() if len(inputs) <= MANY_INPUTS or len(in_units) else ():
+        add(f"peak |u/{name}|", f"{np.abs(series).max():.4g} {run.units['u'].get(name, '')}")
+    add(
+        "diverged",
+        "no"
+        if run.diverged_at is None
+        else f"at t = {run.diverged_at:g} {unit}: {run.meta.get('divergence', '')}",
+    )
     files = sorted(out_dir.iterdir()) if out_dir.is_dir() else []
     add("files", f"{out_dir}/: " + ", ".join(f"{p.name} {_size(p)}" for p in files))
     saved = _saved(out_dir)
     if saved:
-        add("saved samples", f"one in {saved['every']} and the last: {saved['samples']} of "
-                             f"{saved['of']} (metrics from all; --record-hz "
-                             f"{1 / run.meta.get('Ts', 1):g} keeps every sample)")
+        add(
+            "saved samples",
+            f"one in {saved['every']} and the last: {saved['samples']} of "
+            f"{saved['of']} (metrics from all; --record-hz "
+            f"{1 / run.meta.get('Ts', 1):g} keeps every sample)",
+        )
     return table
 
 
@@ -97,10 +114,15 @@ def estimation_errors(run: Run, t0: float) -> list[tuple[str, str]]:
         for i, n in enumerate(names):
             e = run[f"state/{n}"][late] - x_hat[late, i]
             by_unit.setdefault(run.units.get("state", {}).get(n, ""), []).append(
-                f"{n} {np.sqrt(np.mean(e ** 2)):.3g}")
+                f"{n} {np.sqrt(np.mean(e**2)):.3g}"
+            )
         for unit, parts in by_unit.items():
-            rows.append((f"RMS estimation error [{unit}]" if unit else "RMS estimation error",
-                         f"{', '.join(parts)} for t >= {t0:g} {unit_t}"))
+            rows.append(
+                (
+                    f"RMS estimation error [{unit}]" if unit else "RMS estimation error",
+                    f"{', '.join(parts)} for t >= {t0:g} {unit_t}",
+                )
+            )
     return rows
 
 
@@ -137,32 +159,45 @@ def settings_table(title: str, settings: tuple[Setting, ...]) -> Table:
 def show(name: str) -> list[Table]:
     """Every setting, the controllers and their gains, the signals with units, the claims."""
     from .claims import claims_of
+
     defn = get(name)
     setup = Scenario(name).build()
     all_default = defn.all_settings(None)
     unit = setup.view.time_unit
     all_default["duration"] = dataclasses.replace(
-        all_default["duration"], doc=f"horizon in {unit} (0: the scenario's own, "
-                                     f"{setup.rig.horizon:g} {unit})")
-    out = [settings_table(f"{name}: {defn.doc}",
-                          tuple(all_default[s.name] for s in defn.settings) +
-                          tuple(all_default[c.name] for c in COMMON))]
+        all_default["duration"],
+        doc=f"horizon in {unit} (0: the scenario's own, {setup.rig.horizon:g} {unit})",
+    )
+    out = [
+        settings_table(
+            f"{name}: {defn.doc}",
+            tuple(all_default[s.name] for s in defn.settings)
+            + tuple(all_default[c.name] for c in COMMON),
+        )
+    ]
     for c in defn.controllers:
         values = defn.all_settings(c.name)
         mark = " (default)" if c.name == defn.default_controller else ""
-        out.append(settings_table(f"controller {c.name}{mark}: {c.doc}",
-                                  tuple(values[s.name] for s in c.settings)))
+        out.append(
+            settings_table(
+                f"controller {c.name}{mark}: {c.doc}", tuple(values[s.name] for s in c.settings)
+            )
+        )
     spec = setup.rig.plant.spec
     signals = Table("group", "signals [unit]", title=f"{name}: signals")
     for group in ("u", "w", "y", "state", "truth"):
         grp = getattr(spec, group)
         if len(grp):
-            signals.add_row(group, escape(", ".join(f"{n} [{u}]" for n, u in zip(grp.names,
-                                                                                 grp.units))))
+            signals.add_row(
+                group, escape(", ".join(f"{n} [{u}]" for n, u in zip(grp.names, grp.units)))
+            )
     out.append(signals)
-    claims = Table("claim", "what the book states", title=f"chapter {defn.chapter}: claims "
-                   f"(obs-mujoco reproduce {defn.chapter})")
-    for c in claims_of(defn.chapter):
-        claims.add_row(escape(c.id), escape(c.text))
+    claims = Table(
+        "claim",
+        "what the book states",
+        title=f"chapter {defn.chapter}: claims (obs-mujoco reproduce {defn.chapter})",
+    )
+    for claim in claims_of(defn.chapter):
+        claims.add_row(escape(claim.id), escape(claim.text))
     out.append(claims)
     return out

@@ -1,5 +1,6 @@
 """The unicycle pose and the three-state chained form (book eq. 5.31c, with the heading measured
 from the x axis; see ``chapters/ch05_mobile_robot/README.md#g19``)."""
+
 from __future__ import annotations
 
 from math import cos, sin

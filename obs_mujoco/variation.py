@@ -8,6 +8,7 @@
 Grid axes combine as a Cartesian product; draws are made jointly, ``samples`` of them, from one
 generator seeded by the campaign's seed, so the same command gives the same points.
 """
+
 from __future__ import annotations
 
 import math
@@ -62,12 +63,14 @@ def parse(spec: str) -> Axis | Draw:
         name, _, law = spec.partition("~")
         m = _DRAW.match(law.strip())
         if not name.strip() or m is None:
-            raise ScenarioError(f"--vary '{spec}': expected name~normal(mu,sd) or "
-                                f"name~uniform(a,b)")
+            raise ScenarioError(
+                f"--vary '{spec}': expected name~normal(mu,sd) or name~uniform(a,b)"
+            )
         a, b = _number(m.group(2), spec), _number(m.group(3), spec)
         if not (np.isfinite(a) and np.isfinite(b)):
-            raise ScenarioError(f"--vary '{spec}': the parameters of {m.group(1)}() must be "
-                                f"finite numbers")
+            raise ScenarioError(
+                f"--vary '{spec}': the parameters of {m.group(1)}() must be finite numbers"
+            )
         if m.group(1) == "normal" and b < 0:
             raise ScenarioError(f"--vary '{spec}': the standard deviation must be >= 0")
         if m.group(1) == "uniform" and b < a:
@@ -75,8 +78,10 @@ def parse(spec: str) -> Axis | Draw:
         return Draw(name.strip(), m.group(1), a, b)
     name, eq, rest = spec.partition("=")
     if not eq or not name.strip() or not rest.strip():
-        raise ScenarioError(f"--vary '{spec}': expected name=start:stop:num, name=v1,v2,... "
-                            f"or name~normal(mu,sd) / name~uniform(a,b)")
+        raise ScenarioError(
+            f"--vary '{spec}': expected name=start:stop:num, name=v1,v2,... "
+            f"or name~normal(mu,sd) / name~uniform(a,b)"
+        )
     if ":" in rest:
         parts = rest.split(":")
         if len(parts) != 3:
@@ -95,13 +100,14 @@ def parse(spec: str) -> Axis | Draw:
 def check_count(n: int) -> None:
     """Refuse a campaign of more than :data:`MAX_CAMPAIGN_POINTS` points, before any is made."""
     if n > MAX_CAMPAIGN_POINTS:
-        raise ScenarioError(f"the campaign would have {n:,} points, more than the limit of "
-                            f"{MAX_CAMPAIGN_POINTS:,}: use fewer values, --samples or --seeds "
-                            f"(or split it into several campaigns)")
+        raise ScenarioError(
+            f"the campaign would have {n:,} points, more than the limit of "
+            f"{MAX_CAMPAIGN_POINTS:,}: use fewer values, --samples or --seeds "
+            f"(or split it into several campaigns)"
+        )
 
 
-def combinations(specs: list[Axis | Draw], samples: int,
-                 seed: int) -> list[dict[str, Any]]:
+def combinations(specs: list[Axis | Draw], samples: int, seed: int) -> list[dict[str, Any]]:
     """Every grid combination times every joint draw (``samples`` of them when there are
     draws): the settings of each point, in a fixed order."""
     axes = [s for s in specs if isinstance(s, Axis)]
@@ -112,12 +118,19 @@ def combinations(specs: list[Axis | Draw], samples: int,
     if draws and samples < 1:
         raise ScenarioError("a random draw (name~...) needs --samples N with N >= 1")
     if not draws and samples > 1:
-        raise ScenarioError("--samples needs at least one random draw (name~normal(mu,sd) or "
-                            "name~uniform(a,b))")
+        raise ScenarioError(
+            "--samples needs at least one random draw (name~normal(mu,sd) or name~uniform(a,b))"
+        )
     check_count(math.prod(len(ax.values) for ax in axes) * (samples if draws else 1))
     rng = np.random.default_rng(seed)
-    drawn = [dict(zip([d.name for d in draws], values)) for values in
-             zip(*(d.sample(rng, samples).tolist() for d in draws))] if draws else [{}]
+    drawn = (
+        [
+            dict(zip([d.name for d in draws], values))
+            for values in zip(*(d.sample(rng, samples).tolist() for d in draws))
+        ]
+        if draws
+        else [{}]
+    )
     grid: list[dict[str, Any]] = [{}]
     for ax in axes:
         grid = [dict(g, **{ax.name: v}) for g in grid for v in ax.values]

@@ -1,5 +1,6 @@
 """Wiring by name: the measurements a controller or observer reads and the inputs it commands,
 resolved once against the plant's signal spec."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -7,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from controllers.base import Controller, Observer
+
 from .errors import ScenarioError
 from .plants.base import PlantSpec, SignalGroup
 
@@ -54,9 +56,12 @@ def wire_controller(ctrl: Controller, spec: PlantSpec) -> tuple[Wire, np.ndarray
     u = resolve(tuple(ctrl.commands), spec.u, who, "input")
     if sorted(u.tolist()) != list(range(len(spec.u))):
         missing = [n for n in spec.u.names if n not in ctrl.commands]
-        raise ScenarioError(f"{who} commands {', '.join(ctrl.commands) or 'no input'}; the plant "
-                            f"needs every input, missing {', '.join(missing) or 'none'} (or "
-                            f"one named twice)", list(spec.u.names))
+        raise ScenarioError(
+            f"{who} commands {', '.join(ctrl.commands) or 'no input'}; the plant "
+            f"needs every input, missing {', '.join(missing) or 'none'} (or "
+            f"one named twice)",
+            list(spec.u.names),
+        )
     order = None if np.array_equal(u, np.arange(len(u))) else np.argsort(u)
     return Wire(_selection(y, len(spec.y)), None), order
 

@@ -73,3 +73,31 @@ def test_chapter_readmes_define_the_anchors_the_code_cites():
             owners = [p for p in (PACKAGE / "chapters").glob("*/README.md")
                       if f'id="{anchor}"' in p.read_text()]
             assert owners, f"{path.name} cites README#{anchor}, which no chapter README defines"
+
+
+def test_every_gains_dataclass_is_frozen_and_documents_every_field():
+    """Step 3 of "adding a controller" (controllers/__init__.py)."""
+    import dataclasses
+    import importlib
+    import inspect
+    import pkgutil
+
+    import controllers
+    found = []
+    for info in pkgutil.iter_modules(controllers.__path__):
+        module = importlib.import_module(f"controllers.{info.name}")
+        for name, obj in vars(module).items():
+            if name.endswith("Gains") and inspect.isclass(obj) and obj.__module__ == module.__name__:
+                found.append(name)
+                assert dataclasses.is_dataclass(obj) and obj.__dataclass_params__.frozen, name
+                for f in dataclasses.fields(obj):
+                    assert f.metadata.get("doc"), f"{name}.{f.name} has no doc"
+    assert len(found) >= 10
+
+
+def test_the_checklists_name_what_the_layout_tests_check():
+    from obs_mujoco import chapters
+    import controllers
+    assert "Adding a chapter" in chapters.__doc__ and "Adding a controller" in controllers.__doc__
+    for step in ("CHAPTERS", "README#g<N>", "ledger_pins.json", "describe"):
+        assert step in chapters.__doc__, step

@@ -2,7 +2,25 @@
 book model, its environment, MJCF generators), ``scenarios.py`` (registration and controller
 factories), ``claims.py`` (the claims ledger and its figures) and ``README.md`` (the chapter in
 this project's words: model, scenario, the source's gaps and their resolution, what reproduces).
+
+Adding a chapter (``tests/test_layout.py`` checks the steps marked *):
+
+1. * A package ``chNN_<topic>`` here with the four parts above, and its id in :data:`CHAPTERS`
+   (the registry is explicit: nothing is discovered).
+2. ``model.py``: the book's model as an ODE, discrete-time or MJCF plant behind
+   :class:`~obs_mujoco.plants.Plant`; every signal named, with its unit.
+3. ``scenarios.py``: each scenario registered once with
+   :func:`~obs_mujoco.scenario.register`, its settings validated (bounds, choices) and its
+   controllers as :class:`~obs_mujoco.scenario.ControllerDef` with gains dataclasses; faults and
+   noise address channels by name.
+4. * ``claims.py``: :func:`~obs_mujoco.claims.describe` the chapter, then declare each row with the
+   book's words verbatim (or none), where the book says it, its criterion and its figure.
+5. * ``README.md``: the gaps as anchors ``g<N>`` that the code cites as ``README#g<N>``, and a
+   "what reproduces" section that follows the rows.
+6. * The main README's chapter table row with the ledger's status counts, and the pins in
+   ``tests/data/ledger_pins.json`` (``OBS_MUJOCO_REPIN=1``).
 """
+
 from __future__ import annotations
 
 import importlib
@@ -43,8 +61,7 @@ def readme(chapter: str) -> Path:
     return Path(__file__).resolve().parent / CHAPTERS[chapter] / "README.md"
 
 
-def link_readmes(text: str, chapter: str, base: Path | None = None,
-                 markdown: bool = False) -> str:
+def link_readmes(text: str, chapter: str, base: Path | None = None, markdown: bool = False) -> str:
     """``text`` with every README reference turned into a path that opens: with ``markdown`` a
     link relative to ``base`` (the report's folder), else a path relative to the working folder
     when the README is below it and absolute otherwise. A reference naming another chapter's
@@ -58,4 +75,5 @@ def link_readmes(text: str, chapter: str, base: Path | None = None,
         if markdown:
             return f"[{m.group(0)}]({rel}#{m.group(2)})"
         return f"{target if rel.startswith('..') else rel}#{m.group(2)}"
+
     return _README_REF.sub(path, text)

@@ -1,4 +1,5 @@
 """Cross-check of a Pinocchio nominal model against MuJoCo at random states."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -15,8 +16,8 @@ from .pinocchio_model import NominalModel
 class CrossCheck:
     """Largest absolute differences over the sampled states."""
 
-    max_M: float       # |crba - mj_fullM|
-    max_bias: float    # |nonLinearEffects - qfrc_bias|
+    max_M: float  # |crba - mj_fullM|
+    max_bias: float  # |nonLinearEffects - qfrc_bias|
     max_gravity: float  # |computeGeneralizedGravity - qfrc_bias(v = 0)|
     samples: int
 
@@ -28,18 +29,28 @@ def dof_permutation(mj: mujoco.MjModel, nominal: NominalModel) -> np.ndarray:
         j = mujoco.mj_name2id(mj, mujoco.mjtObj.mjOBJ_JOINT, name)
         if j < 0:
             raise ModelError(f"{nominal.source}: Pinocchio joint '{name}' not in the MuJoCo model")
-        if int(mj.jnt_type[j]) not in (int(mujoco.mjtJoint.mjJNT_HINGE),
-                                       int(mujoco.mjtJoint.mjJNT_SLIDE)):
-            raise ModelError(f"{nominal.source}: cross_check supports hinge and slide joints, "
-                             f"joint '{name}' is not one")
+        if int(mj.jnt_type[j]) not in (
+            int(mujoco.mjtJoint.mjJNT_HINGE),
+            int(mujoco.mjtJoint.mjJNT_SLIDE),
+        ):
+            raise ModelError(
+                f"{nominal.source}: cross_check supports hinge and slide joints, "
+                f"joint '{name}' is not one"
+            )
         perm.append(int(mj.jnt_dofadr[j]))
     if len(perm) != mj.nv:
         raise ModelError(f"{nominal.source}: Pinocchio has {len(perm)} dofs, MuJoCo {mj.nv}")
     return np.array(perm)
 
 
-def cross_check(mj: mujoco.MjModel, nominal: NominalModel, samples: int = 200, seed: int = 0,
-                q_range: float = np.pi, v_range: float = 2.0) -> CrossCheck:
+def cross_check(
+    mj: mujoco.MjModel,
+    nominal: NominalModel,
+    samples: int = 200,
+    seed: int = 0,
+    q_range: float = np.pi,
+    v_range: float = 2.0,
+) -> CrossCheck:
     """Compare M, bias and gravity at ``samples`` uniform states (|q| <= q_range, |v| <= v_range)."""
     p = dof_permutation(mj, nominal)
     rng = np.random.default_rng(seed)
@@ -57,16 +68,21 @@ def cross_check(mj: mujoco.MjModel, nominal: NominalModel, samples: int = 200, s
         d.qvel[:] = 0.0
         mujoco.mj_forward(mj, d)
         grav = d.qfrc_bias[p].copy()
-        worst = np.maximum(worst, [
-            np.max(np.abs(nominal.M(q) - Mmj[np.ix_(p, p)])),
-            np.max(np.abs(nominal.bias(q, v) - bias)),
-            np.max(np.abs(nominal.gravity(q) - grav)),
-        ])
-    return CrossCheck(*map(float, worst), samples=samples)
+        worst = np.maximum(
+            worst,
+            [
+                np.max(np.abs(nominal.M(q) - Mmj[np.ix_(p, p)])),
+                np.max(np.abs(nominal.bias(q, v) - bias)),
+                np.max(np.abs(nominal.gravity(q) - grav)),
+            ],
+        )
+    mass, bias, gravity = map(float, worst)
+    return CrossCheck(mass, bias, gravity, samples=samples)
 
 
-def _joint_maps(mj: mujoco.MjModel, nominal: NominalModel, rng: np.random.Generator
-                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _joint_maps(
+    mj: mujoco.MjModel, nominal: NominalModel, rng: np.random.Generator
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """A random configuration as MuJoCo qpos and Pinocchio q, and the matrix T with
     v_pinocchio = T qvel_mujoco, for hinge, slide, ball and free joints (MuJoCo quaternions are
     w-first, Pinocchio's w-last; a free joint's linear velocity is in world axes in MuJoCo and in
@@ -90,27 +106,30 @@ def _joint_maps(mj: mujoco.MjModel, nominal: NominalModel, rng: np.random.Genera
         free = kind == int(mujoco.mjtJoint.mjJNT_FREE)
         off = 3 if free else 0
         if free:
-            qpos[a:a + 3] = q[iq:iq + 3] = rng.uniform(-1.0, 1.0, 3)
-            R = pin.Quaternion(*quat).toRotationMatrix()    # (w, x, y, z)
-            T[iv:iv + 3, d:d + 3] = R.T
-        qpos[a + off:a + off + 4] = quat
-        q[iq + off:iq + off + 4] = np.r_[quat[1:], quat[0]]
-        T[iv + off:iv + off + 3, d + off:d + off + 3] = np.eye(3)
+            qpos[a : a + 3] = q[iq : iq + 3] = rng.uniform(-1.0, 1.0, 3)
+            R = pin.Quaternion(*quat).toRotationMatrix()  # (w, x, y, z)
+            T[iv : iv + 3, d : d + 3] = R.T
+        qpos[a + off : a + off + 4] = quat
+        q[iq + off : iq + off + 4] = np.r_[quat[1:], quat[0]]
+        T[iv + off : iv + off + 3, d + off : d + off + 3] = np.eye(3)
     return qpos, q, T
 
 
-def consistency(mj: mujoco.MjModel, nominal: NominalModel, states: int = 3,
-                tol: float = 1e-8) -> float:
+def consistency(
+    mj: mujoco.MjModel, nominal: NominalModel, states: int = 3, tol: float = 1e-8
+) -> float:
     """Pinocchio's model against MuJoCo's: the moving mass, and M(q) at a few random
     configurations for every joint type (M_mujoco = Tᵀ M_pinocchio T); raises
     :class:`ModelError` naming the file when they differ."""
     pm = nominal.model
-    moving = np.asarray(mj.body_weldid) != 0          # bodies not welded to the world
+    moving = np.asarray(mj.body_weldid) != 0  # bodies not welded to the world
     mass_mj = float(np.sum(np.asarray(mj.body_mass)[moving]))
     mass_pin = float(sum(pm.inertias[j].mass for j in range(1, pm.njoints)))
     if abs(mass_mj - mass_pin) > tol * max(1.0, mass_mj):
-        raise ModelError(f"{nominal.source}: Pinocchio's moving mass {mass_pin:.6g} kg differs "
-                         f"from MuJoCo's {mass_mj:.6g} kg")
+        raise ModelError(
+            f"{nominal.source}: Pinocchio's moving mass {mass_pin:.6g} kg differs "
+            f"from MuJoCo's {mass_mj:.6g} kg"
+        )
     if pm.nv != mj.nv:
         raise ModelError(f"{nominal.source}: Pinocchio has {pm.nv} dofs, MuJoCo {mj.nv}")
     rng, d = np.random.default_rng(0), mujoco.MjData(mj)
@@ -122,7 +141,9 @@ def consistency(mj: mujoco.MjModel, nominal: NominalModel, states: int = 3,
         mujoco.mj_fullM(mj, d, M)
         worst = max(worst, float(np.max(np.abs(T.T @ nominal.M(q) @ T - M))))
     if worst > tol * max(1.0, float(np.abs(M).max())):
-        raise ModelError(f"{nominal.source}: Pinocchio's mass matrix differs from MuJoCo's by "
-                         f"{worst:.3g} (joint frames or a model the parsers read "
-                         f"differently)")
+        raise ModelError(
+            f"{nominal.source}: Pinocchio's mass matrix differs from MuJoCo's by "
+            f"{worst:.3g} (joint frames or a model the parsers read "
+            f"differently)"
+        )
     return worst

@@ -5,6 +5,7 @@ MJCF parser ignores ``<option gravity>``, so the gravity of the MJCF is copied i
 also reads only the first body tree of ``<worldbody>``: a model with another tree before the
 robot is refused by the consistency check (the moving masses differ).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -62,7 +63,7 @@ class NominalModel:
         self._full = bool(np.array_equal(M, M.T))
 
     @classmethod
-    def from_mjcf(cls, source: str | Path, mismatch: Mismatch | None = None) -> "NominalModel":
+    def from_mjcf(cls, source: str | Path, mismatch: Mismatch | None = None) -> NominalModel:
         path = mjcf_path(source)
         mj = load_model(path)  # validates the file and gives the gravity the parser ignores
         try:
@@ -70,7 +71,8 @@ class NominalModel:
         except Exception as exc:  # the C++ parser raises plain RuntimeError
             raise ModelError(f"Pinocchio could not parse MJCF file {path}: {exc}") from None
         model.gravity.linear = np.array(mj.opt.gravity, dtype=float)
-        from .cross_check import consistency   # the check needs the class; imported here
+        from .cross_check import consistency  # the check needs the class; imported here
+
         consistency(mj, cls(model, str(path)))
         if mismatch is not None and not mismatch.is_identity:
             _apply_mismatch(model, mj, mismatch, path)
@@ -92,8 +94,9 @@ class NominalModel:
 
     def bias(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Coriolis, centrifugal and gravity torques ``C(q, v) v + g(q)`` (no friction)."""
-        return pin.nonLinearEffects(self.model, self.data, np.asarray(q, float),
-                                    np.asarray(v, float)).copy()
+        return pin.nonLinearEffects(
+            self.model, self.data, np.asarray(q, float), np.asarray(v, float)
+        ).copy()
 
     def gravity(self, q: np.ndarray) -> np.ndarray:
         return pin.computeGeneralizedGravity(self.model, self.data, np.asarray(q, float)).copy()
@@ -126,8 +129,10 @@ def _apply_mismatch(model: pin.Model, mj: mujoco.MjModel, mm: Mismatch, path: Pa
     scales = {mj.body(b).name: mm.mass_scale for b in range(1, mj.nbody)}
     for name, s in mm.body_scale.items():
         if name not in scales:
-            raise ModelError(f"{path}: mismatch names body '{name}', which does not exist; "
-                             f"valid: {', '.join(scales)}")
+            raise ModelError(
+                f"{path}: mismatch names body '{name}', which does not exist; "
+                f"valid: {', '.join(scales)}"
+            )
         scales[name] = s * mm.mass_scale
     exact = [pin.Inertia.Zero() for _ in range(model.njoints)]
     scaled = [pin.Inertia.Zero() for _ in range(model.njoints)]
@@ -144,6 +149,8 @@ def _apply_mismatch(model: pin.Model, mj: mujoco.MjModel, mm: Mismatch, path: Pa
     for j in range(1, model.njoints):
         gap = np.max(np.abs(exact[j].matrix() - model.inertias[j].matrix()))
         if gap > 1e-9:
-            raise ModelError(f"{path}: the bodies of joint '{model.names[j]}' do not sum to "
-                             f"Pinocchio's inertia (gap {gap:.3g}); cannot apply the mismatch")
+            raise ModelError(
+                f"{path}: the bodies of joint '{model.names[j]}' do not sum to "
+                f"Pinocchio's inertia (gap {gap:.3g}); cannot apply the mismatch"
+            )
         model.inertias[j] = scaled[j]

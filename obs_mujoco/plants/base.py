@@ -1,9 +1,10 @@
 """The plant interface shared by MuJoCo, ODE and discrete-time plants."""
+
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
@@ -26,7 +27,7 @@ class SignalGroup:
             raise ModelError(f"duplicate signal names in {self.names}")
 
     @classmethod
-    def of(cls, names: tuple[str, ...] | list[str], unit: str | tuple[str, ...]) -> "SignalGroup":
+    def of(cls, names: tuple[str, ...] | list[str], unit: str | tuple[str, ...]) -> SignalGroup:
         names = tuple(names)
         units = (unit,) * len(names) if isinstance(unit, str) else tuple(unit)
         return cls(names, units)
@@ -91,8 +92,9 @@ class Plant(ABC):
         """Write :attr:`state` into ``out`` (a row of the run's record)."""
         out[:] = self.state
 
-    def truth(self, t: np.ndarray, X: np.ndarray, U: np.ndarray,
-              W: np.ndarray) -> dict[str, np.ndarray]:
+    def truth(
+        self, t: np.ndarray, X: np.ndarray, U: np.ndarray, W: np.ndarray
+    ) -> dict[str, np.ndarray]:
         """Ground-truth diagnostics of a finished run (e.g. a chapter's true lumped
         perturbation), from the sample times, states, applied inputs (held after each sample)
         and disturbances; recorded, never shown to the controller. Arrays: time first; the keys
@@ -102,8 +104,10 @@ class Plant(ABC):
     def check_input(self, u: np.ndarray) -> np.ndarray:
         u = np.asarray(u, dtype=float)
         if u.shape != (len(self.spec.u.names),):
-            raise ModelError(f"input has shape {u.shape}, plant expects ({len(self.spec.u)},) "
-                             f"for {', '.join(self.spec.u.names)}")
+            raise ModelError(
+                f"input has shape {u.shape}, plant expects ({len(self.spec.u)},) "
+                f"for {', '.join(self.spec.u.names)}"
+            )
         return u
 
 
@@ -115,6 +119,8 @@ def check_period(Ts: float, step: float, what: str) -> int:
         raise ModelError(f"{what} must be > 0, got {step}")
     n = round(Ts / step)
     if n < 1 or abs(n * step - Ts) > 1e-9 * Ts:
-        raise ModelError(f"{what}={step} does not divide the control period Ts={Ts} "
-                         f"(Ts/{what} = {Ts / step:.6g} is not an integer)")
+        raise ModelError(
+            f"{what}={step} does not divide the control period Ts={Ts} "
+            f"(Ts/{what} = {Ts / step:.6g} is not an integer)"
+        )
     return n

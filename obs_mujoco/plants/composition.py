@@ -6,36 +6,64 @@ dm_control's ``mjcf`` is used rather than MuJoCo's ``MjSpec`` because its output
 that Pinocchio's parser reads, and because attaching a part keeps the part's own file usable
 alone (the chapter-5 robot stays a robot-only file for Pinocchio, the deck is added around it).
 """
+
 from __future__ import annotations
 
 import logging
 import warnings
-from typing import Sequence
+from collections.abc import Sequence
 
 import mujoco
 import numpy as np
 
 _GUARD = logging.NullHandler()
-logging.getLogger().addHandler(_GUARD)   # absl's first log call (dm_control's renderer probe) would
-try:                                     # call logging.basicConfig(), and the root logger would
-    with warnings.catch_warnings():      # then print every INFO record of Dask to stderr
+logging.getLogger().addHandler(_GUARD)  # absl's first log call (dm_control's renderer probe) would
+try:  # call logging.basicConfig(), and the root logger would
+    with warnings.catch_warnings():  # then print every INFO record of Dask to stderr
         warnings.simplefilter("ignore")  # dm_control probes an OpenGL display it does not need
         from dm_control import mjcf
 finally:
     logging.getLogger().removeHandler(_GUARD)
 
 #: the compiled-model fields two models must share to be the same model
-FIELDS = ("body_parentid", "body_mass", "body_inertia", "body_pos", "body_quat", "body_ipos",
-          "body_iquat", "jnt_type", "jnt_axis", "jnt_pos", "jnt_stiffness", "qpos_spring",
-          "dof_armature", "dof_damping", "dof_frictionloss", "geom_type", "geom_size",
-          "geom_pos", "geom_contype", "geom_conaffinity", "geom_friction", "actuator_gear",
-          "actuator_trntype", "actuator_dyntype", "actuator_gaintype", "actuator_gainprm",
-          "actuator_biasprm", "actuator_ctrlrange", "sensor_type", "sensor_objtype",
-          "sensor_objid")
+FIELDS = (
+    "body_parentid",
+    "body_mass",
+    "body_inertia",
+    "body_pos",
+    "body_quat",
+    "body_ipos",
+    "body_iquat",
+    "jnt_type",
+    "jnt_axis",
+    "jnt_pos",
+    "jnt_stiffness",
+    "qpos_spring",
+    "dof_armature",
+    "dof_damping",
+    "dof_frictionloss",
+    "geom_type",
+    "geom_size",
+    "geom_pos",
+    "geom_contype",
+    "geom_conaffinity",
+    "geom_friction",
+    "actuator_gear",
+    "actuator_trntype",
+    "actuator_dyntype",
+    "actuator_gaintype",
+    "actuator_gainprm",
+    "actuator_biasprm",
+    "actuator_ctrlrange",
+    "sensor_type",
+    "sensor_objtype",
+    "sensor_objid",
+)
 
 
-def planar_model(name: str, timestep: float, gravity: Sequence[float],
-                 integrator: str) -> mjcf.RootElement:
+def planar_model(
+    name: str, timestep: float, gravity: Sequence[float], integrator: str
+) -> mjcf.RootElement:
     """A model whose joints default to hinges about +z without limits and whose geoms do not
     collide (the planar arms of chapters 6 and 7)."""
     root = mjcf.RootElement(model=name)

@@ -1,13 +1,14 @@
 """MuJoCo plant: an MJCF model stepped by MuJoCo, addressed by names only."""
+
 from __future__ import annotations
 
 import hashlib
 import os
 import re
 from abc import ABC, abstractmethod
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
 
 import mujoco
 import numpy as np
@@ -46,7 +47,7 @@ class Perturbation(ABC):
     #: whether :meth:`apply` adds to ``qfrc_applied`` (the plant then clears it first)
     adds_force: bool = True
 
-    def bind(self, model: mujoco.MjModel) -> None:
+    def bind(self, model: mujoco.MjModel) -> None:  # noqa: B027 (optional: most use no names)
         """Resolve the names it uses (joints, actuators) in the plant's model, once."""
 
     @abstractmethod
@@ -184,10 +185,18 @@ def _joint_coordinates(m: mujoco.MjModel) -> tuple[list[str], list[str], list[st
     return qpos, qvel, upos, uvel
 
 
-_SENSOR_UNITS = {"mjSENS_FRAMEPOS": "m", "mjSENS_FRAMEQUAT": "1", "mjSENS_GYRO": "rad/s",
-                 "mjSENS_ACCELEROMETER": "m/s^2", "mjSENS_VELOCIMETER": "m/s",
-                 "mjSENS_FRAMELINVEL": "m/s", "mjSENS_FRAMEANGVEL": "rad/s",
-                 "mjSENS_ACTUATORFRC": "N*m", "mjSENS_FORCE": "N", "mjSENS_TORQUE": "N*m"}
+_SENSOR_UNITS = {
+    "mjSENS_FRAMEPOS": "m",
+    "mjSENS_FRAMEQUAT": "1",
+    "mjSENS_GYRO": "rad/s",
+    "mjSENS_ACCELEROMETER": "m/s^2",
+    "mjSENS_VELOCIMETER": "m/s",
+    "mjSENS_FRAMELINVEL": "m/s",
+    "mjSENS_FRAMEANGVEL": "rad/s",
+    "mjSENS_ACTUATORFRC": "N*m",
+    "mjSENS_FORCE": "N",
+    "mjSENS_TORQUE": "N*m",
+}
 
 
 def _sensor_unit(m: mujoco.MjModel, sid: int) -> str:
@@ -205,11 +214,19 @@ class MujocoPlant(Plant):
     ``perturbations`` (state-dependent plant-side models, declared by name) acts before every
     physics substep. ``Ts / physics_dt`` must be an integer."""
 
-    def __init__(self, source: str | Path, *, xml: str | None = None,
-                 actuators: Sequence[str] | None = None, sensors: Sequence[str] | None = None,
-                 disturbances: Sequence[ForceChannel] = (), physics_dt: float | None = None,
-                 qpos0: Sequence[float] | None = None, qvel0: Sequence[float] | None = None,
-                 perturbations: Sequence[Perturbation] = ()) -> None:
+    def __init__(
+        self,
+        source: str | Path,
+        *,
+        xml: str | None = None,
+        actuators: Sequence[str] | None = None,
+        sensors: Sequence[str] | None = None,
+        disturbances: Sequence[ForceChannel] = (),
+        physics_dt: float | None = None,
+        qpos0: Sequence[float] | np.ndarray | None = None,
+        qvel0: Sequence[float] | None = None,
+        perturbations: Sequence[Perturbation] = (),
+    ) -> None:
         self.source = str(source)
         self.model = load_model(source, xml)
         self.model_files = {} if xml is not None else model_files(source)
@@ -225,10 +242,12 @@ class MujocoPlant(Plant):
         # views into the data, made once (each attribute access builds a new array wrapper)
         self._qpos, self._qvel = self.data.qpos, self.data.qvel
         self._sensordata = self.data.sensordata
-        act_names = list(actuators) if actuators is not None else [m.actuator(i).name
-                                                                   for i in range(m.nu)]
-        self._act_ids = np.array([self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, a, "actuator")
-                                  for a in act_names], dtype=int)
+        act_names = (
+            list(actuators) if actuators is not None else [m.actuator(i).name for i in range(m.nu)]
+        )
+        self._act_ids = np.array(
+            [self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, a, "actuator") for a in act_names], dtype=int
+        )
         y_names, y_idx, y_units = self._sensor_layout(sensors)
         self._y_idx = np.array(y_idx, dtype=int)
         self._y_slice = _as_slice(self._y_idx)
@@ -238,8 +257,10 @@ class MujocoPlant(Plant):
         self._w_xfrc = Wx if Wx.any() else None
         self._w_qpos = Wp if Wp.any() else None
         qpos_names, qvel_names, qpos_units, qvel_units = _joint_coordinates(m)
-        act_units = tuple("N*m" if m.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT else "N"
-                          for a in self._act_ids)
+        act_units = tuple(
+            "N*m" if m.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT else "N"
+            for a in self._act_ids
+        )
         self.perturbations = tuple(perturbations)
         for p in self.perturbations:
             p.bind(m)
@@ -248,16 +269,19 @@ class MujocoPlant(Plant):
             w=SignalGroup(tuple(c.name for c in disturbances), tuple(c.unit for c in disturbances)),
             y=SignalGroup(tuple(y_names), tuple(y_units)),
             state=SignalGroup(tuple(qpos_names + qvel_names), tuple(qpos_units + qvel_units)),
-            truth=SignalGroup(tuple(n for p in self.perturbations for n in p.names),
-                              tuple(u for p in self.perturbations for u in p.units)),
+            truth=SignalGroup(
+                tuple(n for p in self.perturbations for n in p.names),
+                tuple(u for p in self.perturbations for u in p.units),
+            ),
         )
         self.qpos0 = np.array(m.qpos0 if qpos0 is None else qpos0, dtype=float)
         self.qvel0 = np.zeros(m.nv) if qvel0 is None else np.array(qvel0, dtype=float)
         if self.qpos0.shape != (m.nq,) or self.qvel0.shape != (m.nv,):
             raise ModelError(f"{self.source}: qpos0 needs {m.nq} values and qvel0 {m.nv}")
         self._clear_qfrc = self._w_qfrc is None and any(p.adds_force for p in self.perturbations)
-        self._forces = self._w_qfrc is not None or self._w_xfrc is not None or \
-            bool(self.perturbations)
+        self._forces = (
+            self._w_qfrc is not None or self._w_xfrc is not None or bool(self.perturbations)
+        )
         self._rk4 = m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
         self._period = (float("nan"), 0)  # (Ts, substeps) of the last advance
         self._warn_ids = [int(getattr(mujoco.mjtWarning, w)) for w in _WARNINGS]
@@ -266,14 +290,18 @@ class MujocoPlant(Plant):
             raise ModelError("MuJoCo's bad-state warnings are no longer contiguous")
         self.reset()
 
-    def _sensor_layout(self, sensors: Sequence[str] | None
-                       ) -> tuple[list[str], list[int], list[str]]:
+    def _sensor_layout(
+        self, sensors: Sequence[str] | None
+    ) -> tuple[list[str], list[int], list[str]]:
         """Names (``<sensor>_<i>`` per component of a vector sensor), sensordata addresses and
         SI units of the measured signals."""
         m = self.model
-        names = list(sensors) if sensors is not None else [m.sensor(i).name
-                                                           for i in range(m.nsensor)]
-        y_names, y_idx, y_units = [], [], []
+        names = (
+            list(sensors) if sensors is not None else [m.sensor(i).name for i in range(m.nsensor)]
+        )
+        y_names: list[str] = []
+        y_idx: list[int] = []
+        y_units: list[str] = []
         for s in names:
             sid = self._id(mujoco.mjtObj.mjOBJ_SENSOR, s, "sensor")
             adr, dim = m.sensor_adr[sid], m.sensor_dim[sid]
@@ -293,8 +321,9 @@ class MujocoPlant(Plant):
             out[key] = p
         return out
 
-    def _disturbance_maps(self, disturbances: Sequence[ForceChannel]
-                          ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _disturbance_maps(
+        self, disturbances: Sequence[ForceChannel]
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The constant maps of w: qfrc_applied = Wq w, xfrc_applied = Wx w, and the kinematic
         qpos += Wp w dt."""
         m = self.model
@@ -307,21 +336,26 @@ class MujocoPlant(Plant):
                 jid = self._id(mujoco.mjtObj.mjOBJ_JOINT, rest, "joint")
                 Wq[int(m.jnt_dofadr[jid]), i] = 1.0
             elif kind == "xfrc":
-                body, _, comp = rest.rpartition(":")    # a body name may hold ":"
+                body, _, comp = rest.rpartition(":")  # a body name may hold ":"
                 if comp not in _XFRC:
-                    raise ModelError(f"disturbance '{ch.name}': component '{comp}' not in "
-                                     f"{', '.join(_XFRC)}")
+                    raise ModelError(
+                        f"disturbance '{ch.name}': component '{comp}' not in {', '.join(_XFRC)}"
+                    )
                 bid = self._id(mujoco.mjtObj.mjOBJ_BODY, body, "body")
                 Wx[bid * 6 + _XFRC[comp], i] = 1.0
             elif kind == "qpos":
                 jid = self._id(mujoco.mjtObj.mjOBJ_JOINT, rest, "joint")
-                if int(m.jnt_type[jid]) not in (int(mujoco.mjtJoint.mjJNT_HINGE),
-                                                int(mujoco.mjtJoint.mjJNT_SLIDE)):
+                if int(m.jnt_type[jid]) not in (
+                    int(mujoco.mjtJoint.mjJNT_HINGE),
+                    int(mujoco.mjtJoint.mjJNT_SLIDE),
+                ):
                     raise ModelError(f"disturbance '{ch.name}': qpos: needs a hinge or slide")
                 Wp[int(m.jnt_qposadr[jid]), i] = 1.0
             else:
-                raise ModelError(f"disturbance '{ch.name}': target '{ch.target}' must start "
-                                 f"with qfrc:, xfrc: or qpos:")
+                raise ModelError(
+                    f"disturbance '{ch.name}': target '{ch.target}' must start "
+                    f"with qfrc:, xfrc: or qpos:"
+                )
         return Wq, Wx, Wp
 
     # -------------------------------------------------------------------------------- names
@@ -349,7 +383,8 @@ class MujocoPlant(Plant):
         j = self._id(mujoco.mjtObj.mjOBJ_JOINT, name, "joint")
         adr = int(self.model.jnt_dofadr[j])
         n = {int(mujoco.mjtJoint.mjJNT_FREE): 6, int(mujoco.mjtJoint.mjJNT_BALL): 3}.get(
-            int(self.model.jnt_type[j]), 1)
+            int(self.model.jnt_type[j]), 1
+        )
         return slice(adr, adr + n)
 
     def _set_dof(self, field: str, what: str, name: str, value: float) -> None:
@@ -375,7 +410,7 @@ class MujocoPlant(Plant):
         d.qpos[:] = self.qpos0
         d.qvel[:] = self.qvel0
         mujoco.mj_forward(m, d)
-        self._warn_view = d.warning.number[self._warn_slice]   # a view into d, read each step
+        self._warn_view = d.warning.number[self._warn_slice]  # a view into d, read each step
         self._warn_counts = [int(d.warning.number[w]) for w in self._warn_ids]
         self._warn_bytes = self._warn_view.tobytes()
         return self.measure()
@@ -431,8 +466,9 @@ class MujocoPlant(Plant):
         for p in self.perturbations:
             p.apply(self.model, d, t)
 
-    def truth(self, t: np.ndarray, X: np.ndarray, U: np.ndarray,
-              W: np.ndarray) -> dict[str, np.ndarray]:
+    def truth(
+        self, t: np.ndarray, X: np.ndarray, U: np.ndarray, W: np.ndarray
+    ) -> dict[str, np.ndarray]:
         nq = self.model.nq
         out: dict[str, np.ndarray] = {}
         for p in self.perturbations:
@@ -444,8 +480,12 @@ class MujocoPlant(Plant):
         for k, w in enumerate(self._warn_ids):
             if numbers[w] != self._warn_counts[k]:
                 said = f": {WARNING_LOG[-1].strip()}" if WARNING_LOG else ""
-                raise SimulationDiverged(self.data.time, self.state, list(self.spec.state.names),
-                                         f"MuJoCo warning {_WARNINGS[k]} in {self.source}{said}")
+                raise SimulationDiverged(
+                    self.data.time,
+                    self.state,
+                    list(self.spec.state.names),
+                    f"MuJoCo warning {_WARNINGS[k]} in {self.source}{said}",
+                )
 
     def measure(self) -> np.ndarray:
         return self._sensordata[self._y_slice].copy()

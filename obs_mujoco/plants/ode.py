@@ -1,14 +1,16 @@
 """ODE plant: ``x' = f(t, x, u, w(t))``, ``y = h(t, x, u)``, fixed-step classical RK4 or a stiff
 adaptive solver of scipy between samples."""
+
 from __future__ import annotations
 
 import itertools
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..errors import ModelError, SimulationDiverged
+from . import rk4
 from .base import Disturbance, Plant, PlantSpec, check_period
 from .rk4 import rk4_stepper
 from .validation import MIN_TIMESTEP
@@ -32,11 +34,19 @@ class CompiledRhs:
     for ``f`` in this process (renormalising the slice ``normalize`` of the state after every
     step, if given)."""
 
-    def __init__(self, f, params: np.ndarray, normalize: slice | None = None,  # noqa: ANN001
-                 steps=None) -> None:  # noqa: ANN001
+    def __init__(
+        self,
+        f: rk4.Rhs,
+        params: np.ndarray,
+        normalize: slice | None = None,
+        steps: rk4.Steps | None = None,
+    ) -> None:
         self.f, self.params = f, np.ascontiguousarray(params, dtype=float)
-        self.steps = steps if steps is not None else rk4_stepper(
-            f, *((normalize.start, normalize.stop) if normalize else (-1, -1)))
+        self.steps = (
+            steps
+            if steps is not None
+            else rk4_stepper(f, *((normalize.start, normalize.stop) if normalize else (-1, -1)))
+        )
 
     def __call__(self, t: float, x: np.ndarray, u: np.ndarray, w: np.ndarray) -> np.ndarray:
         return self.f(t, x, u, self.params)
@@ -57,22 +67,34 @@ class OdePlant(Plant):
     ``atol``; ``step`` is then the largest internal step), the input held.
     """
 
-    def __init__(self, spec: PlantSpec, rhs: Rhs, output: Output, x0: np.ndarray,
-                 step: float, project: Callable[[np.ndarray], np.ndarray] | None = None,
-                 truth: Truth | None = None, method: str = "rk4", rtol: float = 1e-8,
-                 atol: float = 1e-10) -> None:
+    def __init__(
+        self,
+        spec: PlantSpec,
+        rhs: Rhs,
+        output: Output,
+        x0: np.ndarray,
+        step: float,
+        project: Callable[[np.ndarray], np.ndarray] | None = None,
+        truth: Truth | None = None,
+        method: str = "rk4",
+        rtol: float = 1e-8,
+        atol: float = 1e-10,
+    ) -> None:
         x0 = np.asarray(x0, dtype=float)
         if x0.shape != (len(spec.state),):
-            raise ModelError(f"x0 has shape {x0.shape}, state {spec.state.names} needs "
-                             f"({len(spec.state)},)")
+            raise ModelError(
+                f"x0 has shape {x0.shape}, state {spec.state.names} needs ({len(spec.state)},)"
+            )
         if not step >= MIN_TIMESTEP:
             raise ModelError(f"integration step must be >= {MIN_TIMESTEP:g} s, got {step}")
         if method != "rk4" and method not in STIFF:
             raise ModelError(f"ODE method '{method}' is not one of rk4, {', '.join(STIFF)}")
         if isinstance(rhs, CompiledRhs) and len(spec.w):
-            raise ModelError(f"a compiled right-hand side takes no disturbance, but the plant "
-                             f"declares w channels {', '.join(spec.w.names)}: give the "
-                             f"disturbance to the rhs's parameters or use a Python rhs")
+            raise ModelError(
+                f"a compiled right-hand side takes no disturbance, but the plant "
+                f"declares w channels {', '.join(spec.w.names)}: give the "
+                f"disturbance to the rhs's parameters or use a Python rhs"
+            )
         self.method, self.rtol, self.atol = method, rtol, atol
         self.spec = spec
         self.rhs = rhs
@@ -133,23 +155,36 @@ class OdePlant(Plant):
             if next(count) > MAX_STIFF_EVALUATIONS:
                 raise _TooMuchWork
             return f(t, x, u, w(t))
+
         try:
-            sol = solve_ivp(rhs, (t0, t0 + Ts), self._x, method=self.method, rtol=self.rtol,
-                            atol=self.atol,
-                            max_step=self.step if np.isfinite(self.step) else np.inf)
+            sol = solve_ivp(
+                rhs,
+                (t0, t0 + Ts),
+                self._x,
+                method=self.method,
+                rtol=self.rtol,
+                atol=self.atol,
+                max_step=self.step if np.isfinite(self.step) else np.inf,
+            )
         except _TooMuchWork:
-            raise SimulationDiverged(t0, self._x, list(self.spec.state.names),
-                                     f"{self.method} needed more than {MAX_STIFF_EVALUATIONS} "
-                                     f"right-hand sides in one period of {Ts:g}") from None
+            raise SimulationDiverged(
+                t0,
+                self._x,
+                list(self.spec.state.names),
+                f"{self.method} needed more than {MAX_STIFF_EVALUATIONS} "
+                f"right-hand sides in one period of {Ts:g}",
+            ) from None
         if not sol.success:
-            raise SimulationDiverged(t0, self._x, list(self.spec.state.names),
-                                     f"{self.method} failed: {sol.message}")
+            raise SimulationDiverged(
+                t0, self._x, list(self.spec.state.names), f"{self.method} failed: {sol.message}"
+            )
         self._x = sol.y[:, -1].copy()
         self._t = t0 + Ts
         self._u = u
 
-    def truth(self, t: np.ndarray, X: np.ndarray, U: np.ndarray,
-              W: np.ndarray) -> dict[str, np.ndarray]:
+    def truth(
+        self, t: np.ndarray, X: np.ndarray, U: np.ndarray, W: np.ndarray
+    ) -> dict[str, np.ndarray]:
         return {} if self.truth_fn is None else self.truth_fn(t, X, U, W)
 
     def measure(self) -> np.ndarray:

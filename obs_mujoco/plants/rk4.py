@@ -10,17 +10,32 @@ machine code that numba's cache keeps between processes. :func:`rk4_stepper` bui
 for any compiled ``f`` at run time instead (a closure: numba cannot cache it, so it is compiled
 in every process, a few seconds).
 """
+
 from __future__ import annotations
 
-from functools import lru_cache
+from collections.abc import Callable
+from functools import cache
 
 import numpy as np
 from numba import njit
 
+#: a compiled right-hand side f(t, x, u, p), and n RK4 steps of it, steps(t0, x, u, p, h, n)
+Rhs = Callable[[float, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
+Steps = Callable[[float, np.ndarray, np.ndarray, np.ndarray, float, int], np.ndarray]
+
 
 @njit(inline="always")
-def rk4_steps(f, t0: float, x: np.ndarray, u: np.ndarray, p: np.ndarray,  # noqa: ANN001
-              h: float, n: int, norm_lo: int, norm_hi: int) -> np.ndarray:
+def rk4_steps(
+    f: Rhs,
+    t0: float,
+    x: np.ndarray,
+    u: np.ndarray,
+    p: np.ndarray,
+    h: float,
+    n: int,
+    norm_lo: int,
+    norm_hi: int,
+) -> np.ndarray:
     """``n`` RK4 steps of x' = f(t, x, u, p) from ``t0`` with step ``h``."""
     for i in range(n):
         t = t0 + i * h
@@ -34,11 +49,14 @@ def rk4_steps(f, t0: float, x: np.ndarray, u: np.ndarray, p: np.ndarray,  # noqa
     return x
 
 
-@lru_cache(maxsize=None)
-def rk4_stepper(f, norm_lo: int = -1, norm_hi: int = -1):  # noqa: ANN001, ANN201
+@cache
+def rk4_stepper(f: Rhs, norm_lo: int = -1, norm_hi: int = -1) -> Steps:
     """``steps(t0, x, u, p, h, n)`` for the compiled ``f`` (compiled once per process)."""
+
     @njit
-    def steps(t0: float, x: np.ndarray, u: np.ndarray, p: np.ndarray, h: float,
-              n: int) -> np.ndarray:
+    def steps(
+        t0: float, x: np.ndarray, u: np.ndarray, p: np.ndarray, h: float, n: int
+    ) -> np.ndarray:
         return rk4_steps(f, t0, x, u, p, h, n, norm_lo, norm_hi)
+
     return steps

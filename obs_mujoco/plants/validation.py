@@ -10,6 +10,7 @@ model from a NaN inertia; both are refused here before any simulation:
 * ``<option timestep>`` positive and at least 1e-7 s;
 * the compiled model: body masses and inertias finite and not negative, timestep positive.
 """
+
 from __future__ import annotations
 
 import math
@@ -22,9 +23,29 @@ import numpy as np
 from ..errors import ModelError
 
 MIN_TIMESTEP = 1e-7
-_NUMERIC = ("pos", "quat", "euler", "axis", "size", "mass", "diaginertia", "fullinertia",
-            "timestep", "gravity", "density", "damping", "armature", "frictionloss", "range",
-            "gear", "stiffness", "fromto", "ctrlrange", "kv", "kp")
+_NUMERIC = (
+    "pos",
+    "quat",
+    "euler",
+    "axis",
+    "size",
+    "mass",
+    "diaginertia",
+    "fullinertia",
+    "timestep",
+    "gravity",
+    "density",
+    "damping",
+    "armature",
+    "frictionloss",
+    "range",
+    "gear",
+    "stiffness",
+    "fromto",
+    "ctrlrange",
+    "kv",
+    "kp",
+)
 
 
 def _numbers(text: str) -> list[float] | None:
@@ -56,29 +77,34 @@ def check_element(el: ET.Element, where: str) -> None:
             raise ModelError(f"{where}: {_label(el)} {attr}='{el.get(attr)}' is not finite")
     mass = _numbers(el.get("mass", ""))
     if mass and (mass[0] < 0 or (el.tag == "inertial" and mass[0] <= 0)):
-        raise ModelError(f"{where}: {_label(el)} mass={mass[0]:g} must be "
-                         f"{'> 0' if el.tag == 'inertial' else '>= 0'}")
+        raise ModelError(
+            f"{where}: {_label(el)} mass={mass[0]:g} must be "
+            f"{'> 0' if el.tag == 'inertial' else '>= 0'}"
+        )
     density = _numbers(el.get("density", ""))
     if density and density[0] < 0:
         raise ModelError(f"{where}: {_label(el)} density={density[0]:g} must be >= 0")
     diag = _numbers(el.get("diaginertia", ""))
-    if diag:
-        if len(diag) != 3 or min(diag) <= 0 or not _triangle(diag):
-            raise ModelError(f"{where}: {_label(el)} diaginertia='{el.get('diaginertia')}' must be "
-                             f"three positive moments satisfying the triangle inequality")
+    if diag and (len(diag) != 3 or min(diag) <= 0 or not _triangle(diag)):
+        raise ModelError(
+            f"{where}: {_label(el)} diaginertia='{el.get('diaginertia')}' must be "
+            f"three positive moments satisfying the triangle inequality"
+        )
     full = _numbers(el.get("fullinertia", ""))
     if full:
         ixx, iyy, izz, ixy, ixz, iyz = (full + [0.0] * 6)[:6]
-        moments = np.linalg.eigvalsh(np.array([[ixx, ixy, ixz], [ixy, iyy, iyz],
-                                               [ixz, iyz, izz]]))
+        moments = np.linalg.eigvalsh(np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]]))
         if len(full) != 6 or moments.min() <= 0 or not _triangle(list(moments)):
-            raise ModelError(f"{where}: {_label(el)} fullinertia='{el.get('fullinertia')}' is not "
-                             f"a physical inertia (principal moments {np.round(moments, 6)})")
+            raise ModelError(
+                f"{where}: {_label(el)} fullinertia='{el.get('fullinertia')}' is not "
+                f"a physical inertia (principal moments {np.round(moments, 6)})"
+            )
     if el.tag == "option" and "timestep" in el.attrib:
         dt = _numbers(el.get("timestep", ""))
         if dt and not dt[0] >= MIN_TIMESTEP:
-            raise ModelError(f"{where}: <option> timestep={el.get('timestep')} must be >= "
-                             f"{MIN_TIMESTEP:g} s")
+            raise ModelError(
+                f"{where}: <option> timestep={el.get('timestep')} must be >= {MIN_TIMESTEP:g} s"
+            )
 
 
 def check_text(text: str, where: str, folder: Path | None = None) -> None:
@@ -102,7 +128,12 @@ def check_compiled(m: mujoco.MjModel, where: str) -> None:
         raise ModelError(f"{where}: timestep {m.opt.timestep:g} must be >= {MIN_TIMESTEP:g} s")
     for b in range(1, m.nbody):
         mass, inertia = float(m.body_mass[b]), np.asarray(m.body_inertia[b])
-        if not (math.isfinite(mass) and np.all(np.isfinite(inertia))) or mass < 0 or \
-                np.any(inertia < 0):
-            raise ModelError(f"{where}: body '{m.body(b).name}' has mass {mass:g} and inertia "
-                             f"{inertia}: not physical")
+        if (
+            not (math.isfinite(mass) and np.all(np.isfinite(inertia)))
+            or mass < 0
+            or np.any(inertia < 0)
+        ):
+            raise ModelError(
+                f"{where}: body '{m.body(b).name}' has mass {mass:g} and inertia "
+                f"{inertia}: not physical"
+            )

@@ -15,14 +15,16 @@ The inputs a key hashes must be the same on every machine: pass the problem's de
 parameters it is built from, see :func:`definition`) rather than matrices computed from it with
 floating-point kernels that differ between processors.
 """
+
 from __future__ import annotations
 
 import hashlib
 import json
 import os
 import uuid
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -79,7 +81,7 @@ def definition(x: Any, digits: int = DEFINITION_DIGITS) -> Any:
     if isinstance(x, dict):
         return {str(k): definition(v, digits) for k, v in x.items()}
     if isinstance(x, (float, np.floating)):
-        return f"{float(x) + 0.0:.{digits}g}"   # -0.0 as 0
+        return f"{float(x) + 0.0:.{digits}g}"  # -0.0 as 0
     return x.item() if isinstance(x, np.generic) else x
 
 
@@ -108,15 +110,17 @@ def _load(path: Path, k: str, verify: Callable[[dict[str, Any]], bool]) -> dict[
     """The verified result stored at ``path`` (None: missing or damaged in any way)."""
     try:
         doc = json.loads(path.read_text())
-        if not (isinstance(doc, dict) and doc.get("key") == k
-                and doc.get("sha256") == content_hash(doc.get("result"))):
+        if not (
+            isinstance(doc, dict)
+            and doc.get("key") == k
+            and doc.get("sha256") == content_hash(doc.get("result"))
+        ):
             return None
         result = _restore(doc["result"])
-        return result if isinstance(result, dict) and _finite(result) and verify(result) \
-            else None
+        return result if isinstance(result, dict) and _finite(result) and verify(result) else None
     except FileNotFoundError:
         return None
-    except Exception:  # noqa: BLE001 - whatever is wrong with a stored entry, it is recomputed
+    except Exception:
         return None
 
 
@@ -131,8 +135,12 @@ def store(path: Path, k: str, result: dict[str, Any]) -> None:
         tmp.unlink(missing_ok=True)
 
 
-def cached(name: str, inputs: dict[str, Any], compute: Callable[[], dict[str, Any]],
-           verify: Callable[[dict[str, Any]], bool]) -> dict[str, Any]:
+def cached(
+    name: str,
+    inputs: dict[str, Any],
+    compute: Callable[[], dict[str, Any]],
+    verify: Callable[[dict[str, Any]], bool],
+) -> dict[str, Any]:
     """The result of ``compute()`` for these inputs: from the cache (or the shipped seed) when
     present, intact and verified, else computed and stored (replacing a damaged entry)."""
     k = key(name, inputs)
@@ -145,5 +153,5 @@ def cached(name: str, inputs: dict[str, Any], compute: Callable[[], dict[str, An
         result = compute()
     elif not mine.exists():
         return result
-    store(mine, k, result)      # a new or a damaged entry of the user's: replaced
+    store(mine, k, result)  # a new or a damaged entry of the user's: replaced
     return result

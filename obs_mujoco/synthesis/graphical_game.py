@@ -16,10 +16,12 @@ coupled Bellman equation has an exact solution of this form); ``critic="local"``
 literal z = eps_i with b_i = -(d_i + g_i) B_i (it has none). Only the input directions and the
 measured data enter, never the drift matrix.
 """
+
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable, Protocol
+from typing import Protocol
 
 import numpy as np
 
@@ -36,8 +38,13 @@ class Episodes:
 
 
 class Game(Protocol):
-    N: int
-    R: float
+    """What the policy iteration reads of the game: the number of units, the input weight, each
+    unit's input direction and the admissibility measure."""
+
+    @property
+    def N(self) -> int: ...
+    @property
+    def R(self) -> float: ...
 
     def input_direction(self, i: int) -> np.ndarray: ...
     def spectral_radius(self, K: np.ndarray) -> float: ...
@@ -56,8 +63,13 @@ class PolicyIteration:
     P: list[np.ndarray] = field(default_factory=list)
 
     def record(self) -> dict[str, list]:
-        return {"K": [k.tolist() for k in self.K], "rho": self.rho, "dK": self.dK,
-                "residual": self.residual, "P": [p.tolist() for p in self.P]}
+        return {
+            "K": [k.tolist() for k in self.K],
+            "rho": self.rho,
+            "dK": self.dK,
+            "residual": self.residual,
+            "P": [p.tolist() for p in self.P],
+        }
 
 
 def quadratic_basis(z: np.ndarray) -> np.ndarray:
@@ -84,8 +96,9 @@ def fit_critic(z: np.ndarray, z_next: np.ndarray, cost: np.ndarray) -> tuple[np.
     return weights_to_matrix(sol[:-1], z.shape[1]), residual
 
 
-def improved_gain(P: np.ndarray, b: np.ndarray, z_next: np.ndarray, u: np.ndarray,
-                  eps_i: np.ndarray, R: float) -> np.ndarray:
+def improved_gain(
+    P: np.ndarray, b: np.ndarray, z_next: np.ndarray, u: np.ndarray, eps_i: np.ndarray, R: float
+) -> np.ndarray:
     """K_i^{l+1}: least-squares fit of K eps_i to the exact minimiser u_i* of U_i + V_i(z_{k+1})."""
     Pb = P @ b
     u_star = -2 * ((z_next - np.outer(u, b)) @ Pb) / (R + 2 * b @ Pb)
@@ -93,8 +106,13 @@ def improved_gain(P: np.ndarray, b: np.ndarray, z_next: np.ndarray, u: np.ndarra
     return K
 
 
-def policy_iteration(game: Game, collect: Callable[[np.ndarray], Episodes], K0: np.ndarray,
-                     iterations: int, critic: str = "global") -> PolicyIteration:
+def policy_iteration(
+    game: Game,
+    collect: Callable[[np.ndarray], Episodes],
+    K0: np.ndarray,
+    iterations: int,
+    critic: str = "global",
+) -> PolicyIteration:
     """Algorithm 1 from the admissible K0; every unit updates at once."""
     if critic not in ("global", "local"):
         raise ValueError(f"critic must be global or local, got {critic!r}")
@@ -105,11 +123,14 @@ def policy_iteration(game: Game, collect: Callable[[np.ndarray], Episodes], K0: 
         K_new, worst, values = np.zeros_like(K), 0.0, []
         for i in range(game.N):
             if critic == "global":
-                z, z_next, b = data.eps.reshape(S, -1), data.eps_next.reshape(S, -1), \
-                    game.input_direction(i)
+                z, z_next, b = (
+                    data.eps.reshape(S, -1),
+                    data.eps_next.reshape(S, -1),
+                    game.input_direction(i),
+                )
             else:
                 z, z_next = data.eps[:, i], data.eps_next[:, i]
-                b = game.input_direction(i)[2 * i:2 * i + 2]
+                b = game.input_direction(i)[2 * i : 2 * i + 2]
             P, res = fit_critic(z, z_next, data.U[:, i])
             values.append(P)
             K_new[i] = improved_gain(P, b, z_next, data.u[:, i], data.eps[:, i], game.R)

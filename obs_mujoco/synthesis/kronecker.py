@@ -13,11 +13,13 @@ Definitions (0-based indices, ``q`` the length of the vector being powered):
   (each monomial's coefficient spread evenly over its Kronecker positions);
 * ``M_{i,j}(A)`` (1.24): each row of A reshaped row-major to ``q^{i-1} × q^j``, stacked.
 """
+
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 from itertools import combinations_with_replacement, product
 from math import comb
+from typing import Any
 
 import numpy as np
 
@@ -63,7 +65,7 @@ def mat(v: np.ndarray, p: int, q: int) -> np.ndarray:
     return np.asarray(v).reshape(p, q)
 
 
-@lru_cache(maxsize=None)
+@cache
 def monomials(q: int, j: int) -> tuple[tuple[int, ...], ...]:
     """The index tuples of x~^[j] (1.13): sorted, in lexicographic order; α_j = C(q+j-1, j)."""
     return tuple(combinations_with_replacement(range(q), j))
@@ -80,10 +82,10 @@ def reduced_power(x: np.ndarray, j: int) -> np.ndarray:
     return np.array([np.prod(x[list(m)]) for m in monomials(len(x), j)])
 
 
-@lru_cache(maxsize=None)
+@cache
 def _T(q: int, j: int) -> np.ndarray:
     col = {m: c for c, m in enumerate(monomials(q, j))}
-    T = np.zeros((q ** j, len(col)))
+    T = np.zeros((q**j, len(col)))
     for row, idx in enumerate(product(range(q), repeat=j)):
         T[row, col[tuple(sorted(idx))]] = 1.0
     T.setflags(write=False)
@@ -113,7 +115,7 @@ def M_op(A: np.ndarray, i: int, j: int, q: int) -> np.ndarray:
     A = np.asarray(A)
     if A.shape[1] != q ** (i + j - 1):
         raise ValueError(f"M_{{{i},{j}}} needs {q ** (i + j - 1)} columns, got {A.shape[1]}")
-    return A.reshape(A.shape[0] * q ** (i - 1), q ** j)
+    return A.reshape(A.shape[0] * q ** (i - 1), q**j)
 
 
 def selectors(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -125,7 +127,7 @@ def selectors(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 def polynomial_field(A: list[np.ndarray], x: np.ndarray) -> np.ndarray:
     """Σ_k A_k x^[k] for A = [A_1, A_2, ...]; x a vector or a 2-D array of row vectors."""
     x = np.asarray(x, dtype=float)
-    out = 0.0
+    out: Any = 0.0
     power = np.ones(1) if x.ndim == 1 else np.ones((x.shape[0], 1))
     for Ak in A:
         if x.ndim == 1:

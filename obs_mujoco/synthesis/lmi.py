@@ -1,29 +1,35 @@
 """LMI synthesis on cvxpy: solve with CLARABEL first and SCS as the fallback, and return gains
 with a certificate or raise :class:`SynthesisInfeasible` naming the solver status."""
+
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import io
 import os
 import sys
 import tempfile
 import warnings
+from collections.abc import Iterator
 from contextlib import contextmanager, redirect_stderr, redirect_stdout
 from dataclasses import dataclass, field
-from typing import Any, Iterator
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..lazy import lazy_import
 from ..errors import ModelError, SynthesisInfeasible
+from ..lazy import lazy_import
 
-cp = lazy_import("cvxpy")   # loaded at the first synthesis
+if TYPE_CHECKING:
+    import cvxpy as cp
+else:
+    cp = lazy_import("cvxpy")  # loaded at the first synthesis
 
 SOLVERS = ("CLARABEL", "SCS")
 #: SCS, a first-order method, stops at 1e-4 by default, far outside verify's tolerance; asked for
 #: 1e-9 it meets it or gives up after 20000 iterations (an unscaled model: 5 s)
 SOLVER_OPTIONS = {"SCS": {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iters": 20_000}}
-_OK = ("optimal", "optimal_inaccurate")   # cvxpy.OPTIMAL, cvxpy.OPTIMAL_INACCURATE
+_OK = ("optimal", "optimal_inaccurate")  # cvxpy.OPTIMAL, cvxpy.OPTIMAL_INACCURATE
 
 
 @contextmanager
@@ -36,14 +42,18 @@ def quiet() -> Iterator[None]:
     sys.stderr.flush()
     saved = [os.dup(fd) for fd in (1, 2)]
     try:
-        with tempfile.TemporaryFile() as sink, warnings.catch_warnings(), \
-                redirect_stdout(io.StringIO()), redirect_stderr(io.StringIO()):
+        with (
+            tempfile.TemporaryFile() as sink,
+            warnings.catch_warnings(),
+            redirect_stdout(io.StringIO()),
+            redirect_stderr(io.StringIO()),
+        ):
             warnings.simplefilter("ignore")
             for fd in (1, 2):
                 os.dup2(sink.fileno(), fd)
             yield
     finally:
-        _flush_c_streams()      # what the C library still buffers goes to the sink too
+        _flush_c_streams()  # what the C library still buffers goes to the sink too
         for fd, old in zip((1, 2), saved):
             os.dup2(old, fd)
             os.close(old)
@@ -51,10 +61,8 @@ def quiet() -> Iterator[None]:
 
 def _flush_c_streams() -> None:
     """fflush(NULL): the C library's buffered output written out now."""
-    try:
+    with contextlib.suppress(OSError, AttributeError):  # no C library to ask on this platform
         ctypes.CDLL(None).fflush(None)
-    except (OSError, AttributeError):    # no C library to ask (not on this platform)
-        pass
 
 
 @dataclass(frozen=True)
@@ -69,8 +77,9 @@ class Certificate:
     extra: dict[str, Any] = field(default_factory=dict)
 
 
-def solve(problem: cp.Problem, name: str,
-          solvers: tuple[str, ...] | None = None) -> tuple[str, str]:
+def solve(
+    problem: cp.Problem, name: str, solvers: tuple[str, ...] | None = None
+) -> tuple[str, str]:
     """Solve with each of ``solvers`` (default :data:`SOLVERS`) until one returns an optimal
     status. Returns (solver, status); raises :class:`SynthesisInfeasible` with the last status."""
     status, used = "not solved", None
@@ -90,23 +99,35 @@ def solve(problem: cp.Problem, name: str,
     raise SynthesisInfeasible(name, status, used)
 
 
-def verify(name: str, solver: str, status: str, matrices: list[np.ndarray],
-           tol: float, relative: bool = False) -> float:
+def verify(
+    name: str,
+    solver: str,
+    status: str,
+    matrices: list[np.ndarray],
+    tol: float,
+    relative: bool = False,
+) -> float:
     """The largest eigenvalue of the constraint matrices ``M ⪯ 0`` evaluated at the solver's
     numbers; a solver's "optimal" whose point violates them by more than ``tol`` is rejected
     (:class:`SynthesisInfeasible` naming the status and the violation). With ``relative`` each
     eigenvalue is taken relative to its matrix's largest entry (when above 1), as a solver's
     accuracy is relative to the size of the numbers it returns."""
+
     def top(M: np.ndarray) -> float:
         value = float(np.linalg.eigvalsh((M + M.T) / 2).max())
         return value / max(1.0, float(np.abs(M).max())) if relative else value
+
     worst = max(top(M) for M in matrices)
     if not worst <= tol:
         what = "max eigenvalue relative to the largest entry" if relative else "max eigenvalue"
         # one significant digit: the size of a violation, whose further digits are the
         # solver's noise (they differ between machines)
-        raise SynthesisInfeasible(name, f"{status} but the LMI is violated at the returned point "
-                                        f"({what} {worst:.1g} > {tol:g})", solver)
+        raise SynthesisInfeasible(
+            name,
+            f"{status} but the LMI is violated at the returned point "
+            f"({what} {worst:.1g} > {tol:g})",
+            solver,
+        )
     return worst
 
 
@@ -123,8 +144,9 @@ def _check_pair(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return A, B
 
 
-def decay_rate_state_feedback(A: np.ndarray, B: np.ndarray, alpha: float,
-                              eps: float = 1e-6) -> tuple[np.ndarray, Certificate]:
+def decay_rate_state_feedback(
+    A: np.ndarray, B: np.ndarray, alpha: float, eps: float = 1e-6
+) -> tuple[np.ndarray, Certificate]:
     """Gain K with every eigenvalue of A + B K left of -alpha.
 
     LMI (variables P = P^T, Y):  P >= eps I,  A P + P A^T + B Y + Y^T B^T + 2 alpha P <= -eps I;
@@ -144,16 +166,22 @@ def decay_rate_state_feedback(A: np.ndarray, B: np.ndarray, alpha: float,
     margin = min(np.linalg.eigvalsh(Pv).min(), -np.linalg.eigvalsh((lmi + lmi.T) / 2).max())
     eig = np.linalg.eigvals(Acl)
     if margin <= 0 or np.max(eig.real) >= -alpha + 1e-9 * max(1.0, abs(alpha)):
-        raise SynthesisInfeasible(f"decay rate {alpha} state feedback",
-                                  f"{status} but the returned gain fails verification "
-                                  f"(margin {margin:.3g}, max Re(eig) {np.max(eig.real):.6g})",
-                                  solver)
+        raise SynthesisInfeasible(
+            f"decay rate {alpha} state feedback",
+            f"{status} but the returned gain fails verification "
+            f"(margin {margin:.3g}, max Re(eig) {np.max(eig.real):.6g})",
+            solver,
+        )
     return K, Certificate(solver, status, float(margin), eig, {"P": Pv})
 
 
-def polytopic_observer_gains(As: list[np.ndarray], C: np.ndarray, alpha: float,
-                             name: str = "polytopic observer",
-                             eps: float = 1e-6) -> tuple[list[np.ndarray], Certificate]:
+def polytopic_observer_gains(
+    As: list[np.ndarray],
+    C: np.ndarray,
+    alpha: float,
+    name: str = "polytopic observer",
+    eps: float = 1e-6,
+) -> tuple[list[np.ndarray], Certificate]:
     """Vertex gains L_i with a common Lyapunov matrix P for e' = (A_i - L_i C) e.
 
     LMIs (variables P = P^T, W_i, tau):  P >= I;
@@ -182,7 +210,9 @@ def polytopic_observer_gains(As: list[np.ndarray], C: np.ndarray, alpha: float,
         eigs.append(np.linalg.eigvals(F))
     margin = min(margin, np.linalg.eigvalsh(Pv).min())
     if margin <= 0:
-        raise SynthesisInfeasible(name, f"{status} but the gains fail verification "
-                                        f"(margin {margin:.3g})", solver)
-    return Ls, Certificate(solver, status, float(margin), np.array(eigs),
-                           {"P": Pv, "tau": float(tau.value)})
+        raise SynthesisInfeasible(
+            name, f"{status} but the gains fail verification (margin {margin:.3g})", solver
+        )
+    return Ls, Certificate(
+        solver, status, float(margin), np.array(eigs), {"P": Pv, "tau": float(tau.value)}
+    )

@@ -15,18 +15,23 @@ The LMI region S(α, r, θ) is the half-plane Re λ < -α, the disk |λ| < r and
   its value at the first solution; the gains are verified a posteriori (every pole in its region)
   and the first solution kept when the second fails verification.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from math import cos, sin
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..lazy import lazy_import
 from ..errors import SynthesisInfeasible
+from ..lazy import lazy_import
 from .lmi import solve
 
-cp = lazy_import("cvxpy")   # loaded at the first synthesis
+if TYPE_CHECKING:
+    import cvxpy as cp
+else:
+    cp = lazy_import("cvxpy")  # loaded at the first synthesis
 
 EPS = 1e-7
 
@@ -45,8 +50,11 @@ class Region:
 
     def contains(self, lam: np.ndarray, tol: float = 1e-6) -> bool:
         lam = np.asarray(lam)
-        return bool(np.all(lam.real <= -self.alpha + tol) and np.all(np.abs(lam) <= self.r + tol)
-                    and np.all(np.abs(lam.imag) <= -lam.real * np.tan(self.theta) + tol))
+        return bool(
+            np.all(lam.real <= -self.alpha + tol)
+            and np.all(np.abs(lam) <= self.r + tol)
+            and np.all(np.abs(lam.imag) <= -lam.real * np.tan(self.theta) + tol)
+        )
 
 
 @dataclass
@@ -75,25 +83,38 @@ def region_lmis(G: cp.Expression, W: cp.Expression, region: Region, decay: bool)
     if decay:
         out.append(neg_def(G + G.T + 2 * region.alpha * W))
     out.append(neg_def(cp.bmat([[-region.r * W, G], [G.T, -region.r * W]])))
-    out.append(neg_def(cp.bmat([[sin(th) * (G + G.T), cos(th) * (G - G.T)],
-                                [cos(th) * (G.T - G), sin(th) * (G + G.T)]])))
+    out.append(
+        neg_def(
+            cp.bmat(
+                [
+                    [sin(th) * (G + G.T), cos(th) * (G - G.T)],
+                    [cos(th) * (G.T - G), sin(th) * (G + G.T)],
+                ]
+            )
+        )
+    )
     return out
 
 
 def neighbour_pairs(N: int, width: int | None) -> list[tuple[int, int]]:
     """(2.58) with width None (all pairs), (2.59) with 2, (2.60) with 6, "j = i" with 0."""
-    return [(i, j) for i in range(N) for j in range(N)
-            if width is None or abs(i - j) <= width]
+    return [(i, j) for i in range(N) for j in range(N) if width is None or abs(i - j) <= width]
 
 
 def _normalised_second_step(cons: list, gains: list, first: list[np.ndarray]) -> cp.Problem:
-    scale = max(sum(float(np.sum(g ** 2)) for g in first), 1e-12)
+    scale = max(sum(float(np.sum(g**2)) for g in first), 1e-12)
     return cp.Problem(cp.Minimize(sum(cp.sum_squares(g) for g in gains) / scale), cons)
 
 
-def pdc_design(A: list[np.ndarray], B: list[np.ndarray], D: list[np.ndarray], region: Region,
-               region_pairs: list[tuple[int, int]], stable_pairs: list[tuple[int, int]],
-               name: str = "PDC design") -> TSDesign:
+def pdc_design(
+    A: list[np.ndarray],
+    B: list[np.ndarray],
+    D: list[np.ndarray],
+    region: Region,
+    region_pairs: list[tuple[int, int]],
+    stable_pairs: list[tuple[int, int]],
+    name: str = "PDC design",
+) -> TSDesign:
     """Mixed (2.31) on ``region_pairs`` and (2.26) with α = 0 on ``stable_pairs``; min Γ, then
     the gain optimisation; u = -K_j x."""
     n, m, md = A[0].shape[0], B[0].shape[1], D[0].shape[1]
@@ -103,10 +124,18 @@ def pdc_design(A: list[np.ndarray], B: list[np.ndarray], D: list[np.ndarray], re
     cons = [X >> 1e-6 * np.eye(n)]
     for i, j in region_pairs:
         G = A[i] @ X - B[i] @ M[j]
-        cons.append(neg_def(cp.bmat([[G + G.T, D[i], X], [D[i].T, -Gam * np.eye(md),
-                                                          np.zeros((md, n))],
-                                     [X, np.zeros((n, md)), -np.eye(n)]])))
-        cons += region_lmis(G, X, region, decay=region.alpha > 0)   # (2.27) with α, else (2.31)
+        cons.append(
+            neg_def(
+                cp.bmat(
+                    [
+                        [G + G.T, D[i], X],
+                        [D[i].T, -Gam * np.eye(md), np.zeros((md, n))],
+                        [X, np.zeros((n, md)), -np.eye(n)],
+                    ]
+                )
+            )
+        )
+        cons += region_lmis(G, X, region, decay=region.alpha > 0)  # (2.27) with α, else (2.31)
     for i, j in stable_pairs:
         cons.append(neg_def(A[i] @ X - B[i] @ M[j] + (A[i] @ X - B[i] @ M[j]).T))
     solver, status = solve(cp.Problem(cp.Minimize(Gam), cons), name)
@@ -128,18 +157,28 @@ def pdc_design(A: list[np.ndarray], B: list[np.ndarray], D: list[np.ndarray], re
     return TSDesign(K, gamma, poles, solver, status, ok, first, first_poles)
 
 
-def _control_poles(A, B, K, pairs):  # noqa: ANN001, ANN202
+def _control_poles(
+    A: list[np.ndarray], B: list[np.ndarray], K: list[np.ndarray], pairs: list[tuple[int, int]]
+) -> np.ndarray:
     return np.concatenate([np.linalg.eigvals(A[i] - B[i] @ K[j]) for i, j in pairs])
 
 
-def _stable(A, B, K, pairs) -> bool:  # noqa: ANN001
+def _stable(
+    A: list[np.ndarray], B: list[np.ndarray], K: list[np.ndarray], pairs: list[tuple[int, int]]
+) -> bool:
     return bool(_control_poles(A, B, K, pairs).real.max() < 0) if pairs else True
 
 
-def observer_design(A: list[np.ndarray], C: np.ndarray, region: Region, eps: float | None,
-                    Q: np.ndarray | None = None, name: str = "TS observer",
-                    solvers: tuple[str, ...] | None = None,
-                    D: list[np.ndarray] | None = None) -> TSDesign:
+def observer_design(
+    A: list[np.ndarray],
+    C: np.ndarray,
+    region: Region,
+    eps: float | None,
+    Q: np.ndarray | None = None,
+    name: str = "TS observer",
+    solvers: tuple[str, ...] | None = None,
+    D: list[np.ndarray] | None = None,
+) -> TSDesign:
     """x̂' = Σ h_j(ẑ) (A_j x̂ + ... + L_j (y - C x̂)). Unmeasurable premise (``eps`` given): the
     ISS margin (2.43) on every (i, j) pair and the region (2.37) for j = i, Q normalised to
     Q / (eps² λmax(Q)) (the LMIs are homogeneous in (P, N, Q), so the gains do not depend on its
@@ -151,19 +190,29 @@ def observer_design(A: list[np.ndarray], C: np.ndarray, region: Region, eps: flo
     Nj = [cp.Variable((n, p)) for _ in A]
     cons, Gam = [P >> 1e-9 * np.eye(n)], cp.Variable(nonneg=True)
     if eps is not None:
-        Qn = Q / (eps ** 2 * np.linalg.eigvalsh(Q).max()) if eps > 0 else Q
+        if Q is None:
+            raise ValueError("the ISS margin (2.43) needs its design matrix Q")
+        Qn = Q / (eps**2 * np.linalg.eigvalsh(Q).max()) if eps > 0 else Q
         for i in range(N):
             for j in range(N):
                 G = P @ A[j] - Nj[j] @ C
-                cons.append(neg_def(cp.bmat([[G + G.T + eps ** 2 * Qn, P @ (A[i] - A[j])],
-                                             [(A[i] - A[j]).T @ P, -Qn]])))
+                cons.append(
+                    neg_def(
+                        cp.bmat(
+                            [[G + G.T + eps**2 * Qn, P @ (A[i] - A[j])], [(A[i] - A[j]).T @ P, -Qn]]
+                        )
+                    )
+                )
     for i in range(N):
         G = P @ A[i] - Nj[i] @ C
         cons += region_lmis(G, P, region, decay=True)
         if D is not None:
             md = D[i].shape[1]
-            cons.append(neg_def(cp.bmat([[G + G.T + np.eye(n), P @ D[i]],
-                                         [(P @ D[i]).T, -Gam * np.eye(md)]])))
+            cons.append(
+                neg_def(
+                    cp.bmat([[G + G.T + np.eye(n), P @ D[i]], [(P @ D[i]).T, -Gam * np.eye(md)]])
+                )
+            )
     objective = cp.Minimize(Gam if D is not None else 0)
     solver, status = solve(cp.Problem(objective, cons), name, solvers)
     if D is not None:
@@ -173,8 +222,9 @@ def observer_design(A: list[np.ndarray], C: np.ndarray, region: Region, eps: flo
     if not region.contains(first_poles):
         raise SynthesisInfeasible(name, f"{status} but the gains fail verification", solver)
     try:
-        solve(_normalised_second_step(cons, Nj, [N_.value for N_ in Nj]), f"{name}, step 2",
-              solvers)
+        solve(
+            _normalised_second_step(cons, Nj, [N_.value for N_ in Nj]), f"{name}, step 2", solvers
+        )
         L = [np.linalg.solve(P.value, N_.value) for N_ in Nj]
         poles = np.concatenate([np.linalg.eigvals(A[i] - L[i] @ C) for i in range(N)])
         ok = region.contains(poles)

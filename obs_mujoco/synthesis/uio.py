@@ -5,17 +5,22 @@
 
 so that T E = 0 and the error obeys e' = F(rho) e whatever the unknown input.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..lazy import lazy_import
 from ..errors import ModelError, SynthesisInfeasible
+from ..lazy import lazy_import
 from .lmi import Certificate, polytopic_observer_gains, solve, sym
 
-cp = lazy_import("cvxpy")   # loaded at the first synthesis
+if TYPE_CHECKING:
+    import cvxpy as cp
+else:
+    cp = lazy_import("cvxpy")  # loaded at the first synthesis
 
 
 @dataclass(frozen=True)
@@ -39,12 +44,14 @@ def decoupling(E: np.ndarray, C: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return H, np.eye(E.shape[0]) - H @ C
 
 
-def design_lpv_uio(A_vertices: list[np.ndarray], E: np.ndarray, C: np.ndarray,
-                   alpha: float) -> UIODesign:
+def design_lpv_uio(
+    A_vertices: list[np.ndarray], E: np.ndarray, C: np.ndarray, alpha: float
+) -> UIODesign:
     """Gains at every vertex with one common Lyapunov matrix (decay rate ``alpha``)."""
     H, T = decoupling(E, C)
-    K1, cert = polytopic_observer_gains([T @ A for A in A_vertices], C, alpha,
-                                        name=f"LPV UIO, decay rate {alpha}")
+    K1, cert = polytopic_observer_gains(
+        [T @ A for A in A_vertices], C, alpha, name=f"LPV UIO, decay rate {alpha}"
+    )
     F = [T @ A - k @ C for A, k in zip(A_vertices, K1)]
     K = [k + f @ H for k, f in zip(K1, F)]
     return UIODesign(H, T, K1, F, K, cert)
@@ -63,8 +70,15 @@ class HinfUIO:
     certificate: Certificate
 
 
-def hinf_uio(A: np.ndarray, C: np.ndarray, E_d: np.ndarray, E_w: np.ndarray | None,
-             alpha: float, alpha_max: float | None, name: str = "H-infinity UIO") -> HinfUIO:
+def hinf_uio(
+    A: np.ndarray,
+    C: np.ndarray,
+    E_d: np.ndarray,
+    E_w: np.ndarray | None,
+    alpha: float,
+    alpha_max: float | None,
+    name: str = "H-infinity UIO",
+) -> HinfUIO:
     """Chapter 9's Theorem 1 (with ``E_w``) or Theorem 2 (``E_w=None``) in the parametrised form
     U = -E_d (C E_d)^+, V = I - (C E_d)(C E_d)^+, Φ = X (I + U C) A + Y V C A - K C:
 
@@ -77,7 +91,7 @@ def hinf_uio(A: np.ndarray, C: np.ndarray, E_d: np.ndarray, E_w: np.ndarray | No
     1e-10 and every eigenvalue of N in [-alpha_max, -alpha] (to 1e-6 relative). The certificate
     carries X, Y and K, so that the LMIs can be checked at the returned numbers."""
     n, p = A.shape[0], C.shape[0]
-    decoupling(E_d, C)                         # existence: rank(C E_d) = rank(E_d)
+    decoupling(E_d, C)  # existence: rank(C E_d) = rank(E_d)
     CE = C @ E_d
     U = -E_d @ np.linalg.pinv(CE)
     V = np.eye(p) - CE @ np.linalg.pinv(CE)
@@ -87,15 +101,16 @@ def hinf_uio(A: np.ndarray, C: np.ndarray, E_d: np.ndarray, E_w: np.ndarray | No
     Phi = X @ (Pa @ A) + Y @ (V @ C @ A) - K @ C
     S = sym(Phi + Phi.T)
     cons = [X >> np.eye(n), S + 2 * alpha * X << -1e-7 * np.eye(n)]
-    if alpha_max is not None:           # None: no speed limit (the book's Theorem 2 has none)
+    if alpha_max is not None:  # None: no speed limit (the book's Theorem 2 has none)
         cons.append(S + 2 * alpha_max * X >> 1e-7 * np.eye(n))
     g = None
     if E_w is not None:
         g = cp.Variable()
         XE = X @ (Pa @ E_w) + Y @ (V @ C @ E_w)
         nw = E_w.shape[1]
-        cons.append(sym(cp.bmat([[S + np.eye(n), XE], [XE.T, -g * np.eye(nw)]]))
-                    << -1e-9 * np.eye(n + nw))
+        cons.append(
+            sym(cp.bmat([[S + np.eye(n), XE], [XE.T, -g * np.eye(nw)]])) << -1e-9 * np.eye(n + nw)
+        )
         objective = cp.Minimize(g)
     else:
         objective = cp.Minimize(cp.norm(K, "fro") + cp.norm(Y, "fro"))
@@ -111,10 +126,25 @@ def hinf_uio(A: np.ndarray, C: np.ndarray, E_d: np.ndarray, E_w: np.ndarray | No
     tol = 1e-6 * (alpha_max if alpha_max is not None else max(1.0, float(np.abs(eig).max())))
     too_fast = alpha_max is not None and eig.real.min() < -alpha_max - tol
     if decoupled > 1e-10 or eig.real.max() > -alpha + tol or too_fast:
-        raise SynthesisInfeasible(name, f"{status} but the gains fail verification (|P E_d| "
-                                        f"{decoupled:.1e}, Re eig(N) in [{eig.real.min():.4g}, "
-                                        f"{eig.real.max():.4g}])", solver)
+        raise SynthesisInfeasible(
+            name,
+            f"{status} but the gains fail verification (|P E_d| "
+            f"{decoupled:.1e}, Re eig(N) in [{eig.real.min():.4g}, "
+            f"{eig.real.max():.4g}])",
+            solver,
+        )
     beta = float(np.sqrt(g.value)) if g is not None else float("nan")
-    return HinfUIO(N, L1, L2, P, beta, Certificate(solver, status, -float(eig.real.max()), eig,
-                                                   {"decoupling": decoupled, "X": Xv,
-                                                    "Y": Y.value, "K": K.value}))
+    return HinfUIO(
+        N,
+        L1,
+        L2,
+        P,
+        beta,
+        Certificate(
+            solver,
+            status,
+            -float(eig.real.max()),
+            eig,
+            {"decoupling": decoupled, "X": Xv, "Y": Y.value, "K": K.value},
+        ),
+    )

@@ -8,6 +8,7 @@ Step 1, linear gains by decay-rate LMIs (R1.15)-(R1.16); step 2, polynomial gain
   i's own matched nonlinearity; L_k^(i) = the column of A_k^(ii) of Δδi^k, so the observer uses
   the measured angle in those terms.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -20,9 +21,9 @@ from ...synthesis.lmi import Certificate
 from ...synthesis.polynomial import PolyGains, decay_feedback, decay_observer
 from .model import PARTS, ThreeMachine, two_state_system
 
-ALPHA_2D, BETA_2D = 2.0, 4.0          # decay rates of the two-state design
-ALPHA_PS, BETA_PS = 0.5, 2.0          # decay rates of the power-system design
-Q_MAX_PS, P_MAX_PS = 1e3, 1e4         # normalisations of (R1.15), (R1.16) for the power system
+ALPHA_2D, BETA_2D = 2.0, 4.0  # decay rates of the two-state design
+ALPHA_PS, BETA_PS = 0.5, 2.0  # decay rates of the power-system design
+Q_MAX_PS, P_MAX_PS = 1e3, 1e4  # normalisations of (R1.15), (R1.16) for the power system
 
 
 @dataclass(frozen=True)
@@ -46,9 +47,13 @@ def two_state(a: float) -> tuple[PolyGains, dict]:
 
 
 def _record(name: str, ck: Certificate, cl: Certificate) -> dict:
-    return {"design": name, "solver": ck.solver, "status": f"{ck.status} / {cl.status}",
-            "max_re_eig_state_feedback": float(ck.eigenvalues.real.max()),
-            "max_re_eig_observer": float(cl.eigenvalues.real.max())}
+    return {
+        "design": name,
+        "solver": ck.solver,
+        "status": f"{ck.status} / {cl.status}",
+        "max_re_eig_state_feedback": float(ck.eigenvalues.real.max()),
+        "max_re_eig_observer": float(cl.eigenvalues.real.max()),
+    }
 
 
 @lru_cache(maxsize=2)
@@ -58,27 +63,29 @@ def power_local(p: ThreeMachine) -> tuple[tuple[LocalGains, LocalGains], dict]:
     sys = p.polynomial
     blocks = ((3, 1), (3, 1))
     K1, ck = decay_feedback(sys.A[0], sys.B, ALPHA_PS, parts=blocks, q_max=Q_MAX_PS)
-    L1, cl = decay_observer(p.decentralized_model[0], sys.C, BETA_PS, parts=blocks,
-                            p_max=P_MAX_PS, per_block=True)
+    L1, cl = decay_observer(
+        p.decentralized_model[0], sys.C, BETA_PS, parts=blocks, p_max=P_MAX_PS, per_block=True
+    )
     out = []
     for i, (idx, m) in enumerate(zip(PARTS, p.machines)):
         Aii = p.isolated_model(i)
-        K = (K1[i:i + 1, idx],) + tuple((m.Td0 / m.kc) * Aii[k][2:3] for k in (1, 2))
-        L = (L1[idx, i:i + 1],) + tuple(Aii[k][:, :1].copy() for k in (1, 2))
+        K = (K1[i : i + 1, idx],) + tuple((m.Td0 / m.kc) * Aii[k][2:3] for k in (1, 2))
+        L = (L1[idx, i : i + 1],) + tuple(Aii[k][:, :1].copy() for k in (1, 2))
         out.append(LocalGains(K, L))
     return (out[0], out[1]), _record("two-step decentralised", ck, cl)
 
 
-def globalise(local: tuple[LocalGains, ...], n: int = 6, p: int = 2,
-              polynomial: bool = True) -> PolyGains:
+def globalise(
+    local: tuple[LocalGains, ...], n: int = 6, p: int = 2, polynomial: bool = True
+) -> PolyGains:
     """K_k^D (row i = K_k^(i) E_i^{⊗k}) and L_k^D = Σ_i E_i^T L_k^(i) F_i^{⊗k}; the linear
     design alone (``polynomial=False``) keeps k = 1."""
     K, L = [], []
     for k in (1, 2, 3):
-        Kk, Lk = np.zeros((len(local), n ** k)), np.zeros((n, p ** k))
+        Kk, Lk = np.zeros((len(local), n**k)), np.zeros((n, p**k))
         if k == 1 or polynomial:
             for i, (g, idx) in enumerate(zip(local, PARTS)):
-                E, F = np.eye(n)[idx], np.eye(p)[i:i + 1]
+                E, F = np.eye(n)[idx], np.eye(p)[i : i + 1]
                 Kk[i] = g.K[k - 1] @ matrix_power(E, k)
                 Lk += E.T @ g.L[k - 1] @ matrix_power(F, k)
         K.append(Kk)

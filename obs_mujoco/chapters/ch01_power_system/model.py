@@ -12,10 +12,12 @@ X = [Δδ1, Δω1, ΔE'1, Δδ2, Δω2, ΔE'2] from the operating point:
 with B the Kron-reduced network susceptance. The plant integrates this trigonometric field; the
 cubic Taylor model (the book's "polynomial model") serves only observers, controllers and LMIs.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -45,13 +47,13 @@ def two_state_rhs(t: float, x: np.ndarray, u: np.ndarray, p: np.ndarray) -> np.n
     """The plant's x' = f(x) + B u, p = [a] (the polynomial is exact)."""
     x1, x2 = x[0], x[1]
     r2 = x1 * x1 + x2 * x2
-    return np.array([p[0] * x1 + x2 + x1 * x2 - x1 * r2,
-                     -x1 - x2 + x1 * x1 - x2 * r2 + u[0]])
+    return np.array([p[0] * x1 + x2 + x1 * x2 - x1 * r2, -x1 - x2 + x1 * x1 - x2 * r2 + u[0]])
 
 
 @njit(cache=True)
-def two_state_steps(t0: float, x: np.ndarray, u: np.ndarray, p: np.ndarray, h: float,
-                    n: int) -> np.ndarray:
+def two_state_steps(
+    t0: float, x: np.ndarray, u: np.ndarray, p: np.ndarray, h: float, n: int
+) -> np.ndarray:
     """``n`` RK4 steps of :func:`two_state_rhs` (cached machine code)."""
     return rk4_steps(two_state_rhs, t0, x, u, p, h, n, -1, -1)
 
@@ -72,14 +74,16 @@ def power_rhs(t: float, X: np.ndarray, u: np.ndarray, p: np.ndarray) -> np.ndarr
         H, D, Td0, kc, xdd = p[14 + i], p[16 + i], p[18 + i], p[20 + i], p[22 + i]
         out[3 * i] = X[3 * i + 1]
         out[3 * i + 1] = -(D / (2 * H)) * X[3 * i + 1] + (p[24] / (2 * H)) * (
-            p[10 + i] - Eq[i] * Iq)
+            p[10 + i] - Eq[i] * Iq
+        )
         out[3 * i + 2] = (p[12 + i] + kc * u[i] - (Eq[i] + xdd * Id)) / Td0
     return out
 
 
 @njit(cache=True)
-def power_steps(t0: float, X: np.ndarray, u: np.ndarray, p: np.ndarray, h: float,
-                n: int) -> np.ndarray:
+def power_steps(
+    t0: float, X: np.ndarray, u: np.ndarray, p: np.ndarray, h: float, n: int
+) -> np.ndarray:
     """``n`` RK4 steps of :func:`power_rhs` (cached machine code)."""
     return rk4_steps(power_rhs, t0, X, u, p, h, n, -1, -1)
 
@@ -89,14 +93,14 @@ class Machine:
     """One generator's data (substitute benchmark, README#g1), per unit / seconds."""
 
     xd: float
-    xd1: float      # x'_d
+    xd1: float  # x'_d
     xT: float
     H: float
     D: float
-    Td0: float      # T'_d0
+    Td0: float  # T'_d0
     kc: float
-    Pm: float       # operating point (this project's choice)
-    Eq0: float      # operating point (this project's choice)
+    Pm: float  # operating point (this project's choice)
+    Eq0: float  # operating point (this project's choice)
 
 
 @dataclass(frozen=True)
@@ -119,8 +123,13 @@ class ThreeMachine:
     def susceptance(self) -> np.ndarray:
         """B (3 × 3, order int1, int2, bus3): the lossless 5-node network (int1, int2, bus1,
         bus2, bus3) Kron-reduced onto the internal nodes and the infinite bus."""
-        branches = ((0, 2, self.m1.xd1 + self.m1.xT), (1, 3, self.m2.xd1 + self.m2.xT),
-                    (2, 3, self.x12), (2, 4, self.x13), (3, 4, self.x23))
+        branches = (
+            (0, 2, self.m1.xd1 + self.m1.xT),
+            (1, 3, self.m2.xd1 + self.m2.xT),
+            (2, 3, self.x12),
+            (2, 4, self.x13),
+            (3, 4, self.x23),
+        )
         Bf = np.zeros((5, 5))
         for a, b, x in branches:
             Bf[a, a] -= 1 / x
@@ -128,10 +137,10 @@ class ThreeMachine:
             Bf[a, b] += 1 / x
             Bf[b, a] += 1 / x
         keep, drop = [0, 1, 4], [2, 3]
-        Br = (Bf[np.ix_(keep, keep)]
-              - Bf[np.ix_(keep, drop)] @ np.linalg.solve(Bf[np.ix_(drop, drop)],
-                                                         Bf[np.ix_(drop, keep)]))
-        return (Br + Br.T) / 2     # symmetric exactly, not only to rounding
+        Br = Bf[np.ix_(keep, keep)] - Bf[np.ix_(keep, drop)] @ np.linalg.solve(
+            Bf[np.ix_(drop, drop)], Bf[np.ix_(drop, keep)]
+        )
+        return (Br + Br.T) / 2  # symmetric exactly, not only to rounding
 
     def currents(self, delta: np.ndarray, Eq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(Iq, Id) of machines 1, 2 (R1.11); delta, Eq of shape (2,) or (N, 2)."""
@@ -160,8 +169,18 @@ class ThreeMachine:
         op = self.operating_point
         per = [np.array([getattr(m, a) for m in self.machines]) for a in ("H", "D", "Td0", "kc")]
         xdd = np.array([m.xd - m.xd1 for m in self.machines])
-        return np.concatenate([self.susceptance[:2].ravel(), op["delta0"], op["Eq0"], op["Pm"],
-                               op["Ef0"], *per, xdd, [self.omega0, self.Vs]])
+        return np.concatenate(
+            [
+                self.susceptance[:2].ravel(),
+                op["delta0"],
+                op["Eq0"],
+                op["Pm"],
+                op["Ef0"],
+                *per,
+                xdd,
+                [self.omega0, self.Vs],
+            ]
+        )
 
     @cached_property
     def input_matrix(self) -> np.ndarray:
@@ -177,10 +196,10 @@ class ThreeMachine:
         (the book's polynomial model, README#polynomial-model)."""
         op, Bn = self.operating_point, self.susceptance
         var = [Truncated.variable(6, 3, i) for i in range(6)]
-        delta = (var[0], var[3], None)
+        delta: tuple[Any, ...] = (var[0], var[3], None)  # the infinite bus has no angle
         Eq = (op["Eq0"][0] + var[2], op["Eq0"][1] + var[5], self.Vs)
         d0 = (op["delta0"][0], op["delta0"][1], 0.0)
-        rows: list[Truncated] = [None] * 6  # type: ignore[list-item]
+        rows: list[Any] = [None] * 6  # each row a Truncated, filled below
         for i, (m, (di, wi, ei)) in enumerate(zip(self.machines, ((0, 1, 2), (3, 4, 5)))):
             Iq = Truncated.constant(6, 3, 0.0)
             Id = Truncated.constant(6, 3, 0.0)
@@ -193,8 +212,9 @@ class ThreeMachine:
                 Iq = Iq + Eq[j] * Bn[i, j] * xi.sin_at(c)
                 Id = Id - Eq[j] * Bn[i, j] * xi.cos_at(c)
             rows[di] = var[wi]
-            rows[wi] = (-(m.D / (2 * m.H)) * var[wi]
-                        + (self.omega0 / (2 * m.H)) * (m.Pm - Eq[i] * Iq))
+            rows[wi] = -(m.D / (2 * m.H)) * var[wi] + (self.omega0 / (2 * m.H)) * (
+                m.Pm - Eq[i] * Iq
+            )
             rows[ei] = (op["Ef0"][i] - (Eq[i] + (m.xd - m.xd1) * Id)) * (1 / m.Td0)
         return rows
 
@@ -209,8 +229,9 @@ class ThreeMachine:
     @cached_property
     def decentralized_model(self) -> tuple[np.ndarray, ...]:
         """A_k^D (R1.7): each machine's own terms only (what its local observer knows)."""
-        return tuple(decentralized(Ak, list(PARTS), k)
-                     for k, Ak in enumerate(self.polynomial.A, start=1))
+        return tuple(
+            decentralized(Ak, list(PARTS), k) for k, Ak in enumerate(self.polynomial.A, start=1)
+        )
 
     def isolated_model(self, i: int) -> tuple[np.ndarray, ...]:
         """A_k^{(ii)} (R1.5) of machine i (0 or 1)."""

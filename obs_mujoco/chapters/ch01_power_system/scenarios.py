@@ -9,8 +9,10 @@ integrated by RK4; the controllers and observers run at the control period Ts = 
   ``obs_lin`` / ``obs_poly`` (decentralised observers on each machine's angle);
 * ``ch01.ps-large`` - the same from X(0) = s (1, 0, 0, -0.75, 0, 0), 15 s, step 2 ms.
 """
+
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any
@@ -19,24 +21,41 @@ import numpy as np
 
 from controllers.base import ObserverBased
 from controllers.open_loop import OpenLoopGains, OpenLoopProfile
-from controllers.polynomial import (DecentralizedObserver, PolynomialFeedback, PolynomialGains,
-                                    PolynomialObserver)
+from controllers.polynomial import (
+    DecentralizedObserver,
+    PolynomialFeedback,
+    PolynomialGains,
+    PolynomialObserver,
+)
+
 from ...plants import OdePlant, PlantSpec, SignalGroup
 from ...plants.ode import CompiledRhs
-from ...rig import Rig, Setup, View
+from ...rig import Derived, Rig, Setup, View
 from ...run import Run
 from ...scenario import ControllerDef, ScenarioDef, Setting, register
 from ...signals import Constant
 from ...synthesis import polynomial as poly
 from .design import globalise, power_local, two_state
-from .model import (PARTS, STATE_NAMES, STATE_UNITS, ThreeMachine, power_rhs, power_steps,
-                    two_state_rhs, two_state_steps, two_state_system)
+from .model import (
+    PARTS,
+    STATE_NAMES,
+    STATE_UNITS,
+    ThreeMachine,
+    power_rhs,
+    power_steps,
+    two_state_rhs,
+    two_state_steps,
+    two_state_system,
+)
+
 
 def origin(names: tuple[str, ...]) -> tuple[Constant, list[tuple[str, str]]]:
     """Regulation to the origin: a zero reference per regulated state and the tracking pairs
     the metrics and figures use."""
     ref = tuple(f"{n}_ref" for n in names)
-    return Constant(ref, (0.0,) * len(names)), [(f"state/{n}", f"r/{r}") for n, r in zip(names, ref)]
+    return Constant(ref, (0.0,) * len(names)), [
+        (f"state/{n}", f"r/{r}") for n, r in zip(names, ref)
+    ]
 
 
 X0_PS = np.array([0.4, 0.0, 0.0, -0.3, 0.0, 0.0])
@@ -69,13 +88,15 @@ class PowerContext:
 EPS_UNITS = {"eps": "mixed (state units)"}
 
 
-def _estimation_error(names: tuple[str, ...]):  # noqa: ANN202
+def _estimation_error(names: tuple[str, ...]) -> Derived:
     """ε = x - x̂ (and ||ε||), from a finished run with an observer."""
+
     def derived(run: Run) -> dict[str, np.ndarray]:
         if "obs.x_hat" not in run.arrays["signals"]:
             return {}
         eps = run.stack("state", list(names)) - run["signals/obs.x_hat"]
         return {"eps": eps, "eps_norm": np.linalg.norm(eps, axis=1)}
+
     return derived
 
 
@@ -83,8 +104,13 @@ def _estimation_error(names: tuple[str, ...]):  # noqa: ANN202
 #: |a| beyond which the certificate LMIs are too ill-conditioned for the solvers to answer
 A_RANGE = 1e3
 S2D_SETTINGS = (
-    Setting("a", 1.5, "the parameter a of (R1.1): 1.5 unstable, -1 stable", minimum=-A_RANGE,
-            maximum=A_RANGE),
+    Setting(
+        "a",
+        1.5,
+        "the parameter a of (R1.1): 1.5 unstable, -1 stable",
+        minimum=-A_RANGE,
+        maximum=A_RANGE,
+    ),
     Setting("x1_0", 1.5, "initial x1"),
     Setting("x2_0", -1.0, "initial x2"),
 )
@@ -92,21 +118,34 @@ S2D_SETTINGS = (
 
 def build_two_state(s: dict[str, Any]) -> Setup:
     a, Ts = float(s["a"]), 1e-3
-    spec = PlantSpec(u=SignalGroup.of(("u",), "1"), w=SignalGroup.of((), ""),
-                     y=SignalGroup.of(("x1",), "1"), state=SignalGroup.of(("x1", "x2"), "1"))
-    plant = OdePlant(spec, CompiledRhs(two_state_rhs, np.array([a]), steps=two_state_steps),
-                     lambda t, x, u: x[:1].copy(),
-                     np.array([float(s["x1_0"]), float(s["x2_0"])]), step=Ts)
+    spec = PlantSpec(
+        u=SignalGroup.of(("u",), "1"),
+        w=SignalGroup.of((), ""),
+        y=SignalGroup.of(("x1",), "1"),
+        state=SignalGroup.of(("x1", "x2"), "1"),
+    )
+    plant = OdePlant(
+        spec,
+        CompiledRhs(two_state_rhs, np.array([a]), steps=two_state_steps),
+        lambda t, x, u: x[:1].copy(),
+        np.array([float(s["x1_0"]), float(s["x2_0"])]),
+        step=Ts,
+    )
     reference, tracking = origin(("x1", "x2"))
     rig = Rig(plant=plant, Ts=Ts, horizon=10.0, reference=reference, state_bound=1e6)
-    view = View(tracking=tracking, derived=_with_lyapunov(a, _estimation_error(("x1", "x2"))),
-                panels=("signals/eps_norm",), estimates=(("signals/obs.x_hat", ("x1", "x2")),),
-                derived_units=EPS_UNITS)
+    view = View(
+        tracking=tracking,
+        derived=_with_lyapunov(a, _estimation_error(("x1", "x2"))),
+        panels=("signals/eps_norm",),
+        estimates=(("signals/obs.x_hat", ("x1", "x2")),),
+        derived_units=EPS_UNITS,
+    )
     return Setup(rig, TwoStateContext(a, Ts), view)
 
 
-def _with_lyapunov(a: float, derived):  # noqa: ANN001, ANN202
+def _with_lyapunov(a: float, derived: Derived) -> Derived:
     """Adds V(Z) = Z^T P Z of the two-step design's certificate to a run that used it."""
+
     def out(run: Run) -> dict[str, np.ndarray]:
         sig = derived(run)
         if run.meta.get("controller") == "two_step" and "eps" in sig:
@@ -114,6 +153,7 @@ def _with_lyapunov(a: float, derived):  # noqa: ANN001, ANN202
             Z = np.hstack([run.stack("state", ["x1", "x2"]), sig["eps"]])
             sig["V"] = np.einsum("ij,jk,ik->i", Z, cert.values["P"], Z)
         return sig
+
     return out
 
 
@@ -122,8 +162,9 @@ def two_state_certificate(a: float) -> poly.MarginResult:
     """The analysis certificate (split 1/2, Gram slack) of the two-step closed loop."""
     sys = two_state_system(a)
     gains, _ = two_state(a)
-    return poly.check_certificate(poly.analysis(poly.augmented(sys, gains)),
-                                  f"ch01 two-step certificate at a = {a}")
+    return poly.check_certificate(
+        poly.analysis(poly.augmented(sys, gains)), f"ch01 two-step certificate at a = {a}"
+    )
 
 
 def _observer_based_2d(ctx: TwoStateContext, gains: poly.PolyGains, record: dict) -> ObserverBased:
@@ -138,46 +179,89 @@ def _observer_based_2d(ctx: TwoStateContext, gains: poly.PolyGains, record: dict
 def _two_step(ctx: TwoStateContext, g: PolynomialGains) -> ObserverBased:
     gains, record = two_state(ctx.a)
     cert = two_state_certificate(ctx.a)
-    return _observer_based_2d(ctx, gains, record | {"certificate_margin": cert.margin,
-                                                   "certificate_solver": cert.solver})
+    return _observer_based_2d(
+        ctx, gains, record | {"certificate_margin": cert.margin, "certificate_solver": cert.solver}
+    )
 
 
 def _theorem1_slack(ctx: TwoStateContext, g: PolynomialGains) -> ObserverBased:
     """Theorem 1 (1.43) with the Gram slack: its gains, or SynthesisInfeasible."""
-    r = poly.check_certificate(poly.theorem1(ctx.system, slack=True),
-                               f"Theorem 1 (1.43) with Gram slack at a = {ctx.a}")
-    gains = poly.PolyGains(tuple(r.values[f"K{k}"] for k in (1, 2, 3)),
-                           tuple(r.values[f"L{k}"] for k in (1, 2, 3)))
-    return _observer_based_2d(ctx, gains, {"design": "Theorem 1 + Gram slack",
-                                           "margin": r.margin, "solver": r.solver,
-                                           "status": r.status})
+    r = poly.check_certificate(
+        poly.theorem1(ctx.system, slack=True), f"Theorem 1 (1.43) with Gram slack at a = {ctx.a}"
+    )
+    gains = poly.PolyGains(
+        tuple(r.values[f"K{k}"] for k in (1, 2, 3)), tuple(r.values[f"L{k}"] for k in (1, 2, 3))
+    )
+    return _observer_based_2d(
+        ctx,
+        gains,
+        {
+            "design": "Theorem 1 + Gram slack",
+            "margin": r.margin,
+            "solver": r.solver,
+            "status": r.status,
+        },
+    )
 
 
 S2D_CONTROLLERS = (
-    ControllerDef("open_loop", "u = 0", OpenLoopGains,
-                  lambda ctx, g: OpenLoopProfile(lambda t: np.zeros(1), ("u",))),
-    ControllerDef("two_step", "this project's two-step design (alpha = 2, beta = 4) with the "
-                  "polynomial observer (1.5)", PolynomialGains, _two_step),
-    ControllerDef("theorem1_slack", "Theorem 1 (1.43) plus the Gram slack: zero gains when "
-                  "feasible", PolynomialGains, _theorem1_slack),
+    ControllerDef(
+        "open_loop",
+        "u = 0",
+        OpenLoopGains,
+        lambda ctx, g: OpenLoopProfile(lambda t: np.zeros(1), ("u",)),
+    ),
+    ControllerDef(
+        "two_step",
+        "this project's two-step design (alpha = 2, beta = 4) with the polynomial observer (1.5)",
+        PolynomialGains,
+        _two_step,
+    ),
+    ControllerDef(
+        "theorem1_slack",
+        "Theorem 1 (1.43) plus the Gram slack: zero gains when feasible",
+        PolynomialGains,
+        _theorem1_slack,
+    ),
 )
-register(ScenarioDef("ch01.s2d", "ch01 two-state polynomial example (rebuilt), observer-based "
-                     "polynomial control", "ch01", S2D_SETTINGS, build_two_state,
-                     S2D_CONTROLLERS, "two_step", ("open_loop", "two_step")))
+register(
+    ScenarioDef(
+        "ch01.s2d",
+        "ch01 two-state polynomial example (rebuilt), observer-based polynomial control",
+        "ch01",
+        S2D_SETTINGS,
+        build_two_state,
+        S2D_CONTROLLERS,
+        "two_step",
+        ("open_loop", "two_step"),
+    )
+)
 
 
 # ------------------------------------------------------------------ three-machine system
 def _power_setup(x0: np.ndarray, horizon: float, step: float) -> Setup:
-    spec = PlantSpec(u=SignalGroup.of(("u1", "u2"), "pu"), w=SignalGroup.of((), ""),
-                     y=SignalGroup(STATE_NAMES, STATE_UNITS),
-                     state=SignalGroup(STATE_NAMES, STATE_UNITS))
-    plant = OdePlant(spec, CompiledRhs(power_rhs, POWER.parameters(), steps=power_steps),
-                     lambda t, x, u: x.copy(), x0, step=step)
+    spec = PlantSpec(
+        u=SignalGroup.of(("u1", "u2"), "pu"),
+        w=SignalGroup.of((), ""),
+        y=SignalGroup(STATE_NAMES, STATE_UNITS),
+        state=SignalGroup(STATE_NAMES, STATE_UNITS),
+    )
+    plant = OdePlant(
+        spec,
+        CompiledRhs(power_rhs, POWER.parameters(), steps=power_steps),
+        lambda t, x, u: x.copy(),
+        x0,
+        step=step,
+    )
     reference, tracking = origin(("d_delta1", "d_delta2"))
     rig = Rig(plant=plant, Ts=step, horizon=horizon, reference=reference, state_bound=1e3)
-    view = View(tracking=tracking, derived=_estimation_error(STATE_NAMES),
-                panels=("state/d_omega1", "state/d_omega2", "signals/eps_norm"),
-                estimates=(("signals/obs.x_hat", STATE_NAMES),), derived_units=EPS_UNITS)
+    view = View(
+        tracking=tracking,
+        derived=_estimation_error(STATE_NAMES),
+        panels=("state/d_omega1", "state/d_omega2", "signals/eps_norm"),
+        estimates=(("signals/obs.x_hat", STATE_NAMES),),
+        derived_units=EPS_UNITS,
+    )
     return Setup(rig, PowerContext(POWER, step), view)
 
 
@@ -189,17 +273,21 @@ def build_power_large(s: dict[str, Any]) -> Setup:
     return _power_setup(float(s["s"]) * LARGE_DIRECTION, 15.0, 2e-3)
 
 
-def _state_feedback(polynomial: bool):  # noqa: ANN202
+def _state_feedback(
+    polynomial: bool,
+) -> Callable[[PowerContext, PolynomialGains], PolynomialFeedback]:
     def make(ctx: PowerContext, g: PolynomialGains) -> PolynomialFeedback:
         local, record = power_local(ctx.model)
         gains = globalise(local, polynomial=polynomial)
         return PolynomialFeedback(gains.K, STATE_NAMES, ("u1", "u2"), synthesis=record)
+
     return make
 
 
-def _decentralized(polynomial: bool):  # noqa: ANN202
+def _decentralized(polynomial: bool) -> Callable[[PowerContext, PolynomialGains], ObserverBased]:
     """Machine i's observer: its isolated model (cubic, or linear for ``obs_lin``), its angle,
     its field voltage; u_i = -Σ_k K_k^(i) x̂_i^[k]."""
+
     def make(ctx: PowerContext, g: PolynomialGains) -> ObserverBased:
         local, record = power_local(ctx.model)
         sys = ctx.model.polynomial
@@ -207,34 +295,81 @@ def _decentralized(polynomial: bool):  # noqa: ANN202
         for i, (idx, gi) in enumerate(zip(PARTS, local)):
             A = ctx.model.isolated_model(i)
             keep = 3 if polynomial else 1
-            parts.append(PolynomialObserver(A[:keep], sys.B[np.ix_(idx, [i])],
-                                            np.array([[1.0, 0.0, 0.0]]), gi.L[:keep],
-                                            (STATE_NAMES[idx[0]],), (f"u{i + 1}",), ctx.Ts,
-                                            name=f"machine{i + 1}"))
+            parts.append(
+                PolynomialObserver(
+                    A[:keep],
+                    sys.B[np.ix_(idx, np.array([i]))],
+                    np.array([[1.0, 0.0, 0.0]]),
+                    gi.L[:keep],
+                    (STATE_NAMES[idx[0]],),
+                    (f"u{i + 1}",),
+                    ctx.Ts,
+                    name=f"machine{i + 1}",
+                )
+            )
         law = PolynomialFeedback(globalise(local, polynomial=polynomial).K, (), ("u1", "u2"))
         ctrl = ObserverBased(DecentralizedObserver(parts), law.from_estimates, (), ("u1", "u2"))
         ctrl.synthesis = record
         return ctrl
+
     return make
 
 
 PS_CONTROLLERS = (
-    ControllerDef("open_loop", "u = 0 (constant field voltages)", OpenLoopGains,
-                  lambda ctx, g: OpenLoopProfile(lambda t: np.zeros(2), ("u1", "u2"))),
-    ControllerDef("sf_lin", "u_i = -K1^(i) x_i on the true local state", PolynomialGains,
-                  _state_feedback(False)),
-    ControllerDef("sf_poly", "u_i = -Σ_k K_k^(i) x_i^[k] on the true local state (reference)",
-                  PolynomialGains, _state_feedback(True)),
-    ControllerDef("obs_lin", "decentralised linear observers (A1^(ii), L1) and u = -K1 x̂",
-                  PolynomialGains, _decentralized(False)),
-    ControllerDef("obs_poly", "decentralised polynomial observers (R1.12) and polynomial "
-                  "feedback (R1.13)", PolynomialGains, _decentralized(True)),
+    ControllerDef(
+        "open_loop",
+        "u = 0 (constant field voltages)",
+        OpenLoopGains,
+        lambda ctx, g: OpenLoopProfile(lambda t: np.zeros(2), ("u1", "u2")),
+    ),
+    ControllerDef(
+        "sf_lin",
+        "u_i = -K1^(i) x_i on the true local state",
+        PolynomialGains,
+        _state_feedback(False),
+    ),
+    ControllerDef(
+        "sf_poly",
+        "u_i = -Σ_k K_k^(i) x_i^[k] on the true local state (reference)",
+        PolynomialGains,
+        _state_feedback(True),
+    ),
+    ControllerDef(
+        "obs_lin",
+        "decentralised linear observers (A1^(ii), L1) and u = -K1 x̂",
+        PolynomialGains,
+        _decentralized(False),
+    ),
+    ControllerDef(
+        "obs_poly",
+        "decentralised polynomial observers (R1.12) and polynomial feedback (R1.13)",
+        PolynomialGains,
+        _decentralized(True),
+    ),
 )
 COMPARISON = ("open_loop", "sf_poly", "obs_lin", "obs_poly")
-register(ScenarioDef("ch01.ps", "ch01 three-machine power system (rebuilt), decentralised "
-                     "polynomial observer-based excitation control", "ch01", (), build_power,
-                     PS_CONTROLLERS, "obs_poly", COMPARISON))
-register(ScenarioDef("ch01.ps-large", "ch01 three-machine power system from a large kick "
-                     "s (1, 0, 0, -0.75, 0, 0)", "ch01",
-                     (Setting("s", 0.8, "kick size s (rad)"),), build_power_large,
-                     PS_CONTROLLERS, "obs_lin", COMPARISON + ("sf_lin",)))
+register(
+    ScenarioDef(
+        "ch01.ps",
+        "ch01 three-machine power system (rebuilt), decentralised "
+        "polynomial observer-based excitation control",
+        "ch01",
+        (),
+        build_power,
+        PS_CONTROLLERS,
+        "obs_poly",
+        COMPARISON,
+    )
+)
+register(
+    ScenarioDef(
+        "ch01.ps-large",
+        "ch01 three-machine power system from a large kick s (1, 0, 0, -0.75, 0, 0)",
+        "ch01",
+        (Setting("s", 0.8, "kick size s (rad)"),),
+        build_power_large,
+        PS_CONTROLLERS,
+        "obs_lin",
+        COMPARISON + ("sf_lin",),
+    )
+)

@@ -1,6 +1,7 @@
 """Chapter 2's syntheses (book Table 2.1): the TS-v and TS-I PDC gains and the TS-obs gains for
 the slow, nominal and fast designs, each cached by a hash of its inputs and verified again on
 every load (poles inside their regions)."""
+
 from __future__ import annotations
 
 from functools import lru_cache
@@ -17,8 +18,10 @@ RADIUS = {"slow": 0.8, "nominal": 1.0, "fast": 1.2}
 ALPHA_OBS = {"slow": 0.5, "nominal": 0.7, "fast": 0.8}
 DAMPING = 0.7
 #: the book's attained attenuation of Table 2.1
-BOOK_GAMMA = {"ts_i": {"slow": 0.1405, "nominal": 0.0907, "fast": 0.0651},
-              "ts_v": {"slow": 0.0505, "nominal": 0.0403, "fast": 0.0335}}
+BOOK_GAMMA = {
+    "ts_i": {"slow": 0.1405, "nominal": 0.0907, "fast": 0.0651},
+    "ts_v": {"slow": 0.0505, "nominal": 0.0403, "fast": 0.0335},
+}
 BOOK_EPS = 42.0
 #: the bounds the book derives BOOK_EPS from (Section 4.3): x_max = [ω, v], e_max (rad/s, m/s)
 X_MAX = np.array([1.5, 35.0])
@@ -43,18 +46,29 @@ def control(loop: str, design: str, torque: str = "constant_torque") -> dict:
 
     def compute() -> dict:
         d = pdc_design(A, B, D, region, *pairs, name=f"{loop} {design}")
-        return {"K": d.gains, "gamma": d.gamma, "poles": d.poles, "first_poles": d.first_poles,
-                "optimised": d.optimised, "solver": d.solver, "status": d.status}
+        return {
+            "K": d.gains,
+            "gamma": d.gamma,
+            "poles": d.poles,
+            "first_poles": d.first_poles,
+            "optimised": d.optimised,
+            "solver": d.solver,
+            "status": d.status,
+        }
 
     def verify(res: dict) -> bool:
-        poles = np.concatenate([np.linalg.eigvals(A[i] - B[i] @ res["K"][j])
-                                for i, j in pairs[0]])
-        stable = max(np.linalg.eigvals(A[i] - B[i] @ res["K"][j]).real.max()
-                     for i, j in pairs[1]) < 0
+        poles = np.concatenate([np.linalg.eigvals(A[i] - B[i] @ res["K"][j]) for i, j in pairs[0]])
+        stable = (
+            max(np.linalg.eigvals(A[i] - B[i] @ res["K"][j]).real.max() for i, j in pairs[1]) < 0
+        )
         return region.contains(poles) and stable
 
-    return cached(f"ch02_{loop}_{design}", {"A": A, "B": B, "D": D, "r": region.r,
-                                            "D_ratio": DAMPING, "pairs": pairs}, compute, verify)
+    return cached(
+        f"ch02_{loop}_{design}",
+        {"A": A, "B": B, "D": D, "r": region.r, "D_ratio": DAMPING, "pairs": pairs},
+        compute,
+        verify,
+    )
 
 
 def _observer(design: str, eps: float, solvers: tuple[str, ...] | None = None) -> dict:
@@ -63,23 +77,35 @@ def _observer(design: str, eps: float, solvers: tuple[str, ...] | None = None) -
 
     def compute() -> dict:
         try:
-            d = observer_design(A, C_OBS, region, eps, Q_BOOK, name=f"ts_obs {design}",
-                                solvers=solvers)
+            d = observer_design(
+                A, C_OBS, region, eps, Q_BOOK, name=f"ts_obs {design}", solvers=solvers
+            )
         except SynthesisInfeasible as exc:
             return {"feasible": False, "status": exc.status}
-        return {"feasible": True, "L": d.gains, "poles": d.poles, "first_poles": d.first_poles,
-                "optimised": d.optimised, "solver": d.solver, "status": d.status}
+        return {
+            "feasible": True,
+            "L": d.gains,
+            "poles": d.poles,
+            "first_poles": d.first_poles,
+            "optimised": d.optimised,
+            "solver": d.solver,
+            "status": d.status,
+        }
 
     def verify(res: dict) -> bool:
         if not res["feasible"]:
             return True
-        poles = np.concatenate([np.linalg.eigvals(A[i] - res["L"][i] @ C_OBS)
-                                for i in range(len(A))])
+        poles = np.concatenate(
+            [np.linalg.eigvals(A[i] - res["L"][i] @ C_OBS) for i in range(len(A))]
+        )
         return region.contains(poles)
 
-    return cached(f"ch02_ts_obs_{design}", {"A": A, "alpha": region.alpha, "r": region.r,
-                                            "eps": eps, "Q": Q_BOOK, "solvers": solvers},
-                  compute, verify)
+    return cached(
+        f"ch02_ts_obs_{design}",
+        {"A": A, "alpha": region.alpha, "r": region.r, "eps": eps, "Q": Q_BOOK, "solvers": solvers},
+        compute,
+        verify,
+    )
 
 
 @lru_cache(maxsize=4)

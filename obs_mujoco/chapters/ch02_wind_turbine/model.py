@@ -9,6 +9,7 @@ model section is lost: the plant is the standard rigid one-mass drive train of t
 State x = [w, beta, w_f] (rad/s, rad, rad/s); input the pitch command; the wind v is a named
 exogenous channel; measured: dw_m = w_f - w_rated and beta_m = beta.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -34,14 +35,18 @@ def cp_table() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     checked)."""
     data = CP_FILE.read_bytes()
     if hashlib.sha256(data).hexdigest() != CP_SHA256:
-        raise ModelError(f"{CP_FILE}: not the NREL 5-MW table this chapter was built on "
-                         f"(SHA-256 differs)")
+        raise ModelError(
+            f"{CP_FILE}: not the NREL 5-MW table this chapter was built on (SHA-256 differs)"
+        )
     lines = data.decode().splitlines()
     row = {l.strip(): i for i, l in enumerate(lines)}
-    pitch = np.array(lines[[i for i, l in enumerate(lines) if l.startswith("# Pitch")][0] + 1]
-                     .split(), float)
-    tsr = np.array(lines[[i for i, l in enumerate(lines) if l.startswith("# TSR")][0] + 1]
-                   .split(), float)
+
+    def after(heading: str) -> np.ndarray:
+        """The numbers on the line after the first line starting with ``heading``."""
+        at = next(i for i, line in enumerate(lines) if line.startswith(heading))
+        return np.array(lines[at + 1].split(), float)
+
+    pitch, tsr = after("# Pitch"), after("# TSR")
     start = row["# Power coefficient"] + 2
     cp = np.array([lines[start + k].split() for k in range(len(tsr))], float)
     return tsr, np.radians(pitch), cp
@@ -69,7 +74,7 @@ class Turbine:
 
     @property
     def J(self) -> float:
-        return self.J_r + self.N_g ** 2 * self.J_g
+        return self.J_r + self.N_g**2 * self.J_g
 
     @cached_property
     def cp_spline(self) -> RectBivariateSpline:
@@ -80,12 +85,15 @@ class Turbine:
         """Bicubic spline of the table, arguments clipped to its range (min/max: np.clip's
         value, without its cost on a scalar)."""
         tsr, pitch, _ = cp_table()
-        return float(self.cp_spline(min(max(lam, tsr[0]), tsr[-1]),
-                                    min(max(beta, pitch[0]), pitch[-1]))[0, 0])
+        return float(
+            self.cp_spline(min(max(lam, tsr[0]), tsr[-1]), min(max(beta, pitch[0]), pitch[-1]))[
+                0, 0
+            ]
+        )
 
     def T_a(self, w: float, beta: float, v: float) -> float:
         """Aerodynamic torque (P2), N m on the low-speed shaft."""
-        return 0.5 * self.rho * pi * self.R ** 2 * v ** 3 * self.Cp(w * self.R / v, beta) / w
+        return 0.5 * self.rho * pi * self.R**2 * v**3 * self.Cp(w * self.R / v, beta) / w
 
     def T_gen(self, w: float) -> float:
         """Generator torque on the low-speed shaft: constant (P5) or constant power."""
@@ -98,16 +106,24 @@ class Turbine:
         om, beta, om_f = x
         target = min(max(float(u[0]), self.beta_min), self.beta_max)
         rate = min(max((target - beta) / self.tau_beta, -self.beta_rate), self.beta_rate)
-        return np.array([(self.T_a(om, beta, float(w[0])) - self.T_gen(om)) / self.J, rate,
-                         2 * pi * self.f_c * (om - om_f)])
+        return np.array(
+            [
+                (self.T_a(om, beta, float(w[0])) - self.T_gen(om)) / self.J,
+                rate,
+                2 * pi * self.f_c * (om - om_f),
+            ]
+        )
 
     def output(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         return np.array([x[2] - self.w_rated, x[1]])
 
     def beta0(self, v: float) -> float:
         """Full-load equilibrium pitch at rated speed (Brent on [-1, 29] deg)."""
-        f = lambda b: self.T_a(self.w_rated, b, v) - self.T_gen(self.w_rated)  # noqa: E731
-        return float(brentq(f, np.radians(-1.0), np.radians(29.0), xtol=1e-12))
+
+        def surplus(b: float) -> float:
+            return self.T_a(self.w_rated, b, v) - self.T_gen(self.w_rated)
+
+        return float(brentq(surplus, np.radians(-1.0), np.radians(29.0), xtol=1e-12))
 
 
 @dataclass(frozen=True)
@@ -122,14 +138,23 @@ class TSModel:
     bd: np.ndarray
 
     @classmethod
-    def linearise(cls, T: Turbine, grid: np.ndarray) -> "TSModel":
+    def linearise(cls, T: Turbine, grid: np.ndarray) -> TSModel:
         dw, db, dv = 1e-4, 1e-4, 1e-3
         beta0 = np.array([T.beta0(v) for v in grid])
-        f = lambda w, b, v: (T.T_a(w, b, v) - T.T_gen(w)) / T.J  # noqa: E731
+
+        def f(w: float, b: float, v: float) -> float:
+            return (T.T_a(w, b, v) - T.T_gen(w)) / T.J
+
         wr = T.w_rated
-        a = np.array([(f(wr + dw, b, v) - f(wr - dw, b, v)) / (2 * dw) for b, v in zip(beta0, grid)])
-        bb = np.array([(f(wr, b + db, v) - f(wr, b - db, v)) / (2 * db) for b, v in zip(beta0, grid)])
-        bd = np.array([(f(wr, b, v + dv) - f(wr, b, v - dv)) / (2 * dv) for b, v in zip(beta0, grid)])
+        a = np.array(
+            [(f(wr + dw, b, v) - f(wr - dw, b, v)) / (2 * dw) for b, v in zip(beta0, grid)]
+        )
+        bb = np.array(
+            [(f(wr, b + db, v) - f(wr, b - db, v)) / (2 * db) for b, v in zip(beta0, grid)]
+        )
+        bd = np.array(
+            [(f(wr, b, v + dv) - f(wr, b, v - dv)) / (2 * dv) for b, v in zip(beta0, grid)]
+        )
         return cls(np.asarray(grid, float), beta0, a, bb, bd)
 
     @property
@@ -148,21 +173,27 @@ class TSModel:
     # the synthesis matrices of Table 2.1
     def ts_v(self) -> tuple[list, list, list]:
         """TS-v: A_i = a_i, B_i = b_i, D_i = b_d,i (scalars)."""
-        return ([np.array([[a]]) for a in self.a], [np.array([[b]]) for b in self.b],
-                [np.array([[d]]) for d in self.bd])
+        return (
+            [np.array([[a]]) for a in self.a],
+            [np.array([[b]]) for b in self.b],
+            [np.array([[d]]) for d in self.bd],
+        )
 
     def ts_i(self) -> tuple[list, list, list]:
         """TS-I (2.54): x = [dw, x_I], A_i = [[a_i, 0], [1, 0]], B_i = [b_i; 0], D_i = [b_d,i; 0]."""
-        return ([np.array([[a, 0.0], [1.0, 0.0]]) for a in self.a],
-                [np.array([[b], [0.0]]) for b in self.b], [np.array([[d], [0.0]]) for d in self.bd])
+        return (
+            [np.array([[a, 0.0], [1.0, 0.0]]) for a in self.a],
+            [np.array([[b], [0.0]]) for b in self.b],
+            [np.array([[d], [0.0]]) for d in self.bd],
+        )
 
     def ts_obs(self, tau: float) -> list[np.ndarray]:
         """TS-obs (2.55): x = [dw, v], A_i = [[a_i, b_d,i], [0, -1/tau]]."""
         return [np.array([[a, d], [0.0, -1.0 / tau]]) for a, d in zip(self.a, self.bd)]
 
 
-GRID = np.arange(14.0, 26.0)   # m/s
-TAU_WIND = 4.0                 # s, the observer's wind model (Section 4.3)
+GRID = np.arange(14.0, 26.0)  # m/s
+TAU_WIND = 4.0  # s, the observer's wind model (Section 4.3)
 
 
 @lru_cache(maxsize=4)

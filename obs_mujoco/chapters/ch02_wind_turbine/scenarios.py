@@ -8,17 +8,27 @@ exogenous channel ``v``.
 * ``ch02.s3`` - a staircase 14 -> 24 -> 14 m/s in 40-s steps, 440 s;
 * ``ch02.s4`` - 18 m/s with the wind estimate started 2 m/s low, 60 s.
 """
+
 from __future__ import annotations
 
 from bisect import bisect_right
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable
+from functools import partial
+from typing import Any
 
 import numpy as np
 
 from controllers.base import ObserverBased
-from controllers.ts_wind import (GainScheduledPI, GSPIGains, TSGains, TSIntegralControl,
-                                 TSvLaw, TSWindObserver)
+from controllers.ts_wind import (
+    GainScheduledPI,
+    GSPIGains,
+    TSGains,
+    TSIntegralControl,
+    TSvLaw,
+    TSWindObserver,
+)
+
 from ...plants import OdePlant, PlantSpec, SignalGroup
 from ...rig import Rig, Setup, View
 from ...run import Run
@@ -38,8 +48,12 @@ def steps(levels: tuple[float, ...], times: tuple[float, ...]) -> Callable[[floa
 
 WINDS = {
     "s1": (steps((15.0, 18.0, 15.0), (20.0, 80.0)), 140.0),
-    "s3": (steps((14.0, 16, 18, 20, 22, 24, 22, 20, 18, 16, 14),
-                 tuple(20.0 + 40 * k for k in range(10))), 440.0),
+    "s3": (
+        steps(
+            (14.0, 16, 18, 20, 22, 24, 22, 20, 18, 16, 14), tuple(20.0 + 40 * k for k in range(10))
+        ),
+        440.0,
+    ),
     "s4": (steps((18.0,), ()), 60.0),
 }
 
@@ -57,11 +71,19 @@ class TurbineContext:
 
 
 SETTINGS = (
-    Setting("wind_model", "corrected", "observer wind model: corrected or literal (2.55)",
-            choices=("corrected", "literal")),
+    Setting(
+        "wind_model",
+        "corrected",
+        "observer wind model: corrected or literal (2.55)",
+        choices=("corrected", "literal"),
+    ),
     Setting("tau_beta", 0.1, "pitch actuator time constant (s)", minimum=0.0, exclusive=True),
-    Setting("torque", "constant_torque", "generator torque in full load",
-            choices=("constant_torque", "constant_power")),
+    Setting(
+        "torque",
+        "constant_torque",
+        "generator torque in full load",
+        choices=("constant_torque", "constant_power"),
+    ),
     Setting("v_hat0_offset", 0.0, "initial wind estimate minus the initial wind (m/s)"),
 )
 
@@ -75,30 +97,52 @@ def build(s: dict[str, Any], case: str) -> Setup:
     turbine = Turbine(tau_beta=float(s["tau_beta"]), torque=str(s["torque"]))
     wind, horizon = WINDS[case]
     v0 = wind(0.0)
-    spec = PlantSpec(u=SignalGroup.of(("beta_c",), "rad"), w=SignalGroup.of(("v",), "m/s"),
-                     y=SignalGroup(("dw_m", "beta_m"), ("rad/s", "rad")),
-                     state=SignalGroup(("w", "beta", "w_f"), ("rad/s", "rad", "rad/s")))
+    spec = PlantSpec(
+        u=SignalGroup.of(("beta_c",), "rad"),
+        w=SignalGroup.of(("v",), "m/s"),
+        y=SignalGroup(("dw_m", "beta_m"), ("rad/s", "rad")),
+        state=SignalGroup(("w", "beta", "w_f"), ("rad/s", "rad", "rad/s")),
+    )
     x0 = np.array([turbine.w_rated, turbine.beta0(v0), turbine.w_rated])
     plant = OdePlant(spec, turbine.rhs, turbine.output, x0, DT)
-    rig = Rig(plant=plant, Ts=DT, horizon=horizon, reference=Constant(("dw_ref",), (0.0,)),
-              disturbance=TimeFunction(("v",), lambda t: np.array([wind(t)])), state_bound=1e3)
-    view = View(tracking=[("y/dw_m", "r/dw_ref")], derived=derived,
-                derived_units={"rotor_rpm": "rpm", "pitch_deg": "deg"},
-                panels=("signals/rotor_rpm", "signals/pitch_deg"))
-    ctx = TurbineContext(turbine, ts_model(str(s["torque"])), str(s["wind_model"]),
-                         v0 + float(s["v_hat0_offset"]), DT)
+    rig = Rig(
+        plant=plant,
+        Ts=DT,
+        horizon=horizon,
+        reference=Constant(("dw_ref",), (0.0,)),
+        disturbance=TimeFunction(("v",), lambda t: np.array([wind(t)])),
+        state_bound=1e3,
+    )
+    view = View(
+        tracking=[("y/dw_m", "r/dw_ref")],
+        derived=derived,
+        derived_units={"rotor_rpm": "rpm", "pitch_deg": "deg"},
+        panels=("signals/rotor_rpm", "signals/pitch_deg"),
+    )
+    ctx = TurbineContext(
+        turbine,
+        ts_model(str(s["torque"])),
+        str(s["wind_model"]),
+        v0 + float(s["v_hat0_offset"]),
+        DT,
+    )
     return Setup(rig, ctx, view)
 
 
 def _ts_v_obs(ctx: TurbineContext, gains: TSGains) -> ObserverBased:
     obs_design = design.observer(gains.design)
     ctrl_design = design.control("ts_v", gains.design)
-    obs = TSWindObserver(ctx.ts, obs_design["L"], TAU_WIND, ctx.Ts, ctx.v_hat0,
-                         literal=ctx.wind_model == "literal")
+    obs = TSWindObserver(
+        ctx.ts, obs_design["L"], TAU_WIND, ctx.Ts, ctx.v_hat0, literal=ctx.wind_model == "literal"
+    )
     law = TSvLaw(ctx.ts, np.array([k.ravel()[0] for k in ctrl_design["K"]]))
     ctrl = ObserverBased(obs, law, ("dw_m",), ("beta_c",), law.signal_units, law.signals)
-    ctrl.synthesis = {"design": gains.design, "gamma": ctrl_design["gamma"],
-                      "eps": obs_design["eps"], "observer_status": obs_design["status"]}
+    ctrl.synthesis = {
+        "design": gains.design,
+        "gamma": ctrl_design["gamma"],
+        "eps": obs_design["eps"],
+        "observer_status": obs_design["status"],
+    }
     return ctrl
 
 
@@ -114,22 +158,51 @@ def _gs_pi(ctx: TurbineContext, gains: GSPIGains) -> GainScheduledPI:
 
 
 CONTROLLERS = (
-    ControllerDef("ts_v_obs", "chapter 2: TS-v&obs, PDC feedback and feedforward scheduled on "
-                  "the TS wind observer", TSGains, _ts_v_obs),
-    ControllerDef("ts_i", "chapter 2: TS-I, PDC feedback with integral state, scheduled on the "
-                  "pitch-inferred wind", TSGains, _ts_i),
-    ControllerDef("gs_pi", "baseline: the NREL 5-MW gain-scheduled PI (Jonkman et al.)",
-                  GSPIGains, _gs_pi),
+    ControllerDef(
+        "ts_v_obs",
+        "chapter 2: TS-v&obs, PDC feedback and feedforward scheduled on the TS wind observer",
+        TSGains,
+        _ts_v_obs,
+    ),
+    ControllerDef(
+        "ts_i",
+        "chapter 2: TS-I, PDC feedback with integral state, scheduled on the pitch-inferred wind",
+        TSGains,
+        _ts_i,
+    ),
+    ControllerDef(
+        "gs_pi", "baseline: the NREL 5-MW gain-scheduled PI (Jonkman et al.)", GSPIGains, _gs_pi
+    ),
 )
 DESIGN_SET = tuple(f"{c}:design={d}" for c in ("ts_v_obs", "ts_i") for d in design.DESIGNS)
 for _name, _case, _doc, _cmp, _defaults in (
-        ("ch02.s1", "s1", "S1: wind steps 15 -> 18 -> 15 m/s (Figs 2.9, 2.10)",
-         ("ts_v_obs", "ts_i", "gs_pi"), ()),
-        ("ch02.s2", "s1", "S2: S1 over the slow / nominal / fast designs (Fig 2.11)", DESIGN_SET,
-         ()),
-        ("ch02.s3", "s3", "S3: wind staircase 14 -> 24 -> 14 m/s", ("ts_v_obs", "ts_i", "gs_pi"),
-         ()),
-        ("ch02.s4", "s4", "S4: 18 m/s, the wind estimate started 2 m/s low", ("ts_v_obs",),
-         (("v_hat0_offset", -2.0),))):
-    register(ScenarioDef(_name, f"ch02 {_doc}", "ch02", SETTINGS,
-                         lambda s, c=_case: build(s, c), CONTROLLERS, "ts_v_obs", _cmp, _defaults))
+    (
+        "ch02.s1",
+        "s1",
+        "S1: wind steps 15 -> 18 -> 15 m/s (Figs 2.9, 2.10)",
+        ("ts_v_obs", "ts_i", "gs_pi"),
+        (),
+    ),
+    ("ch02.s2", "s1", "S2: S1 over the slow / nominal / fast designs (Fig 2.11)", DESIGN_SET, ()),
+    ("ch02.s3", "s3", "S3: wind staircase 14 -> 24 -> 14 m/s", ("ts_v_obs", "ts_i", "gs_pi"), ()),
+    (
+        "ch02.s4",
+        "s4",
+        "S4: 18 m/s, the wind estimate started 2 m/s low",
+        ("ts_v_obs",),
+        (("v_hat0_offset", -2.0),),
+    ),
+):
+    register(
+        ScenarioDef(
+            _name,
+            f"ch02 {_doc}",
+            "ch02",
+            SETTINGS,
+            partial(build, case=_case),
+            CONTROLLERS,
+            "ts_v_obs",
+            _cmp,
+            _defaults,
+        )
+    )

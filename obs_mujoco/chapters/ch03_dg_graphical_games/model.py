@@ -9,6 +9,7 @@ Each unit's state is its terminal-voltage phasor (alpha, beta) in per unit, samp
 Ts = 0.1 / (2 pi 50) s, so that A rotates it by 0.1 rad per sample (50 Hz); the leader is the
 reference voltage wave. Functions take unit states with a leading batch axis (episodes) or not.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -16,9 +17,9 @@ from math import cos, pi, sin
 
 import numpy as np
 
-THETA = 0.1                      # rad per sample
-F0 = 50.0                        # Hz
-TS = THETA / (2 * pi * F0)       # s (3.1831e-4)
+THETA = 0.1  # rad per sample
+F0 = 50.0  # Hz
+TS = THETA / (2 * pi * F0)  # s (3.1831e-4)
 X0_DEMO = ((0.2, -0.5), (-0.6, 0.3), (0.5, 0.5), (-0.3, -0.8), (0.8, -0.2))
 
 
@@ -32,12 +33,17 @@ class DGNetwork:
     """Five heterogeneous units, edges (i, j) meaning unit i receives from unit j, unit 1 pinned
     to the leader; cost weights Q_ii = I, R_ii = 1, R_ij = 0.1 (3.6). All values reconstructed."""
 
-    B: tuple[tuple[float, float], ...] = ((0.20, 0.10), (0.25, 0.05), (0.15, 0.20),
-                                          (0.30, 0.15), (0.10, 0.25))
+    B: tuple[tuple[float, float], ...] = (
+        (0.20, 0.10),
+        (0.25, 0.05),
+        (0.15, 0.20),
+        (0.30, 0.15),
+        (0.10, 0.25),
+    )
     edges: tuple[tuple[int, int], ...] = ((1, 2), (2, 1), (3, 2), (4, 3), (5, 4), (5, 1))
     pinning: tuple[float, ...] = (1.0, 0.0, 0.0, 0.0, 0.0)
-    sigma_w: float = 0.01        # pu, load-current noise on the beta channel
-    sigma_v: float = 0.01        # pu, measurement noise on both channels
+    sigma_w: float = 0.01  # pu, load-current noise on the beta channel
+    sigma_v: float = 0.01  # pu, measurement noise on both channels
     Q: float = 1.0
     R: float = 1.0
     R_cross: float = 0.1
@@ -93,10 +99,10 @@ class DGNetwork:
         N, B, E, dg = self.N, self.Bmat, self.E, self.d + self.g
         M = np.zeros((2 * N, 2 * N))
         for i in range(N):
-            M[2 * i:2 * i + 2, 2 * i:2 * i + 2] = self.A - dg[i] * np.outer(B[i], K[i])
+            M[2 * i : 2 * i + 2, 2 * i : 2 * i + 2] = self.A - dg[i] * np.outer(B[i], K[i])
             for j in range(N):
                 if E[i, j]:
-                    M[2 * i:2 * i + 2, 2 * j:2 * j + 2] = E[i, j] * np.outer(B[j], K[j])
+                    M[2 * i : 2 * i + 2, 2 * j : 2 * j + 2] = E[i, j] * np.outer(B[j], K[j])
         return M
 
     def spectral_radius(self, K: np.ndarray) -> float:
@@ -107,16 +113,16 @@ class DGNetwork:
         """b_i = d eps(k+1) / d u_i(k), stacked (2N,): -(d_i + g_i) B_i in block i, e_ji B_i in
         the block of every unit j that listens to i."""
         out = np.zeros(2 * self.N)
-        out[2 * i:2 * i + 2] = -(self.d[i] + self.g[i]) * self.Bmat[i]
+        out[2 * i : 2 * i + 2] = -(self.d[i] + self.g[i]) * self.Bmat[i]
         for j in range(self.N):
-            out[2 * j:2 * j + 2] += self.E[j, i] * self.Bmat[i]
+            out[2 * j : 2 * j + 2] += self.E[j, i] * self.Bmat[i]
         return out
 
     def stage_cost(self, eps: np.ndarray, u: np.ndarray) -> np.ndarray:
         """U_i = 1/2 (eps_i' Q eps_i + R u_i^2 + sum_{j in N_i} R_ij u_j^2) (3.6) for every unit:
         eps (..., N, 2), u (..., N) -> (..., N)."""
-        cross = (u ** 2) @ self.E.T
-        return 0.5 * (self.Q * np.sum(eps ** 2, axis=-1) + self.R * u ** 2 + self.R_cross * cross)
+        cross = (u**2) @ self.E.T
+        return 0.5 * (self.Q * np.sum(eps**2, axis=-1) + self.R * u**2 + self.R_cross * cross)
 
     def initial_gains(self, kappa0: float = 2.0) -> np.ndarray:
         """Admissible initial policies K_i = kappa0 B_i' / (d_i + g_i)."""

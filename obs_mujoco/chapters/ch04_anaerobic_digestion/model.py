@@ -10,6 +10,7 @@ and the parameters this project's reconstruction (README.md#g1-g3); time in days
 with Monod mu1(S1), Haldane mu2(S2) (R4.1-2) and the CO2 gas flow qc of the gas phase
 (R4.9-13). State x = [S1, X1, S2, X2, C, Z] = the book's x1..x6.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -17,11 +18,11 @@ from math import sqrt
 
 import numpy as np
 
-X0 = np.array([1.8, 0.4, 12.0, 0.7, 109.15, 55.0])        # book
-XHAT0 = np.array([1.8, 0.6, 12.0, 0.3, 45.0, 55.0])       # book, observer-based runs
-XD = np.array([1.9572, 0.6058, 5.4, 1.3893, 242.8, 240.3413])   # book reference (constant)
-UD = np.array([0.4966, 0.0436])                           # book, 1/day
-RHO_MIN, RHO_MAX = 0.1, 0.8                               # book, 1/day
+X0 = np.array([1.8, 0.4, 12.0, 0.7, 109.15, 55.0])  # book
+XHAT0 = np.array([1.8, 0.6, 12.0, 0.3, 45.0, 55.0])  # book, observer-based runs
+XD = np.array([1.9572, 0.6058, 5.4, 1.3893, 242.8, 240.3413])  # book reference (constant)
+UD = np.array([0.4966, 0.0436])  # book, 1/day
+RHO_MIN, RHO_MAX = 0.1, 0.8  # book, 1/day
 NAMES = ("x1", "x2", "x3", "x4", "x5", "x6")
 UNITS = ("g/L", "g/L", "mmol/L", "g/L", "mmol/L", "mmol/L")
 
@@ -58,8 +59,13 @@ class AM2:
         S1, X1, S2, X2, C, _ = XD
         u1, u2 = UD
         qc = self.gas(XD)[0]
-        cin1 = ((u1 + u2) * C + qc - self.k4 * self.mu1(S1) * X1 - self.k5 * self.mu2(S2) * X2
-                - u2 * self.Cin2) / u1
+        cin1 = (
+            (u1 + u2) * C
+            + qc
+            - self.k4 * self.mu1(S1) * X1
+            - self.k5 * self.mu2(S2) * X2
+            - u2 * self.Cin2
+        ) / u1
         object.__setattr__(self, "Cin1", float(cin1))
 
     def mu1(self, S1: float) -> float:
@@ -87,12 +93,16 @@ class AM2:
         D = u1 + u2
         r1, r2 = self.mu1(S1) * X1, self.mu2(S2) * X2
         qc = self.gas(x)[0]
-        return np.array([u1 * self.S1in - D * S1 - self.k1 * r1,
-                         (self.mu1(S1) - self.alpha * D) * X1,
-                         u1 * self.S2in - D * S2 + self.k2 * r1 - self.k3 * r2,
-                         (self.mu2(S2) - self.alpha * D) * X2,
-                         u1 * self.Cin1 + u2 * self.Cin2 - D * C - qc + self.k4 * r1 + self.k5 * r2,
-                         u1 * self.Zin1 + u2 * self.Zin2 - D * Z])
+        return np.array(
+            [
+                u1 * self.S1in - D * S1 - self.k1 * r1,
+                (self.mu1(S1) - self.alpha * D) * X1,
+                u1 * self.S2in - D * S2 + self.k2 * r1 - self.k3 * r2,
+                (self.mu2(S2) - self.alpha * D) * X2,
+                u1 * self.Cin1 + u2 * self.Cin2 - D * C - qc + self.k4 * r1 + self.k5 * r2,
+                u1 * self.Zin1 + u2 * self.Zin2 - D * Z,
+            ]
+        )
 
     # ------------------------------------------------------------ LPV / DMVT form (4.21)
     @property
@@ -103,8 +113,16 @@ class AM2:
 
     @property
     def B(self) -> np.ndarray:
-        return np.array([[self.S1in, 0], [0, 0], [self.S2in, 0], [0, 0], [self.Cin1, self.Cin2],
-                         [self.Zin1, self.Zin2]])
+        return np.array(
+            [
+                [self.S1in, 0],
+                [0, 0],
+                [self.S2in, 0],
+                [0, 0],
+                [self.Cin1, self.Cin2],
+                [self.Zin1, self.Zin2],
+            ]
+        )
 
     @property
     def E(self) -> np.ndarray:
@@ -114,24 +132,29 @@ class AM2:
     @property
     def G(self) -> np.ndarray:
         """Columns G_1, G_2 of the two nonlinearities gamma_i(H_i x) = mu_i(theta_1) theta_2."""
-        return np.array([[-self.k1, 1, self.k2, 0, self.k4, 0],
-                         [0, 0, -self.k3, 1, self.k5, 0]], dtype=float).T
+        return np.array(
+            [[-self.k1, 1, self.k2, 0, self.k4, 0], [0, 0, -self.k3, 1, self.k5, 0]], dtype=float
+        ).T
 
     def gamma(self, theta: np.ndarray) -> np.ndarray:
         """gamma_1(x1, x2) = mu1(x1) x2, gamma_2(x3, x4) = mu2(x3) x4, theta = [x1, x2, x3, x4]."""
         return np.array([self.mu1(theta[0]) * theta[1], self.mu2(theta[2]) * theta[3]])
 
-    def phi(self, S1: np.ndarray, X1: np.ndarray, S2: np.ndarray,
-            X2: np.ndarray) -> np.ndarray:
+    def phi(self, S1: np.ndarray, X1: np.ndarray, S2: np.ndarray, X2: np.ndarray) -> np.ndarray:
         """The DMVT slopes phi_ij = d gamma_i / d theta_ij: rows (11, 12, 21, 22)."""
-        d2 = S2 + self.KS2 + S2 ** 2 / self.KI2
-        return np.array([self.mu1max * self.KS1 * X1 / (self.KS1 + S1) ** 2,
-                         self.mu1max * S1 / (S1 + self.KS1),
-                         self.mu2max * X2 * (self.KS2 - S2 ** 2 / self.KI2) / d2 ** 2,
-                         self.mu2max * S2 / d2])
+        d2 = S2 + self.KS2 + S2**2 / self.KI2
+        return np.array(
+            [
+                self.mu1max * self.KS1 * X1 / (self.KS1 + S1) ** 2,
+                self.mu1max * S1 / (S1 + self.KS1),
+                self.mu2max * X2 * (self.KS2 - S2**2 / self.KI2) / d2**2,
+                self.mu2max * S2 / d2,
+            ]
+        )
 
-    def phi_bounds(self, box: tuple[tuple[float, float], ...],
-                   n: int = 200) -> tuple[np.ndarray, np.ndarray]:
+    def phi_bounds(
+        self, box: tuple[tuple[float, float], ...], n: int = 200
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Min and max of each phi_ij over a box of (S1, X1, S2, X2) (grid of n per axis; each
         phi depends on two of the four variables)."""
         g = [np.linspace(lo, hi, n) for lo, hi in box]
@@ -144,17 +167,38 @@ class AM2:
 #: rows h_ij: e1, e2 (gamma 1), e3, e4 (gamma 2); and which nonlinearity each belongs to
 H_ROWS = np.eye(6)[[0, 1, 2, 3]]
 H_OWNER = (0, 0, 1, 1)
-C_OUT = np.eye(6)[[0, 2, 5]]          # y = [x1, x3, x6]
+C_OUT = np.eye(6)[[0, 2, 5]]  # y = [x1, x3, x6]
 #: bound boxes of (S1, X1, S2, X2): the tracking envelope and the observer's (README#g8)
 BOX_SF = ((1.8, 3.1), (0.39, 0.62), (5.3, 18.0), (0.68, 1.42))
 BOX_OBS = ((0.0, 4.0), (0.0, 0.8), (0.0, 25.0), (0.0, 1.8))
 
 # ------------------------------------------------------------------ the book's printed gains
-K0_BOOK = np.array([[0.0007, 0.0020, 0.0002, 0.0722, 0.0, -0.0001],
-                    [-0.0008, -0.0021, -0.0008, -0.0209, 0.0, 0.0]])     # Sections 5.1, 5.2.1
-K0_BOOK_SIM = np.array([[0.0019, 0.0061, 0.0007, 0.1989, 0.0, -0.0004],
-                        [-0.0005, -0.0017, -0.0002, -0.0571, 0.0, 0.0004]])   # Section 5.2.2
-L0_BOOK = np.array([[77.0743, -29.9151, 0.0], [-1.9248, 0.7410, 0.0], [-36.2480, 429.9256, 0.0],
-                    [-0.7587, -1.4631, 0.0], [-318.3944, -408.7394, 0.0], [0.0, 0.0, 0.9954]])
-L1_BOOK = np.array([[120.7145, 26.3467, 0.0], [-3.0766, -0.6662, 0.0], [133.0371, 90.6119, 0.0],
-                    [-2.0359, -0.7101, 0.0], [-751.4685, -243.3368, 0.0], [0.0, 0.0, -0.8690]])
+K0_BOOK = np.array(
+    [[0.0007, 0.0020, 0.0002, 0.0722, 0.0, -0.0001], [-0.0008, -0.0021, -0.0008, -0.0209, 0.0, 0.0]]
+)  # Sections 5.1, 5.2.1
+K0_BOOK_SIM = np.array(
+    [
+        [0.0019, 0.0061, 0.0007, 0.1989, 0.0, -0.0004],
+        [-0.0005, -0.0017, -0.0002, -0.0571, 0.0, 0.0004],
+    ]
+)  # Section 5.2.2
+L0_BOOK = np.array(
+    [
+        [77.0743, -29.9151, 0.0],
+        [-1.9248, 0.7410, 0.0],
+        [-36.2480, 429.9256, 0.0],
+        [-0.7587, -1.4631, 0.0],
+        [-318.3944, -408.7394, 0.0],
+        [0.0, 0.0, 0.9954],
+    ]
+)
+L1_BOOK = np.array(
+    [
+        [120.7145, 26.3467, 0.0],
+        [-3.0766, -0.6662, 0.0],
+        [133.0371, 90.6119, 0.0],
+        [-2.0359, -0.7101, 0.0],
+        [-751.4685, -243.3368, 0.0],
+        [0.0, 0.0, -0.8690],
+    ]
+)

@@ -8,6 +8,7 @@ samples of 0.025 day; time in days; 50 days.
 * ``ch04.s3`` - the book's simultaneous-design K0 with the parallel observer (README#g13);
 * ``ch04.s1s`` / ``ch04.s2s`` - the same loops with this project's Theorem 1 / 2 syntheses.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -20,21 +21,40 @@ from controllers.base import ObserverBased
 from controllers.lpv_observer import LPVModel, LPVObserver
 from controllers.open_loop import OpenLoopGains, OpenLoopProfile
 from controllers.tracking_feedback import TrackingFeedback, TrackingGains
+
 from ...plants import OdePlant, PlantSpec, SignalGroup
 from ...rig import Rig, Setup, View
 from ...run import Run
 from ...scenario import ControllerDef, ScenarioDef, Setting, register
 from ...signals import Constant
 from ...synthesis import dmvt
-from .model import (AM2, BOX_OBS, BOX_SF, C_OUT, H_OWNER, H_ROWS, K0_BOOK, K0_BOOK_SIM, L0_BOOK,
-                    L1_BOOK, NAMES, RHO_MAX, RHO_MIN, UD, UNITS, X0, XD, XHAT0)
+from .model import (
+    AM2,
+    BOX_OBS,
+    BOX_SF,
+    C_OUT,
+    H_OWNER,
+    H_ROWS,
+    K0_BOOK,
+    K0_BOOK_SIM,
+    L0_BOOK,
+    L1_BOOK,
+    NAMES,
+    RHO_MAX,
+    RHO_MIN,
+    UD,
+    UNITS,
+    X0,
+    XD,
+    XHAT0,
+)
 
-TS = 0.025          # day: the book's figures are sampled at this step
-HORIZON = 50.0      # day
+TS = 0.025  # day: the book's figures are sampled at this step
+HORIZON = 50.0  # day
 U_NAMES = ("u1", "u2")
 MEASURED = ("x1", "x3", "x6")
-MU_DESIGN = 1e6     # the fixed H-infinity level of the synthesis (README#g11)
-BETA = 0.06         # the book's observer decay rate
+MU_DESIGN = 1e6  # the fixed H-infinity level of the synthesis (README#g11)
+BETA = 0.06  # the book's observer decay rate
 
 
 @dataclass(frozen=True)
@@ -69,51 +89,77 @@ def theorem2(p: AM2) -> tuple[tuple[np.ndarray, np.ndarray], dmvt.Certificate]:
 def gain_K(ctx: DigesterContext) -> tuple[np.ndarray, dict]:
     if ctx.gains == "theorem1":
         K, cert = theorem1(ctx.model)
-        return K, {"K": "Theorem 1", "solver": cert.solver, "status": cert.status,
-                   "margin": cert.margin, "max_re_eig": float(cert.eigenvalues.real.max())}
+        return K, {
+            "K": "Theorem 1",
+            "solver": cert.solver,
+            "status": cert.status,
+            "margin": cert.margin,
+            "max_re_eig": float(cert.eigenvalues.real.max()),
+        }
     return (K0_BOOK if ctx.gains == "book" else K0_BOOK_SIM), {"K": f"printed ({ctx.gains})"}
 
 
 def gain_L(ctx: DigesterContext) -> tuple[np.ndarray, np.ndarray, dict]:
     if ctx.observer_gains == "theorem2":
         (L0, L1), cert = theorem2(ctx.model)
-        return L0, L1, {"L": "Theorem 2", "solver": cert.solver, "status": cert.status,
-                        "max_re_eig": float(cert.eigenvalues.real.max())}
+        return (
+            L0,
+            L1,
+            {
+                "L": "Theorem 2",
+                "solver": cert.solver,
+                "status": cert.status,
+                "max_re_eig": float(cert.eigenvalues.real.max()),
+            },
+        )
     return L0_BOOK, L1_BOOK, {"L": "printed (parallel design)"}
 
 
 SETTINGS = (
-    Setting("gains", "book", "state-feedback gain K", choices=("book", "book_simultaneous",
-                                                               "theorem1")),
+    Setting(
+        "gains", "book", "state-feedback gain K", choices=("book", "book_simultaneous", "theorem1")
+    ),
     Setting("observer_gains", "book", "observer gains L0, L1", choices=("book", "theorem2")),
 )
 
 
 def build(s: dict[str, Any]) -> Setup:
     p = AM2()
-    spec = PlantSpec(u=SignalGroup.of(U_NAMES, "1/day"), w=SignalGroup.of((), ""),
-                     y=SignalGroup(NAMES + ("qc",), UNITS + ("mmol/(L*day)",)),
-                     state=SignalGroup(NAMES, UNITS),
-                     truth=SignalGroup(("quality", "qm"), ("1", "mmol/(L*day)")))
+    spec = PlantSpec(
+        u=SignalGroup.of(U_NAMES, "1/day"),
+        w=SignalGroup.of((), ""),
+        y=SignalGroup(NAMES + ("qc",), UNITS + ("mmol/(L*day)",)),
+        state=SignalGroup(NAMES, UNITS),
+        truth=SignalGroup(("quality", "qm"), ("1", "mmol/(L*day)")),
+    )
 
-    def truth(t, X, U, W):  # noqa: ANN001, ANN202
+    def truth(t: np.ndarray, X: np.ndarray, U: np.ndarray, W: np.ndarray) -> dict[str, np.ndarray]:
         gas = np.array([p.gas(x) for x in X])
         return {"quality": gas[:, 2], "qm": gas[:, 1]}
 
-    plant = OdePlant(spec, p.rhs, lambda t, x, u: np.append(x, p.gas(x)[0]), X0, TS,
-                     truth=truth, method="LSODA")
-    rig = Rig(plant=plant, Ts=TS, horizon=HORIZON, reference=Constant(tuple(f"{n}d" for n in NAMES),
-                                                                       tuple(XD), order=0),
-              state_bound=1e4)
+    plant = OdePlant(
+        spec, p.rhs, lambda t, x, u: np.append(x, p.gas(x)[0]), X0, TS, truth=truth, method="LSODA"
+    )
+    rig = Rig(
+        plant=plant,
+        Ts=TS,
+        horizon=HORIZON,
+        reference=Constant(tuple(f"{n}d" for n in NAMES), tuple(XD), order=0),
+        state_bound=1e4,
+    )
 
     def derived(run: Run) -> dict[str, np.ndarray]:
         if "obs.x_hat" not in run.arrays["signals"]:
             return {}
         return {"quality_hat": np.array([p.gas(x)[2] for x in run["signals/obs.x_hat"]])}
 
-    view = View(tracking=[(f"state/{n}", f"r/{n}d") for n in NAMES], derived=derived,
-                time_unit="day", panels=("signals/truth.quality",),
-                estimates=(("signals/obs.x_hat", NAMES),))
+    view = View(
+        tracking=[(f"state/{n}", f"r/{n}d") for n in NAMES],
+        derived=derived,
+        time_unit="day",
+        panels=("signals/truth.quality",),
+        estimates=(("signals/obs.x_hat", NAMES),),
+    )
     return Setup(rig, DigesterContext(p, str(s["gains"]), str(s["observer_gains"]), TS), view)
 
 
@@ -144,24 +190,64 @@ def _constant(ctx: DigesterContext, gains: OpenLoopGains) -> OpenLoopProfile:
 
 
 CONTROLLERS = (
-    ControllerDef("state_feedback", "chapter 4: u = ud - K (x - xd), full state (Section 5.1)",
-                  TrackingGains, _state_feedback),
-    ControllerDef("observer_based", "chapter 4: u = ud - K (x̂ - xd) with the LPV observer "
-                  "(4.40) on x1, x3, x6 and qc", TrackingGains, _observer_based),
-    ControllerDef("uncontrolled", "baseline: the alkaline feed off, u = [u1d, 0]",
-                  OpenLoopGains, _uncontrolled),
+    ControllerDef(
+        "state_feedback",
+        "chapter 4: u = ud - K (x - xd), full state (Section 5.1)",
+        TrackingGains,
+        _state_feedback,
+    ),
+    ControllerDef(
+        "observer_based",
+        "chapter 4: u = ud - K (x̂ - xd) with the LPV observer (4.40) on x1, x3, x6 and qc",
+        TrackingGains,
+        _observer_based,
+    ),
+    ControllerDef(
+        "uncontrolled",
+        "baseline: the alkaline feed off, u = [u1d, 0]",
+        OpenLoopGains,
+        _uncontrolled,
+    ),
     ControllerDef("constant_ud", "baseline: u = ud, open loop", OpenLoopGains, _constant),
 )
 for _name, _doc, _ctrl, _defaults in (
-        ("ch04.s1", "S1: state feedback, the book's K0 (Figs 4.1-4.9)", "state_feedback", ()),
-        ("ch04.s1u", "S1 baseline: uncontrolled, alkaline feed off (30 % CO2)", "uncontrolled", ()),
-        ("ch04.s2", "S2: observer-based, parallel design, the book's gains (Figs 4.10-4.17)",
-         "observer_based", ()),
-        ("ch04.s3", "S3: the book's simultaneous-design K0 with the parallel observer "
-         "(Figs 4.18-4.30)", "observer_based", (("gains", "book_simultaneous"),)),
-        ("ch04.s1s", "S1 with this project's Theorem 1 gain", "state_feedback",
-         (("gains", "theorem1"),)),
-        ("ch04.s2s", "S2 with this project's Theorem 1 and 2 gains", "observer_based",
-         (("gains", "theorem1"), ("observer_gains", "theorem2")))):
-    register(ScenarioDef(_name, f"ch04 {_doc}", "ch04", SETTINGS, build, CONTROLLERS, _ctrl,
-                         ("state_feedback", "observer_based", "uncontrolled"), _defaults))
+    ("ch04.s1", "S1: state feedback, the book's K0 (Figs 4.1-4.9)", "state_feedback", ()),
+    ("ch04.s1u", "S1 baseline: uncontrolled, alkaline feed off (30 % CO2)", "uncontrolled", ()),
+    (
+        "ch04.s2",
+        "S2: observer-based, parallel design, the book's gains (Figs 4.10-4.17)",
+        "observer_based",
+        (),
+    ),
+    (
+        "ch04.s3",
+        "S3: the book's simultaneous-design K0 with the parallel observer (Figs 4.18-4.30)",
+        "observer_based",
+        (("gains", "book_simultaneous"),),
+    ),
+    (
+        "ch04.s1s",
+        "S1 with this project's Theorem 1 gain",
+        "state_feedback",
+        (("gains", "theorem1"),),
+    ),
+    (
+        "ch04.s2s",
+        "S2 with this project's Theorem 1 and 2 gains",
+        "observer_based",
+        (("gains", "theorem1"), ("observer_gains", "theorem2")),
+    ),
+):
+    register(
+        ScenarioDef(
+            _name,
+            f"ch04 {_doc}",
+            "ch04",
+            SETTINGS,
+            build,
+            CONTROLLERS,
+            _ctrl,
+            ("state_feedback", "observer_based", "uncontrolled"),
+            _defaults,
+        )
+    )

@@ -4,6 +4,7 @@ benchmark (5.29)-(5.32) and the printed unicycle map (5.31); the corrected map (
 
     x1' = u1,  x2' = u2,  x3' = x2 u1 + f(x) + d(t),   u1' = v1,  u2' = v2   (5.1), (5.3)
 """
+
 from __future__ import annotations
 
 from math import cos, exp, pi, sin, sqrt
@@ -15,19 +16,22 @@ W1, W2 = 0.3 * pi, 0.2 * sqrt(2.0)
 
 def disturbance(t: float) -> tuple[float, float, float]:
     """d, d', d'' of (5.30): d = cos(0.3 pi t) - 2 cos(0.2 sqrt(2) t + 3) (README#g17: the root sign)."""
-    return (cos(W1 * t) - 2 * cos(W2 * t + 3),
-            -W1 * sin(W1 * t) + 2 * W2 * sin(W2 * t + 3),
-            -W1 ** 2 * cos(W1 * t) + 2 * W2 ** 2 * cos(W2 * t + 3))
+    return (
+        cos(W1 * t) - 2 * cos(W2 * t + 3),
+        -W1 * sin(W1 * t) + 2 * W2 * sin(W2 * t + 3),
+        -(W1**2) * cos(W1 * t) + 2 * W2**2 * cos(W2 * t + 3),
+    )
 
 
-def drift(x1: float, x2: float, u1: float, u2: float, v1: float, v2: float,
-          on: bool = True) -> tuple[float, float, float]:
+def drift(
+    x1: float, x2: float, u1: float, u2: float, v1: float, v2: float, on: bool = True
+) -> tuple[float, float, float]:
     """f = 2(1 - x1^2) x2 - x1 (5.30) and its derivatives along the model (5.Ef1)-(5.Ef2)."""
     if not on:
         return 0.0, 0.0, 0.0
     f = 2 * (1 - x1 * x1) * x2 - x1
     f1 = -4 * x1 * x2 * u1 + 2 * (1 - x1 * x1) * u2 - u1
-    f2 = (-4 * u1 * u1 * x2 - 4 * x1 * x2 * v1 - 8 * x1 * u1 * u2 + 2 * (1 - x1 * x1) * v2 - v1)
+    f2 = -4 * u1 * u1 * x2 - 4 * x1 * x2 * v1 - 8 * x1 * u1 * u2 + 2 * (1 - x1 * x1) * v2 - v1
     return f, f1, f2
 
 
@@ -47,7 +51,9 @@ class ChainedReference:
     """The reference model (5.2): xd' = [u1d, u2d, x2d u1d + f(xd)] driven by the known
     u1d = a (1 - e^-t), u2d = b (1 - e^-3t) (a = b = 1 in the book); RK4 over each step."""
 
-    def __init__(self, with_drift: bool, xd0: np.ndarray, scale: tuple[float, float] = (1, 1)):
+    def __init__(
+        self, with_drift: bool, xd0: np.ndarray, scale: tuple[float, float] = (1, 1)
+    ) -> None:
         self.with_drift, self.xd0, self.scale = with_drift, np.asarray(xd0, float), scale
         self.xd = self.xd0.copy()
 

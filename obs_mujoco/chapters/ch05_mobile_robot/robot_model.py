@@ -6,10 +6,11 @@ reduced (rolling, no-slip) dynamics from Pinocchio (README.md):
 with the constant S of the body-frame free-flyer velocity (v_x = r/2 (phi_R' + phi_L'),
 omega_z = r/b (phi_R' - phi_L')).
 """
+
 from __future__ import annotations
 
+from collections.abc import Callable
 from math import cos, sin
-from typing import Callable
 
 import mujoco
 import numpy as np
@@ -42,7 +43,7 @@ class ReducedDiffDrive:
     def __init__(self, nominal: NominalModel | None = None) -> None:
         self.nominal = nominal or NominalModel.from_mjcf(ROBOT)
         self.S = selection(self.r, self.b)
-        self.q = pin.neutral(self.nominal.model)   # level chassis: M_red does not depend on pose
+        self.q = pin.neutral(self.nominal.model)  # level chassis: M_red does not depend on pose
         self.M_red = self.S.T @ self.nominal.M(self.q) @ self.S
 
     def h_red(self, eta: np.ndarray) -> np.ndarray:
@@ -71,8 +72,10 @@ class DriftingDeck(Perturbation):
     def bind(self, model: mujoco.MjModel) -> None:
         root = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "root")
         self._quat = slice(int(model.jnt_qposadr[root]) + 3, int(model.jnt_qposadr[root]) + 7)
-        self._vx, self._vy = (mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, n)
-                              for n in ("deck_vx", "deck_vy"))
+        self._vx, self._vy = (
+            mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, n)
+            for n in ("deck_vx", "deck_vy")
+        )
 
     def apply(self, model: mujoco.MjModel, data: mujoco.MjData, t: float) -> None:
         heading = yaw(data.qpos[self._quat])
@@ -83,8 +86,9 @@ class DriftingDeck(Perturbation):
         return {"d": np.array([self.d_M(tk) for tk in t])}
 
 
-def scene_model(deck_half_size: float = 30.0, deck_mass: float = 500.0,
-                deck_kv: float = 5e4) -> "mjcf.RootElement":
+def scene_model(
+    deck_half_size: float = 30.0, deck_mass: float = 500.0, deck_kv: float = 5e4
+) -> mjcf.RootElement:
     """The robot on its drifting deck, composed: the robot-only model (the file Pinocchio
     reads) with a deck body added, free to translate in the plane (two slide joints driven by
     stiff velocity actuators, so that the deck's commanded velocity is the lateral drift d) and a
@@ -96,10 +100,18 @@ def scene_model(deck_half_size: float = 30.0, deck_mass: float = 500.0,
     deck.add("joint", name="deck_x", type="slide", axis=[1, 0, 0])
     deck.add("joint", name="deck_y", type="slide", axis=[0, 1, 0])
     deck.add("inertial", pos=[0, 0, -0.025], mass=deck_mass, diaginertia=[1e5, 1e5, 2e5])
-    deck.add("geom", name="deck_geom", type="box", size=[deck_half_size, deck_half_size, 0.025],
-             pos=[0, 0, -0.025], friction=[1.0, 0.005, 0.0001], condim=3,
-             rgba=[0.85, 0.85, 0.8, 1])
+    deck.add(
+        "geom",
+        name="deck_geom",
+        type="box",
+        size=[deck_half_size, deck_half_size, 0.025],
+        pos=[0, 0, -0.025],
+        friction=[1.0, 0.005, 0.0001],
+        condim=3,
+        rgba=[0.85, 0.85, 0.8, 1],
+    )
     for axis in ("x", "y"):
-        scene.actuator.add("velocity", name=f"deck_v{axis}", joint=f"deck_{axis}", kv=deck_kv,
-                           ctrlrange=[-5, 5])
+        scene.actuator.add(
+            "velocity", name=f"deck_v{axis}", joint=f"deck_{axis}", kv=deck_kv, ctrlrange=[-5, 5]
+        )
     return scene

@@ -10,17 +10,21 @@ observer and recursive terminal sliding mode control (see README.md beside this 
 * ``ch05.ideal`` - the same controller on the ideal chained plant with the same drift.
 Book plant: (5.1) + the dynamic extension (5.3), RK4 at h = 1e-4 s, the controller sampled at h.
 """
+
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import partial
 from math import cos, sin
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
 from controllers.diffdrive import ChainedTorqueAdapter, KanayamaGains, KanayamaTracker
 from controllers.recursive_tsmc import Oracle, RecursiveTSMC, TSMCGains
+
+from ...errors import ScenarioError
 from ...plants import ForceChannel, MujocoPlant, OdePlant, PlantSpec, SignalGroup
 from ...rig import Rig, Setup, View
 from ...run import Run
@@ -30,11 +34,11 @@ from ...unicycle import from_chained
 from .model import ChainedDynamics, ChainedReference, disturbance, drift
 from .robot_model import SCENE, DriftingDeck, ReducedDiffDrive
 
-X0 = (1.0, 0.0, -1.0, 2.0, -1.0)    # xe(0) = [1, 0, -1] with xd(0) = 0; u1(0) = 2, u2(0) = -1
+X0 = (1.0, 0.0, -1.0, 2.0, -1.0)  # xe(0) = [1, 0, -1] with xd(0) = 0; u1(0) = 2, u2(0) = -1
 NAMES = ("x1", "x2", "x3", "u1", "u2")
-NO_REFERENCE = Constant((), ())   # the reference model lives in the controller: none recorded
-XE0_ROBOT = (0.3, 0.0, -0.2)   # chained errors at t = 0 (xd(0) = 0): rad, m, m
-REF_SCALE = (0.5, 0.2)         # Omega (rad/s), V (m/s)
+NO_REFERENCE = Constant((), ())  # the reference model lives in the controller: none recorded
+XE0_ROBOT = (0.3, 0.0, -0.2)  # chained errors at t = 0 (xd(0) = 0): rad, m, m
+REF_SCALE = (0.5, 0.2)  # Omega (rad/s), V (m/s)
 
 
 @dataclass(frozen=True)
@@ -51,44 +55,90 @@ class ChainedContext:
     ref_scale: tuple[float, float] = (1.0, 1.0)
     reduced: ReducedDiffDrive | None = None
 
+    def robot(self) -> ReducedDiffDrive:
+        """The robot's reduced dynamics (the torque-driven controllers run on the robot only)."""
+        if self.reduced is None:
+            raise ScenarioError("this controller drives wheel torques: it runs on ch05.m1, m2")
+        return self.reduced
+
     def reference(self) -> ChainedReference:
         return ChainedReference(self.with_drift, self.xd0, self.ref_scale)
 
 
 SETTINGS = (
     Setting("h", 1e-4, "RK4 step = control period (s)", minimum=0.0, exclusive=True),
-    Setting("state_bound", 1e6, "divergence bound |state| (the book run blows up)",
-            minimum=0.0, exclusive=True),
+    Setting(
+        "state_bound",
+        1e6,
+        "divergence bound |state| (the book run blows up)",
+        minimum=0.0,
+        exclusive=True,
+    ),
 )
 
 
 def chained_spec(unit: str, w_unit: str) -> PlantSpec:
     """x = [x1, x2, x3, u1, u2] measured whole, inputs (v1, v2), w = d."""
-    return PlantSpec(u=SignalGroup.of(("v1", "v2"), unit), w=SignalGroup.of(("d",), w_unit),
-                     y=SignalGroup.of(NAMES, unit), state=SignalGroup.of(NAMES, unit))
+    return PlantSpec(
+        u=SignalGroup.of(("v1", "v2"), unit),
+        w=SignalGroup.of(("d",), w_unit),
+        y=SignalGroup.of(NAMES, unit),
+        state=SignalGroup.of(NAMES, unit),
+    )
 
 
 def build_book(s: dict[str, Any], with_drift: bool) -> Setup:
     h = float(s["h"])
-    plant = OdePlant(chained_spec("1", "1"), ChainedDynamics(with_drift).rhs,
-                     lambda t, x, u: x.copy(), np.array(X0), h)
-    rig = Rig(plant=plant, Ts=h, horizon=4.0, reference=NO_REFERENCE,
-              disturbance=TimeFunction(("d",), lambda t: np.array([disturbance(t)[0]])),
-              state_bound=float(s["state_bound"]), truth={"d": lambda t: disturbance(t)[0]})
+    plant = OdePlant(
+        chained_spec("1", "1"),
+        ChainedDynamics(with_drift).rhs,
+        lambda t, x, u: x.copy(),
+        np.array(X0),
+        h,
+    )
+    rig = Rig(
+        plant=plant,
+        Ts=h,
+        horizon=4.0,
+        reference=NO_REFERENCE,
+        disturbance=TimeFunction(("d",), lambda t: np.array([disturbance(t)[0]])),
+        state_bound=float(s["state_bound"]),
+        truth={"d": lambda t: disturbance(t)[0]},
+    )
     return Setup(rig, ChainedContext(h, with_drift, np.zeros(3), disturbance))
 
 
 def _tsmc(ctx: ChainedContext, gains: TSMCGains) -> RecursiveTSMC:
-    return RecursiveTSMC(gains, ctx.Ts, ctx.reference(), partial(drift, on=ctx.with_drift),
-                         ctx.oracle)
+    return RecursiveTSMC(
+        gains, ctx.Ts, ctx.reference(), partial(drift, on=ctx.with_drift), ctx.oracle
+    )
 
 
-CONTROLLERS = (ControllerDef("tsmc", "chapter 5: finite-time DOB + recursive terminal SMC",
-                             TSMCGains, _tsmc),)
-register(ScenarioDef("ch05.b1", "ch05 B1: book benchmark as printed (diverges)", "ch05",
-                     SETTINGS, lambda s: build_book(s, True), CONTROLLERS, "tsmc"))
-register(ScenarioDef("ch05.b0", "ch05 B0: the benchmark with f = 0 (well-posed)", "ch05",
-                     SETTINGS, lambda s: build_book(s, False), CONTROLLERS, "tsmc"))
+CONTROLLERS = (
+    ControllerDef("tsmc", "chapter 5: finite-time DOB + recursive terminal SMC", TSMCGains, _tsmc),
+)
+register(
+    ScenarioDef(
+        "ch05.b1",
+        "ch05 B1: book benchmark as printed (diverges)",
+        "ch05",
+        SETTINGS,
+        lambda s: build_book(s, True),
+        CONTROLLERS,
+        "tsmc",
+    )
+)
+register(
+    ScenarioDef(
+        "ch05.b0",
+        "ch05 B0: the benchmark with f = 0 (well-posed)",
+        "ch05",
+        SETTINGS,
+        lambda s: build_book(s, False),
+        CONTROLLERS,
+        "tsmc",
+    )
+)
 
 
 # ------------------------------------------------------------------------------ MuJoCo robot
@@ -114,45 +164,78 @@ def build_robot(s: dict[str, Any]) -> Setup:
     F = float(s["push_force"])
     qpos0 = np.zeros(11)
     qpos0[:7] = [x, y, 0.0499, cos(th / 2), 0.0, 0.0, sin(th / 2)]
-    plant = MujocoPlant(SCENE, actuators=["tau_R", "tau_L"], physics_dt=float(s["physics_dt"]),
-                        qpos0=qpos0, perturbations=[DriftingDeck(drift_speed(s))],
-                        disturbances=[ForceChannel("push_x", "xfrc:chassis:fx", "N"),
-                                      ForceChannel("push_y", "xfrc:chassis:fy", "N")])
+    plant = MujocoPlant(
+        SCENE,
+        actuators=["tau_R", "tau_L"],
+        physics_dt=float(s["physics_dt"]),
+        qpos0=qpos0,
+        perturbations=[DriftingDeck(drift_speed(s))],
+        disturbances=[
+            ForceChannel("push_x", "xfrc:chassis:fx", "N"),
+            ForceChannel("push_y", "xfrc:chassis:fy", "N"),
+        ],
+    )
     Ts = 1.0 / float(s["control_hz"])
-    rig = Rig(plant=plant, Ts=Ts, horizon=10.0, reference=NO_REFERENCE,
-              disturbance=Pulse(("push_x", "push_y"), (F, F), 5.0, 0.5),
-              state_bound=float(s["state_bound"]))
-    view = View(paths={"reference": ("signals/ref_x", "signals/ref_y"),
-                       "trail": ("state/root_x", "state/root_y")},
-                events=(("push", 5.0),) if F else ())
-    return Setup(rig, ChainedContext(Ts, False, np.zeros(3), None, REF_SCALE, ReducedDiffDrive()),
-                 view)
+    rig = Rig(
+        plant=plant,
+        Ts=Ts,
+        horizon=10.0,
+        reference=NO_REFERENCE,
+        disturbance=Pulse(("push_x", "push_y"), (F, F), 5.0, 0.5),
+        state_bound=float(s["state_bound"]),
+    )
+    view = View(
+        paths={
+            "reference": ("signals/ref_x", "signals/ref_y"),
+            "trail": ("state/root_x", "state/root_y"),
+        },
+        events=(("push", 5.0),) if F else (),
+    )
+    return Setup(
+        rig, ChainedContext(Ts, False, np.zeros(3), None, REF_SCALE, ReducedDiffDrive()), view
+    )
 
 
 def build_ideal(s: dict[str, Any]) -> Setup:
     """The same controller on the ideal plant (5.1) + (5.3), f = 0, d = d_M, at the same rate."""
     Ts = 1.0 / float(s["control_hz"])
-    plant = OdePlant(chained_spec("SI", "m/s"), ChainedDynamics(False).rhs,
-                     lambda t, x, u: x.copy(), np.array(XE0_ROBOT + (0.0, 0.0)), Ts)
+    plant = OdePlant(
+        chained_spec("SI", "m/s"),
+        ChainedDynamics(False).rhs,
+        lambda t, x, u: x.copy(),
+        np.array(XE0_ROBOT + (0.0, 0.0)),
+        Ts,
+    )
     d_M = drift_speed(s)
-    rig = Rig(plant=plant, Ts=Ts, horizon=10.0, reference=NO_REFERENCE,
-              disturbance=TimeFunction(("d",), lambda t: np.array([d_M(t)])), truth={"d": d_M})
+    rig = Rig(
+        plant=plant,
+        Ts=Ts,
+        horizon=10.0,
+        reference=NO_REFERENCE,
+        disturbance=TimeFunction(("d",), lambda t: np.array([d_M(t)])),
+        truth={"d": d_M},
+    )
     return Setup(rig, ChainedContext(Ts, False, np.zeros(3), None, REF_SCALE))
 
 
 def _robot_tsmc(ctx: ChainedContext, gains: TSMCGains) -> ChainedTorqueAdapter:
-    return ChainedTorqueAdapter(_tsmc(ctx, gains), ctx.reduced)
+    return ChainedTorqueAdapter(_tsmc(ctx, gains), ctx.robot())
 
 
 def _kanayama(ctx: ChainedContext, gains: KanayamaGains) -> KanayamaTracker:
-    return KanayamaTracker(ctx.reference(), ctx.reduced, ctx.Ts, gains)
+    return KanayamaTracker(ctx.reference(), ctx.robot(), ctx.Ts, gains)
 
 
 ROBOT_CONTROLLERS = (
-    ControllerDef("tsmc", "chapter 5: DOB + recursive TSMC through the reduced dynamics",
-                  TSMCGains, _robot_tsmc),
-    ControllerDef("kanayama", "baseline: Kanayama tracking + wheel-speed loop", KanayamaGains,
-                  _kanayama),
+    ControllerDef(
+        "tsmc",
+        "chapter 5: DOB + recursive TSMC through the reduced dynamics",
+        TSMCGains,
+        _robot_tsmc,
+    ),
+    ControllerDef(
+        "kanayama", "baseline: Kanayama tracking + wheel-speed loop", KanayamaGains, _kanayama
+    ),
 )
 
 
@@ -160,22 +243,55 @@ def robot_metrics(run: Run) -> dict[str, float]:
     """The largest chained-form tracking errors after the transient (t >= 2 s, or the second
     half of a shorter run) and the peak wheel torque."""
     late = run.t >= min(2.0, run.t[-1] / 2)
-    return {name: float(np.max(np.abs(run[f"signals/{name}"][late]))) for name in
-            ("x1e", "x2e", "x3e")} | {"peak_|tau|_Nm": float(np.max(np.abs(
-                run.stack("u", list(run.arrays["u"])))))}
+    return {
+        name: float(np.max(np.abs(run[f"signals/{name}"][late]))) for name in ("x1e", "x2e", "x3e")
+    } | {"peak_|tau|_Nm": float(np.max(np.abs(run.stack("u", list(run.arrays["u"])))))}
 
 
 #: the units of :func:`robot_metrics`
 ROBOT_METRIC_UNITS = (("x1e", "rad"), ("x2e", "m"), ("x3e", "m"), ("peak_|tau|_Nm", "N*m"))
 
 
-register(ScenarioDef("ch05.m1", "ch05 M1: MuJoCo differential-drive robot on a drifting deck",
-                     "ch05", ROBOT_SETTINGS, build_robot, ROBOT_CONTROLLERS, "tsmc",
-                     ("tsmc", "kanayama"), ROBOT_DEFAULTS, robot_metrics,
-                     metric_units=ROBOT_METRIC_UNITS))
-register(ScenarioDef("ch05.m2", "ch05 M2: M1 with a 2 N push at 5 s", "ch05", ROBOT_SETTINGS,
-                     build_robot, ROBOT_CONTROLLERS, "tsmc", ("tsmc", "kanayama"),
-                     ROBOT_DEFAULTS + (("push_force", 2.0),), robot_metrics,
-                     metric_units=ROBOT_METRIC_UNITS))
-register(ScenarioDef("ch05.ideal", "ch05: the M1 controller on the ideal chained plant", "ch05",
-                     ROBOT_SETTINGS, build_ideal, CONTROLLERS, "tsmc", (), ROBOT_DEFAULTS))
+register(
+    ScenarioDef(
+        "ch05.m1",
+        "ch05 M1: MuJoCo differential-drive robot on a drifting deck",
+        "ch05",
+        ROBOT_SETTINGS,
+        build_robot,
+        ROBOT_CONTROLLERS,
+        "tsmc",
+        ("tsmc", "kanayama"),
+        ROBOT_DEFAULTS,
+        robot_metrics,
+        metric_units=ROBOT_METRIC_UNITS,
+    )
+)
+register(
+    ScenarioDef(
+        "ch05.m2",
+        "ch05 M2: M1 with a 2 N push at 5 s",
+        "ch05",
+        ROBOT_SETTINGS,
+        build_robot,
+        ROBOT_CONTROLLERS,
+        "tsmc",
+        ("tsmc", "kanayama"),
+        ROBOT_DEFAULTS + (("push_force", 2.0),),
+        robot_metrics,
+        metric_units=ROBOT_METRIC_UNITS,
+    )
+)
+register(
+    ScenarioDef(
+        "ch05.ideal",
+        "ch05: the M1 controller on the ideal chained plant",
+        "ch05",
+        ROBOT_SETTINGS,
+        build_ideal,
+        CONTROLLERS,
+        "tsmc",
+        (),
+        ROBOT_DEFAULTS,
+    )
+)

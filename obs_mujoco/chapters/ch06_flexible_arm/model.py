@@ -5,10 +5,12 @@ motor inertia Jeq_i (armature) and damping Beq_i; a welded payload sits at the t
 Horizontal plane, no gravity. Coordinates in chain order (MuJoCo qpos = Pinocchio q):
 N = 2: [theta1, alpha11, alpha12, theta2, alpha21, alpha22]; N = 1: [theta1, alpha11, theta2, alpha21].
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
 from math import exp, pi
+from pathlib import Path
 
 import numpy as np
 
@@ -40,7 +42,7 @@ class ArmParams:
     hub_mass: float = 1e-3
     hub_inertia: float = 1e-7
     payload_inertia: float = 1e-6
-    beta: float = 1e-3          # structural damping c = beta k (assumption, README#g10)
+    beta: float = 1e-3  # structural damping c = beta k (assumption, README#g10)
 
     def __post_init__(self) -> None:
         if self.N < 1:
@@ -62,8 +64,12 @@ class ArmParams:
         return np.array([i for i in range(self.n) if i not in (0, 1 + self.N)])
 
     def joint_names(self) -> list[str]:
-        return (["theta1"] + [f"alpha1{j}" for j in range(1, self.N + 1)] + ["theta2"]
-                + [f"alpha2{j}" for j in range(1, self.N + 1)])
+        return (
+            ["theta1"]
+            + [f"alpha1{j}" for j in range(1, self.N + 1)]
+            + ["theta2"]
+            + [f"alpha2{j}" for j in range(1, self.N + 1)]
+        )
 
     def springs(self, Ks: float) -> np.ndarray:
         """k_ij = Ks (1 - x_j)^2 / ((1 - x_j)^3 - (1 - x_{j+1})^3), x_j = (j-1)/N: keeps the
@@ -75,7 +81,7 @@ class ArmParams:
         """Planar inertia of one segment about its COM so that the straight link has Jarm."""
         a, N = L / self.N, self.N
         centres = (np.arange(1, N + 1) - 0.5) * a
-        return (Jarm - (m / N) * float(np.sum(centres ** 2))) / N
+        return (Jarm - (m / N) * float(np.sum(centres**2))) / N
 
     @property
     def K_f(self) -> np.ndarray:
@@ -91,8 +97,15 @@ class ArmParams:
         return self.beta * self.K_f
 
 
-def _hub(parent, name: str, pos: float, joint: str, armature: float, damping: float,  # noqa: ANN001, ANN202
-         p: ArmParams):
+def _hub(
+    parent: mjcf.Element,
+    name: str,
+    pos: float,
+    joint: str,
+    armature: float,
+    damping: float,
+    p: ArmParams,
+) -> mjcf.Element:
     """A motor hub: a hinge (armature J_eq, viscous damping B_eq) and a small cylinder."""
     hub = parent.add("body", name=name, pos=[pos, 0, 0])
     hub.add("joint", name=joint, armature=armature, damping=damping)
@@ -101,8 +114,9 @@ def _hub(parent, name: str, pos: float, joint: str, armature: float, damping: fl
     return hub
 
 
-def _segments(parent, link: int, m: float, L: float, Jarm: float, k: np.ndarray,  # noqa: ANN001, ANN202
-              p: ArmParams):
+def _segments(
+    parent: mjcf.Element, link: int, m: float, L: float, Jarm: float, k: np.ndarray, p: ArmParams
+) -> mjcf.Element:
     """A flexible link as N rigid segments chained by spring hinges alpha<link><j> (stiffness
     k_j, damping beta k_j); returns the last segment."""
     a = L / p.N
@@ -110,12 +124,28 @@ def _segments(parent, link: int, m: float, L: float, Jarm: float, k: np.ndarray,
     body = parent
     for j in range(1, p.N + 1):
         body = body.add("body", name=f"link{link}_seg{j}", pos=[0.0 if j == 1 else a, 0, 0])
-        body.add("joint", name=f"alpha{link}{j}", stiffness=k[j - 1],
-                 damping=p.beta * k[j - 1], springref=0)
-        body.add("inertial", pos=[a / 2, 0, 0], mass=m / p.N,
-                 diaginertia=[0.01 * inertia, inertia, inertia])
-        body.add("geom", name=f"link{link}_seg{j}", type="capsule", fromto=[0, 0, 0, a, 0, 0],
-                 size=[0.006], mass=0, rgba=[0.75, 0.75, 0.8, 1])
+        body.add(
+            "joint",
+            name=f"alpha{link}{j}",
+            stiffness=k[j - 1],
+            damping=p.beta * k[j - 1],
+            springref=0,
+        )
+        body.add(
+            "inertial",
+            pos=[a / 2, 0, 0],
+            mass=m / p.N,
+            diaginertia=[0.01 * inertia, inertia, inertia],
+        )
+        body.add(
+            "geom",
+            name=f"link{link}_seg{j}",
+            type="capsule",
+            fromto=[0, 0, 0, a, 0, 0],
+            size=[0.006],
+            mass=0,
+            rgba=[0.75, 0.75, 0.8, 1],
+        )
     return body
 
 
@@ -130,10 +160,12 @@ def mjcf_model(p: ArmParams) -> mjcf.RootElement:
     hub2 = _hub(end1, "hub2", a1, "theta2", p.Jeq2, p.Beq2, p)
     _segments(hub2, 2, p.m2, p.L2, p.Jarm2, p.springs(p.Ks2), p)
     payload = root.find("body", f"link2_seg{p.N}").add("body", name="payload", pos=[a2, 0, 0])
-    payload.add("inertial", pos=[0, 0, 0], mass=max(p.payload, 1e-9),
-                diaginertia=[p.payload_inertia] * 3)
-    payload.add("geom", name="payload", type="sphere", size=[0.015], mass=0,
-                rgba=[0.8, 0.3, 0.2, 1])
+    payload.add(
+        "inertial", pos=[0, 0, 0], mass=max(p.payload, 1e-9), diaginertia=[p.payload_inertia] * 3
+    )
+    payload.add(
+        "geom", name="payload", type="sphere", size=[0.015], mass=0, rgba=[0.8, 0.3, 0.2, 1]
+    )
     payload.add("site", name="tip2")
     root.actuator.add("motor", name="tau1", joint="theta1", gear=[1])
     root.actuator.add("motor", name="tau2", joint="theta2", gear=[1])
@@ -149,20 +181,29 @@ def mjcf_model(p: ArmParams) -> mjcf.RootElement:
 
 def mjcf_text(p: ArmParams) -> str:
     """The MJCF text of :func:`mjcf_model`."""
-    return to_text(mjcf_model(p), f"Chapter 6: two-link flexible arm, lumped links (N = {p.N} "
-                   f"segments per link, payload {p.payload:g} kg). Generated by "
-                   f"obs_mujoco.chapters.ch06_flexible_arm.model.mjcf_model.")
+    return to_text(
+        mjcf_model(p),
+        f"Chapter 6: two-link flexible arm, lumped links (N = {p.N} "
+        f"segments per link, payload {p.payload:g} kg). Generated by "
+        f"obs_mujoco.chapters.ch06_flexible_arm.model.mjcf_model.",
+    )
 
 
-COMMITTED = {(2, 0.145): "tlfm_lumped_N2_payload0145.xml", (2, 0.3): "tlfm_lumped_N2_payload03.xml",
-             (1, 0.145): "tlfm_lumped_N1_payload0145.xml", (1, 0.3): "tlfm_lumped_N1_payload03.xml"}
+COMMITTED = {
+    (2, 0.145): "tlfm_lumped_N2_payload0145.xml",
+    (2, 0.3): "tlfm_lumped_N2_payload03.xml",
+    (1, 0.145): "tlfm_lumped_N1_payload0145.xml",
+    (1, 0.3): "tlfm_lumped_N1_payload03.xml",
+}
 
 
-def mjcf_file(p: ArmParams) -> object:
+def mjcf_file(p: ArmParams) -> Path:
     """The committed asset for the four committed instances, else a cached generated file."""
     default = ArmParams(N=p.N, payload=p.payload)
     key = (p.N, p.payload) if p == default else None
-    return generated_mjcf(f"tlfm_lumped_N{p.N}", mjcf_text(p), COMMITTED.get(key))
+    return generated_mjcf(
+        f"tlfm_lumped_N{p.N}", mjcf_text(p), COMMITTED.get(key) if key is not None else None
+    )
 
 
 # ------------------------------------------------------------------------------- closed form
@@ -170,16 +211,16 @@ def closed_form_N1(p: ArmParams, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarr
     """M(q), h(q, ω) of the N = 1 model, with the MJCF's small assumed bodies
     included: hub 2 (1 g, 1e-7 kg m^2) at the end of link 1, hub 1 (1e-7) and the payload's own
     inertia (1e-6), so that it matches Pinocchio to rounding."""
-    A = p.Jarm1 + (p.m2 + p.payload + p.hub_mass) * p.L1 ** 2 + p.hub_inertia
+    A = p.Jarm1 + (p.m2 + p.payload + p.hub_mass) * p.L1**2 + p.hub_inertia
     Bc = (p.m2 * p.L2 / 2 + p.payload * p.L2) * p.L1
-    C = p.Jarm2 + p.payload * p.L2 ** 2 + p.payload_inertia
+    C = p.Jarm2 + p.payload * p.L2**2 + p.payload_inertia
     beta = q[2] + q[3]
     u, w = v[0] + v[1], v[2] + v[3]
     Sm = np.array([[1.0, 1, 0, 0], [0, 0, 1, 1]])
     cb, sb = np.cos(beta), np.sin(beta)
     M = Sm.T @ np.array([[A + C + 2 * Bc * cb, C + Bc * cb], [C + Bc * cb, C]]) @ Sm
     M += np.diag([p.Jeq1 + p.hub_inertia, 0, p.Jeq2, 0])
-    h = Sm.T @ np.array([-Bc * sb * (2 * u * w + w ** 2), Bc * sb * u ** 2])
+    h = Sm.T @ np.array([-Bc * sb * (2 * u * w + w**2), Bc * sb * u**2])
     return M, h
 
 
@@ -197,9 +238,13 @@ def reference(t: float) -> np.ndarray:
     theta_d2 = pi/6 - 7/5 e^{-1.5t} + 7/11 e^{-2t}; rows value, first, second derivative."""
     e15, e2 = exp(-1.5 * t), exp(-2 * t)
     a1, a2, b1, b2 = 7 / 6, 7 / 5, 7 / 19, 7 / 11
-    return np.array([[pi / 4 - a1 * e15 + b1 * e2, pi / 6 - a2 * e15 + b2 * e2],
-                     [1.5 * a1 * e15 - 2 * b1 * e2, 1.5 * a2 * e15 - 2 * b2 * e2],
-                     [-2.25 * a1 * e15 + 4 * b1 * e2, -2.25 * a2 * e15 + 4 * b2 * e2]])
+    return np.array(
+        [
+            [pi / 4 - a1 * e15 + b1 * e2, pi / 6 - a2 * e15 + b2 * e2],
+            [1.5 * a1 * e15 - 2 * b1 * e2, 1.5 * a2 * e15 - 2 * b2 * e2],
+            [-2.25 * a1 * e15 + 4 * b1 * e2, -2.25 * a2 * e15 + 4 * b2 * e2],
+        ]
+    )
 
 
 class LumpedArmDynamics:
@@ -213,7 +258,7 @@ class LumpedArmDynamics:
         self.K = np.zeros(n)
         self.D[p.rigid], self.D[p.flexible] = p.D_r, p.D_f
         self.K[p.flexible] = p.K_f
-        self.i1, self.i2 = (int(i) for i in p.rigid)   # S of (L1)-(L2): theta1, theta2
+        self.i1, self.i2 = (int(i) for i in p.rigid)  # S of (L1)-(L2): theta1, theta2
         self.n = n
 
     def rhs(self, t: float, x: np.ndarray, u: np.ndarray, w: np.ndarray) -> np.ndarray:

@@ -10,6 +10,7 @@ assumed-modes model, README.md#g1), composite NDO-SMC + backstepping control.
 * ``ch06.a-*`` - ablations (eps readings, fast part off, delta_bar = 0, where d enters).
 The disturbance (6.64) d = 0.1 sin t enters kinematically, theta' = omega + d.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -21,8 +22,10 @@ from controllers.computed_torque import ComputedTorqueGains
 from controllers.ndo_smc_backstepping import CompositeFlexibleControl, CompositeGains
 from controllers.pd import PDGains, PDGravity
 from controllers.rigid_computed_torque import RigidComputedTorque
+
 from ...nominal import NominalModel
-from ...plants import ForceChannel, MujocoPlant, OdePlant, PlantSpec, SignalGroup
+from ...plants import ForceChannel, MujocoPlant, OdePlant, Plant, PlantSpec, SignalGroup
+from ...plants.base import Disturbance
 from ...rig import Rig, Setup, View
 from ...run import Run
 from ...scenario import ControllerDef, ScenarioDef, Setting, register
@@ -37,10 +40,14 @@ SETTINGS = (
     Setting("payload", 0.145, "payload mass at the tip of link 2 (kg)", minimum=0.0),
     Setting("N", 2, "rigid segments per link (2: the book's 4 flexible coordinates)", minimum=1),
     Setting("control_dt", 1e-4, "control period (s)", minimum=0.0, exclusive=True),
-    Setting("physics_dt", 1e-4, "MuJoCo timestep / ODE RK4 step (s)", minimum=0.0,
-            exclusive=True),
-    Setting("disturbance", "kinematic", "where d = 0.1 sin t enters: kinematic (theta' = omega "
-            "+ d), torque (matched variant) or none", choices=("kinematic", "torque", "none")),
+    Setting("physics_dt", 1e-4, "MuJoCo timestep / ODE RK4 step (s)", minimum=0.0, exclusive=True),
+    Setting(
+        "disturbance",
+        "kinematic",
+        "where d = 0.1 sin t enters: kinematic (theta' = omega "
+        "+ d), torque (matched variant) or none",
+        choices=("kinematic", "torque", "none"),
+    ),
     Setting("hold", False, "V1: hold theta_d = 0 from theta(0) = 0 with an initial deflection"),
     Setting("state_bound", 100.0, "divergence bound on |state|", minimum=0.0, exclusive=True),
 )
@@ -59,10 +66,10 @@ def _initial(p: ArmParams, hold: bool) -> np.ndarray:
     return q0
 
 
-def _disturbance(s: dict[str, Any]):  # type: ignore[no-untyped-def]
+def _disturbance(s: dict[str, Any]) -> Disturbance:
     if s["disturbance"] == "none" or s["hold"]:
         return Zero(W_NAMES)
-    return SineWave(W_NAMES, (0.1, 0.1), (1.0, 1.0))     # (6.64): d = 0.1 sin t on both links
+    return SineWave(W_NAMES, (0.1, 0.1), (1.0, 1.0))  # (6.64): d = 0.1 sin t on both links
 
 
 @dataclass(frozen=True)
@@ -85,24 +92,35 @@ class FlexibleArmContext:
 
 
 U_NAMES = ("tau1", "tau2")
-REFERENCE = Trajectory(("theta1d", "theta2d"), reference)   # (6.63)
+REFERENCE = Trajectory(("theta1d", "theta2d"), reference)  # (6.63)
 
 
-def _setup(plant, p: ArmParams, nominal: NominalModel, s: dict[str, Any]) -> Setup:
+def _setup(plant: Plant, p: ArmParams, nominal: NominalModel, s: dict[str, Any]) -> Setup:
     hold = bool(s["hold"])
     ref = Constant(("theta1d", "theta2d"), (0.0, 0.0)) if hold else REFERENCE
-    truth = {} if hold or s["disturbance"] == "none" else {"d": lambda t: np.full(2, 0.1 * np.sin(t))}
-    rig = Rig(plant=plant, Ts=float(s["control_dt"]), horizon=3.0 if hold else 12.0,
-              reference=ref, disturbance=_disturbance(s), state_bound=float(s["state_bound"]),
-              truth=truth)
+    truth = (
+        {} if hold or s["disturbance"] == "none" else {"d": lambda t: np.full(2, 0.1 * np.sin(t))}
+    )
+    rig = Rig(
+        plant=plant,
+        Ts=float(s["control_dt"]),
+        horizon=3.0 if hold else 12.0,
+        reference=ref,
+        disturbance=_disturbance(s),
+        state_bound=float(s["state_bound"]),
+        truth=truth,
+    )
 
     def derived(run: Run) -> dict[str, np.ndarray]:
         psi, w = tip_deflections(run, p)
         return {"psi1": psi[:, 0], "psi2": psi[:, 1], "w1": w[:, 0], "w2": w[:, 1]}
 
-    view = View(tracking=[("y/theta1", "r/theta1d"), ("y/theta2", "r/theta2d")],
-                derived=derived, derived_units={"psi1": "rad", "psi2": "rad", "w1": "m", "w2": "m"},
-                panels=("signals/psi1", "signals/psi2", "signals/d_hat"))
+    view = View(
+        tracking=[("y/theta1", "r/theta1d"), ("y/theta2", "r/theta2d")],
+        derived=derived,
+        derived_units={"psi1": "rad", "psi2": "rad", "w1": "m", "w2": "m"},
+        panels=("signals/psi1", "signals/psi2", "signals/d_hat"),
+    )
     return Setup(rig, FlexibleArmContext(nominal, p, rig.Ts), view)
 
 
@@ -110,10 +128,15 @@ def build_mujoco(s: dict[str, Any]) -> Setup:
     p = params(s)
     path = mjcf_file(p)
     kind = "qpos" if s["disturbance"] == "kinematic" else "qfrc"
-    plant = MujocoPlant(path, physics_dt=float(s["physics_dt"]), qpos0=_initial(p, s["hold"]),
-                        disturbances=[ForceChannel(n, f"{kind}:theta{i}", "rad/s" if kind ==
-                                                   "qpos" else "N*m")
-                                      for i, n in enumerate(W_NAMES, 1)])
+    plant = MujocoPlant(
+        path,
+        physics_dt=float(s["physics_dt"]),
+        qpos0=_initial(p, s["hold"]),
+        disturbances=[
+            ForceChannel(n, f"{kind}:theta{i}", "rad/s" if kind == "qpos" else "N*m")
+            for i, n in enumerate(W_NAMES, 1)
+        ],
+    )
     return _setup(plant, p, NominalModel.from_mjcf(path), s)
 
 
@@ -122,13 +145,14 @@ def build_ode(s: dict[str, Any]) -> Setup:
     nominal = NominalModel.from_mjcf(mjcf_file(p))
     dyn = LumpedArmDynamics(p, nominal, s["disturbance"] == "kinematic")
     names = tuple(p.joint_names())
-    spec = PlantSpec(u=SignalGroup.of(("tau1", "tau2"), "N*m"),
-                     w=SignalGroup.of(W_NAMES, "rad/s" if s["disturbance"] == "kinematic"
-                                      else "N*m"),
-                     y=SignalGroup(names + tuple(f"{j}_dot" for j in names),
-                                   ("rad",) * p.n + ("rad/s",) * p.n),
-                     state=SignalGroup(names + tuple(f"{j}_dot" for j in names),
-                                       ("rad",) * p.n + ("rad/s",) * p.n))
+    spec = PlantSpec(
+        u=SignalGroup.of(("tau1", "tau2"), "N*m"),
+        w=SignalGroup.of(W_NAMES, "rad/s" if s["disturbance"] == "kinematic" else "N*m"),
+        y=SignalGroup(names + tuple(f"{j}_dot" for j in names), ("rad",) * p.n + ("rad/s",) * p.n),
+        state=SignalGroup(
+            names + tuple(f"{j}_dot" for j in names), ("rad",) * p.n + ("rad/s",) * p.n
+        ),
+    )
     x0 = np.concatenate([_initial(p, s["hold"]), np.zeros(p.n)])
     plant = OdePlant(spec, dyn.rhs, lambda t, x, u: x.copy(), x0, float(s["physics_dt"]))
     return _setup(plant, p, nominal, s)
@@ -136,27 +160,44 @@ def build_ode(s: dict[str, Any]) -> Setup:
 
 def _composite(ctx: FlexibleArmContext, gains: CompositeGains) -> CompositeFlexibleControl:
     p = ctx.params
-    return CompositeFlexibleControl(ctx.nominal, p.rigid, p.flexible, p.K_f, p.D_r,
-                                    ctx.q_names, ctx.v_names, U_NAMES, ctx.Ts, gains)
+    return CompositeFlexibleControl(
+        ctx.nominal,
+        p.rigid,
+        p.flexible,
+        p.K_f,
+        p.D_r,
+        ctx.q_names,
+        ctx.v_names,
+        U_NAMES,
+        ctx.Ts,
+        gains,
+    )
 
 
 def _rigid_ct(ctx: FlexibleArmContext, gains: ComputedTorqueGains) -> RigidComputedTorque:
     p = ctx.params
-    return RigidComputedTorque(ctx.nominal, p.rigid, p.flexible, p.D_r, ctx.q_names,
-                               ctx.v_names, U_NAMES, gains)
+    return RigidComputedTorque(
+        ctx.nominal, p.rigid, p.flexible, p.D_r, ctx.q_names, ctx.v_names, U_NAMES, gains
+    )
 
 
 def _joint_pd(ctx: FlexibleArmContext, gains: PDGains) -> PDGravity:
     """PD on the hub angles only; no gravity in the horizontal plane."""
-    return PDGravity(lambda q: np.zeros(2), ("theta1", "theta2"), ("theta1_dot", "theta2_dot"),
-                     U_NAMES, gains)
+    return PDGravity(
+        lambda q: np.zeros(2), ("theta1", "theta2"), ("theta1_dot", "theta2_dot"), U_NAMES, gains
+    )
 
 
 CONTROLLERS = (
-    ControllerDef("composite", "chapter 6: NDO-SMC (slow) + backstepping (fast)", CompositeGains,
-                  _composite),
-    ControllerDef("rigid_ct", "baseline: rigid computed torque, flexibility ignored",
-                  ComputedTorqueGains, _rigid_ct),
+    ControllerDef(
+        "composite", "chapter 6: NDO-SMC (slow) + backstepping (fast)", CompositeGains, _composite
+    ),
+    ControllerDef(
+        "rigid_ct",
+        "baseline: rigid computed torque, flexibility ignored",
+        ComputedTorqueGains,
+        _rigid_ct,
+    ),
     ControllerDef("joint_pd", "baseline: joint PD on the hub angles", PDGains, _joint_pd),
 )
 COMPARISON = ("composite", "composite:fast=false", "rigid_ct", "joint_pd")
@@ -179,34 +220,74 @@ def figures_of_merit(run: Run) -> dict[str, float]:
     e = np.abs(run.stack("y", ["theta1", "theta2"]) - run.stack("r", ["theta1d", "theta2d"]))
     late = run.t >= min(2.0, run.t[-1] / 2)
     w = np.abs(np.column_stack([run["signals/w1"], run["signals/w2"]]))
-    return {"peak_|psi1|_rad": float(psi[:, 0].max()), "peak_|psi2|_rad": float(psi[:, 1].max()),
-            "peak_|w1|_mm": 1e3 * float(w[:, 0].max()), "peak_|w2|_mm": 1e3 * float(w[:, 1].max()),
-            "late_|e|_rad": float(e[late].max()), "peak_|tau1|_Nm": float(np.abs(u[:, 0]).max()),
-            "peak_|tau2|_Nm": float(np.abs(u[:, 1]).max())}
+    return {
+        "peak_|psi1|_rad": float(psi[:, 0].max()),
+        "peak_|psi2|_rad": float(psi[:, 1].max()),
+        "peak_|w1|_mm": 1e3 * float(w[:, 0].max()),
+        "peak_|w2|_mm": 1e3 * float(w[:, 1].max()),
+        "late_|e|_rad": float(e[late].max()),
+        "peak_|tau1|_Nm": float(np.abs(u[:, 0]).max()),
+        "peak_|tau2|_Nm": float(np.abs(u[:, 1]).max()),
+    }
 
 
 VARIANTS = {
-    "ch06.s1": ("S1: book ODE, payload 0.145 kg", build_ode, (("control_dt", 2e-4),
-                                                             ("physics_dt", 2e-4))),
-    "ch06.s2": ("S2: book ODE, payload 0.3 kg", build_ode, (("control_dt", 2e-4),
-                                                           ("physics_dt", 2e-4),
-                                                           ("payload", 0.3))),
+    "ch06.s1": (
+        "S1: book ODE, payload 0.145 kg",
+        build_ode,
+        (("control_dt", 2e-4), ("physics_dt", 2e-4)),
+    ),
+    "ch06.s2": (
+        "S2: book ODE, payload 0.3 kg",
+        build_ode,
+        (("control_dt", 2e-4), ("physics_dt", 2e-4), ("payload", 0.3)),
+    ),
     "ch06.s3": ("S3: MuJoCo lumped arm, Pinocchio model", build_mujoco, ()),
     "ch06.s4": ("S4: MuJoCo, one spring per link (N = 1)", build_mujoco, (("N", 1),)),
-    "ch06.v1": ("V1: vibration check, hold from an initial deflection", build_mujoco,
-                (("hold", True),)),
-    "ch06.a-eps-joint": ("ablation: eps = 1/min k_ij (literal reading)", build_mujoco,
-                         (("eps_rule", "joint"), ("duration", 6.0))),
+    "ch06.v1": (
+        "V1: vibration check, hold from an initial deflection",
+        build_mujoco,
+        (("hold", True),),
+    ),
+    "ch06.a-eps-joint": (
+        "ablation: eps = 1/min k_ij (literal reading)",
+        build_mujoco,
+        (("eps_rule", "joint"), ("duration", 6.0)),
+    ),
     "ch06.a-eps1": ("ablation: eps = 1", build_mujoco, (("eps", 1.0), ("duration", 6.0))),
-    "ch06.a-fast-off": ("ablation: fast part off", build_mujoco, (("fast", False),
-                                                                  ("duration", 6.0))),
-    "ch06.a-no-quasi-steady": ("ablation: delta_bar = 0", build_mujoco,
-                               (("quasi_steady", False), ("duration", 6.0))),
-    "ch06.a-torque-d": ("ablation: d as a joint torque", build_mujoco,
-                        (("disturbance", "torque"), ("duration", 6.0))),
-    "ch06.a-no-d": ("ablation: no disturbance", build_mujoco, (("disturbance", "none"),
-                                                               ("duration", 6.0))),
+    "ch06.a-fast-off": (
+        "ablation: fast part off",
+        build_mujoco,
+        (("fast", False), ("duration", 6.0)),
+    ),
+    "ch06.a-no-quasi-steady": (
+        "ablation: delta_bar = 0",
+        build_mujoco,
+        (("quasi_steady", False), ("duration", 6.0)),
+    ),
+    "ch06.a-torque-d": (
+        "ablation: d as a joint torque",
+        build_mujoco,
+        (("disturbance", "torque"), ("duration", 6.0)),
+    ),
+    "ch06.a-no-d": (
+        "ablation: no disturbance",
+        build_mujoco,
+        (("disturbance", "none"), ("duration", 6.0)),
+    ),
 }
 for _name, (_doc, _build, _defaults) in VARIANTS.items():
-    register(ScenarioDef(_name, f"ch06 {_doc}", "ch06", SETTINGS, _build, CONTROLLERS,
-                         "composite", COMPARISON, _defaults, figures_of_merit))
+    register(
+        ScenarioDef(
+            _name,
+            f"ch06 {_doc}",
+            "ch06",
+            SETTINGS,
+            _build,
+            CONTROLLERS,
+            "composite",
+            COMPARISON,
+            _defaults,
+            figures_of_merit,
+        )
+    )

@@ -1,4 +1,5 @@
 """Claims ledger of chapter 7 (see README.md beside this file)."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -7,11 +8,12 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from ...claims import Claim, Outcome, declare, describe
+from ...claims import Check, Claim, Draw, Outcome, declare, describe
 from ...figures import save_figure
 from ...run import Run
 from ...scenario import Scenario
 from .scenarios import HORIZON, Q_SENSORS, REFERENCE
+
 
 def errors(run: Run) -> np.ndarray:
     """Joint tracking errors e = q - qd, shape (N, 3)."""
@@ -40,21 +42,23 @@ def book(preset: str, **settings: Any) -> Scenario:
 P1, P2, P3 = book("P1"), book("P2"), book("P3")
 
 
-BOOK_GAIN = 1.878          # Section 4, after Fig 7.5: "The final value of the adaptation gain"
+BOOK_GAIN = 1.878  # Section 4, after Fig 7.5: "The final value of the adaptation gain"
 
 
-def _joints_figure(key: str):  # noqa: ANN202
+def _joints_figure(key: str) -> Draw:
     """Fig 7.2: the joints against their references, and |e| on a log scale with the
     criterion (5e-3 rad on [4, 12] s)."""
+
     def draw(runs: dict[str, Run], path: Path) -> Path:
         run = runs[key]
         fig = Figure(figsize=(9, 6))
         a, b = fig.subplots(2, 1, sharex=True)
         e = np.abs(errors(run))
         for i in range(3):
-            line, = a.plot(run.t, run[f"y/q{i + 1}"], lw=0.9, label=f"q{i + 1}")
-            a.plot(run.t, run[f"r/q{i + 1}d"], "--", color=line.get_color(), lw=0.8,
-                   label=f"q{i + 1}d")
+            (line,) = a.plot(run.t, run[f"y/q{i + 1}"], lw=0.9, label=f"q{i + 1}")
+            a.plot(
+                run.t, run[f"r/q{i + 1}d"], "--", color=line.get_color(), lw=0.8, label=f"q{i + 1}d"
+            )
             b.semilogy(run.t, e[:, i] + 1e-12, lw=0.8, label=f"|e{i + 1}|")
         a.axhspan(-0.5, 0.5, color="0.93", zorder=0, label="book axis |q| <= 0.5 rad")
         a.set_ylabel("joint angle [rad]")
@@ -64,9 +68,13 @@ def _joints_figure(key: str):  # noqa: ANN202
         b.set_ylabel("|q - qd| [rad]")
         b.set_xlabel("t [s]")
         b.legend(fontsize=7, ncol=5)
-        fig.suptitle(f"ch07 Fig 7.2, {key} (book ODE, kr = 100): max |e| on [4, 12] s = "
-                     f"{max_abs_after(run, errors(run), 4.0):.2e} rad", fontsize=9)
+        fig.suptitle(
+            f"ch07 Fig 7.2, {key} (book ODE, kr = 100): max |e| on [4, 12] s = "
+            f"{max_abs_after(run, errors(run), 4.0):.2e} rad",
+            fontsize=9,
+        )
         return save_figure(fig, path)
+
     return draw
 
 
@@ -80,12 +88,17 @@ def _torque_figure(runs: dict[str, Run], path: Path) -> Path:
         a.plot(run.t, u, lw=0.6, label=f"u{i} (P1)")
         a.axhspan(lo, hi, color="0.9", zorder=0, label=f"Fig 7.3 ticks [{lo:g}, {hi:g}]")
         a.set_ylabel(f"u{i} [N*m]")
-        a.annotate(f"range [{u.min():.0f}, {u.max():.0f}]", (0.01, 0.85),
-                   xycoords="axes fraction", fontsize=7)
+        a.annotate(
+            f"range [{u.min():.0f}, {u.max():.0f}]",
+            (0.01, 0.85),
+            xycoords="axes fraction",
+            fontsize=7,
+        )
         a.legend(fontsize=7, loc="upper right")
     axes[-1].set_xlabel("t [s]")
-    fig.suptitle("ch07 Fig 7.3: torques of the printed law P1 against the book's axis ranges",
-                 fontsize=9)
+    fig.suptitle(
+        "ch07 Fig 7.3: torques of the printed law P1 against the book's axis ranges", fontsize=9
+    )
     return save_figure(fig, path)
 
 
@@ -104,9 +117,10 @@ def _sliding_figure(runs: dict[str, Run], path: Path) -> Path:
     return save_figure(fig, path)
 
 
-def _manifold_figure(key: str, total: bool):  # noqa: ANN202
+def _manifold_figure(key: str, total: bool) -> Draw:
     """Fig 7.4: s (P1, a scalar) or the sum of the per-joint s_i (P3) against the book's axis
     (ticks down to -4)."""
+
     def draw(runs: dict[str, Run], path: Path) -> Path:
         run = runs[key]
         s = run["signals/s"]
@@ -121,19 +135,24 @@ def _manifold_figure(key: str, total: bool):  # noqa: ANN202
             a.plot(run.t, s, lw=0.9, label="s (P1)")
         a.axhspan(-4.0, 0.5, color="0.93", zorder=0, label="Fig 7.4 axis (ticks down to -4)")
         a.axhline(-2.0, color="r", lw=0.8, label="criterion: min below -2")
-        a.annotate(f"min {s.min():.2f} at {run.t[np.argmin(s)]:.2f} s",
-                   (run.t[np.argmin(s)], s.min()), fontsize=7)
+        a.annotate(
+            f"min {s.min():.2f} at {run.t[np.argmin(s)]:.2f} s",
+            (run.t[np.argmin(s)], s.min()),
+            fontsize=7,
+        )
         a.set_xlim(0, 3)
         a.set_xlabel("t [s] (first 3 s)")
         a.set_ylabel("s")
         a.legend(fontsize=7)
         fig.suptitle(f"ch07 Fig 7.4, {key}: the sliding manifold from t = 0", fontsize=9)
         return save_figure(fig, path)
+
     return draw
 
 
-def _gain_figure(key: str):  # noqa: ANN202
+def _gain_figure(key: str) -> Draw:
     """Fig 7.5: the adaptive gain against the book's final value 1.878."""
+
     def draw(runs: dict[str, Run], path: Path) -> Path:
         run = runs[key]
         g = run["signals/Gamma_hat"]
@@ -142,13 +161,13 @@ def _gain_figure(key: str):  # noqa: ANN202
         a.plot(run.t, g, lw=0.9, label=f"Γ̂ ({key})")
         a.axhline(BOOK_GAIN, color="k", ls="--", lw=0.8, label=f"book: Γ̂(12) = {BOOK_GAIN}")
         a.axhspan(0.9 * BOOK_GAIN, 1.1 * BOOK_GAIN, color="0.9", zorder=0, label="±10 %")
-        a.annotate(f"Γ̂(12) = {g[-1]:.3f}", (run.t[-1], g[-1]), fontsize=8, ha="right",
-                   va="bottom")
+        a.annotate(f"Γ̂(12) = {g[-1]:.3f}", (run.t[-1], g[-1]), fontsize=8, ha="right", va="bottom")
         a.set_xlabel("t [s]")
         a.set_ylabel("Γ̂")
         a.legend(fontsize=7)
         fig.suptitle(f"ch07 Fig 7.5, {key}: the disturbance-observer gain", fontsize=9)
         return save_figure(fig, path)
+
     return draw
 
 
@@ -156,16 +175,21 @@ def check_tracking_printed(runs: dict[str, Run]) -> Outcome:
     run = runs["P1"]
     e = errors(run)
     late = max_abs_after(run, e, 4.0)
-    return Outcome(f"P1 max |e| on [4, 12] s = {late:.3f} rad; max |q| = "
-                   f"{np.max(np.abs(run.stack('y', Q_SENSORS))):.3f} rad", late < 5e-3)
+    return Outcome(
+        f"P1 max |e| on [4, 12] s = {late:.3f} rad; max |q| = "
+        f"{np.max(np.abs(run.stack('y', Q_SENSORS))):.3f} rad",
+        late < 5e-3,
+    )
 
 
 def check_tracking_perjoint(runs: dict[str, Run]) -> Outcome:
     run = runs["P2"]
     late = max_abs_after(run, errors(run), 4.0)
     qmax = float(np.max(np.abs(run.stack("y", Q_SENSORS))))
-    return Outcome(f"P2 max |e| on [4, 12] s = {late:.1e} rad; max |q| = {qmax:.3f} rad",
-                   late < 5e-3 and qmax <= 0.52)
+    return Outcome(
+        f"P2 max |e| on [4, 12] s = {late:.1e} rad; max |q| = {qmax:.3f} rad",
+        late < 5e-3 and qmax <= 0.52,
+    )
 
 
 def check_torque_axes(runs: dict[str, Run]) -> Outcome:
@@ -188,36 +212,55 @@ def check_s_range(runs: dict[str, Run]) -> Outcome:
 
 def check_s_range_reaching(runs: dict[str, Run]) -> Outcome:
     total = runs["P3"]["signals/s"].sum(axis=1)
-    return Outcome(f"P3 min of sum s_i = {total.min():.3f} at t = "
-                   f"{runs['P3'].t[np.argmin(total)]:.3f} s", total.min() < -2)
+    return Outcome(
+        f"P3 min of sum s_i = {total.min():.3f} at t = {runs['P3'].t[np.argmin(total)]:.3f} s",
+        total.min() < -2,
+    )
 
 
-def check_gain(key: str):  # noqa: ANN202
+def check_gain(key: str) -> Check:
     """Γ̂(12) within 10 % of the book's 1.878."""
+
     def check(runs: dict[str, Run]) -> Outcome:
         g = gamma_at(runs[key], HORIZON)
-        return Outcome(f"{key} Γ̂(12) = {g:.3f} ({100 * (g / BOOK_GAIN - 1):+.1f} % of the "
-                       f"book's {BOOK_GAIN})", abs(g - BOOK_GAIN) <= 0.1 * BOOK_GAIN)
+        return Outcome(
+            f"{key} Γ̂(12) = {g:.3f} ({100 * (g / BOOK_GAIN - 1):+.1f} % of the book's {BOOK_GAIN})",
+            abs(g - BOOK_GAIN) <= 0.1 * BOOK_GAIN,
+        )
+
     return check
 
 
-DRIFT = ("With G a row vector s is a scalar: only s = G z is fed back and the two other "
-         "directions of z integrate the lumped perturbation D with no restoring term, so the "
-         "joints wander although s stays at 0 (README#g4). P2 and P3 are the per-joint "
-         "reconstructions.")
-GAIN = ("The final gain of the book is most likely the reaching-phase integral of |s|: the "
-        "global P1/P2 start on the manifold and adapt little; the reaching P3 lands near the "
-        "book's value (README#g12).")
-TORQUE = ("With kr = 100 (assumed; the book gives no gear ratio) the inverse-dynamics torques "
-          "alone exceed Fig 7.3's u2 and u3 axes, and pure sgn adds a switching band of "
-          "+/- Γ̂ times the row sums of B0 (README#g9, #g12).")
-describe("ch07", "Book ODE plant, consistent model, kr = 100 (assumed: the book gives no gear "
-         "ratio), h = 1e-3 s. P1 is the law as printed; P2 and P3 are this project's per-joint "
-         "reconstructions (status `reconstructed`).")
+DRIFT = (
+    "With G a row vector s is a scalar: only s = G z is fed back and the two other "
+    "directions of z integrate the lumped perturbation D with no restoring term, so the "
+    "joints wander although s stays at 0 (README#g4). P2 and P3 are the per-joint "
+    "reconstructions."
+)
+GAIN = (
+    "The final gain of the book is most likely the reaching-phase integral of |s|: the "
+    "global P1/P2 start on the manifold and adapt little; the reaching P3 lands near the "
+    "book's value (README#g12)."
+)
+TORQUE = (
+    "With kr = 100 (assumed; the book gives no gear ratio) the inverse-dynamics torques "
+    "alone exceed Fig 7.3's u2 and u3 axes, and pure sgn adds a switching band of "
+    "+/- Γ̂ times the row sums of B0 (README#g9, #g12)."
+)
+describe(
+    "ch07",
+    "Book ODE plant, consistent model, kr = 100 (assumed: the book gives no gear "
+    "ratio), h = 1e-3 s. P1 is the law as printed; P2 and P3 are this project's per-joint "
+    "reconstructions (status `reconstructed`).",
+)
+
+
 def check_reaching(runs: dict[str, Run]) -> Outcome:
     s = runs["P1"]["signals/s"]
-    return Outcome(f"P1: |s(0)| = {abs(s[0]):.0e}, max |s| over the run = {np.max(np.abs(s)):.3f}",
-                   abs(s[0]) < 1e-9 and np.max(np.abs(s)) <= 0.1)
+    return Outcome(
+        f"P1: |s(0)| = {abs(s[0]):.0e}, max |s| over the run = {np.max(np.abs(s)):.3f}",
+        abs(s[0]) < 1e-9 and np.max(np.abs(s)) <= 0.1,
+    )
 
 
 def check_bound_estimate(runs: dict[str, Run]) -> Outcome:
@@ -234,8 +277,13 @@ def _bound_figure(runs: dict[str, Run], path: Path) -> Path:
     for key in ("P1", "P3"):
         a.plot(runs[key].t, runs[key]["signals/Gamma_hat"], lw=0.9, label=f"Γ̂ ({key})")
     run = runs["P1"]
-    a.plot(run.t, np.abs(run["signals/truth.D"]).max(axis=1), "k", lw=0.6,
-           label="max_i |D_i| (truth, P1)")
+    a.plot(
+        run.t,
+        np.abs(run["signals/truth.D"]).max(axis=1),
+        "k",
+        lw=0.6,
+        label="max_i |D_i| (truth, P1)",
+    )
     a.axvline(2.0, color="0.4", ls=":", lw=0.8, label="checked from 2 s")
     a.set_yscale("log")
     a.set_xlabel("t [s]")
@@ -250,8 +298,7 @@ def _reaching_figure(runs: dict[str, Run], path: Path) -> Path:
     run = runs["P1"]
     fig = Figure(figsize=(9, 3.6))
     a = fig.subplots()
-    a.semilogy(run.t, np.abs(run["signals/s"]) + 1e-12, lw=0.8, label="|s| (P1), exact 0 at "
-                                                                    "1e-12")
+    a.semilogy(run.t, np.abs(run["signals/s"]) + 1e-12, lw=0.8, label="|s| (P1), exact 0 at 1e-12")
     a.axhline(0.1, color="r", lw=0.8, label="criterion 0.1 (reading of Fig 7.4)")
     a.set_xlabel("t [s]")
     a.set_ylabel("|s| [rad/s]")
@@ -260,52 +307,123 @@ def _reaching_figure(runs: dict[str, Run], path: Path) -> Path:
     return save_figure(fig, path)
 
 
-ALL_AT_ONCE = ("No variant meets Figs 7.2-7.5 at once: P3, which lands on the book's gain, needs "
-               "torques up to about 1.9 / 1.1 / 0.4 kN m, far outside Fig 7.3's axes.")
+ALL_AT_ONCE = (
+    "No variant meets Figs 7.2-7.5 at once: P3, which lands on the book's gain, needs "
+    "torques up to about 1.9 / 1.1 / 0.4 kN m, far outside Fig 7.3's axes."
+)
 for claim in (
-    Claim("7.2-P1", "the joints track the references and the tracking errors converge "
-          "(printed scalar law P1)", "errors converge; axes |q_i| <= 0.5 rad", (("P1", P1),),
-          check_tracking_printed, _joints_figure("P1"), note=DRIFT, where="Fig 7.2",
-          criterion="max |e| on [4, 12] s < 5e-3 rad"),
-    Claim("7.2-P2", "Fig 7.2 with the per-joint reconstruction P2: errors converge",
-          "errors converge; axes |q_i| <= 0.5 rad", (("P2", P2),), check_tracking_perjoint,
-          _joints_figure("P2"), reconstructed=True, where="Fig 7.2",
-          criterion="max |e| on [4, 12] s < 5e-3 rad and max |q| <= 0.52 rad (axis + reading)"),
-    Claim("7.3", "torques within the figure's tick ranges (P1)",
-          "u1 in [-500, 1000], u2 in [-200, 400], u3 in [-50, 100] N*m", (("P1", P1),),
-          check_torque_axes, _torque_figure, note=TORQUE, where="Fig 7.3 (axis ticks)",
-          criterion="each torque's range over the run inside its axis"),
-    Claim("Thm1", "s reaches 0 in finite time and stays (P1)", "s -> 0 in finite time",
-          (("P1", P1),), check_sliding, _sliding_figure, where="Theorem 1",
-          criterion="max |s| on [2, 12] s < 2e-3"),
-    Claim("7-reaching", "the global sliding surface eliminates the reaching phase (P1)",
-          "the proposed approach eliminated the reaching phase", (("P1", P1),),
-          check_reaching, _reaching_figure, where="Section 5 (conclusion)",
-          criterion="|s(0)| < 1e-9 and max |s| over the run <= 0.1"),
-    Claim("7-DOB", "the disturbance observer estimates (bounds) the disturbances without "
-          "knowing their bounds (P1)", "the disturbance observer was designed to estimate "
-          "system disturbances without requiring any knowledge about their upper bounds",
-          (("P1", P1), ("P3", P3)), check_bound_estimate, _bound_figure,
-          where="Section 5 (conclusion); Fig 7.5",
-          criterion="after 2 s the observer gain Γ̂ stays at or above max_i |D_i| of the true "
-                    "lumped perturbation",
-          note="With P3 the gain ends near 1.9, above the perturbation (0.29); P1 adapts little."),
-    Claim("7.4-P1", "s starts near its lower bound (ticks down to -4) and converges",
-          "axis down to -4; curve from about -4", (("P1", P1),), check_s_range,
-          _manifold_figure("P1", False), where="Fig 7.4",
-          criterion="min s < -2 (half the axis: the curve visibly starts low)",
-          note="The global design gives s(0) = 0 exactly; a curve from about -3.69 = G r(0) "
-               "means the book's run had no global term (README#g12)."),
-    Claim("7.4-P3", "Fig 7.4 with the reaching reconstruction P3 (s(0) = G∘r(0))",
-          "axis down to -4; curve from about -4", (("P3", P3),), check_s_range_reaching,
-          _manifold_figure("P3", True), reconstructed=True, where="Fig 7.4",
-          criterion="min of sum s_i < -2"),
-    Claim("7.5-P1", "the final value of the adaptive gain (P1)", f"Γ̂ = {BOOK_GAIN}",
-          (("P1", P1),), check_gain("P1"), _gain_figure("P1"), note=GAIN,
-          where="Section 4, after Fig 7.5", criterion="Γ̂(12 s) within 10 % of 1.878"),
-    Claim("7.5-P3", "Fig 7.5 with P3: final adaptive gain", f"Γ̂ = {BOOK_GAIN}",
-          (("P3", P3),), check_gain("P3"), _gain_figure("P3"), reconstructed=True,
-          note=ALL_AT_ONCE, where="Section 4, after Fig 7.5",
-          criterion="Γ̂(12 s) within 10 % of 1.878"),
+    Claim(
+        "7.2-P1",
+        "the joints track the references and the tracking errors converge (printed scalar law P1)",
+        "errors converge; axes |q_i| <= 0.5 rad",
+        (("P1", P1),),
+        check_tracking_printed,
+        _joints_figure("P1"),
+        note=DRIFT,
+        where="Fig 7.2",
+        criterion="max |e| on [4, 12] s < 5e-3 rad",
+    ),
+    Claim(
+        "7.2-P2",
+        "Fig 7.2 with the per-joint reconstruction P2: errors converge",
+        "errors converge; axes |q_i| <= 0.5 rad",
+        (("P2", P2),),
+        check_tracking_perjoint,
+        _joints_figure("P2"),
+        reconstructed=True,
+        where="Fig 7.2",
+        criterion="max |e| on [4, 12] s < 5e-3 rad and max |q| <= 0.52 rad (axis + reading)",
+    ),
+    Claim(
+        "7.3",
+        "torques within the figure's tick ranges (P1)",
+        "u1 in [-500, 1000], u2 in [-200, 400], u3 in [-50, 100] N*m",
+        (("P1", P1),),
+        check_torque_axes,
+        _torque_figure,
+        note=TORQUE,
+        where="Fig 7.3 (axis ticks)",
+        criterion="each torque's range over the run inside its axis",
+    ),
+    Claim(
+        "Thm1",
+        "s reaches 0 in finite time and stays (P1)",
+        "s -> 0 in finite time",
+        (("P1", P1),),
+        check_sliding,
+        _sliding_figure,
+        where="Theorem 1",
+        criterion="max |s| on [2, 12] s < 2e-3",
+    ),
+    Claim(
+        "7-reaching",
+        "the global sliding surface eliminates the reaching phase (P1)",
+        "the proposed approach eliminated the reaching phase",
+        (("P1", P1),),
+        check_reaching,
+        _reaching_figure,
+        where="Section 5 (conclusion)",
+        criterion="|s(0)| < 1e-9 and max |s| over the run <= 0.1",
+    ),
+    Claim(
+        "7-DOB",
+        "the disturbance observer estimates (bounds) the disturbances without "
+        "knowing their bounds (P1)",
+        "the disturbance observer was designed to estimate "
+        "system disturbances without requiring any knowledge about their upper bounds",
+        (("P1", P1), ("P3", P3)),
+        check_bound_estimate,
+        _bound_figure,
+        where="Section 5 (conclusion); Fig 7.5",
+        criterion="after 2 s the observer gain Γ̂ stays at or above max_i |D_i| of the true "
+        "lumped perturbation",
+        note="With P3 the gain ends near 1.9, above the perturbation (0.29); P1 adapts little.",
+    ),
+    Claim(
+        "7.4-P1",
+        "s starts near its lower bound (ticks down to -4) and converges",
+        "axis down to -4; curve from about -4",
+        (("P1", P1),),
+        check_s_range,
+        _manifold_figure("P1", False),
+        where="Fig 7.4",
+        criterion="min s < -2 (half the axis: the curve visibly starts low)",
+        note="The global design gives s(0) = 0 exactly; a curve from about -3.69 = G r(0) "
+        "means the book's run had no global term (README#g12).",
+    ),
+    Claim(
+        "7.4-P3",
+        "Fig 7.4 with the reaching reconstruction P3 (s(0) = G∘r(0))",
+        "axis down to -4; curve from about -4",
+        (("P3", P3),),
+        check_s_range_reaching,
+        _manifold_figure("P3", True),
+        reconstructed=True,
+        where="Fig 7.4",
+        criterion="min of sum s_i < -2",
+    ),
+    Claim(
+        "7.5-P1",
+        "the final value of the adaptive gain (P1)",
+        f"Γ̂ = {BOOK_GAIN}",
+        (("P1", P1),),
+        check_gain("P1"),
+        _gain_figure("P1"),
+        note=GAIN,
+        where="Section 4, after Fig 7.5",
+        criterion="Γ̂(12 s) within 10 % of 1.878",
+    ),
+    Claim(
+        "7.5-P3",
+        "Fig 7.5 with P3: final adaptive gain",
+        f"Γ̂ = {BOOK_GAIN}",
+        (("P3", P3),),
+        check_gain("P3"),
+        _gain_figure("P3"),
+        reconstructed=True,
+        note=ALL_AT_ONCE,
+        where="Section 4, after Fig 7.5",
+        criterion="Γ̂(12 s) within 10 % of 1.878",
+    ),
 ):
     declare("ch07", claim)

@@ -10,6 +10,7 @@ Formula models of B(q), C(q, q̇), g(q):
 Perturbations: τ1(t), ΔB(q), Δn(q, q̇) and friction fd q̇ + fs sgn(q̇) (Section 4). The MJCF
 generator writes ``ch07_planar3r.xml`` for any gear ratio.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -34,7 +35,7 @@ class Arm3Params:
 
     a1: float = 1.0
     a2: float = 1.0
-    a3: float = 0.8   # drawing only (never defined in the book)
+    a3: float = 0.8  # drawing only (never defined in the book)
     l1: float = 0.6
     l2: float = 0.5
     l3: float = 0.4
@@ -58,8 +59,9 @@ class Arm3Params:
     def __post_init__(self) -> None:
         for name in ("kr", "ml1", "ml2", "ml3", "Il1", "Il2", "Il3", "a1", "a2"):
             if not getattr(self, name) > 0:
-                raise ModelError(f"chapter 7 parameter {name} must be > 0, "
-                                 f"got {getattr(self, name)}")
+                raise ModelError(
+                    f"chapter 7 parameter {name} must be > 0, got {getattr(self, name)}"
+                )
 
 
 class Arm3Formula(FormulaDynamics):
@@ -79,15 +81,26 @@ class Arm3Formula(FormulaDynamics):
         self.E = p.ml3 * p.a2 * p.l3
         x = 1.0 if rotor_cross else 0.0
         # constant parts of the consistent B (README#g6-g8)
-        self._b11 = (p.Il1 + p.ml1 * p.l1 ** 2 + kr ** 2 * I[0] + p.Il2 + p.mm2 * p.a1 ** 2 + I[1]
-                     + p.ml2 * (p.a1 ** 2 + p.l2 ** 2) + p.Il3 + I[2]
-                     + p.mm3 * (p.a1 ** 2 + p.a2 ** 2) + p.ml3 * (p.a1 ** 2 + p.a2 ** 2 + p.l3 ** 2))
-        common22 = (p.Il2 + p.Il3 + I[2] + p.mm3 * p.a2 ** 2 + p.ml2 * p.l2 ** 2
-                    + p.ml3 * (p.a2 ** 2 + p.l3 ** 2))
+        self._b11 = (
+            p.Il1
+            + p.ml1 * p.l1**2
+            + kr**2 * I[0]
+            + p.Il2
+            + p.mm2 * p.a1**2
+            + I[1]
+            + p.ml2 * (p.a1**2 + p.l2**2)
+            + p.Il3
+            + I[2]
+            + p.mm3 * (p.a1**2 + p.a2**2)
+            + p.ml3 * (p.a1**2 + p.a2**2 + p.l3**2)
+        )
+        common22 = (
+            p.Il2 + p.Il3 + I[2] + p.mm3 * p.a2**2 + p.ml2 * p.l2**2 + p.ml3 * (p.a2**2 + p.l3**2)
+        )
         self._b12 = common22 + x * kr * I[1]
-        self._b22 = common22 + kr ** 2 * I[1]
-        self._b13 = p.Il3 + x * kr * I[2] + p.ml3 * p.l3 ** 2
-        self._b33 = p.Il3 + kr ** 2 * I[2] + p.ml3 * p.l3 ** 2
+        self._b22 = common22 + kr**2 * I[1]
+        self._b13 = p.Il3 + x * kr * I[2] + p.ml3 * p.l3**2
+        self._b33 = p.Il3 + kr**2 * I[2] + p.ml3 * p.l3**2
         gI1 = p.Il1 if model == "printed_literal_I" else p.l1
         gI2 = p.Il2 if model == "printed_literal_I" else p.l2
         self._g1 = (p.ml1 * gI1 + (p.ml2 + p.mm2 + p.ml3 + p.mm3) * p.a1) * p.g
@@ -107,15 +120,37 @@ class Arm3Formula(FormulaDynamics):
         else:
             p = self.p
             c1 = cos(q1)
-            b11 = (p.Il1 + p.ml1 * p.l1 ** 2 + p.kr ** 2 * p.Im1 + p.Il2 + p.mm2 * p.a1 ** 2 + p.Im2
-                   + p.ml2 * (p.a1 ** 2 + p.l2 ** 2 + 2 * p.a1 * p.l2 * c2) + p.Il3 + p.Im3
-                   + p.mm3 * (p.a1 ** 2 + p.a2 ** 2 + 2 * p.a1 * p.a2 * c1)            # (7.17) c1
-                   + p.ml3 * (p.a1 ** 2 + p.a2 ** 2 + p.l3 ** 3 + 2 * p.a1 * p.a2 * c2  # l3^3
-                              + 2 * p.a1 * p.l3 * c23 + 2 * p.a2 * p.l3 * c3))
-            b12 = (p.Il2 + p.Il3 + p.kr * p.Im2 + p.Im3 + p.mm3 * (p.a2 ** 2 + p.a1 * p.a2 * c2)
-                   + p.ml2 * (p.l2 ** 2 + p.a1 * p.l2 * c2)
-                   + p.ml3 * (p.a2 ** 2 + p.l3 ** 2 + p.a1 * p.a2 * c2 + p.a1 * p.l3 * c23
-                              + 2 * p.a2 * p.l3 * c3))                                 # (7.20)
+            b11 = (
+                p.Il1
+                + p.ml1 * p.l1**2
+                + p.kr**2 * p.Im1
+                + p.Il2
+                + p.mm2 * p.a1**2
+                + p.Im2
+                + p.ml2 * (p.a1**2 + p.l2**2 + 2 * p.a1 * p.l2 * c2)
+                + p.Il3
+                + p.Im3
+                + p.mm3 * (p.a1**2 + p.a2**2 + 2 * p.a1 * p.a2 * c1)  # (7.17) c1
+                + p.ml3
+                * (
+                    p.a1**2
+                    + p.a2**2
+                    + p.l3**3
+                    + 2 * p.a1 * p.a2 * c2  # l3^3
+                    + 2 * p.a1 * p.l3 * c23
+                    + 2 * p.a2 * p.l3 * c3
+                )
+            )
+            b12 = (
+                p.Il2
+                + p.Il3
+                + p.kr * p.Im2
+                + p.Im3
+                + p.mm3 * (p.a2**2 + p.a1 * p.a2 * c2)
+                + p.ml2 * (p.l2**2 + p.a1 * p.l2 * c2)
+                + p.ml3
+                * (p.a2**2 + p.l3**2 + p.a1 * p.a2 * c2 + p.a1 * p.l3 * c23 + 2 * p.a2 * p.l3 * c3)
+            )  # (7.20)
         b22 = self._b22 + 2 * E * c3
         b13 = self._b13 + D * c23 + E * c3
         b23 = self._b13 + E * c3
@@ -131,30 +166,41 @@ class Arm3Formula(FormulaDynamics):
             P = self.A * s2 + self.D * s23
             Q = self.D * s23 + self.E * s3
             R = self.E * s3
-            return np.array([
-                [-P * d2 - Q * d3, -P * (d1 + d2) - Q * d3, -Q * (d1 + d2 + d3)],
-                [P * d1 - R * d3, -R * d3, -R * (d1 + d2 + d3)],
-                [Q * d1 + R * d2, R * (d1 + d2), 0.0]])
+            return np.array(
+                [
+                    [-P * d2 - Q * d3, -P * (d1 + d2) - Q * d3, -Q * (d1 + d2 + d3)],
+                    [P * d1 - R * d3, -R * d3, -R * (d1 + d2 + d3)],
+                    [Q * d1 + R * d2, R * (d1 + d2), 0.0],
+                ]
+            )
         p = self.p
         a1, a2, l2, l3, ml2, ml3, mm3 = p.a1, p.a2, p.l2, p.l3, p.ml2, p.ml3, p.mm3
         s1 = sin(q1)
         E3 = ml3 * a2 * l3 * s3
-        h11 = (-mm3 * a1 * a2 * s1 * d1                                                # (7.23)
-               - (ml2 + a1 * l2 * s2 + ml3 * a1 * a2 * s2 + ml3 * a1 * l3 * s23) * d2
-               - (ml3 * a1 * l3 * s23 + E3) * d3)
-        h22 = -E3 * d3                                                                  # (7.24)
-        h33 = -(ml3 * a1 * a2 * s2) * d2 - E3 * d3                                      # (7.25)
-        h12 = (-(ml2 * a1 * l2 * s2 + ml3 * a1 * a2 * s2 + ml3 * a1 * l3 * s23) * d1   # (7.26)
-               - (ml3 * a1 * a2 * s2 + ml3 * a1 * l3 * s23 + mm3 * a1 * a2 * s2
-                  + ml2 * a1 * l2 * s2) * d2
-               - (ml3 * a1 * l3 * s23 + ml3 * a1 * l3 * s23) * d3)
-        h13 = (-(ml3 * a1 * l3 * s23 + E3) * d1 - (ml3 * a1 * s23 + E3) * d2           # (7.27)
-               - (ml3 * a2 * l3 * s2 + ml3 * a1 * l3 * s23) * d3)
-        h21 = (ml2 * a1 * l2 * s2 + ml3 * a1 * a2 * s2 + ml3 * a1 * l3 * s23) * d1 \
-            - (ml3 * a2 * l3) * d3                                                      # (7.28)
-        h23 = -E3 * (d1 + d2 + d3)                                                      # (7.29)
-        h31 = -(ml3 * a1 * l3 * s23 + E3) * d1 + E3 * d2                                # (7.30)
-        h32 = -E3 * d1 + E3 * d2 - E3 * d3                                              # (7.31)
+        h11 = (
+            -mm3 * a1 * a2 * s1 * d1  # (7.23)
+            - (ml2 + a1 * l2 * s2 + ml3 * a1 * a2 * s2 + ml3 * a1 * l3 * s23) * d2
+            - (ml3 * a1 * l3 * s23 + E3) * d3
+        )
+        h22 = -E3 * d3  # (7.24)
+        h33 = -(ml3 * a1 * a2 * s2) * d2 - E3 * d3  # (7.25)
+        h12 = (
+            -(ml2 * a1 * l2 * s2 + ml3 * a1 * a2 * s2 + ml3 * a1 * l3 * s23) * d1  # (7.26)
+            - (ml3 * a1 * a2 * s2 + ml3 * a1 * l3 * s23 + mm3 * a1 * a2 * s2 + ml2 * a1 * l2 * s2)
+            * d2
+            - (ml3 * a1 * l3 * s23 + ml3 * a1 * l3 * s23) * d3
+        )
+        h13 = (
+            -(ml3 * a1 * l3 * s23 + E3) * d1
+            - (ml3 * a1 * s23 + E3) * d2  # (7.27)
+            - (ml3 * a2 * l3 * s2 + ml3 * a1 * l3 * s23) * d3
+        )
+        h21 = (ml2 * a1 * l2 * s2 + ml3 * a1 * a2 * s2 + ml3 * a1 * l3 * s23) * d1 - (
+            ml3 * a2 * l3
+        ) * d3  # (7.28)
+        h23 = -E3 * (d1 + d2 + d3)  # (7.29)
+        h31 = -(ml3 * a1 * l3 * s23 + E3) * d1 + E3 * d2  # (7.30)
+        h32 = -E3 * d1 + E3 * d2 - E3 * d3  # (7.31)
         return np.array([[h11, h12, h13], [h21, h22, h23], [h31, h32, h33]])
 
     # ------------------------------------------------------------------------------- gravity
@@ -162,8 +208,13 @@ class Arm3Formula(FormulaDynamics):
         """(7.32)-(7.34)."""
         q1, q12, q123 = float(q[0]), float(q[0] + q[1]), float(q[0] + q[1] + q[2])
         c1, c12, c123 = cos(q1), cos(q12), cos(q123)
-        return np.array([self._g1 * c1 + self._g12 * c12 + self._g3 * c123,
-                         self._g2 * c12 + self._g3 * c123, self._g3 * c123])
+        return np.array(
+            [
+                self._g1 * c1 + self._g12 * c12 + self._g3 * c123,
+                self._g2 * c12 + self._g3 * c123,
+                self._g3 * c123,
+            ]
+        )
 
     def bias(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """n(q, q̇) = C(q, q̇) q̇ + g(q) (7.3)."""
@@ -180,17 +231,22 @@ def delta_B(q: np.ndarray) -> np.ndarray:
     """ΔB(q) of Section 4 (not symmetric, as printed)."""
     q1, q2 = float(q[0]), float(q[1])
     s1, c1, s2 = sin(q1), cos(q1), sin(q2)
-    return np.array([[0.3 * c1, 0.1 * s2, -0.3 * s2],
-                     [0.4 * s2, 0.3 * s1, 0.45 * c1],
-                     [0.1 * s2, 0.2 * c1, 0.4 * s2]])
+    return np.array(
+        [
+            [0.3 * c1, 0.1 * s2, -0.3 * s2],
+            [0.4 * s2, 0.3 * s1, 0.45 * c1],
+            [0.1 * s2, 0.2 * c1, 0.4 * s2],
+        ]
+    )
 
 
 def delta_n(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Δn(q, q̇) of Section 4."""
     q1, q2 = float(q[0]), float(q[1])
     d1, d2 = float(v[0]), float(v[1])
-    return np.array([0.3 * d1 * d2 * cos(q2), 0.3 * sin(q1 - q2) + cos(q1 + q2),
-                     d1 * d2 * sin(q1 + q2)])
+    return np.array(
+        [0.3 * d1 * d2 * cos(q2), 0.3 * sin(q1 - q2) + cos(q1 + q2), d1 * d2 * sin(q1 + q2)]
+    )
 
 
 @dataclass(frozen=True)
@@ -263,25 +319,39 @@ def mjcf_model(p: Arm3Params) -> mjcf.RootElement:
     body at the end of links 1 and 2, the joints (armature kr^2 Im, damping fd, frictionloss
     fs), gravity -y, torque motors and exact joint sensors."""
     root = planar_model("ch07_planar3r", 0.001, [0, -p.g, 0], "implicitfast")
-    root.worldbody.add("geom", name="base", type="box", size=[0.1, 0.1, 0.05],
-                       rgba=[0.4, 0.4, 0.4, 1])
-    links = ((p.a1, p.l1, p.ml1, p.Il1, p.Im1), (p.a2, p.l2, p.ml2, p.Il2, p.Im2),
-             (p.a3, p.l3, p.ml3, p.Il3, p.Im3))
+    root.worldbody.add(
+        "geom", name="base", type="box", size=[0.1, 0.1, 0.05], rgba=[0.4, 0.4, 0.4, 1]
+    )
+    links = (
+        (p.a1, p.l1, p.ml1, p.Il1, p.Im1),
+        (p.a2, p.l2, p.ml2, p.Il2, p.Im2),
+        (p.a3, p.l3, p.ml3, p.Il3, p.Im3),
+    )
     rotors = ((p.mm2, p.Im2), (p.mm3, p.Im3))
     parent, at = root.worldbody, None
     for i, (length, l, m, I, Im) in enumerate(links, start=1):
         body = parent.add("body", name=f"link{i}", pos=None if at is None else [at, 0, 0])
-        body.add("joint", name=f"q{i}", armature=p.kr ** 2 * Im, damping=p.fd,
-                 frictionloss=p.fs)
+        body.add("joint", name=f"q{i}", armature=p.kr**2 * Im, damping=p.fd, frictionloss=p.fs)
         body.add("inertial", pos=[l, 0, 0], mass=m, diaginertia=[I / 2, I / 2, I])
-        body.add("geom", name=f"link{i}", type="capsule", fromto=[0, 0, 0, length, 0, 0],
-                 size=[0.04], rgba=[0.2, 0.45, 0.8, 1])
+        body.add(
+            "geom",
+            name=f"link{i}",
+            type="capsule",
+            fromto=[0, 0, 0, length, 0, 0],
+            size=[0.04],
+            rgba=[0.2, 0.45, 0.8, 1],
+        )
         if i <= 2:
             mr, Ir = rotors[i - 1]
             rotor = body.add("body", name=f"rotor{i + 1}", pos=[length, 0, 0])
             rotor.add("inertial", pos=[0, 0, 0], mass=mr, diaginertia=[Ir / 2, Ir / 2, Ir])
-            rotor.add("geom", name=f"rotor{i + 1}", type="cylinder", size=[0.07, 0.05],
-                      rgba=[0.8, 0.3, 0.2, 1])
+            rotor.add(
+                "geom",
+                name=f"rotor{i + 1}",
+                type="cylinder",
+                size=[0.07, 0.05],
+                rgba=[0.8, 0.3, 0.2, 1],
+            )
         else:
             body.add("site", name="tip", pos=[length, 0, 0])
         parent, at = body, length
@@ -296,9 +366,12 @@ def mjcf_model(p: Arm3Params) -> mjcf.RootElement:
 
 def mjcf_text(p: Arm3Params) -> str:
     """The MJCF text of :func:`mjcf_model` (``ch07_planar3r.xml`` for kr = 100)."""
-    return to_text(mjcf_model(p), f"Chapter 7: planar 3R arm with geared motors in a vertical "
-                   f"plane (x horizontal, y up, joint axes +z), kr = {p.kr:g}. Generated by "
-                   f"obs_mujoco.chapters.ch07_manipulator.model.mjcf_model.")
+    return to_text(
+        mjcf_model(p),
+        f"Chapter 7: planar 3R arm with geared motors in a vertical "
+        f"plane (x horizontal, y up, joint axes +z), kr = {p.kr:g}. Generated by "
+        f"obs_mujoco.chapters.ch07_manipulator.model.mjcf_model.",
+    )
 
 
 COMMITTED = {100.0: "ch07_planar3r.xml", 1.0: "ch07_planar3r_kr1.xml"}
@@ -307,5 +380,6 @@ COMMITTED = {100.0: "ch07_planar3r.xml", 1.0: "ch07_planar3r_kr1.xml"}
 def mjcf_file(kr: float) -> Path:
     """The MJCF file for gear ratio ``kr``: the committed assets for kr = 100 and 1, otherwise a
     generated file in a cache folder (MuJoCo and Pinocchio then read the same file)."""
-    return generated_mjcf("ch07_planar3r", mjcf_text(Arm3Params(kr=float(kr))),
-                          COMMITTED.get(float(kr)))
+    return generated_mjcf(
+        "ch07_planar3r", mjcf_text(Arm3Params(kr=float(kr))), COMMITTED.get(float(kr))
+    )

@@ -6,6 +6,7 @@ shadow, and the gravity-gradient, aerodynamic, solar-pressure and residual-dipol
 Compiled with numba: every function works on float64 arrays and plain floats. ``env`` is the
 parameter vector built by :func:`environment` (indices in ``ENV``).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -16,17 +17,41 @@ from numba import njit
 
 from ...rotations import cross
 
-MU = 3.986004418e14          # m^3/s^2
-R_E = 6378.137e3             # m (shadow)
-OMEGA_E = 7.2921150e-5       # rad/s
-IGRF_A = 6371.2e3            # m
-IGRF_G10, IGRF_G11, IGRF_H11 = -29404.8e-9, -1450.9e-9, 4652.5e-9   # T
-M_EARTH = IGRF_A ** 3 * np.array([IGRF_G11, IGRF_H11, IGRF_G10])    # dipole in Earth-fixed axes, T m^3
-P_SUN = 4.56e-6              # N/m^2
+MU = 3.986004418e14  # m^3/s^2
+R_E = 6378.137e3  # m (shadow)
+OMEGA_E = 7.2921150e-5  # rad/s
+IGRF_A = 6371.2e3  # m
+IGRF_G10, IGRF_G11, IGRF_H11 = -29404.8e-9, -1450.9e-9, 4652.5e-9  # T
+M_EARTH = IGRF_A**3 * np.array([IGRF_G11, IGRF_H11, IGRF_G10])  # dipole in Earth-fixed axes, T m^3
+P_SUN = 4.56e-6  # N/m^2
 
-ENV = {name: i for i, name in enumerate((
-    "n", "r_o", "v_o", "incl", "raan", "u0", "theta_g0", "rho", "cd_area", "rcp_ax", "rcp_ay",
-    "rcp_az", "solar_area", "rcp_sx", "rcp_sy", "rcp_sz", "mres_x", "mres_y", "mres_z", "gg_on"))}
+ENV = {
+    name: i
+    for i, name in enumerate(
+        (
+            "n",
+            "r_o",
+            "v_o",
+            "incl",
+            "raan",
+            "u0",
+            "theta_g0",
+            "rho",
+            "cd_area",
+            "rcp_ax",
+            "rcp_ay",
+            "rcp_az",
+            "solar_area",
+            "rcp_sx",
+            "rcp_sy",
+            "rcp_sz",
+            "mres_x",
+            "mres_y",
+            "mres_z",
+            "gg_on",
+        )
+    )
+}
 
 
 @dataclass(frozen=True)
@@ -54,7 +79,7 @@ class Environment:
 
     @property
     def r_o(self) -> float:
-        return (MU / self.n ** 2) ** (1 / 3)
+        return (MU / self.n**2) ** (1 / 3)
 
     @property
     def v_o(self) -> float:
@@ -62,18 +87,36 @@ class Environment:
 
     def vector(self) -> np.ndarray:
         """The ``env`` array of the compiled functions."""
-        return np.array([self.n, self.r_o, self.v_o, np.radians(self.inclination_deg), self.raan,
-                         self.u0, self.theta_g0, self.rho, 0.5 * self.C_D * self.A_aero,
-                         *self.r_cp_aero, P_SUN * self.A_sol * (1 + self.rho_s), *self.r_cp_sol,
-                         *self.m_res, 1.0 if self.gravity_gradient else 0.0])
+        return np.array(
+            [
+                self.n,
+                self.r_o,
+                self.v_o,
+                np.radians(self.inclination_deg),
+                self.raan,
+                self.u0,
+                self.theta_g0,
+                self.rho,
+                0.5 * self.C_D * self.A_aero,
+                *self.r_cp_aero,
+                P_SUN * self.A_sol * (1 + self.rho_s),
+                *self.r_cp_sol,
+                *self.m_res,
+                1.0 if self.gravity_gradient else 0.0,
+            ]
+        )
 
     def bounds(self, Jmax: float, Jmin: float, L2: float) -> dict[str, float]:
         """Infinity-norm bounds of the four torques (fixed formulas, README#g4) and their sum S."""
-        b_max = 2 * np.linalg.norm(M_EARTH) / self.r_o ** 3
+        b_max = 2 * np.linalg.norm(M_EARTH) / self.r_o**3
         out = {
-            "gg": (3 * MU / (2 * self.r_o ** 3)) * (Jmax - Jmin + 2 * L2) * self.gravity_gradient,
-            "aero": 0.5 * self.rho * self.C_D * self.A_aero * self.v_o ** 2 *
-            float(np.linalg.norm(self.r_cp_aero)),
+            "gg": (3 * MU / (2 * self.r_o**3)) * (Jmax - Jmin + 2 * L2) * self.gravity_gradient,
+            "aero": 0.5
+            * self.rho
+            * self.C_D
+            * self.A_aero
+            * self.v_o**2
+            * float(np.linalg.norm(self.r_cp_aero)),
             "solar": P_SUN * self.A_sol * (1 + self.rho_s) * float(np.linalg.norm(self.r_cp_sol)),
             "mag": float(np.linalg.norm(self.m_res)) * b_max,
         }
@@ -117,7 +160,7 @@ def field_inertial(t: float, r: np.ndarray, env: np.ndarray) -> np.ndarray:
     m = np.array([c * M_EARTH[0] - s * M_EARTH[1], s * M_EARTH[0] + c * M_EARTH[1], M_EARTH[2]])
     rn = sqrt(r[0] ** 2 + r[1] ** 2 + r[2] ** 2)
     rh = r / rn
-    return (3 * (m[0] * rh[0] + m[1] * rh[1] + m[2] * rh[2]) * rh - m) / rn ** 3
+    return (3 * (m[0] * rh[0] + m[1] * rh[1] + m[2] * rh[2]) * rh - m) / rn**3
 
 
 @njit(cache=True)
@@ -129,15 +172,16 @@ def sunlit(r: np.ndarray) -> float:
 
 
 @njit(cache=True)
-def torques(r: np.ndarray, v: np.ndarray, A: np.ndarray, J: np.ndarray, B: np.ndarray,
-            env: np.ndarray) -> np.ndarray:
+def torques(
+    r: np.ndarray, v: np.ndarray, A: np.ndarray, J: np.ndarray, B: np.ndarray, env: np.ndarray
+) -> np.ndarray:
     """Rows: T_gg (R-3), T_aero (R-4), T_solar (R-5), T_mag (R-6), body frame, N m, at the
     orbit position r, velocity v (inertial), attitude A, true inertia J and body field B."""
     out = np.zeros((4, 3))
     rn = sqrt(r[0] ** 2 + r[1] ** 2 + r[2] ** 2)
     if env[19] > 0:
         rb = A @ (r / rn)
-        out[0] = (3 * MU / rn ** 3) * cross(rb, J @ rb)
+        out[0] = (3 * MU / rn**3) * cross(rb, J @ rb)
     vb = A @ v
     f_aero = -env[7] * env[8] * sqrt(vb[0] ** 2 + vb[1] ** 2 + vb[2] ** 2) * vb
     out[1] = cross(env[9:12], f_aero)
@@ -153,5 +197,13 @@ def error_angle(q4: np.ndarray) -> np.ndarray:
     return 2 * np.arccos(np.clip(np.abs(q4), 0.0, 1.0))
 
 
-__all__ = ["Environment", "attitude_matrix", "error_angle", "field_inertial", "orbit",
-           "sunlit", "torques", "acos"]
+__all__ = [
+    "Environment",
+    "acos",
+    "attitude_matrix",
+    "error_angle",
+    "field_inertial",
+    "orbit",
+    "sunlit",
+    "torques",
+]

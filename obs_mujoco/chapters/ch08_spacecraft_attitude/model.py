@@ -6,6 +6,7 @@
 The plant uses the true inertia J = Jn + ΔJ (a reconstructed realisation [R], README#g5); the controller only Jn.
 Compiled with numba: ``rhs`` is integrated by :func:`obs_mujoco.plants.rk4.rk4_steps`.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -33,13 +34,18 @@ class Inertia:
     dJ1_bar: float = 0.1
     dJ2_bar: float = 0.06
     delta: tuple[float, float, float] = (0.1, -0.1, 0.1)
-    delta_jk: tuple[tuple[float, ...], ...] = ((0.06, 0.06, -0.06), (0.06, -0.06, 0.06),
-                                               (-0.06, 0.06, 0.06))
+    delta_jk: tuple[tuple[float, ...], ...] = (
+        (0.06, 0.06, -0.06),
+        (0.06, -0.06, 0.06),
+        (-0.06, 0.06, 0.06),
+    )
 
     def __post_init__(self) -> None:
-        if not self.L1 > sqrt(3) * self.L2:
-            raise ModelError(f"reaching condition L1 > sqrt(3) L2 fails (8.48a): L1 = {self.L1:.4g}, "
-                             f"sqrt(3) L2 = {sqrt(3) * self.L2:.4g}")
+        if not sqrt(3) * self.L2 < self.L1:
+            raise ModelError(
+                f"reaching condition L1 > sqrt(3) L2 fails (8.48a): L1 = {self.L1:.4g}, "
+                f"sqrt(3) L2 = {sqrt(3) * self.L2:.4g}"
+            )
 
     @property
     def Jn(self) -> np.ndarray:
@@ -71,7 +77,9 @@ class Inertia:
 
 
 @njit(cache=True)
-def environment_torques(t: float, x: np.ndarray, p: np.ndarray):  # noqa: ANN201
+def environment_torques(
+    t: float, x: np.ndarray, p: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(J, J^-1, body field B, the four disturbance torques (4, 3)) at time t and state x;
     p = [J (9), J^-1 (9), env]."""
     J = p[0:9].reshape((3, 3))
@@ -98,8 +106,9 @@ def rhs(t: float, x: np.ndarray, M: np.ndarray, p: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
-def rhs_steps(t0: float, x: np.ndarray, M: np.ndarray, p: np.ndarray, h: float,
-              n: int) -> np.ndarray:
+def rhs_steps(
+    t0: float, x: np.ndarray, M: np.ndarray, p: np.ndarray, h: float, n: int
+) -> np.ndarray:
     """``n`` RK4 steps of :func:`rhs`, the quaternion renormalised after each (machine code kept
     in numba's cache between processes)."""
     return rk4_steps(rhs, t0, x, M, p, h, n, 0, 4)
@@ -117,8 +126,9 @@ def measure(t: float, x: np.ndarray, p: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
-def diagnostics(t: np.ndarray, X: np.ndarray, U: np.ndarray, p: np.ndarray,
-                Jn: np.ndarray) -> np.ndarray:
+def diagnostics(
+    t: np.ndarray, X: np.ndarray, U: np.ndarray, p: np.ndarray, Jn: np.ndarray
+) -> np.ndarray:
     """(N, 5, 3): T_gg, T_aero, T_solar, T_mag and T_unc (8.18) at every sample of a run."""
     out = np.zeros((len(t), 5, 3))
     for k in range(len(t)):
@@ -127,8 +137,9 @@ def diagnostics(t: np.ndarray, X: np.ndarray, U: np.ndarray, p: np.ndarray,
 
 
 @njit(cache=True)
-def diagnostics_at(t: float, x: np.ndarray, M: np.ndarray, p: np.ndarray,
-                   Jn: np.ndarray) -> np.ndarray:
+def diagnostics_at(
+    t: float, x: np.ndarray, M: np.ndarray, p: np.ndarray, Jn: np.ndarray
+) -> np.ndarray:
     """Rows: T_gg, T_aero, T_solar, T_mag, T_unc (8.18) with the input M held at t."""
     J, Jinv, B, T = environment_torques(t, x, p)
     w = x[4:7]

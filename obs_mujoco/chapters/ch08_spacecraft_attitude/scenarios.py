@@ -5,14 +5,17 @@ recording replays the attitude on ``assets/mjcf/ch08_spacecraft.xml``.
 ``ch08.s1`` baseline; ``ch08.s2`` the DOB takes over at 0.5 T; ``ch08.v1``-``v5`` the variants
 (kq = 2.5e-3; ideal: no disturbance and J = Jn; constant τ; Ts = 0.05 s; i = 97.5°).
 """
+
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
 from controllers.magnetic_smc import MagneticSMC, MagneticSMCGains
+
 from ...plants import OdePlant, PlantSpec, SignalGroup
 from ...plants.ode import CompiledRhs
 from ...rig import Rig, Setup, View
@@ -20,13 +23,19 @@ from ...run import Run
 from ...scenario import ControllerDef, ScenarioDef, Setting, register
 from ...signals import Actuators, Constant, Saturation
 from .environment import Environment
-from .measures import (MERIT_UNITS, PERIOD, attitude_error_deg, figures_of_merit,
-                       true_lumped_disturbance)
+from .measures import (
+    MERIT_UNITS,
+    PERIOD,
+    attitude_error_deg,
+    figures_of_merit,
+    true_lumped_disturbance,
+)
 from .model import DISTURBANCES, Inertia, diagnostics, measure, plant_params, rhs, rhs_steps
 
 Q0 = np.array([0.123, 0.707, 0.0, 0.696])
-W0 = np.array([5.0, 7.0, 6.0]) * 1e-2 * np.pi / 180   # Table 8.1, deg/s -> rad/s
-MJCF = "ch08_spacecraft.xml"   # the 3-D view (and the MuJoCo cross-check) of the spacecraft
+W0 = np.array([5.0, 7.0, 6.0]) * 1e-2 * np.pi / 180  # Table 8.1, deg/s -> rad/s
+MJCF = "ch08_spacecraft.xml"  # the 3-D view (and the MuJoCo cross-check) of the spacecraft
+
 
 @dataclass(frozen=True)
 class SpacecraftContext:
@@ -71,60 +80,92 @@ def build(s: dict[str, Any]) -> Setup:
     Jn = inertia.Jn
     names = ("q1", "q2", "q3", "q4", "w1", "w2", "w3")
     units = ("1",) * 4 + ("rad/s",) * 3
-    spec = PlantSpec(u=SignalGroup.of(("M1", "M2", "M3"), "A*m^2"), w=SignalGroup.of((), ""),
-                     y=SignalGroup(names + ("B1", "B2", "B3"), units + ("T",) * 3),
-                     state=SignalGroup(names, units),
-                     truth=SignalGroup.of(DISTURBANCES + ("T_unc",), "N*m"))
+    spec = PlantSpec(
+        u=SignalGroup.of(("M1", "M2", "M3"), "A*m^2"),
+        w=SignalGroup.of((), ""),
+        y=SignalGroup(names + ("B1", "B2", "B3"), units + ("T",) * 3),
+        state=SignalGroup(names, units),
+        truth=SignalGroup.of(DISTURBANCES + ("T_unc",), "N*m"),
+    )
 
     def truth(t: np.ndarray, X: np.ndarray, U: np.ndarray, W: np.ndarray) -> dict[str, np.ndarray]:
-        rows = diagnostics(t, X, U, p, Jn)   # (N, 5, 3)
+        rows = diagnostics(t, X, U, p, Jn)  # (N, 5, 3)
         return {name: rows[:, i] for i, name in enumerate(DISTURBANCES + ("T_unc",))}
 
     Ts = float(s["Ts"])
-    plant = OdePlant(spec, CompiledRhs(rhs, p, steps=rhs_steps),
-                     lambda t, x, u: measure(t, x, p), np.concatenate([Q0 / np.linalg.norm(Q0),
-                                                                      W0]), Ts, truth=truth)
+    plant = OdePlant(
+        spec,
+        CompiledRhs(rhs, p, steps=rhs_steps),
+        lambda t, x, u: measure(t, x, p),
+        np.concatenate([Q0 / np.linalg.norm(Q0), W0]),
+        Ts,
+        truth=truth,
+    )
     m_max = float(s["m_max"])
-    actuators = Actuators(Saturation(np.full(3, -m_max), np.full(3, m_max))) if m_max > 0 else \
-        Actuators()
+    actuators = (
+        Actuators(Saturation(np.full(3, -m_max), np.full(3, m_max))) if m_max > 0 else Actuators()
+    )
     bounds = env.bounds(inertia.Jmax, inertia.Jmin, inertia.L2)
 
     def derived(run: Run) -> dict[str, np.ndarray]:
         """The attitude error angle and the true continuous lumped disturbance T*_d (8.31)."""
-        return {"error_angle_deg": attitude_error_deg(run),
-                "dipole_norm": np.linalg.norm(run.stack("u", ["M1", "M2", "M3"]), axis=1),
-                "T_star_d": true_lumped_disturbance(run, bool(s["ideal_inertia"]))}
+        return {
+            "error_angle_deg": attitude_error_deg(run),
+            "dipole_norm": np.linalg.norm(run.stack("u", ["M1", "M2", "M3"]), axis=1),
+            "T_star_d": true_lumped_disturbance(run, bool(s["ideal_inertia"])),
+        }
 
-    rig = Rig(plant=plant, Ts=Ts, horizon=float(s["orbits"]) * PERIOD,
-              reference=Constant(("q1r", "q2r", "q3r"), (0.0, 0.0, 0.0)), actuators=actuators,
-              state_bound=10.0)
+    rig = Rig(
+        plant=plant,
+        Ts=Ts,
+        horizon=float(s["orbits"]) * PERIOD,
+        reference=Constant(("q1r", "q2r", "q3r"), (0.0, 0.0, 0.0)),
+        actuators=actuators,
+        state_bound=10.0,
+    )
     events = (("DOB on", float(s["t_switch_T"]) * PERIOD),) if "t_switch_T" in s else ()
-    view = View(tracking=[(f"y/q{i}", f"r/q{i}r") for i in (1, 2, 3)], derived=derived,
-                derived_units={"error_angle_deg": "deg", "dipole_norm": "A*m^2",
-                               "T_star_d": "N*m"},
-                scene=(MJCF, replay_qpos), events=events, time_display=("orbit", PERIOD),
-                panels=("signals/error_angle_deg", "signals/dipole_norm"))
+    view = View(
+        tracking=[(f"y/q{i}", f"r/q{i}r") for i in (1, 2, 3)],
+        derived=derived,
+        derived_units={"error_angle_deg": "deg", "dipole_norm": "A*m^2", "T_star_d": "N*m"},
+        scene=(MJCF, replay_qpos),
+        events=events,
+        time_display=("orbit", PERIOD),
+        panels=("signals/error_angle_deg", "signals/dipole_norm"),
+    )
     return Setup(rig, SpacecraftContext(inertia, env, bounds["S"], Ts), view)
 
 
-def _controller(dob: bool):  # type: ignore[no-untyped-def]
+def _controller(dob: bool) -> Callable[[SpacecraftContext, MagneticSMCGains], MagneticSMC]:
     def make(ctx: SpacecraftContext, gains: MagneticSMCGains) -> MagneticSMC:
         return MagneticSMC(ctx.inertia, ctx.env, ctx.S, ctx.Ts, gains, dob)
+
     return make
 
 
 CONTROLLERS = (
-    ControllerDef("baseline", "magnetic SMC of [6] with the state-dependent gain (8.54)",
-                  MagneticSMCGains, _controller(False)),
-    ControllerDef("dob", "DOB-based magnetic SMC, taking over at t_switch_T (default 0.5 T)",
-                  MagneticSMCGains, _controller(True)),
+    ControllerDef(
+        "baseline",
+        "magnetic SMC of [6] with the state-dependent gain (8.54)",
+        MagneticSMCGains,
+        _controller(False),
+    ),
+    ControllerDef(
+        "dob",
+        "DOB-based magnetic SMC, taking over at t_switch_T (default 0.5 T)",
+        MagneticSMCGains,
+        _controller(True),
+    ),
 )
 VARIANTS = {
     "ch08.s1": ("S1: baseline controller, 3 T", "baseline", ()),
     "ch08.s2": ("S2: DOB-based controller from 0.5 T", "dob", ()),
     "ch08.v1": ("V1: kq = 2.5e-3 (the table's s(t0))", "dob", (("kq", 2.5e-3),)),
-    "ch08.v2": ("V2: ideal, no disturbance, J = Jn", "dob",
-                (("disturbances", False), ("ideal_inertia", True))),
+    "ch08.v2": (
+        "V2: ideal, no disturbance, J = Jn",
+        "dob",
+        (("disturbances", False), ("ideal_inertia", True)),
+    ),
     "ch08.v3": ("V3: constant filter time constant", "dob", (("tau_constant", True),)),
     "ch08.v4": ("V4: Ts = 0.05 s", "dob", (("Ts", 0.05),)),
     "ch08.v5": ("V5: inclination 97.5 deg", "dob", (("inclination_deg", 97.5),)),
@@ -132,6 +173,18 @@ VARIANTS = {
 
 
 for _name, (_doc, _ctrl, _defaults) in VARIANTS.items():
-    register(ScenarioDef(_name, f"ch08 {_doc}", "ch08", SETTINGS, build, CONTROLLERS, _ctrl,
-                         ("baseline", "dob"), _defaults, figures_of_merit,
-                         metric_units=MERIT_UNITS))
+    register(
+        ScenarioDef(
+            _name,
+            f"ch08 {_doc}",
+            "ch08",
+            SETTINGS,
+            build,
+            CONTROLLERS,
+            _ctrl,
+            ("baseline", "dob"),
+            _defaults,
+            figures_of_merit,
+            metric_units=MERIT_UNITS,
+        )
+    )

@@ -5,6 +5,7 @@ Kalman filter of the substitute detector (README#g15).
 The Padé filter runs on the commands outside the observers (u_d is known), so every UIO uses the
 31-state model with the known input u_d and the fault signature B M (README#pade).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, fields, replace
@@ -17,10 +18,10 @@ from ...synthesis import cache
 from ...synthesis.uio import HinfUIO, hinf_uio
 from .model import DT, N_STATE, SETS, TAU0, Chaser, linear_model
 
-ALPHA, ALPHA_MAX = 1e-3, 20.0          # 1/s: decay rate and speed limit of the UIOs
-COM_GRID = 0.05                        # m: the CoM points of the signature grid
-SIGMA_TAU = 0.01                       # N m: the detector filter's process-noise torque
-IMU_R = 1e-5                           # rad/s: its measurement noise
+ALPHA, ALPHA_MAX = 1e-3, 20.0  # 1/s: decay rate and speed limit of the UIOs
+COM_GRID = 0.05  # m: the CoM points of the signature grid
+SIGMA_TAU = 0.01  # N m: the detector filter's process-noise torque
+IMU_R = 1e-5  # rad/s: its measurement noise
 #: the version of the UIO construction (signature grid, directions, Theorem 1) in the key of a
 #: cached design: raise it when any of them changes
 CONSTRUCTION = 2
@@ -35,8 +36,12 @@ def signature_grid(p: Chaser, name: str) -> np.ndarray:
     so a set's grid spans five directions (README#directions)."""
     cols = [k - 1 for k in SETS[name]]
     offsets = [np.zeros(3)] + [s * COM_GRID * e for e in np.eye(3) for s in (1, -1)]
-    return np.hstack([linear_model(replace(p, com=p.com + o))[1]
-                      @ p.thrust_matrix(p.com + o)[:, cols] for o in offsets])
+    return np.hstack(
+        [
+            linear_model(replace(p, com=p.com + o))[1] @ p.thrust_matrix(p.com + o)[:, cols]
+            for o in offsets
+        ]
+    )
 
 
 def set_directions(p: Chaser, name: str) -> tuple[np.ndarray, np.ndarray]:
@@ -78,15 +83,29 @@ def _discretise(N: np.ndarray, inputs: np.ndarray) -> tuple[np.ndarray, np.ndarr
 
 
 def _uio_record(u: HinfUIO) -> dict:
-    return {"N": u.N, "L1": u.L1, "L2": u.L2, "P": u.P, "beta": u.beta,
-            "solver": u.certificate.solver, "status": u.certificate.status,
-            "eig": u.certificate.eigenvalues, "decoupling": u.certificate.extra["decoupling"]}
+    return {
+        "N": u.N,
+        "L1": u.L1,
+        "L2": u.L2,
+        "P": u.P,
+        "beta": u.beta,
+        "solver": u.certificate.solver,
+        "status": u.certificate.status,
+        "eig": u.certificate.eigenvalues,
+        "decoupling": u.certificate.extra["decoupling"],
+    }
 
 
 def _uio_from(record: dict) -> HinfUIO:
     from ...synthesis.lmi import Certificate
-    cert = Certificate(record["solver"], record["status"], -float(np.real(record["eig"]).max()),
-                       np.asarray(record["eig"]), {"decoupling": record["decoupling"]})
+
+    cert = Certificate(
+        record["solver"],
+        record["status"],
+        -float(np.real(record["eig"]).max()),
+        np.asarray(record["eig"]),
+        {"decoupling": record["decoupling"]},
+    )
     return HinfUIO(record["N"], record["L1"], record["L2"], record["P"], record["beta"], cert)
 
 
@@ -98,25 +117,40 @@ def design_uio(p: Chaser, name: str) -> HinfUIO:
     N = P A - (L1 + N L2) C (the gain L1 through K = L1 + N L2 of (9.51))."""
     A, _, C = linear_model(p)
     E_d, E_w = set_directions(p, name)
-    inputs = cache.definition({"chaser": {f.name: getattr(p, f.name) for f in fields(p)},
-                               "set": name, "thrusters": SETS[name], "alpha": ALPHA,
-                               "alpha_max": ALPHA_MAX, "com_grid": COM_GRID,
-                               "construction": CONSTRUCTION})
+    inputs = cache.definition(
+        {
+            "chaser": {f.name: getattr(p, f.name) for f in fields(p)},
+            "set": name,
+            "thrusters": SETS[name],
+            "alpha": ALPHA,
+            "alpha_max": ALPHA_MAX,
+            "com_grid": COM_GRID,
+            "construction": CONSTRUCTION,
+        }
+    )
 
     def verify(r: dict) -> bool:
         P, N, L1, L2 = (np.asarray(r[k], float) for k in ("P", "N", "L1", "L2"))
         eig = np.linalg.eigvals(N).real
         PA = P @ A
         scale = max(np.abs(PA).max(), np.abs(N).max())
-        return bool(np.abs(P @ E_d).max() < 1e-10 and eig.max() < -ALPHA + 1e-5
-                    and eig.min() > -ALPHA_MAX - 1e-5
-                    and np.allclose(P, np.eye(N_STATE) + L2 @ C)
-                    and np.abs(N - (PA - (L1 + N @ L2) @ C)).max() <= GAIN_RTOL * scale
-                    and float(r["beta"]) > 0)
+        return bool(
+            np.abs(P @ E_d).max() < 1e-10
+            and eig.max() < -ALPHA + 1e-5
+            and eig.min() > -ALPHA_MAX - 1e-5
+            and np.allclose(P, np.eye(N_STATE) + L2 @ C)
+            and np.abs(N - (PA - (L1 + N @ L2) @ C)).max() <= GAIN_RTOL * scale
+            and float(r["beta"]) > 0
+        )
 
-    record = cache.cached(f"ch09_uio_{name}", inputs,
-                          lambda: _uio_record(hinf_uio(A, C, E_d, E_w, ALPHA, ALPHA_MAX,
-                                                       f"ch09 Theorem 1 UIO {name}")), verify)
+    record = cache.cached(
+        f"ch09_uio_{name}",
+        inputs,
+        lambda: _uio_record(
+            hinf_uio(A, C, E_d, E_w, ALPHA, ALPHA_MAX, f"ch09 Theorem 1 UIO {name}")
+        ),
+        verify,
+    )
     return _uio_from(record)
 
 
@@ -154,8 +188,8 @@ def kalman_detector(p: Chaser | None = None) -> KalmanDetector:
     A, B, C = linear_model(p)
     Ad, Bd = _discretise(A, np.hstack([B @ p.thrust_matrix(), B[:, :3]]))
     Bu, Bw = Bd[:, :12], Bd[:, 12:]
-    Q = Bw @ Bw.T * SIGMA_TAU ** 2 / DT
-    R = IMU_R ** 2 * np.eye(3)
+    Q = Bw @ Bw.T * SIGMA_TAU**2 / DT
+    R = IMU_R**2 * np.eye(3)
     Pp = solve_discrete_are(Ad.T, C.T, Q, R)
     S = C @ Pp @ C.T + R
     K = Ad @ Pp @ C.T @ np.linalg.inv(S)

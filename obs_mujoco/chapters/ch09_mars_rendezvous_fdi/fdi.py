@@ -8,6 +8,7 @@ fault had any effect.
     fault to the last change of the running argmin on [t_a, t_a + 5 s]
     effective: mean |u_applied,k - u_cmd,k| over the 5 s after t_f >= 0.005
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -17,10 +18,10 @@ import numpy as np
 from ...run import Run
 from .model import FINE_SETS, SETS
 
-T_ARMED = 20.0          # s: the detector is armed after the transient
-WINDOW = 5.0            # s: isolation window after the alarm
-BIAS = (10.0, 1.0)      # s before the alarm: the bias window
-EFFECT_MIN = 0.005      # mean ON-time change that makes a fault effective
+T_ARMED = 20.0  # s: the detector is armed after the transient
+WINDOW = 5.0  # s: isolation window after the alarm
+BIAS = (10.0, 1.0)  # s before the alarm: the bias window
+EFFECT_MIN = 0.005  # mean ON-time change that makes a fault effective
 
 
 def alarm_time(run: Run, threshold: float) -> float | None:
@@ -38,8 +39,8 @@ def max_glr(run: Run) -> float:
 @dataclass(frozen=True)
 class Isolation:
     decision: str
-    time: float             # s, from the fault (NaN without a fault)
-    J: dict[str, float]     # J_j(t_a + 5 s), every set
+    time: float  # s, from the fault (NaN without a fault)
+    J: dict[str, float]  # J_j(t_a + 5 s), every set
     s1_consistent: bool
 
 
@@ -59,9 +60,12 @@ def isolate(run: Run, t_alarm: float, t_fault: float | None) -> Isolation:
     settled = t[after][changes[-1] + 1] if len(changes) else t[after][0]
     J = {n: float(v[-1]) for n, v in running.items()}
     pairs = [J[n] for n in ("S2", "S3", "S4", "S5")]
-    return Isolation(FINE_SETS[int(best[-1])],
-                     float(settled - t_fault) if t_fault is not None else float("nan"), J,
-                     J["S1"] < float(np.median(pairs)))
+    return Isolation(
+        FINE_SETS[int(best[-1])],
+        float(settled - t_fault) if t_fault is not None else float("nan"),
+        J,
+        J["S1"] < float(np.median(pairs)),
+    )
 
 
 def fault_effect(run: Run, thruster: int, t_fault: float) -> float:
@@ -87,17 +91,28 @@ def diagnosis(run: Run) -> dict[str, float]:
     threshold, fault = float(s["threshold"]), str(s["fault"])
     t_f = float(s["fault_time"]) if fault != "none" else None
     t_a = alarm_time(run, threshold)
-    out = {"glr_max": max_glr(run), "alarm": np.nan if t_a is None else t_a,
-           "false_alarm": float(t_a is not None and (t_f is None or t_a < t_f)),
-           "detected": float(t_a is not None and t_f is not None and t_a >= t_f),
-           "delay": np.nan, "decision": np.nan, "correct": np.nan, "isolation_time": np.nan,
-           "effect": np.nan, "s1_consistent": np.nan}
+    out = {
+        "glr_max": max_glr(run),
+        "alarm": np.nan if t_a is None else t_a,
+        "false_alarm": float(t_a is not None and (t_f is None or t_a < t_f)),
+        "detected": float(t_a is not None and t_f is not None and t_a >= t_f),
+        "delay": np.nan,
+        "decision": np.nan,
+        "correct": np.nan,
+        "isolation_time": np.nan,
+        "effect": np.nan,
+        "s1_consistent": np.nan,
+    }
     if t_f is not None:
         k = int(s["thruster"])
         out["effect"] = fault_effect(run, k, t_f)
-        if out["detected"]:
+        if out["detected"] and t_a is not None:
             iso = isolate(run, t_a, t_f)
-            out.update(delay=t_a - t_f, decision=float(FINE_SETS.index(iso.decision)),
-                       correct=float(iso.decision in correct_sets(k)),
-                       isolation_time=iso.time, s1_consistent=float(iso.s1_consistent))
+            out.update(
+                delay=t_a - t_f,
+                decision=float(FINE_SETS.index(iso.decision)),
+                correct=float(iso.decision in correct_sets(k)),
+                isolation_time=iso.time,
+                s1_consistent=float(iso.s1_consistent),
+            )
     return out

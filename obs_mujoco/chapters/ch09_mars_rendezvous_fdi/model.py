@@ -12,6 +12,7 @@ participation set to zero:
     x_si'' = -γ - 2 w x x_si' - w x (w x (r_i + x_si)) - w' x (r_i + x_si) - (l_i x_si' + k_i x_si)/m_i
     γ = (F_p + F_d) / m_eq,   T_p = M_T u,   F_p = M_F u   (9.13)-(9.14)
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
@@ -22,16 +23,23 @@ from numba import njit
 from ...plants.rk4 import rk4_steps
 
 N_STATE = 31
-F_MAX = 10.0            # N (book)
-TS = 0.1                # s, control / modulation period
-DT = 0.01               # s, integration and observer step
-TAU0 = 0.025            # s, nominal delay of the Pade model
-TAU_BAR = 0.05          # s, delay bound
-IMU_STD = 1e-5          # rad/s per 0.01 s sample
-ORBIT_PERIOD = 7450.0   # s (a = 3919.6 km around Mars)
-PHI = (1 + 5 ** 0.5) / 2
-SETS = {"S1": (1, 2, 3, 4), "S2": (5, 12), "S3": (6, 11), "S4": (7, 10), "S5": (8, 9),
-        "S14": (1, 4), "S23": (2, 3)}
+F_MAX = 10.0  # N (book)
+TS = 0.1  # s, control / modulation period
+DT = 0.01  # s, integration and observer step
+TAU0 = 0.025  # s, nominal delay of the Pade model
+TAU_BAR = 0.05  # s, delay bound
+IMU_STD = 1e-5  # rad/s per 0.01 s sample
+ORBIT_PERIOD = 7450.0  # s (a = 3919.6 km around Mars)
+PHI = (1 + 5**0.5) / 2
+SETS = {
+    "S1": (1, 2, 3, 4),
+    "S2": (5, 12),
+    "S3": (6, 11),
+    "S4": (7, 10),
+    "S5": (8, 9),
+    "S14": (1, 4),
+    "S23": (2, 3),
+}
 #: the unit of a thruster command and of what it delivers: the fraction of full thrust, 0..1
 DUTY = "duty"
 FINE_SETS = ("S2", "S3", "S4", "S5", "S14", "S23")
@@ -50,13 +58,14 @@ def thruster_geometry() -> tuple[np.ndarray, np.ndarray]:
     the rear face firing +x; each pair (k, k') at p_k' = -p_k with d_k' = -d_k, its moment line
     an icosahedron axis, canted by psi so that the 12 columns positively span R^6."""
     a, b, c = 1.2, 0.85, 0.85 / PHI
-    p = [np.array([-a, b, c]), np.array([-a, -b, c]), np.array([-a, b, -c]),
-         np.array([-a, -b, -c])]
+    p = [np.array([-a, b, c]), np.array([-a, -b, c]), np.array([-a, b, -c]), np.array([-a, -b, -c])]
     d = [np.array([1.0, 0, 0])] * 4
-    pairs = {"S2": ((1, PHI, 0), (-PHI, 1, 0), (0, 0, 1), 330.0),
-             "S3": ((-1, PHI, 0), (PHI, 1, 0), (0, 0, 1), 150.0),
-             "S4": ((PHI, 0, 1), (-1, 0, PHI), (0, 1, 0), 210.0),
-             "S5": ((-PHI, 0, 1), (1, 0, PHI), (0, 1, 0), 30.0)}
+    pairs = {
+        "S2": ((1, PHI, 0), (-PHI, 1, 0), (0, 0, 1), 330.0),
+        "S3": ((-1, PHI, 0), (PHI, 1, 0), (0, 0, 1), 150.0),
+        "S4": ((PHI, 0, 1), (-1, 0, PHI), (0, 1, 0), 210.0),
+        "S5": ((-PHI, 0, 1), (1, 0, PHI), (0, 1, 0), 30.0),
+    }
     pos, dirs = dict(enumerate(p, 1)), dict(enumerate(d, 1))
     for name, (t, up, wp, psi) in pairs.items():
         t, up, wp = (np.array(v, float) / np.linalg.norm(v) for v in (t, up, wp))
@@ -77,15 +86,16 @@ class Chaser:
     Monte Carlo truth)."""
 
     m: float = 2500.0
-    m_sa: float = 60.0                    # each array
-    J: np.ndarray = field(default_factory=lambda: np.array(
-        [[3200.0, -40, 60], [-40, 2600, 30], [60, 30, 3000]]))
-    J_sa: tuple[np.ndarray, np.ndarray] = field(default_factory=lambda: (
-        np.diag([1820.0, 20, 1820]), np.diag([1820.0, 20, 1820])))
+    m_sa: float = 60.0  # each array
+    J: np.ndarray = field(
+        default_factory=lambda: np.array([[3200.0, -40, 60], [-40, 2600, 30], [60, 30, 3000]])
+    )
+    J_sa: tuple[np.ndarray, np.ndarray] = field(
+        default_factory=lambda: (np.diag([1820.0, 20, 1820]), np.diag([1820.0, 20, 1820]))
+    )
     w0: np.ndarray = field(default_factory=lambda: np.tile([0.8, 2.2, 4.5, 7.5], 2))
     xi: np.ndarray = field(default_factory=lambda: np.full(8, 0.005))
-    L: np.ndarray = field(default_factory=lambda: np.hstack([
-        _L1, np.diag([1.0, -1, 1]) @ _L1]))
+    L: np.ndarray = field(default_factory=lambda: np.hstack([_L1, np.diag([1.0, -1, 1]) @ _L1]))
     com: np.ndarray = field(default_factory=lambda: np.array([0.10, 0, 0]))
     tanks: np.ndarray = field(default_factory=lambda: np.array([[0.2, 0.6, 0], [0.2, -0.6, 0]]))
     m_s: np.ndarray = field(default_factory=lambda: np.array([100.0, 100.0]))
@@ -93,7 +103,7 @@ class Chaser:
     slosh_zeta: np.ndarray = field(default_factory=lambda: np.array([0.02, 0.02]))
     positions: np.ndarray = field(default_factory=lambda: P_NOM.copy())
     directions: np.ndarray = field(default_factory=lambda: D_NOM.copy())
-    delay: float = 0.02                   # s, the true delay (whole steps of DT)
+    delay: float = 0.02  # s, the true delay (whole steps of DT)
     Td0: np.ndarray = field(default_factory=lambda: np.zeros(3))
     Td1: float = 0.0
 
@@ -117,7 +127,7 @@ class Chaser:
 
     @property
     def k_s(self) -> np.ndarray:
-        return self.slosh_w ** 2 * self.m_s
+        return self.slosh_w**2 * self.m_s
 
     def thrust_matrix(self, com: np.ndarray | None = None) -> np.ndarray:
         """M = [M_T; M_F] (9.15), 6 x 12: M_F[:, k] = F d_k, M_T[:, k] = (p_k - c) x F d_k."""
@@ -127,13 +137,26 @@ class Chaser:
 
     def parameters(self) -> np.ndarray:
         """The parameter array of :func:`chaser_rhs`."""
-        D, K = 2 * self.xi * self.w0, self.w0 ** 2
-        return np.concatenate([self.J.ravel(), np.linalg.inv(self.J_eq).ravel(),
-                               self.L.ravel(), D, K, self.r.ravel(), self.l_s, self.k_s, self.m_s,
-                               [self.m_eq], self.thrust_matrix().ravel(), self.Td0,
-                               [self.Td1, 2 * np.pi / ORBIT_PERIOD]])
+        D, K = 2 * self.xi * self.w0, self.w0**2
+        return np.concatenate(
+            [
+                self.J.ravel(),
+                np.linalg.inv(self.J_eq).ravel(),
+                self.L.ravel(),
+                D,
+                K,
+                self.r.ravel(),
+                self.l_s,
+                self.k_s,
+                self.m_s,
+                [self.m_eq],
+                self.thrust_matrix().ravel(),
+                self.Td0,
+                [self.Td1, 2 * np.pi / ORBIT_PERIOD],
+            ]
+        )
 
-    def perturbed(self, rng: np.random.Generator) -> "Chaser":
+    def perturbed(self, rng: np.random.Generator) -> Chaser:
         """A Monte Carlo truth (README#uncertainty): inertia, arrays, CoM, modes, participation,
         sloshing, thruster alignment, delay and disturbance torque drawn uniformly."""
         u = rng.uniform
@@ -145,31 +168,42 @@ class Chaser:
         for k in range(12):
             axis = rng.normal(size=3)
             dirs[k] = _rotate(dirs[k], axis / np.linalg.norm(axis), np.radians(u(0, 0.5)))
-        return replace(self, J=J, J_sa=tuple(Js * (1 + u(-0.1, 0.1)) for Js in self.J_sa),
-                       com=self.com + u(-0.05, 0.05, 3), w0=self.w0 * (1 + u(-0.1, 0.1, 8)),
-                       xi=self.xi * np.exp(u(np.log(0.5), np.log(2), 8)),
-                       L=self.L * (1 + u(-0.2, 0.2, self.L.shape)),
-                       m_s=self.m_s * (1 + u(-0.2, 0.2, 2)),
-                       slosh_w=self.slosh_w * (1 + u(-0.2, 0.2, 2)),
-                       slosh_zeta=self.slosh_zeta * np.exp(u(np.log(0.5), np.log(2), 2)),
-                       positions=pos, directions=dirs,
-                       delay=float(rng.choice([0.0, 0.01, 0.02, 0.03, 0.04, 0.05])),
-                       Td0=u(-5e-4, 5e-4, 3), Td1=u(0, 2e-4))
+        return replace(
+            self,
+            J=J,
+            J_sa=tuple(Js * (1 + u(-0.1, 0.1)) for Js in self.J_sa),
+            com=self.com + u(-0.05, 0.05, 3),
+            w0=self.w0 * (1 + u(-0.1, 0.1, 8)),
+            xi=self.xi * np.exp(u(np.log(0.5), np.log(2), 8)),
+            L=self.L * (1 + u(-0.2, 0.2, self.L.shape)),
+            m_s=self.m_s * (1 + u(-0.2, 0.2, 2)),
+            slosh_w=self.slosh_w * (1 + u(-0.2, 0.2, 2)),
+            slosh_zeta=self.slosh_zeta * np.exp(u(np.log(0.5), np.log(2), 2)),
+            positions=pos,
+            directions=dirs,
+            delay=float(rng.choice([0.0, 0.01, 0.02, 0.03, 0.04, 0.05])),
+            Td0=u(-5e-4, 5e-4, 3),
+            Td1=u(0, 2e-4),
+        )
 
 
-_L1 = np.array([[30.0, 3, 1, 8], [2, 1, 6, 0.5], [1.5, 24, 0.5, 2]])
+_L1: np.ndarray = np.array([[30.0, 3, 1, 8], [2, 1, 6, 0.5], [1.5, 24, 0.5, 2]])
 
 
 def _rotate(v: np.ndarray, axis: np.ndarray, angle: float) -> np.ndarray:
     """Rodrigues' rotation of v about a unit axis."""
-    return (v * np.cos(angle) + np.cross(axis, v) * np.sin(angle)
-            + axis * (axis @ v) * (1 - np.cos(angle)))
+    return (
+        v * np.cos(angle)
+        + np.cross(axis, v) * np.sin(angle)
+        + axis * (axis @ v) * (1 - np.cos(angle))
+    )
 
 
 @njit(cache=True)
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                     a[0] * b[1] - a[1] * b[0]])
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
 
 
 @njit(cache=True)
@@ -201,9 +235,14 @@ def chaser_rhs(t: float, x: np.ndarray, u: np.ndarray, p: np.ndarray) -> np.ndar
     out[11:19] = L.T @ wd - modal
     for i in range(2):
         ri = r[i] + xs[i]
-        out[19 + 3 * i:22 + 3 * i] = xsd[i]
-        out[25 + 3 * i:28 + 3 * i] = (-gamma - 2.0 * _cross(w, xsd[i]) - _cross(w, _cross(w, ri))
-                                      - _cross(wd, ri) - (l_s[i] * xsd[i] + k_s[i] * xs[i]) / m_s[i])
+        out[19 + 3 * i : 22 + 3 * i] = xsd[i]
+        out[25 + 3 * i : 28 + 3 * i] = (
+            -gamma
+            - 2.0 * _cross(w, xsd[i])
+            - _cross(w, _cross(w, ri))
+            - _cross(wd, ri)
+            - (l_s[i] * xsd[i] + k_s[i] * xs[i]) / m_s[i]
+        )
     sx, cx = np.sin(th[0]), np.cos(th[0])
     sy, cy = np.sin(th[1]), np.cos(th[1])
     out[31] = w[0] + (sx * sy * w[1] + cx * sy * w[2]) / cy
@@ -213,8 +252,9 @@ def chaser_rhs(t: float, x: np.ndarray, u: np.ndarray, p: np.ndarray) -> np.ndar
 
 
 @njit(cache=True)
-def chaser_steps(t0: float, x: np.ndarray, u: np.ndarray, p: np.ndarray, h: float,
-                 n: int) -> np.ndarray:
+def chaser_steps(
+    t0: float, x: np.ndarray, u: np.ndarray, p: np.ndarray, h: float, n: int
+) -> np.ndarray:
     """``n`` RK4 steps of :func:`chaser_rhs` (cached machine code)."""
     return rk4_steps(chaser_rhs, t0, x, u, p, h, n, -1, -1)
 
@@ -223,14 +263,14 @@ def linear_model(p: Chaser) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(9.32) at w = 0: x' = A x + B [T; F], y = C x (C = [I_3 0]); the w-row substituted
     into the q' and x_s' rows (README#g9)."""
     Jinv = np.linalg.inv(p.J_eq)
-    D, K = 2 * p.xi * p.w0, p.w0 ** 2
-    Fw = np.zeros((3, N_STATE))            # J_eq w' = Fw x + T
+    D, K = 2 * p.xi * p.w0, p.w0**2
+    Fw = np.zeros((3, N_STATE))  # J_eq w' = Fw x + T
     Fw[:, 3:11] = p.L * K
     Fw[:, 11:19] = p.L * D
     for i in range(2):
         S = skew(p.r[i])
-        Fw[:, 19 + 3 * i:22 + 3 * i] = p.k_s[i] * S
-        Fw[:, 25 + 3 * i:28 + 3 * i] = p.l_s[i] * S
+        Fw[:, 19 + 3 * i : 22 + 3 * i] = p.k_s[i] * S
+        Fw[:, 25 + 3 * i : 28 + 3 * i] = p.l_s[i] * S
     wrow, wB = Jinv @ Fw, np.hstack([Jinv, np.zeros((3, 3))])
     A, B = np.zeros((N_STATE, N_STATE)), np.zeros((N_STATE, 6))
     A[0:3], B[0:3] = wrow, wB
@@ -241,8 +281,11 @@ def linear_model(p: Chaser) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     B[11:19] = p.L.T @ wB
     for i in range(2):
         S = skew(p.r[i])
-        rows, pos, vel = slice(25 + 3 * i, 28 + 3 * i), slice(19 + 3 * i, 22 + 3 * i), \
-            slice(25 + 3 * i, 28 + 3 * i)
+        rows, pos, vel = (
+            slice(25 + 3 * i, 28 + 3 * i),
+            slice(19 + 3 * i, 22 + 3 * i),
+            slice(25 + 3 * i, 28 + 3 * i),
+        )
         A[pos, vel] = np.eye(3)
         A[rows] = S @ wrow
         A[rows, pos] -= (p.k_s[i] / p.m_s[i]) * np.eye(3)

@@ -7,6 +7,7 @@ every 0.01 s sample, the attitude controller at 0.1 s (it holds its ON times in 
   loss, ``fault_time``); ``level`` 1 draws a Monte Carlo truth from the seed and ``noise`` adds
   the IMU noise. The detection threshold is ``threshold`` (calibrated, README#threshold).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -17,28 +18,41 @@ import numpy as np
 from controllers.open_loop import OpenLoopGains, OpenLoopProfile
 from controllers.thruster_attitude import AttitudeGains, PIDAllocation
 from controllers.thruster_fdi import InnovationGLR, PadeFilter, UIOBank
+
 from ...errors import ScenarioError
-from ...rig import Rig, Setup, View
+from ...rig import Derived, Rig, Setup, View
 from ...run import Run
 from ...scenario import FLAG, ONE_OF, ControllerDef, ScenarioDef, Setting, register
-from ...signals import (Actuators, Constant, GaussianNoise, LossOfEffectiveness, Saturation,
-                        Sensors, StuckActuator)
+from ...signals import (
+    Actuators,
+    Constant,
+    GaussianNoise,
+    LossOfEffectiveness,
+    Saturation,
+    Sensors,
+    StuckActuator,
+)
 from .design import bank, kalman_detector, pade_step
 from .fdi import FINE_SETS, alarm_time, diagnosis, isolate
 from .model import DT, DUTY, IMU_STD, RATE_NAMES, SETS, THETA_NAMES, TS, U_NAMES, Chaser
 from .plant import ChaserPlant
 
-GLR_WINDOW = 200               # samples (2 s)
+GLR_WINDOW = 200  # samples (2 s)
 #: the GLR threshold: 1.5 x the largest statistic of 12 fault-free Monte Carlo runs
 #: (calibrated by ``obs-mujoco reproduce ch09``, README#threshold)
 THRESHOLD = 60.0
-LOSS = 0.5                     # the partial-loss fraction lambda
+LOSS = 0.5  # the partial-loss fraction lambda
 
 
 def force_demand(t: float) -> np.ndarray:
     """F_ref(t) of the forced translation (N): keeps thrusters firing (README#controller)."""
-    return np.array([1.5 + 0.5 * np.sin(2 * np.pi * t / 120), 0.4 * np.sin(2 * np.pi * t / 90),
-                     0.3 * np.cos(2 * np.pi * t / 150)])
+    return np.array(
+        [
+            1.5 + 0.5 * np.sin(2 * np.pi * t / 120),
+            0.4 * np.sin(2 * np.pi * t / 90),
+            0.3 * np.cos(2 * np.pi * t / 150),
+        ]
+    )
 
 
 @dataclass(frozen=True)
@@ -51,11 +65,11 @@ class ChaserContext:
 
 SETTINGS = (
     Setting("thruster", 5, "the faulty thruster (1-12)", minimum=1),
-    Setting("fault", "stuck_open", "the fault", choices=("none", "stuck_open", "stuck_closed",
-                                                         "loss")),
+    Setting(
+        "fault", "stuck_open", "the fault", choices=("none", "stuck_open", "stuck_closed", "loss")
+    ),
     Setting("fault_time", 30.0, "fault onset (s)", minimum=0.0),
-    Setting("level", 0, "truth: 0 nominal, 1 a Monte Carlo draw from the seed",
-            choices=(0, 1)),
+    Setting("level", 0, "truth: 0 nominal, 1 a Monte Carlo draw from the seed", choices=(0, 1)),
     Setting("noise", False, "IMU noise (1e-5 rad/s per sample)"),
     Setting("threshold", THRESHOLD, "GLR detection threshold h", minimum=0.0, exclusive=True),
 )
@@ -72,8 +86,9 @@ def _faults(s: dict[str, Any]) -> list:
     return [StuckActuator(U_NAMES[k - 1], t0, 1.0 if kind == "stuck_open" else 0.0)]
 
 
-def _derived(s: dict[str, Any]):  # noqa: ANN202
+def _derived(s: dict[str, Any]) -> Derived:
     """The alarm (0/1) and the isolated fine set (index into S2..S23, NaN before the alarm)."""
+
     def derived(run: Run) -> dict[str, np.ndarray]:
         if "detector.glr" not in run.arrays["signals"]:
             return {}
@@ -85,55 +100,126 @@ def _derived(s: dict[str, Any]):  # noqa: ANN202
             iso = isolate(run, t_a, t_f)
             isolated[run.t >= t_a + 5.0] = FINE_SETS.index(iso.decision)
         return {"alarm": alarm, "isolated": isolated}
+
     return derived
 
 
 def build(s: dict[str, Any]) -> Setup:
     plant = ChaserPlant(int(s["level"]))
     noise = GaussianNoise(np.full(3, IMU_STD), channels=RATE_NAMES) if s["noise"] else None
-    rig = Rig(plant=plant, Ts=DT, horizon=60.0, reference=Constant(("theta_ref",), (0.0,)),
-              sensors=Sensors(noise=noise),
-              actuators=Actuators(Saturation(np.zeros(12), np.ones(12)), _faults(s)),
-              state_bound=1e6)
+    rig = Rig(
+        plant=plant,
+        Ts=DT,
+        horizon=60.0,
+        reference=Constant(("theta_ref",), (0.0,)),
+        sensors=Sensors(noise=noise),
+        actuators=Actuators(Saturation(np.zeros(12), np.ones(12)), _faults(s)),
+        state_bound=1e6,
+    )
     nominal = Chaser()
     members = [(m.name, m.Phi, m.Gamma, m.design.L2) for m in bank()]
     kf = kalman_detector()
-    monitors = [UIOBank(members, PadeFilter(*pade_step()), RATE_NAMES, U_NAMES),
-                InnovationGLR(kf.Ad, kf.Bu, kf.C, kf.K, kf.W, PadeFilter(*pade_step()),
-                              GLR_WINDOW, RATE_NAMES, U_NAMES)]
+    monitors = [
+        UIOBank(members, PadeFilter(*pade_step()), RATE_NAMES, U_NAMES),
+        InnovationGLR(
+            kf.Ad,
+            kf.Bu,
+            kf.C,
+            kf.K,
+            kf.W,
+            PadeFilter(*pade_step()),
+            GLR_WINDOW,
+            RATE_NAMES,
+            U_NAMES,
+        ),
+    ]
     faulty = s["fault"] != "none"
-    view = View(derived=_derived(s), panels=("signals/detector.glr", "signals/alarm"),
-                overlays=(("UIO output error norms", tuple(f"signals/uio.norm_{n}"
-                                                           for n in SETS)),),
-                categories=(("signals/isolated", FINE_SETS),),
-                thresholds=(("signals/detector.glr", float(s["threshold"]),
-                             f"threshold h = {float(s['threshold']):g}"),),
-                log=("signals/detector.glr",),
-                emphasis=(f"u/u{s['thruster']}",) if faulty else (),
-                events=((f"{s['fault']} u{s['thruster']}", float(s["fault_time"])),)
-                if faulty else ())
+    view = View(
+        derived=_derived(s),
+        panels=("signals/detector.glr", "signals/alarm"),
+        overlays=(("UIO output error norms", tuple(f"signals/uio.norm_{n}" for n in SETS)),),
+        categories=(("signals/isolated", FINE_SETS),),
+        thresholds=(
+            (
+                "signals/detector.glr",
+                float(s["threshold"]),
+                f"threshold h = {float(s['threshold']):g}",
+            ),
+        ),
+        log=("signals/detector.glr",),
+        emphasis=(f"u/u{s['thruster']}",) if faulty else (),
+        events=((f"{s['fault']} u{s['thruster']}", float(s["fault_time"])),) if faulty else (),
+    )
     return Setup(rig, ChaserContext(nominal, DT), view, monitors)
 
 
 def _pid(ctx: ChaserContext, gains: AttitudeGains) -> PIDAllocation:
-    return PIDAllocation(gains, np.diag(ctx.nominal.J_eq).copy(), ctx.nominal.thrust_matrix(),
-                         force_demand, TS, ctx.Ts, THETA_NAMES, RATE_NAMES, U_NAMES)
+    return PIDAllocation(
+        gains,
+        np.diag(ctx.nominal.J_eq).copy(),
+        ctx.nominal.thrust_matrix(),
+        force_demand,
+        TS,
+        ctx.Ts,
+        THETA_NAMES,
+        RATE_NAMES,
+        U_NAMES,
+    )
 
 
 CONTROLLERS = (
-    ControllerDef("pid", "PID attitude hold + bounded least-squares thrust allocation (0.1 s)",
-                  AttitudeGains, _pid),
-    ControllerDef("open_loop", "all thrusters off", OpenLoopGains,
-                  lambda ctx, g: OpenLoopProfile(lambda t: np.zeros(12), U_NAMES)),
+    ControllerDef(
+        "pid",
+        "PID attitude hold + bounded least-squares thrust allocation (0.1 s)",
+        AttitudeGains,
+        _pid,
+    ),
+    ControllerDef(
+        "open_loop",
+        "all thrusters off",
+        OpenLoopGains,
+        lambda ctx, g: OpenLoopProfile(lambda t: np.zeros(12), U_NAMES),
+    ),
 )
 #: the units of :func:`diagnosis` (the run summary and campaign reports)
-DIAGNOSIS_UNITS = (("glr_max", ""), ("alarm", "s"), ("false_alarm", FLAG), ("detected", FLAG),
-                   ("delay", "s"), ("decision", ONE_OF + "|".join(FINE_SETS)),
-                   ("correct", FLAG), ("isolation_time", "s"), ("effect", DUTY),
-                   ("s1_consistent", FLAG))
-register(ScenarioDef("ch09.nominal", "ch09 MSR chaser (rebuilt), nominal truth, no fault",
-                     "ch09", SETTINGS, build, CONTROLLERS, "pid", ("pid",),
-                     (("fault", "none"),), metrics=diagnosis, metric_units=DIAGNOSIS_UNITS))
-register(ScenarioDef("ch09.fault", "ch09 MSR chaser (rebuilt), one thruster fault, UIO bank and "
-                     "GLR detector", "ch09", SETTINGS, build, CONTROLLERS, "pid", ("pid",),
-                     metrics=diagnosis, metric_units=DIAGNOSIS_UNITS))
+DIAGNOSIS_UNITS = (
+    ("glr_max", ""),
+    ("alarm", "s"),
+    ("false_alarm", FLAG),
+    ("detected", FLAG),
+    ("delay", "s"),
+    ("decision", ONE_OF + "|".join(FINE_SETS)),
+    ("correct", FLAG),
+    ("isolation_time", "s"),
+    ("effect", DUTY),
+    ("s1_consistent", FLAG),
+)
+register(
+    ScenarioDef(
+        "ch09.nominal",
+        "ch09 MSR chaser (rebuilt), nominal truth, no fault",
+        "ch09",
+        SETTINGS,
+        build,
+        CONTROLLERS,
+        "pid",
+        ("pid",),
+        (("fault", "none"),),
+        metrics=diagnosis,
+        metric_units=DIAGNOSIS_UNITS,
+    )
+)
+register(
+    ScenarioDef(
+        "ch09.fault",
+        "ch09 MSR chaser (rebuilt), one thruster fault, UIO bank and GLR detector",
+        "ch09",
+        SETTINGS,
+        build,
+        CONTROLLERS,
+        "pid",
+        ("pid",),
+        metrics=diagnosis,
+        metric_units=DIAGNOSIS_UNITS,
+    )
+)

@@ -4,6 +4,7 @@ augmented model in which the filtered outputs turn the gyro fault into an actuat
 
 Equation labels (R10.x) are this project's (README.md beside this file), not the book's.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
@@ -24,21 +25,22 @@ class VehicleParams:
     Cr: float = 120_000.0
     v_min: float = 15.0
     v_max: float = 25.0
-    a1: float = 10.0   # output filter bandwidths (rad/s)
+    a1: float = 10.0  # output filter bandwidths (rad/s)
     a2: float = 10.0
 
-    def scaled_stiffness(self, scale: float) -> "VehicleParams":
+    def scaled_stiffness(self, scale: float) -> VehicleParams:
         return replace(self, Cf=self.Cf * scale, Cr=self.Cr * scale)
 
 
 def A1(p: VehicleParams) -> np.ndarray:
     """Coefficient of rho_1 = 1/v_x in A (R10.6)."""
     k = p.Cr * p.lr - p.Cf * p.lf
-    return np.array([[-(p.Cf + p.Cr) / p.m, k / p.m],
-                     [k / p.Iz, -(p.Cf * p.lf ** 2 + p.Cr * p.lr ** 2) / p.Iz]])
+    return np.array(
+        [[-(p.Cf + p.Cr) / p.m, k / p.m], [k / p.Iz, -(p.Cf * p.lf**2 + p.Cr * p.lr**2) / p.Iz]]
+    )
 
 
-A2 = np.array([[0.0, -1.0], [0.0, 0.0]])   # coefficient of rho_2 = v_x in A (R10.6)
+A2 = np.array([[0.0, -1.0], [0.0, 0.0]])  # coefficient of rho_2 = v_x in A (R10.6)
 
 
 def A(p: VehicleParams, vx: float) -> np.ndarray:
@@ -94,8 +96,12 @@ def Bbar(p: VehicleParams) -> np.ndarray:
 
 def Ebar(p: VehicleParams) -> np.ndarray:
     Az = np.diag([p.a1, p.a2])
-    return np.block([[np.column_stack([B(p), np.zeros(2)])],
-                     [np.column_stack([Az @ D(p), Az @ np.array([0.0, 1.0])])]])
+    return np.block(
+        [
+            [np.column_stack([B(p), np.zeros(2)])],
+            [np.column_stack([Az @ D(p), Az @ np.array([0.0, 1.0])])],
+        ]
+    )
 
 
 CBAR = np.hstack([np.zeros((2, 2)), np.eye(2)])
@@ -104,8 +110,9 @@ CBAR = np.hstack([np.zeros((2, 2)), np.eye(2)])
 def zero_dynamics(p: VehicleParams, rho1: float, rho2: float) -> np.ndarray:
     """Invariant zeros from (f_a, f_s) to (a_y, r): the eigenvalues no observer gain moves."""
     L = p.lf + p.lr
-    return np.linalg.eigvals(np.array([[0.0, -rho2],
-                                       [rho1 * p.Cr * L / p.Iz, -rho1 * p.Cr * p.lr * L / p.Iz]]))
+    return np.linalg.eigvals(
+        np.array([[0.0, -rho2], [rho1 * p.Cr * L / p.Iz, -rho1 * p.Cr * p.lr * L / p.Iz]])
+    )
 
 
 # -------------------------------------------------------------------------------- scenario

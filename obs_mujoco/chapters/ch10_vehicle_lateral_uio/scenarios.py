@@ -7,6 +7,7 @@ unknown input observer.
 [10, 30) s, f_s = 0.02 rad/s from 20 s, accelerometer and gyro noise. The UIO (and a Luenberger
 baseline at 20 m/s) run as monitors beside the open-loop steering profile.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -15,9 +16,10 @@ from typing import Any
 import numpy as np
 
 from controllers.detector import ThresholdDetector
-from controllers.luenberger import LuenbergerObserver
 from controllers.lpv_uio import LPVUnknownInputObserver
+from controllers.luenberger import LuenbergerObserver
 from controllers.open_loop import OpenLoopGains, OpenLoopProfile
+
 from ...errors import ScenarioError
 from ...plants import OdePlant, PlantSpec, SignalGroup
 from ...rig import Rig, Setup, View
@@ -30,6 +32,7 @@ from .model import CBAR, Bicycle, Ebar, SpeedProfile, VehicleModel, VehicleParam
 RECONSTRUCTED_NOTE = "reconstruction: the source has only the chapter's headings"
 ZETA0 = (0.3, 0.02, 0.0, 0.0)
 T_FA, T_FA_END, T_FS = 10.0, 30.0, 20.0
+
 
 @dataclass(frozen=True)
 class VehicleContext:
@@ -50,8 +53,13 @@ SETTINGS = (
     Setting("fa", 0.01, "steering actuator fault on [10, 30) s (rad)"),
     Setting("fs", 0.02, "yaw-rate sensor fault from 20 s (rad/s)"),
     Setting("noise", True, "accelerometer (0.05 m/s^2) and gyro (0.001 rad/s) noise"),
-    Setting("stiffness_scale", 1.0, "plant cornering stiffnesses / nominal (robustness: 0.9)",
-            minimum=0.0, exclusive=True),
+    Setting(
+        "stiffness_scale",
+        1.0,
+        "plant cornering stiffnesses / nominal (robustness: 0.9)",
+        minimum=0.0,
+        exclusive=True,
+    ),
     Setting("tau_e", 0.1, "low-pass time constant of the fault estimates (s)", minimum=0.0),
     Setting("h_a", 2.5e-3, "detection threshold on the steering fault (rad)", minimum=0.0),
     Setting("h_s", 5e-3, "detection threshold on the gyro fault (rad/s)", minimum=0.0),
@@ -68,35 +76,53 @@ def build(s: dict[str, Any]) -> Setup:
     speed = SpeedProfile(float(s["v_mean"]), float(s["v_amp"]))
     lo, hi = speed.mean - speed.amplitude, speed.mean + speed.amplitude
     if lo < model.p.v_min or hi > model.p.v_max:
-        raise ScenarioError(f"speed profile [{lo:g}, {hi:g}] m/s (v_mean, v_amp) leaves the "
-                            f"polytope [{model.p.v_min:g}, {model.p.v_max:g}] m/s (v_min, v_max)")
+        raise ScenarioError(
+            f"speed profile [{lo:g}, {hi:g}] m/s (v_mean, v_amp) leaves the "
+            f"polytope [{model.p.v_min:g}, {model.p.v_max:g}] m/s (v_min, v_max)"
+        )
     bike = Bicycle(p_plant, speed)
     dt = float(s["dt"])
-    spec = PlantSpec(u=SignalGroup.of(("delta",), "rad"), w=SignalGroup.of((), ""),
-                     y=SignalGroup(("a_y", "r", "v_x"), ("m/s^2", "rad/s", "m/s")),
-                     state=SignalGroup(("v_y", "r"), ("m/s", "rad/s")))
+    spec = PlantSpec(
+        u=SignalGroup.of(("delta",), "rad"),
+        w=SignalGroup.of((), ""),
+        y=SignalGroup(("a_y", "r", "v_x"), ("m/s^2", "rad/s", "m/s")),
+        state=SignalGroup(("v_y", "r"), ("m/s", "rad/s")),
+    )
     plant = OdePlant(spec, bike.rhs, bike.output, np.zeros(2), dt)
     fa = AdditiveBias("delta", T_FA, float(s["fa"]), T_FA_END)
     fs = AdditiveBias("r", T_FS, float(s["fs"]))
     noise = GaussianNoise(np.array([0.05, 0.001]), channels=("a_y", "r")) if s["noise"] else None
     design = design_lpv_uio(model.vertex_matrices(), Ebar(model.p), CBAR, float(s["alpha"]))
     h = np.array([s["h_a"], s["h_s"]], dtype=float)
-    uio = LPVUnknownInputObserver(design, model, dt, np.array(ZETA0), float(s["tau_e"]),
-                                  ThresholdDetector(h, 2.0))
+    uio = LPVUnknownInputObserver(
+        design, model, dt, np.array(ZETA0), float(s["tau_e"]), ThresholdDetector(h, 2.0)
+    )
     v0 = 20.0
     A0, C0 = model.A(v0), model.C(v0)
-    L, _ = decay_rate_state_feedback(A0.T, C0.T, 2.0)    # observer gain by duality
-    luen = LuenbergerObserver(A0, model.B, C0, model.D, -L.T, dt,
-                              ThresholdDetector(np.array([5 * 0.05, 5e-3]), 2.0))
-    rig = Rig(plant=plant, Ts=dt, horizon=40.0, reference=Constant(("delta_ref",), (0.0,)),
-              sensors=Sensors(noise, [fs]), actuators=Actuators(faults=[fa]), state_bound=1e3,
-              truth={"f_a": fa.value_at, "f_s": fs.value_at, "v_x": speed})
+    L, _ = decay_rate_state_feedback(A0.T, C0.T, 2.0)  # observer gain by duality
+    luen = LuenbergerObserver(
+        A0, model.B, C0, model.D, -L.T, dt, ThresholdDetector(np.array([5 * 0.05, 5e-3]), 2.0)
+    )
+    rig = Rig(
+        plant=plant,
+        Ts=dt,
+        horizon=40.0,
+        reference=Constant(("delta_ref",), (0.0,)),
+        sensors=Sensors(noise, [fs]),
+        actuators=Actuators(faults=[fa]),
+        state_bound=1e3,
+        truth={"f_a": fa.value_at, "f_s": fs.value_at, "v_x": speed},
+    )
     # an observer chapter: the estimates "track" the truth (metrics = estimation errors)
-    view = View(tracking=[("signals/uio.vy_hat", "state/v_y"), ("signals/uio.r_hat", "state/r"),
-                          ("signals/uio.fa_lp", "signals/truth.f_a"),
-                          ("signals/uio.fs_lp", "signals/truth.f_s")],
-                events=(("steering fault", T_FA), ("gyro fault", T_FS),
-                        ("steering fault ends", T_FA_END)))
+    view = View(
+        tracking=[
+            ("signals/uio.vy_hat", "state/v_y"),
+            ("signals/uio.r_hat", "state/r"),
+            ("signals/uio.fa_lp", "signals/truth.f_a"),
+            ("signals/uio.fs_lp", "signals/truth.f_s"),
+        ],
+        events=(("steering fault", T_FA), ("gyro fault", T_FS), ("steering fault ends", T_FA_END)),
+    )
     return Setup(rig, VehicleContext(design, dt), view, monitors=[uio, luen])
 
 
@@ -104,7 +130,19 @@ def _open_loop(ctx: VehicleContext, gains: OpenLoopGains) -> OpenLoopProfile:
     return OpenLoopProfile(lambda t: np.array([steering(t)]), ("delta",))
 
 
-CONTROLLERS = (ControllerDef("open_loop", "open-loop steering delta(t) = 0.02 sin(2 pi 0.2 t)",
-                             OpenLoopGains, _open_loop),)
-register(ScenarioDef("ch10.book", f"ch10 ({RECONSTRUCTED_NOTE}): LPV UIO fault estimation",
-                     "ch10", SETTINGS, build, CONTROLLERS, "open_loop"))
+CONTROLLERS = (
+    ControllerDef(
+        "open_loop", "open-loop steering delta(t) = 0.02 sin(2 pi 0.2 t)", OpenLoopGains, _open_loop
+    ),
+)
+register(
+    ScenarioDef(
+        "ch10.book",
+        f"ch10 ({RECONSTRUCTED_NOTE}): LPV UIO fault estimation",
+        "ch10",
+        SETTINGS,
+        build,
+        CONTROLLERS,
+        "open_loop",
+    )
+)

@@ -1,5 +1,6 @@
 """Claims of the proof chapter: MuJoCo and the ODE plant give the same closed loop, and computed
 torque on the Pinocchio model tracks."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -15,8 +16,10 @@ from ...scenario import Scenario
 
 def _max_state_gap(runs: dict[str, Run]) -> Outcome:
     a, b = runs["mujoco"], runs["ode"]
-    gap = max(float(np.max(np.abs(a.arrays["state"][n] - b.arrays["state"][n])))
-              for n in a.arrays["state"])
+    gap = max(
+        float(np.max(np.abs(a.arrays["state"][n] - b.arrays["state"][n])))
+        for n in a.arrays["state"]
+    )
     return Outcome(f"max |x_mujoco - x_ode| = {gap:.2e}", gap < 1e-9)
 
 
@@ -35,8 +38,12 @@ def _gap_figure(runs: dict[str, Run], path: Path) -> Path:
     ax = fig.subplots()
     for n in a.arrays["state"]:
         unit = a.units.get("state", {}).get(n, "")
-        ax.semilogy(a.t, np.abs(a[f"state/{n}"] - b[f"state/{n}"]) + 1e-18, lw=0.8,
-                    label=f"|{n} MuJoCo - ODE| [{unit}]")
+        ax.semilogy(
+            a.t,
+            np.abs(a[f"state/{n}"] - b[f"state/{n}"]) + 1e-18,
+            lw=0.8,
+            label=f"|{n} MuJoCo - ODE| [{unit}]",
+        )
     ax.axhline(1e-9, color="r", lw=0.8, label="criterion 1e-9")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("difference (exact 0 drawn at 1e-18)")
@@ -57,18 +64,40 @@ def _tracking_figure(runs: dict[str, Run], path: Path) -> Path:
     a.set_xlabel("t [s]")
     a.set_ylabel("tracking error [rad]")
     a.legend(fontsize=7)
-    fig.suptitle("double pendulum in MuJoCo: computed torque on the Pinocchio model, 100 Hz",
-                 fontsize=9)
+    fig.suptitle(
+        "double pendulum in MuJoCo: computed torque on the Pinocchio model, 100 Hz", fontsize=9
+    )
     return save_figure(fig, path)
 
 
-_PAIR = (("mujoco", Scenario("demo.pendulum.mujoco", "computed_torque")),
-         ("ode", Scenario("demo.pendulum.ode", "computed_torque")))
-declare("demo", Claim("D1", "MuJoCo (RK4, 1 ms) and the ODE plant (RK4, 1 ms) give the same "
-                            "closed loop", None, _PAIR, _max_state_gap, _gap_figure,
-                      where="not in the book (the testbed's own check)",
-                      criterion="max |x_mujoco - x_ode| over every state < 1e-9"))
-declare("demo", Claim("D2", "computed torque on the exact Pinocchio model, sampled at "
-                            "100 Hz, tracks within 5e-3 rad after 3 s", None, _PAIR[:1], _tracks,
-                      _tracking_figure, where="not in the book (the testbed's own check)",
-                      criterion="max |e| on [3, 5] s < 5e-3 rad"))
+_PAIR = (
+    ("mujoco", Scenario("demo.pendulum.mujoco", "computed_torque")),
+    ("ode", Scenario("demo.pendulum.ode", "computed_torque")),
+)
+declare(
+    "demo",
+    Claim(
+        "D1",
+        "MuJoCo (RK4, 1 ms) and the ODE plant (RK4, 1 ms) give the same closed loop",
+        None,
+        _PAIR,
+        _max_state_gap,
+        _gap_figure,
+        where="not in the book (the testbed's own check)",
+        criterion="max |x_mujoco - x_ode| over every state < 1e-9",
+    ),
+)
+declare(
+    "demo",
+    Claim(
+        "D2",
+        "computed torque on the exact Pinocchio model, sampled at "
+        "100 Hz, tracks within 5e-3 rad after 3 s",
+        None,
+        _PAIR[:1],
+        _tracks,
+        _tracking_figure,
+        where="not in the book (the testbed's own check)",
+        criterion="max |e| on [3, 5] s < 5e-3 rad",
+    ),
+)

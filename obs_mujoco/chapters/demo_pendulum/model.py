@@ -1,5 +1,6 @@
 """Proof chapter of the core: a double pendulum in the vertical plane, written out by hand with
 the same parameters as ``assets/mjcf/demo_double_pendulum.xml``."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -31,10 +32,15 @@ class DoublePendulum(FormulaDynamics):
     def M(self, q: np.ndarray) -> np.ndarray:
         """Lagrangian inertia matrix."""
         c2 = np.cos(q[1])
-        b22 = self.I2 + self.m2 * self.l2 ** 2
+        b22 = self.I2 + self.m2 * self.l2**2
         b12 = b22 + self.m2 * self.a1 * self.l2 * c2
-        b11 = (self.I1 + self.m1 * self.l1 ** 2 + b22 + self.m2 * self.a1 ** 2
-               + 2 * self.m2 * self.a1 * self.l2 * c2)
+        b11 = (
+            self.I1
+            + self.m1 * self.l1**2
+            + b22
+            + self.m2 * self.a1**2
+            + 2 * self.m2 * self.a1 * self.l2 * c2
+        )
         return np.array([[b11, b12], [b12, b22]])
 
     def bias(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -42,8 +48,13 @@ class DoublePendulum(FormulaDynamics):
         h = self.m2 * self.a1 * self.l2 * np.sin(q[1])
         c1, c12 = np.cos(q[0]), np.cos(q[0] + q[1])
         cor = np.array([-h * (2 * v[0] * v[1] + v[1] ** 2), h * v[0] ** 2])
-        grav = np.array([(self.m1 * self.l1 + self.m2 * self.a1) * self.g * c1
-                         + self.m2 * self.l2 * self.g * c12, self.m2 * self.l2 * self.g * c12])
+        grav = np.array(
+            [
+                (self.m1 * self.l1 + self.m2 * self.a1) * self.g * c1
+                + self.m2 * self.l2 * self.g * c12,
+                self.m2 * self.l2 * self.g * c12,
+            ]
+        )
         return cor + grav
 
     def rhs(self, t: float, x: np.ndarray, u: np.ndarray, w: np.ndarray) -> np.ndarray:

@@ -1,12 +1,13 @@
 """Proof scenario of the core: a double pendulum as an MJCF plant (``demo.pendulum.mujoco``)
 and as an ODE plant with the same parameters (``demo.pendulum.ode``); the controllers get their
 model from Pinocchio, built from the same MJCF, and run on either plant through one loop."""
+
 from __future__ import annotations
 
 import numpy as np
 
 from ...nominal import Mismatch, NominalModel
-from ...plants import ForceChannel, MujocoPlant, OdePlant, PlantSpec, SignalGroup
+from ...plants import ForceChannel, MujocoPlant, OdePlant, Plant, PlantSpec, SignalGroup
 from ...rig import Rig, Setup, View
 from ...robot import BASELINES, RobotContext
 from ...scenario import ScenarioDef, Setting, register
@@ -17,31 +18,48 @@ SETTINGS = (
     Setting("Ts", 0.01, "control period (s)", minimum=0.0, exclusive=True),
     Setting("physics_dt", 0.001, "MuJoCo step / ODE RK4 step (s)", minimum=0.0, exclusive=True),
     Setting("damping", 0.0, "joint viscous damping in the plant (N*m*s/rad)", minimum=0.0),
-    Setting("mass_scale", 1.0, "nominal model masses / plant masses (mismatch)", minimum=0.0,
-            exclusive=True),
+    Setting(
+        "mass_scale",
+        1.0,
+        "nominal model masses / plant masses (mismatch)",
+        minimum=0.0,
+        exclusive=True,
+    ),
     Setting("push", 0.0, "torque pulse on both joints at t = 1 s for 0.1 s (N*m)"),
     Setting("noise_std", 0.0, "std of the joint sensor noise (rad, rad/s)", minimum=0.0),
     Setting("state_bound", 1e3, "divergence bound on |state|", minimum=0.0, exclusive=True),
 )
 
 
-def _common(plant, s: dict) -> Setup:
+def _common(plant: Plant, s: dict) -> Setup:
     nominal = NominalModel.from_mjcf(MJCF, Mismatch(mass_scale=float(s["mass_scale"])))
     noise = GaussianNoise(np.full(4, float(s["noise_std"]))) if s["noise_std"] > 0 else None
-    rig = Rig(plant=plant, Ts=float(s["Ts"]), horizon=5.0,
-              reference=Sinusoid(("q1d", "q2d"), (0.4, 0.3), (1.5, 2.0), offset=tuple(Q0)),
-              disturbance=Pulse(("tau_d1", "tau_d2"), (s["push"], s["push"]), 1.0, 0.1),
-              sensors=Sensors(noise=noise), state_bound=float(s["state_bound"]))
+    rig = Rig(
+        plant=plant,
+        Ts=float(s["Ts"]),
+        horizon=5.0,
+        reference=Sinusoid(("q1d", "q2d"), (0.4, 0.3), (1.5, 2.0), offset=tuple(Q0)),
+        disturbance=Pulse(("tau_d1", "tau_d2"), (s["push"], s["push"]), 1.0, 0.1),
+        sensors=Sensors(noise=noise),
+        state_bound=float(s["state_bound"]),
+    )
     context = RobotContext(nominal, rig.Ts, ("q1", "q2"), ("q1_dot", "q2_dot"), ("tau1", "tau2"))
-    view = View(tracking=[("y/q1", "r/q1d"), ("y/q2", "r/q2d")],
-                ghost={"q1": "r/q1d", "q2": "r/q2d"})
+    view = View(
+        tracking=[("y/q1", "r/q1d"), ("y/q2", "r/q2d")], ghost={"q1": "r/q1d", "q2": "r/q2d"}
+    )
     return Setup(rig, context, view)
 
 
 def build_mujoco(s: dict) -> Setup:
-    plant = MujocoPlant(MJCF, physics_dt=float(s["physics_dt"]), qpos0=Q0,
-                        disturbances=[ForceChannel("tau_d1", "qfrc:q1", "N*m"),
-                                      ForceChannel("tau_d2", "qfrc:q2", "N*m")])
+    plant = MujocoPlant(
+        MJCF,
+        physics_dt=float(s["physics_dt"]),
+        qpos0=Q0,
+        disturbances=[
+            ForceChannel("tau_d1", "qfrc:q1", "N*m"),
+            ForceChannel("tau_d2", "qfrc:q2", "N*m"),
+        ],
+    )
     for j in JOINTS:
         plant.set_joint_damping(j, float(s["damping"]))
     return _common(plant, s)
@@ -49,17 +67,24 @@ def build_mujoco(s: dict) -> Setup:
 
 def build_ode(s: dict) -> Setup:
     model = DoublePendulum(damping=float(s["damping"]))
-    spec = PlantSpec(u=SignalGroup.of(("tau1", "tau2"), "N*m"),
-                     w=SignalGroup.of(("tau_d1", "tau_d2"), "N*m"),
-                     y=SignalGroup(("q1", "q2", "q1_dot", "q2_dot"), ("rad",) * 2 + ("rad/s",) * 2),
-                     state=SignalGroup(("q1", "q2", "q1_dot", "q2_dot"),
-                                       ("rad",) * 2 + ("rad/s",) * 2))
-    plant = OdePlant(spec, model.rhs, lambda t, x, u: x.copy(), np.concatenate([Q0, [0, 0]]),
-                     step=float(s["physics_dt"]))
+    spec = PlantSpec(
+        u=SignalGroup.of(("tau1", "tau2"), "N*m"),
+        w=SignalGroup.of(("tau_d1", "tau_d2"), "N*m"),
+        y=SignalGroup(("q1", "q2", "q1_dot", "q2_dot"), ("rad",) * 2 + ("rad/s",) * 2),
+        state=SignalGroup(("q1", "q2", "q1_dot", "q2_dot"), ("rad",) * 2 + ("rad/s",) * 2),
+    )
+    plant = OdePlant(
+        spec,
+        model.rhs,
+        lambda t, x, u: x.copy(),
+        np.concatenate([Q0, [0, 0]]),
+        step=float(s["physics_dt"]),
+    )
     return _common(plant, s)
 
 
 for _name, _build, _doc in (
-        ("demo.pendulum.mujoco", build_mujoco, "proof: double pendulum, MJCF plant, Pinocchio model"),
-        ("demo.pendulum.ode", build_ode, "proof: double pendulum, ODE plant with the same parameters")):
+    ("demo.pendulum.mujoco", build_mujoco, "proof: double pendulum, MJCF plant, Pinocchio model"),
+    ("demo.pendulum.ode", build_ode, "proof: double pendulum, ODE plant with the same parameters"),
+):
     register(ScenarioDef(_name, _doc, "demo", SETTINGS, _build, BASELINES, "computed_torque"))
