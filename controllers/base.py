@@ -79,6 +79,9 @@ class Controller(ReportsSignals, ABC):
     #: the record of the synthesis that produced the gains (certificate, learning history),
     #: saved in run.json
     synthesis: dict | None = None
+    #: events the controller causes (label, time in the run's time unit), drawn beside the
+    #: scenario's own (a switch-over of its law)
+    events: tuple[tuple[str, float], ...] = ()
 
     @abstractmethod
     def reset(self, t0: float, y0: np.ndarray, r0: np.ndarray) -> None:

@@ -167,6 +167,7 @@ class MagneticSMC(Controller):
         L1, L2 = inertia.L1, inertia.L2
         self.Jn = inertia.Jn
         T = env.period
+        self.events = (("DOB on", gains.t_switch_T * T),) if dob else ()
         den = L1 - sqrt(3) * L2
         values = {
             "kq": gains.kq,

@@ -93,9 +93,19 @@ _LEDGER: dict[str, list[Claim]] = {}
 _OUTPUT: ContextVar[Path | None] = ContextVar("claims_output", default=None)
 
 
+#: the processes the evaluation in progress may use (``reproduce --workers``)
+_WORKERS: ContextVar[int] = ContextVar("claims_workers", default=1)
+
+
 def output_dir() -> Path | None:
     """The report folder of the evaluation in progress (None outside :func:`evaluate`)."""
     return _OUTPUT.get()
+
+
+def evaluation_workers() -> int:
+    """The processes the evaluation in progress was given (1 outside :func:`evaluate`): a
+    claim that runs a study of its own (a campaign) runs it on as many, never more."""
+    return _WORKERS.get()
 
 
 _PREAMBLE: dict[str, str] = {}
@@ -145,11 +155,12 @@ def evaluate(
     out.mkdir(parents=True, exist_ok=True)
     if not (out / "report.md").is_file():  # marks the folder as this chapter's report
         (out / "report.md").write_text(f"{report_title(chapter)}\n\n(evaluation in progress)\n")
-    token = _OUTPUT.set(out)
+    token, given = _OUTPUT.set(out), _WORKERS.set(workers)
     try:
         return _evaluate(chapter, out, on_run, run, workers if run is _run else 1)
     finally:
         _OUTPUT.reset(token)
+        _WORKERS.reset(given)
 
 
 def _evaluate(

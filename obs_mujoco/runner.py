@@ -93,7 +93,7 @@ def complete(run: Run, scenario: Scenario, setup: Setup) -> Run:
         tracking=setup.view.tracking,
         panels=list(setup.view.panels),
         time_unit=setup.view.time_unit,
-        events=list(setup.view.events),
+        events=list(setup.view.events) + list(setup.built().events),
         time_display=setup.view.time_display,
         paths={k: list(v) for k, v in setup.view.paths.items()},
         versions=dict(package_versions()),

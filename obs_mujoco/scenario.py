@@ -69,10 +69,12 @@ class Setting:
         return out
 
 
-def gain_settings(gains_type: type) -> tuple[Setting, ...]:
-    """Settings from a controller's gains dataclass (the book's values are its defaults)."""
+def settings_of(kind: type) -> tuple[Setting, ...]:
+    """The settings a frozen dataclass declares, a controller's gains or a scenario's settings:
+    each field with a scalar default, its ``doc``, ``choices``, ``minimum`` (``exclusive``) and
+    ``maximum`` from the field's metadata (the book's values are the defaults)."""
     out = []
-    for f in dataclasses.fields(gains_type):
+    for f in dataclasses.fields(kind):
         default = f.default
         if not isinstance(default, (bool, int, float, str)):
             continue
@@ -103,7 +105,7 @@ class ControllerDef:
 
     @property
     def settings(self) -> tuple[Setting, ...]:
-        return gain_settings(self.gains)
+        return settings_of(self.gains)
 
 
 #: the unit of a metric that is 0 or 1 (shown as no / yes)
@@ -130,14 +132,21 @@ COMMON = (
 
 
 @dataclass(frozen=True)
+class NoSettings:
+    """The settings of a scenario that has none of its own (the common ones only)."""
+
+
+@dataclass(frozen=True, kw_only=True)
 class ScenarioDef:
-    """A registered scenario: settings with defaults, a builder and its controllers."""
+    """A registered scenario: its settings (``params``, a frozen dataclass whose fields carry the
+    same metadata as the gains: ``doc``, bounds, choices), a builder taking an instance of it,
+    and its controllers. Keyword arguments only."""
 
     name: str
     doc: str
     chapter: str
-    settings: tuple[Setting, ...]
-    build: Callable[[dict[str, Value]], Setup]
+    params: type
+    build: Callable[[Any], Setup]
     controllers: tuple[ControllerDef, ...]
     default_controller: str
     #: what ``obs-mujoco compare`` runs by default: ``name`` or ``name:key=value``
@@ -151,6 +160,15 @@ class ScenarioDef:
     #: the unit of each of ``metrics``: a physical unit, ``FLAG`` (0 or 1, shown as no / yes)
     #: or ``one of a|b|c`` (an index into those names, shown as the name)
     metric_units: tuple[tuple[str, str], ...] = ()
+
+    @property
+    def settings(self) -> tuple[Setting, ...]:
+        """The scenario's own settings, from :attr:`params`."""
+        return settings_of(self.params)
+
+    def typed(self, values: dict[str, Value]) -> Any:
+        """The builder's argument: :attr:`params` with the given values of its fields."""
+        return self.params(**{f.name: values[f.name] for f in dataclasses.fields(self.params)})
 
     def controller(self, name: str | None) -> ControllerDef:
         name = name or self.default_controller
@@ -285,7 +303,7 @@ class Scenario:
         """Build rig, context, monitors, view and controller from the settings."""
         defn = self.definition
         values = self.settings()
-        setup = defn.build(values)
+        setup = defn.build(defn.typed(values))
         if float(values["duration"]) > 0:
             setup.rig.horizon = float(values["duration"])
         cdef = defn.controller(self.controller)

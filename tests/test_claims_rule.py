@@ -154,6 +154,23 @@ def test_the_runs_of_worker_processes_are_bitwise_the_runs_of_this_one(tmp_path,
                 assert np.array_equal(pooled[key].arrays[group][name], a), (key, group, name)
 
 
+def test_a_study_inside_a_check_gets_the_workers_the_evaluation_was_given(tmp_path, monkeypatch):
+    """ch09's Monte Carlo runs on ``reproduce --workers`` processes, never a cluster of its own
+    size: the check sees the evaluation's workers and hands them to the campaigns."""
+    import obs_mujoco.chapters.ch09_mars_rendezvous_fdi.claims as ch09
+    import obs_mujoco.chapters.ch09_mars_rendezvous_fdi.monte_carlo as mc
+    import obs_mujoco.claims as claims
+    asked = []
+    monkeypatch.setattr(mc, "run_monte_carlo", lambda folder, workers: asked.append(workers))
+    monkeypatch.setattr(ch09, "_monte_carlo", ch09._monte_carlo.__wrapped__)
+    monkeypatch.setitem(claims._LEDGER, "zv", [])
+    claims.declare("zv", Claim("V1", "a study", None, (),
+                               lambda runs: ch09.monte_carlo() or Outcome("m", True)))
+    for workers in (1, 3):
+        claims.evaluate("zv", tmp_path / str(workers), workers=workers)
+    assert asked == [1, 3] and claims.evaluation_workers() == 1
+
+
 def test_every_error_pickles_whole_across_processes():
     """An error a worker raises arrives with its type, message and attributes, whatever its
     constructor takes (positional or keyword)."""

@@ -101,3 +101,20 @@ def test_the_checklists_name_what_the_layout_tests_check():
     assert "Adding a chapter" in chapters.__doc__ and "Adding a controller" in controllers.__doc__
     for step in ("CHAPTERS", "README#g<N>", "ledger_pins.json", "describe"):
         assert step in chapters.__doc__, step
+
+
+def test_every_scenario_declares_its_settings_as_a_frozen_documented_dataclass():
+    """Builders take a typed object (``s.mismatch``), never a settings dict."""
+    import dataclasses
+
+    from obs_mujoco.scenario import Scenario
+    for name, defn in registry().items():
+        assert dataclasses.is_dataclass(defn.params) and defn.params.__dataclass_params__.frozen
+        for f in dataclasses.fields(defn.params):
+            assert f.metadata.get("doc"), f"{name}: setting {f.name} has no doc"
+        typed = defn.typed(Scenario(name).settings())
+        assert isinstance(typed, defn.params)
+    for path in (PACKAGE / "chapters").glob("*/scenarios.py"):
+        source = path.read_text()
+        assert not re.search(r"\bs\[['\"]", source), f"{path.parent.name} indexes a settings dict"
+        assert "Setting(" not in source, f"{path.parent.name} declares Setting tuples"

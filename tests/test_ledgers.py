@@ -61,7 +61,7 @@ def test_same_measure_allows_rounding_and_noise_only():
 @pytest.mark.parametrize("chapter", [pytest.param(c, marks=[] if c in QUICK else
                                                   [pytest.mark.slow]) for c in chapters()])
 def test_every_row_keeps_its_status_and_measured_value(chapter, tmp_path):
-    results = evaluate(chapter, tmp_path, run=shared_run)
+    results = evaluate(chapter, tmp_path, run=shared_run, workers=2)  # ch09's study: 2 workers
     assert duplicate_figures(results) == []
     assert all(r.figure is not None and r.figure.is_file() for r in results)
     got = {r.claim.id: [r.status, r.outcome.measured] for r in results}

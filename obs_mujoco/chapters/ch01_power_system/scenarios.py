@@ -13,9 +13,8 @@ integrated by RK4; the controllers and observers run at the control period Ts = 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import Any
 
 import numpy as np
 
@@ -32,7 +31,7 @@ from ...plants import OdePlant, PlantSpec, SignalGroup
 from ...plants.ode import CompiledRhs
 from ...rig import Derived, Rig, Setup, View
 from ...run import Run
-from ...scenario import ControllerDef, ScenarioDef, Setting, register
+from ...scenario import ControllerDef, NoSettings, ScenarioDef, register
 from ...signals import Constant
 from ...synthesis import polynomial as poly
 from .design import globalise, power_local, two_state
@@ -103,21 +102,26 @@ def _estimation_error(names: tuple[str, ...]) -> Derived:
 # ------------------------------------------------------------------ two-state example
 #: |a| beyond which the certificate LMIs are too ill-conditioned for the solvers to answer
 A_RANGE = 1e3
-S2D_SETTINGS = (
-    Setting(
-        "a",
-        1.5,
-        "the parameter a of (R1.1): 1.5 unstable, -1 stable",
-        minimum=-A_RANGE,
-        maximum=A_RANGE,
-    ),
-    Setting("x1_0", 1.5, "initial x1"),
-    Setting("x2_0", -1.0, "initial x2"),
-)
 
 
-def build_two_state(s: dict[str, Any]) -> Setup:
-    a, Ts = float(s["a"]), 1e-3
+@dataclass(frozen=True)
+class TwoStateSettings:
+    """The two-state example's settings (ch01.s2d). Each field's doc is its line in ``show``."""
+
+    a: float = field(
+        default=1.5,
+        metadata={
+            "doc": "the parameter a of (R1.1): 1.5 unstable, -1 stable",
+            "minimum": -A_RANGE,
+            "maximum": A_RANGE,
+        },
+    )
+    x1_0: float = field(default=1.5, metadata={"doc": "initial x1"})
+    x2_0: float = field(default=-1.0, metadata={"doc": "initial x2"})
+
+
+def build_two_state(s: TwoStateSettings) -> Setup:
+    a, Ts = s.a, 1e-3
     spec = PlantSpec(
         u=SignalGroup.of(("u",), "1"),
         w=SignalGroup.of((), ""),
@@ -128,7 +132,7 @@ def build_two_state(s: dict[str, Any]) -> Setup:
         spec,
         CompiledRhs(two_state_rhs, np.array([a]), steps=two_state_steps),
         lambda t, x, u: x[:1].copy(),
-        np.array([float(s["x1_0"]), float(s["x2_0"])]),
+        np.array([s.x1_0, s.x2_0]),
         step=Ts,
     )
     reference, tracking = origin(("x1", "x2"))
@@ -226,14 +230,14 @@ S2D_CONTROLLERS = (
 )
 register(
     ScenarioDef(
-        "ch01.s2d",
-        "ch01 two-state polynomial example (rebuilt), observer-based polynomial control",
-        "ch01",
-        S2D_SETTINGS,
-        build_two_state,
-        S2D_CONTROLLERS,
-        "two_step",
-        ("open_loop", "two_step"),
+        name="ch01.s2d",
+        doc="ch01 two-state polynomial example (rebuilt), observer-based polynomial control",
+        chapter="ch01",
+        params=TwoStateSettings,
+        build=build_two_state,
+        controllers=S2D_CONTROLLERS,
+        default_controller="two_step",
+        comparison=("open_loop", "two_step"),
     )
 )
 
@@ -265,12 +269,19 @@ def _power_setup(x0: np.ndarray, horizon: float, step: float) -> Setup:
     return Setup(rig, PowerContext(POWER, step), view)
 
 
-def build_power(s: dict[str, Any]) -> Setup:
+def build_power(s: NoSettings) -> Setup:
     return _power_setup(X0_PS, 10.0, 1e-3)
 
 
-def build_power_large(s: dict[str, Any]) -> Setup:
-    return _power_setup(float(s["s"]) * LARGE_DIRECTION, 15.0, 2e-3)
+@dataclass(frozen=True)
+class KickSettings:
+    """The large-kick scenario's setting."""
+
+    s: float = field(default=0.8, metadata={"doc": "kick size s (rad)"})
+
+
+def build_power_large(s: KickSettings) -> Setup:
+    return _power_setup(s.s * LARGE_DIRECTION, 15.0, 2e-3)
 
 
 def _state_feedback(
@@ -350,26 +361,26 @@ PS_CONTROLLERS = (
 COMPARISON = ("open_loop", "sf_poly", "obs_lin", "obs_poly")
 register(
     ScenarioDef(
-        "ch01.ps",
-        "ch01 three-machine power system (rebuilt), decentralised "
+        name="ch01.ps",
+        doc="ch01 three-machine power system (rebuilt), decentralised "
         "polynomial observer-based excitation control",
-        "ch01",
-        (),
-        build_power,
-        PS_CONTROLLERS,
-        "obs_poly",
-        COMPARISON,
+        chapter="ch01",
+        params=NoSettings,
+        build=build_power,
+        controllers=PS_CONTROLLERS,
+        default_controller="obs_poly",
+        comparison=COMPARISON,
     )
 )
 register(
     ScenarioDef(
-        "ch01.ps-large",
-        "ch01 three-machine power system from a large kick s (1, 0, 0, -0.75, 0, 0)",
-        "ch01",
-        (Setting("s", 0.8, "kick size s (rad)"),),
-        build_power_large,
-        PS_CONTROLLERS,
-        "obs_lin",
-        COMPARISON + ("sf_lin",),
+        name="ch01.ps-large",
+        doc="ch01 three-machine power system from a large kick s (1, 0, 0, -0.75, 0, 0)",
+        chapter="ch01",
+        params=KickSettings,
+        build=build_power_large,
+        controllers=PS_CONTROLLERS,
+        default_controller="obs_lin",
+        comparison=COMPARISON + ("sf_lin",),
     )
 )

@@ -13,9 +13,8 @@ from __future__ import annotations
 
 from bisect import bisect_right
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import partial
-from typing import Any
 
 import numpy as np
 
@@ -32,7 +31,7 @@ from controllers.ts_wind import (
 from ...plants import OdePlant, PlantSpec, SignalGroup
 from ...rig import Rig, Setup, View
 from ...run import Run
-from ...scenario import ControllerDef, ScenarioDef, Setting, register
+from ...scenario import ControllerDef, ScenarioDef, register
 from ...signals import Constant, TimeFunction
 from . import design
 from .model import RPM, TAU_WIND, TSModel, Turbine, ts_model
@@ -70,22 +69,31 @@ class TurbineContext:
     Ts: float
 
 
-SETTINGS = (
-    Setting(
-        "wind_model",
-        "corrected",
-        "observer wind model: corrected or literal (2.55)",
-        choices=("corrected", "literal"),
-    ),
-    Setting("tau_beta", 0.1, "pitch actuator time constant (s)", minimum=0.0, exclusive=True),
-    Setting(
-        "torque",
-        "constant_torque",
-        "generator torque in full load",
-        choices=("constant_torque", "constant_power"),
-    ),
-    Setting("v_hat0_offset", 0.0, "initial wind estimate minus the initial wind (m/s)"),
-)
+@dataclass(frozen=True)
+class TurbineSettings:
+    """The wind-turbine scenarios' settings (ch02.s1-s4). Each field's doc is its line in ``show``."""
+
+    wind_model: str = field(
+        default="corrected",
+        metadata={
+            "doc": "observer wind model: corrected or literal (2.55)",
+            "choices": ("corrected", "literal"),
+        },
+    )
+    tau_beta: float = field(
+        default=0.1,
+        metadata={"doc": "pitch actuator time constant (s)", "minimum": 0.0, "exclusive": True},
+    )
+    torque: str = field(
+        default="constant_torque",
+        metadata={
+            "doc": "generator torque in full load",
+            "choices": ("constant_torque", "constant_power"),
+        },
+    )
+    v_hat0_offset: float = field(
+        default=0.0, metadata={"doc": "initial wind estimate minus the initial wind (m/s)"}
+    )
 
 
 def derived(run: Run) -> dict[str, np.ndarray]:
@@ -93,8 +101,8 @@ def derived(run: Run) -> dict[str, np.ndarray]:
     return {"rotor_rpm": run["state/w"] * RPM, "pitch_deg": np.degrees(run["state/beta"])}
 
 
-def build(s: dict[str, Any], case: str) -> Setup:
-    turbine = Turbine(tau_beta=float(s["tau_beta"]), torque=str(s["torque"]))
+def build(s: TurbineSettings, case: str) -> Setup:
+    turbine = Turbine(tau_beta=s.tau_beta, torque=s.torque)
     wind, horizon = WINDS[case]
     v0 = wind(0.0)
     spec = PlantSpec(
@@ -121,9 +129,9 @@ def build(s: dict[str, Any], case: str) -> Setup:
     )
     ctx = TurbineContext(
         turbine,
-        ts_model(str(s["torque"])),
-        str(s["wind_model"]),
-        v0 + float(s["v_hat0_offset"]),
+        ts_model(s.torque),
+        s.wind_model,
+        v0 + s.v_hat0_offset,
         DT,
     )
     return Setup(rig, ctx, view)
@@ -195,14 +203,14 @@ for _name, _case, _doc, _cmp, _defaults in (
 ):
     register(
         ScenarioDef(
-            _name,
-            f"ch02 {_doc}",
-            "ch02",
-            SETTINGS,
-            partial(build, case=_case),
-            CONTROLLERS,
-            "ts_v_obs",
-            _cmp,
-            _defaults,
+            name=_name,
+            doc=f"ch02 {_doc}",
+            chapter="ch02",
+            params=TurbineSettings,
+            build=partial(build, case=_case),
+            controllers=CONTROLLERS,
+            default_controller="ts_v_obs",
+            comparison=_cmp,
+            defaults=_defaults,
         )
     )

@@ -12,8 +12,7 @@ the policy iteration of a dynamic graphical game. A discrete-time plant; no MJCF
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Any
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -24,7 +23,7 @@ from controllers.open_loop import OpenLoopGains, OpenLoopProfile
 from ...plants import DiscretePlant, PlantSpec, SignalGroup
 from ...rig import Rig, Setup, View
 from ...run import Run
-from ...scenario import ControllerDef, ScenarioDef, Setting, register
+from ...scenario import ControllerDef, ScenarioDef, register
 from ...signals import GaussianNoise, SampledNoise, Sensors, Trajectory
 from .learning import VARIANTS, learn
 from .model import TS, X0_DEMO, DGNetwork, leader
@@ -87,7 +86,7 @@ def process_noise(noise: bool, names: tuple[str, ...]) -> SampledNoise | None:
     return SampledNoise(names, (NET.sigma_w,) * len(names), TS) if noise else None
 
 
-def build_filter(s: dict[str, Any]) -> Setup:
+def build_filter(s: FilterSettings) -> Setup:
     """T1: unit 1 alone with u = 0, its filter beside the loop."""
     n = NET
     plant = DiscretePlant(
@@ -105,10 +104,10 @@ def build_filter(s: dict[str, Any]) -> Setup:
         disturbance=process_noise(True, ("w1",)),
         sensors=sensors(True, 2),
     )
-    kf = unit_filter(1, float(s["init_std"]), np.array(T1_X0))
+    kf = unit_filter(1, float(s.init_std), np.array(T1_X0))
     return Setup(
         rig,
-        NetworkContext(n, "reference", True, float(s["init_std"])),
+        NetworkContext(n, "reference", True, float(s.init_std)),
         View(estimates=(("signals/kf1.x_hat", ("v1_a", "v1_b")),)),
         monitors=[kf],
     )
@@ -142,8 +141,8 @@ def sync_metrics(run: Run, band: float = 0.05) -> dict[str, float]:
     }
 
 
-def build_network(s: dict[str, Any]) -> Setup:
-    n, noise = NET, bool(s["noise"])
+def build_network(s: NetworkSettings) -> Setup:
+    n, noise = NET, bool(s.noise)
     plant = DiscretePlant(
         spec(UNITS),
         lambda k, x, u, w: n.step(x.reshape(n.N, 2), u, w).ravel(),
@@ -154,7 +153,7 @@ def build_network(s: dict[str, Any]) -> Setup:
     rig = Rig(
         plant=plant,
         Ts=TS,
-        horizon=int(s["samples"]) * TS,
+        horizon=int(s.samples) * TS,
         reference=LEADER,
         disturbance=process_noise(noise, W_NAMES),
         sensors=sensors(noise, 2 * n.N),
@@ -165,9 +164,7 @@ def build_network(s: dict[str, Any]) -> Setup:
         derived_units={f"sync_{i}": "pu" for i in UNITS},
         panels=tuple(f"signals/sync_{i}" for i in UNITS),
     )
-    return Setup(
-        rig, NetworkContext(n, str(s["learning"]), bool(s["filters"]), float(s["init_std"])), view
-    )
+    return Setup(rig, NetworkContext(n, str(s.learning), bool(s.filters), float(s.init_std)), view)
 
 
 def _policy(ctx: NetworkContext, K: np.ndarray, synthesis: dict | None) -> DistributedPolicy:
@@ -194,23 +191,40 @@ def _zero(ctx: NetworkContext, gains: OpenLoopGains) -> OpenLoopProfile:
 
 #: pu: the largest spread of the filters' initial error (ten times the voltages themselves)
 INIT_STD_MAX = 10.0
-COMMON = (
-    Setting(
-        "init_std",
-        0.3,
-        "spread of the filters' initial error (pu)",
-        minimum=0.0,
-        maximum=INIT_STD_MAX,
-    ),
-)
-NETWORK = COMMON + (
-    Setting("samples", 600, "horizon in samples of Ts = 0.318 ms", minimum=1),
-    Setting("noise", True, "process (load) and measurement noise"),
-    Setting("filters", True, "units run Kalman filters (off: they exchange measured states)"),
-    Setting(
-        "learning", "filters", "the learning run whose gains 'pi' applies", choices=tuple(VARIANTS)
-    ),
-)
+
+
+@dataclass(frozen=True)
+class FilterSettings:
+    """The single-filter scenario's setting (ch03.t1). Each field's doc is its line in ``show``."""
+
+    init_std: float = field(
+        default=0.3,
+        metadata={
+            "doc": "spread of the filters' initial error (pu)",
+            "minimum": 0.0,
+            "maximum": INIT_STD_MAX,
+        },
+    )
+
+
+@dataclass(frozen=True)
+class NetworkSettings(FilterSettings):
+    """The network scenarios' settings (ch03.t2-t6). Each field's doc is its line in ``show``."""
+
+    samples: int = field(
+        default=600, metadata={"doc": "horizon in samples of Ts = 0.318 ms", "minimum": 1}
+    )
+    noise: bool = field(default=True, metadata={"doc": "process (load) and measurement noise"})
+    filters: bool = field(
+        default=True,
+        metadata={"doc": "units run Kalman filters (off: they exchange measured states)"},
+    )
+    learning: str = field(
+        default="filters",
+        metadata={"doc": "the learning run whose gains 'pi' applies", "choices": tuple(VARIANTS)},
+    )
+
+
 CONTROLLERS = (
     ControllerDef(
         "pi", "chapter 3: local policies from online policy iteration", OpenLoopGains, _learned
@@ -224,13 +238,13 @@ CONTROLLERS = (
 )
 register(
     ScenarioDef(
-        "ch03.t1",
-        "ch03 T1: one unit's Kalman filter (u = 0)",
-        "ch03",
-        COMMON,
-        build_filter,
-        (ControllerDef("zero", "u = 0", OpenLoopGains, _zero),),
-        "zero",
+        name="ch03.t1",
+        doc="ch03 T1: one unit's Kalman filter (u = 0)",
+        chapter="ch03",
+        params=FilterSettings,
+        build=build_filter,
+        controllers=(ControllerDef("zero", "u = 0", OpenLoopGains, _zero),),
+        default_controller="zero",
     )
 )
 for _name, _doc, _defaults in (
@@ -254,15 +268,15 @@ for _name, _doc, _defaults in (
 ):
     register(
         ScenarioDef(
-            _name,
-            f"ch03 {_doc}",
-            "ch03",
-            NETWORK,
-            build_network,
-            CONTROLLERS,
-            "pi",
-            ("pi", "initial"),
-            _defaults,
-            sync_metrics,
+            name=_name,
+            doc=f"ch03 {_doc}",
+            chapter="ch03",
+            params=NetworkSettings,
+            build=build_network,
+            controllers=CONTROLLERS,
+            default_controller="pi",
+            comparison=("pi", "initial"),
+            defaults=_defaults,
+            metrics=sync_metrics,
         )
     )

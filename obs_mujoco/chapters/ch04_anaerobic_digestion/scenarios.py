@@ -11,9 +11,8 @@ samples of 0.025 day; time in days; 50 days.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import Any
 
 import numpy as np
 
@@ -25,7 +24,7 @@ from controllers.tracking_feedback import TrackingFeedback, TrackingGains
 from ...plants import OdePlant, PlantSpec, SignalGroup
 from ...rig import Rig, Setup, View
 from ...run import Run
-from ...scenario import ControllerDef, ScenarioDef, Setting, register
+from ...scenario import ControllerDef, ScenarioDef, register
 from ...signals import Constant
 from ...synthesis import dmvt
 from .model import (
@@ -115,15 +114,23 @@ def gain_L(ctx: DigesterContext) -> tuple[np.ndarray, np.ndarray, dict]:
     return L0_BOOK, L1_BOOK, {"L": "printed (parallel design)"}
 
 
-SETTINGS = (
-    Setting(
-        "gains", "book", "state-feedback gain K", choices=("book", "book_simultaneous", "theorem1")
-    ),
-    Setting("observer_gains", "book", "observer gains L0, L1", choices=("book", "theorem2")),
-)
+@dataclass(frozen=True)
+class DigesterSettings:
+    """The digester scenarios' settings (ch04.s1-s3). Each field's doc is its line in ``show``."""
+
+    gains: str = field(
+        default="book",
+        metadata={
+            "doc": "state-feedback gain K",
+            "choices": ("book", "book_simultaneous", "theorem1"),
+        },
+    )
+    observer_gains: str = field(
+        default="book", metadata={"doc": "observer gains L0, L1", "choices": ("book", "theorem2")}
+    )
 
 
-def build(s: dict[str, Any]) -> Setup:
+def build(s: DigesterSettings) -> Setup:
     p = AM2()
     spec = PlantSpec(
         u=SignalGroup.of(U_NAMES, "1/day"),
@@ -160,7 +167,7 @@ def build(s: dict[str, Any]) -> Setup:
         panels=("signals/truth.quality",),
         estimates=(("signals/obs.x_hat", NAMES),),
     )
-    return Setup(rig, DigesterContext(p, str(s["gains"]), str(s["observer_gains"]), TS), view)
+    return Setup(rig, DigesterContext(p, s.gains, s.observer_gains, TS), view)
 
 
 def _state_feedback(ctx: DigesterContext, gains: TrackingGains) -> TrackingFeedback:
@@ -240,14 +247,14 @@ for _name, _doc, _ctrl, _defaults in (
 ):
     register(
         ScenarioDef(
-            _name,
-            f"ch04 {_doc}",
-            "ch04",
-            SETTINGS,
-            build,
-            CONTROLLERS,
-            _ctrl,
-            ("state_feedback", "observer_based", "uncontrolled"),
-            _defaults,
+            name=_name,
+            doc=f"ch04 {_doc}",
+            chapter="ch04",
+            params=DigesterSettings,
+            build=build,
+            controllers=CONTROLLERS,
+            default_controller=_ctrl,
+            comparison=("state_feedback", "observer_based", "uncontrolled"),
+            defaults=_defaults,
         )
     )

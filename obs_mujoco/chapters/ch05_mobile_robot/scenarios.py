@@ -14,10 +14,9 @@ Book plant: (5.1) + the dynamic extension (5.3), RK4 at h = 1e-4 s, the controll
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import partial
 from math import cos, sin
-from typing import Any
 
 import numpy as np
 
@@ -28,7 +27,7 @@ from ...errors import ScenarioError
 from ...plants import ForceChannel, MujocoPlant, OdePlant, PlantSpec, SignalGroup
 from ...rig import Rig, Setup, View
 from ...run import Run
-from ...scenario import ControllerDef, ScenarioDef, Setting, register
+from ...scenario import ControllerDef, ScenarioDef, register
 from ...signals import Constant, Pulse, TimeFunction
 from ...unicycle import from_chained
 from .model import ChainedDynamics, ChainedReference, disturbance, drift
@@ -65,16 +64,22 @@ class ChainedContext:
         return ChainedReference(self.with_drift, self.xd0, self.ref_scale)
 
 
-SETTINGS = (
-    Setting("h", 1e-4, "RK4 step = control period (s)", minimum=0.0, exclusive=True),
-    Setting(
-        "state_bound",
-        1e6,
-        "divergence bound |state| (the book run blows up)",
-        minimum=0.0,
-        exclusive=True,
-    ),
-)
+@dataclass(frozen=True)
+class BenchmarkSettings:
+    """The chained-form benchmark's settings (ch05.b0, b1). Each field's doc is its line in ``show``."""
+
+    h: float = field(
+        default=1e-4,
+        metadata={"doc": "RK4 step = control period (s)", "minimum": 0.0, "exclusive": True},
+    )
+    state_bound: float = field(
+        default=1e6,
+        metadata={
+            "doc": "divergence bound |state| (the book run blows up)",
+            "minimum": 0.0,
+            "exclusive": True,
+        },
+    )
 
 
 def chained_spec(unit: str, w_unit: str) -> PlantSpec:
@@ -87,8 +92,8 @@ def chained_spec(unit: str, w_unit: str) -> PlantSpec:
     )
 
 
-def build_book(s: dict[str, Any], with_drift: bool) -> Setup:
-    h = float(s["h"])
+def build_book(s: BenchmarkSettings, with_drift: bool) -> Setup:
+    h = s.h
     plant = OdePlant(
         chained_spec("1", "1"),
         ChainedDynamics(with_drift).rhs,
@@ -102,7 +107,7 @@ def build_book(s: dict[str, Any], with_drift: bool) -> Setup:
         horizon=4.0,
         reference=NO_REFERENCE,
         disturbance=TimeFunction(("d",), lambda t: np.array([disturbance(t)[0]])),
-        state_bound=float(s["state_bound"]),
+        state_bound=s.state_bound,
         truth={"d": lambda t: disturbance(t)[0]},
     )
     return Setup(rig, ChainedContext(h, with_drift, np.zeros(3), disturbance))
@@ -119,55 +124,70 @@ CONTROLLERS = (
 )
 register(
     ScenarioDef(
-        "ch05.b1",
-        "ch05 B1: book benchmark as printed (diverges)",
-        "ch05",
-        SETTINGS,
-        lambda s: build_book(s, True),
-        CONTROLLERS,
-        "tsmc",
+        name="ch05.b1",
+        doc="ch05 B1: book benchmark as printed (diverges)",
+        chapter="ch05",
+        params=BenchmarkSettings,
+        build=lambda s: build_book(s, True),
+        controllers=CONTROLLERS,
+        default_controller="tsmc",
     )
 )
 register(
     ScenarioDef(
-        "ch05.b0",
-        "ch05 B0: the benchmark with f = 0 (well-posed)",
-        "ch05",
-        SETTINGS,
-        lambda s: build_book(s, False),
-        CONTROLLERS,
-        "tsmc",
+        name="ch05.b0",
+        doc="ch05 B0: the benchmark with f = 0 (well-posed)",
+        chapter="ch05",
+        params=BenchmarkSettings,
+        build=lambda s: build_book(s, False),
+        controllers=CONTROLLERS,
+        default_controller="tsmc",
     )
 )
 
 
 # ------------------------------------------------------------------------------ MuJoCo robot
 ROBOT_DEFAULTS = (("beta", 0.2), ("mode", "filter"), ("obs", "sat"), ("z0_offset", 0.05))
-ROBOT_SETTINGS = (
-    Setting("control_hz", 1000.0, "control rate (Hz)", minimum=0.0, exclusive=True),
-    Setting("physics_dt", 1e-3, "MuJoCo timestep (s)", minimum=0.0, exclusive=True),
-    Setting("drift_scale", 0.05, "d_M = drift_scale d(t): lateral drift of the deck (m/s)"),
-    Setting("push_force", 0.0, "world force (F, F, 0) N on the chassis for t in [5, 5.5] s"),
-    Setting("state_bound", 1e4, "divergence bound on |state|", minimum=0.0, exclusive=True),
-)
 
 
-def drift_speed(s: dict[str, Any]) -> Callable[[float], float]:
+@dataclass(frozen=True)
+class RobotSettings:
+    """The MuJoCo robot's and its ideal plant's settings (ch05.m1, m2, ideal). Each field's doc is its line in ``show``."""
+
+    control_hz: float = field(
+        default=1000.0, metadata={"doc": "control rate (Hz)", "minimum": 0.0, "exclusive": True}
+    )
+    physics_dt: float = field(
+        default=1e-3, metadata={"doc": "MuJoCo timestep (s)", "minimum": 0.0, "exclusive": True}
+    )
+    drift_scale: float = field(
+        default=0.05, metadata={"doc": "d_M = drift_scale d(t): lateral drift of the deck (m/s)"}
+    )
+    push_force: float = field(
+        default=0.0, metadata={"doc": "world force (F, F, 0) N on the chassis for t in [5, 5.5] s"}
+    )
+    state_bound: float = field(
+        default=1e4,
+        metadata={"doc": "divergence bound on |state|", "minimum": 0.0, "exclusive": True},
+    )
+
+
+def drift_speed(s: RobotSettings) -> Callable[[float], float]:
     """d_M(t) = drift_scale d(t) (m/s), d of (5.30)."""
-    scale = float(s["drift_scale"])
+    scale = s.drift_scale
     return lambda t: scale * disturbance(t)[0]
 
 
-def build_robot(s: dict[str, Any]) -> Setup:
+def build_robot(s: RobotSettings) -> Setup:
     """M1/M2: the robot on a deck whose lateral drift v_lat = -d_M(t) is the chapter's d."""
     x, y, th = from_chained(*XE0_ROBOT)
-    F = float(s["push_force"])
+    F = s.push_force
     qpos0 = np.zeros(11)
     qpos0[:7] = [x, y, 0.0499, cos(th / 2), 0.0, 0.0, sin(th / 2)]
     plant = MujocoPlant(
         SCENE,
         actuators=["tau_R", "tau_L"],
-        physics_dt=float(s["physics_dt"]),
+        physics_dt=s.physics_dt,
         qpos0=qpos0,
         perturbations=[DriftingDeck(drift_speed(s))],
         disturbances=[
@@ -175,14 +195,14 @@ def build_robot(s: dict[str, Any]) -> Setup:
             ForceChannel("push_y", "xfrc:chassis:fy", "N"),
         ],
     )
-    Ts = 1.0 / float(s["control_hz"])
+    Ts = 1.0 / s.control_hz
     rig = Rig(
         plant=plant,
         Ts=Ts,
         horizon=10.0,
         reference=NO_REFERENCE,
         disturbance=Pulse(("push_x", "push_y"), (F, F), 5.0, 0.5),
-        state_bound=float(s["state_bound"]),
+        state_bound=s.state_bound,
     )
     view = View(
         paths={
@@ -196,9 +216,9 @@ def build_robot(s: dict[str, Any]) -> Setup:
     )
 
 
-def build_ideal(s: dict[str, Any]) -> Setup:
+def build_ideal(s: RobotSettings) -> Setup:
     """The same controller on the ideal plant (5.1) + (5.3), f = 0, d = d_M, at the same rate."""
-    Ts = 1.0 / float(s["control_hz"])
+    Ts = 1.0 / s.control_hz
     plant = OdePlant(
         chained_spec("SI", "m/s"),
         ChainedDynamics(False).rhs,
@@ -254,44 +274,44 @@ ROBOT_METRIC_UNITS = (("x1e", "rad"), ("x2e", "m"), ("x3e", "m"), ("peak_|tau|_N
 
 register(
     ScenarioDef(
-        "ch05.m1",
-        "ch05 M1: MuJoCo differential-drive robot on a drifting deck",
-        "ch05",
-        ROBOT_SETTINGS,
-        build_robot,
-        ROBOT_CONTROLLERS,
-        "tsmc",
-        ("tsmc", "kanayama"),
-        ROBOT_DEFAULTS,
-        robot_metrics,
+        name="ch05.m1",
+        doc="ch05 M1: MuJoCo differential-drive robot on a drifting deck",
+        chapter="ch05",
+        params=RobotSettings,
+        build=build_robot,
+        controllers=ROBOT_CONTROLLERS,
+        default_controller="tsmc",
+        comparison=("tsmc", "kanayama"),
+        defaults=ROBOT_DEFAULTS,
+        metrics=robot_metrics,
         metric_units=ROBOT_METRIC_UNITS,
     )
 )
 register(
     ScenarioDef(
-        "ch05.m2",
-        "ch05 M2: M1 with a 2 N push at 5 s",
-        "ch05",
-        ROBOT_SETTINGS,
-        build_robot,
-        ROBOT_CONTROLLERS,
-        "tsmc",
-        ("tsmc", "kanayama"),
-        ROBOT_DEFAULTS + (("push_force", 2.0),),
-        robot_metrics,
+        name="ch05.m2",
+        doc="ch05 M2: M1 with a 2 N push at 5 s",
+        chapter="ch05",
+        params=RobotSettings,
+        build=build_robot,
+        controllers=ROBOT_CONTROLLERS,
+        default_controller="tsmc",
+        comparison=("tsmc", "kanayama"),
+        defaults=ROBOT_DEFAULTS + (("push_force", 2.0),),
+        metrics=robot_metrics,
         metric_units=ROBOT_METRIC_UNITS,
     )
 )
 register(
     ScenarioDef(
-        "ch05.ideal",
-        "ch05: the M1 controller on the ideal chained plant",
-        "ch05",
-        ROBOT_SETTINGS,
-        build_ideal,
-        CONTROLLERS,
-        "tsmc",
-        (),
-        ROBOT_DEFAULTS,
+        name="ch05.ideal",
+        doc="ch05: the M1 controller on the ideal chained plant",
+        chapter="ch05",
+        params=RobotSettings,
+        build=build_ideal,
+        controllers=CONTROLLERS,
+        default_controller="tsmc",
+        comparison=(),
+        defaults=ROBOT_DEFAULTS,
     )
 )

@@ -13,8 +13,7 @@ The disturbance (6.64) d = 0.1 sin t enters kinematically, theta' = omega + d.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Any
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -28,7 +27,7 @@ from ...plants import ForceChannel, MujocoPlant, OdePlant, Plant, PlantSpec, Sig
 from ...plants.base import Disturbance
 from ...rig import Rig, Setup, View
 from ...run import Run
-from ...scenario import ControllerDef, ScenarioDef, Setting, register
+from ...scenario import ControllerDef, ScenarioDef, register
 from ...signals import Constant, SineWave, Trajectory, Zero
 from .model import ArmParams, LumpedArmDynamics, mjcf_file, reference, tip_deflection
 
@@ -36,25 +35,48 @@ THETA0 = (0.1, 0.1)
 DELTA0_V1 = (0.01, 0.0, 0.05, 0.0)
 W_NAMES = ("d1", "d2")
 
-SETTINGS = (
-    Setting("payload", 0.145, "payload mass at the tip of link 2 (kg)", minimum=0.0),
-    Setting("N", 2, "rigid segments per link (2: the book's 4 flexible coordinates)", minimum=1),
-    Setting("control_dt", 1e-4, "control period (s)", minimum=0.0, exclusive=True),
-    Setting("physics_dt", 1e-4, "MuJoCo timestep / ODE RK4 step (s)", minimum=0.0, exclusive=True),
-    Setting(
-        "disturbance",
-        "kinematic",
-        "where d = 0.1 sin t enters: kinematic (theta' = omega "
-        "+ d), torque (matched variant) or none",
-        choices=("kinematic", "torque", "none"),
-    ),
-    Setting("hold", False, "V1: hold theta_d = 0 from theta(0) = 0 with an initial deflection"),
-    Setting("state_bound", 100.0, "divergence bound on |state|", minimum=0.0, exclusive=True),
-)
+
+@dataclass(frozen=True)
+class ArmSettings:
+    """The flexible arm's settings (MuJoCo and ODE alike). Each field's doc is its line in ``show``."""
+
+    payload: float = field(
+        default=0.145, metadata={"doc": "payload mass at the tip of link 2 (kg)", "minimum": 0.0}
+    )
+    N: int = field(
+        default=2,
+        metadata={
+            "doc": "rigid segments per link (2: the book's 4 flexible coordinates)",
+            "minimum": 1,
+        },
+    )
+    control_dt: float = field(
+        default=1e-4, metadata={"doc": "control period (s)", "minimum": 0.0, "exclusive": True}
+    )
+    physics_dt: float = field(
+        default=1e-4,
+        metadata={"doc": "MuJoCo timestep / ODE RK4 step (s)", "minimum": 0.0, "exclusive": True},
+    )
+    disturbance: str = field(
+        default="kinematic",
+        metadata={
+            "doc": "where d = 0.1 sin t enters: kinematic (theta' = omega "
+            "+ d), torque (matched variant) or none",
+            "choices": ("kinematic", "torque", "none"),
+        },
+    )
+    hold: bool = field(
+        default=False,
+        metadata={"doc": "V1: hold theta_d = 0 from theta(0) = 0 with an initial deflection"},
+    )
+    state_bound: float = field(
+        default=100.0,
+        metadata={"doc": "divergence bound on |state|", "minimum": 0.0, "exclusive": True},
+    )
 
 
-def params(s: dict[str, Any]) -> ArmParams:
-    return ArmParams(N=int(s["N"]), payload=float(s["payload"]))
+def params(s: ArmSettings) -> ArmParams:
+    return ArmParams(N=s.N, payload=s.payload)
 
 
 def _initial(p: ArmParams, hold: bool) -> np.ndarray:
@@ -66,8 +88,8 @@ def _initial(p: ArmParams, hold: bool) -> np.ndarray:
     return q0
 
 
-def _disturbance(s: dict[str, Any]) -> Disturbance:
-    if s["disturbance"] == "none" or s["hold"]:
+def _disturbance(s: ArmSettings) -> Disturbance:
+    if s.disturbance == "none" or s.hold:
         return Zero(W_NAMES)
     return SineWave(W_NAMES, (0.1, 0.1), (1.0, 1.0))  # (6.64): d = 0.1 sin t on both links
 
@@ -95,19 +117,17 @@ U_NAMES = ("tau1", "tau2")
 REFERENCE = Trajectory(("theta1d", "theta2d"), reference)  # (6.63)
 
 
-def _setup(plant: Plant, p: ArmParams, nominal: NominalModel, s: dict[str, Any]) -> Setup:
-    hold = bool(s["hold"])
+def _setup(plant: Plant, p: ArmParams, nominal: NominalModel, s: ArmSettings) -> Setup:
+    hold = s.hold
     ref = Constant(("theta1d", "theta2d"), (0.0, 0.0)) if hold else REFERENCE
-    truth = (
-        {} if hold or s["disturbance"] == "none" else {"d": lambda t: np.full(2, 0.1 * np.sin(t))}
-    )
+    truth = {} if hold or s.disturbance == "none" else {"d": lambda t: np.full(2, 0.1 * np.sin(t))}
     rig = Rig(
         plant=plant,
-        Ts=float(s["control_dt"]),
+        Ts=s.control_dt,
         horizon=3.0 if hold else 12.0,
         reference=ref,
         disturbance=_disturbance(s),
-        state_bound=float(s["state_bound"]),
+        state_bound=s.state_bound,
         truth=truth,
     )
 
@@ -124,14 +144,14 @@ def _setup(plant: Plant, p: ArmParams, nominal: NominalModel, s: dict[str, Any])
     return Setup(rig, FlexibleArmContext(nominal, p, rig.Ts), view)
 
 
-def build_mujoco(s: dict[str, Any]) -> Setup:
+def build_mujoco(s: ArmSettings) -> Setup:
     p = params(s)
     path = mjcf_file(p)
-    kind = "qpos" if s["disturbance"] == "kinematic" else "qfrc"
+    kind = "qpos" if s.disturbance == "kinematic" else "qfrc"
     plant = MujocoPlant(
         path,
-        physics_dt=float(s["physics_dt"]),
-        qpos0=_initial(p, s["hold"]),
+        physics_dt=s.physics_dt,
+        qpos0=_initial(p, s.hold),
         disturbances=[
             ForceChannel(n, f"{kind}:theta{i}", "rad/s" if kind == "qpos" else "N*m")
             for i, n in enumerate(W_NAMES, 1)
@@ -140,21 +160,21 @@ def build_mujoco(s: dict[str, Any]) -> Setup:
     return _setup(plant, p, NominalModel.from_mjcf(path), s)
 
 
-def build_ode(s: dict[str, Any]) -> Setup:
+def build_ode(s: ArmSettings) -> Setup:
     p = params(s)
     nominal = NominalModel.from_mjcf(mjcf_file(p))
-    dyn = LumpedArmDynamics(p, nominal, s["disturbance"] == "kinematic")
+    dyn = LumpedArmDynamics(p, nominal, s.disturbance == "kinematic")
     names = tuple(p.joint_names())
     spec = PlantSpec(
         u=SignalGroup.of(("tau1", "tau2"), "N*m"),
-        w=SignalGroup.of(W_NAMES, "rad/s" if s["disturbance"] == "kinematic" else "N*m"),
+        w=SignalGroup.of(W_NAMES, "rad/s" if s.disturbance == "kinematic" else "N*m"),
         y=SignalGroup(names + tuple(f"{j}_dot" for j in names), ("rad",) * p.n + ("rad/s",) * p.n),
         state=SignalGroup(
             names + tuple(f"{j}_dot" for j in names), ("rad",) * p.n + ("rad/s",) * p.n
         ),
     )
-    x0 = np.concatenate([_initial(p, s["hold"]), np.zeros(p.n)])
-    plant = OdePlant(spec, dyn.rhs, lambda t, x, u: x.copy(), x0, float(s["physics_dt"]))
+    x0 = np.concatenate([_initial(p, s.hold), np.zeros(p.n)])
+    plant = OdePlant(spec, dyn.rhs, lambda t, x, u: x.copy(), x0, s.physics_dt)
     return _setup(plant, p, nominal, s)
 
 
@@ -279,15 +299,15 @@ VARIANTS = {
 for _name, (_doc, _build, _defaults) in VARIANTS.items():
     register(
         ScenarioDef(
-            _name,
-            f"ch06 {_doc}",
-            "ch06",
-            SETTINGS,
-            _build,
-            CONTROLLERS,
-            "composite",
-            COMPARISON,
-            _defaults,
-            figures_of_merit,
+            name=_name,
+            doc=f"ch06 {_doc}",
+            chapter="ch06",
+            params=ArmSettings,
+            build=_build,
+            controllers=CONTROLLERS,
+            default_controller="composite",
+            comparison=COMPARISON,
+            defaults=_defaults,
+            metrics=figures_of_merit,
         )
     )

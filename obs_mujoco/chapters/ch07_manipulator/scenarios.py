@@ -9,7 +9,7 @@
 
 from __future__ import annotations
 
-from typing import Any
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -21,7 +21,7 @@ from ...plants import ForceChannel, MujocoPlant, OdePlant, Plant, PlantSpec, Sig
 from ...plants.base import Disturbance
 from ...rig import Rig, Setup, View
 from ...robot import BASELINES, RigidModel, RobotContext
-from ...scenario import ControllerDef, ScenarioDef, Setting, register
+from ...scenario import ControllerDef, ScenarioDef, register
 from ...signals import Sinusoid, TimeFunction, Zero
 from .model import (
     MODELS,
@@ -43,41 +43,75 @@ REFERENCE = Sinusoid(
     ("q1d", "q2d", "q3d"), (0.4, 0.35, 0.3), (2.0, 2.0, 2.0), phase=(np.pi / 2, 0.0, 0.0)
 )  # qd = [0.4 cos 2t, 0.35 sin 2t, 0.3 sin 2t]
 
-COMMON = (
-    Setting(
-        "kr",
-        100.0,
-        "gear ratio of every joint (assumed: the book gives none)",
-        minimum=0.0,
-        exclusive=True,
-    ),
-    Setting("friction", True, "viscous fd and Coulomb fs friction in the plant"),
-    Setting("tau1", True, "external disturbance τ1(t) on all three joints"),
-    Setting("dn", True, "Δn(q, q̇) in the plant"),
-    Setting("state_bound", 1e3, "divergence bound on |state|", minimum=0.0, exclusive=True),
-)
-BOOK_SETTINGS = COMMON + (
-    Setting("model", "consistent", "formula model of plant and nominal", choices=MODELS),
-    Setting("rotor_cross", True, "keep the kr*Im rotor couplings (consistent model only)"),
-    Setting("h", 1e-3, "control period = RK4 step (s)", minimum=0.0, exclusive=True),
-    Setting("dB", True, "ΔB(q) q̈ in the plant"),
-)
-MUJOCO_SETTINGS = COMMON + (
-    Setting("control_hz", 1000.0, "control rate (Hz)", minimum=0.0, exclusive=True),
-    Setting("physics_dt", 1e-3, "MuJoCo timestep (s)", minimum=0.0, exclusive=True),
-    Setting(
-        "mismatch",
-        1.0,
-        "nominal masses and inertias / plant's (Pinocchio model)",
-        minimum=0.0,
-        exclusive=True,
-    ),
-    Setting("use_dB", False, "add -ΔB(q) q̈ with the previous step's q̈ (README#mujoco)"),
-)
+
+@dataclass(frozen=True)
+class ArmSettings:
+    """The settings every chapter-7 arm scenario shares. Each field's doc is its line in ``show``."""
+
+    kr: float = field(
+        default=100.0,
+        metadata={
+            "doc": "gear ratio of every joint (assumed: the book gives none)",
+            "minimum": 0.0,
+            "exclusive": True,
+        },
+    )
+    friction: bool = field(
+        default=True, metadata={"doc": "viscous fd and Coulomb fs friction in the plant"}
+    )
+    tau1: bool = field(
+        default=True, metadata={"doc": "external disturbance τ1(t) on all three joints"}
+    )
+    dn: bool = field(default=True, metadata={"doc": "Δn(q, q̇) in the plant"})
+    state_bound: float = field(
+        default=1e3,
+        metadata={"doc": "divergence bound on |state|", "minimum": 0.0, "exclusive": True},
+    )
 
 
-def _disturbance(s: dict[str, Any]) -> Disturbance:
-    if not s["tau1"]:
+@dataclass(frozen=True)
+class BookArmSettings(ArmSettings):
+    """The book-formula arm's settings (ch07.book). Each field's doc is its line in ``show``."""
+
+    model: str = field(
+        default="consistent",
+        metadata={"doc": "formula model of plant and nominal", "choices": MODELS},
+    )
+    rotor_cross: bool = field(
+        default=True, metadata={"doc": "keep the kr*Im rotor couplings (consistent model only)"}
+    )
+    h: float = field(
+        default=1e-3,
+        metadata={"doc": "control period = RK4 step (s)", "minimum": 0.0, "exclusive": True},
+    )
+    dB: bool = field(default=True, metadata={"doc": "ΔB(q) q̈ in the plant"})
+
+
+@dataclass(frozen=True)
+class MujocoArmSettings(ArmSettings):
+    """The MuJoCo arm's settings (ch07.mujoco). Each field's doc is its line in ``show``."""
+
+    control_hz: float = field(
+        default=1000.0, metadata={"doc": "control rate (Hz)", "minimum": 0.0, "exclusive": True}
+    )
+    physics_dt: float = field(
+        default=1e-3, metadata={"doc": "MuJoCo timestep (s)", "minimum": 0.0, "exclusive": True}
+    )
+    mismatch: float = field(
+        default=1.0,
+        metadata={
+            "doc": "nominal masses and inertias / plant's (Pinocchio model)",
+            "minimum": 0.0,
+            "exclusive": True,
+        },
+    )
+    use_dB: bool = field(
+        default=False, metadata={"doc": "add -ΔB(q) q̈ with the previous step's q̈ (README#mujoco)"}
+    )
+
+
+def _disturbance(s: ArmSettings) -> Disturbance:
+    if not s.tau1:
         return Zero(W_NAMES)
 
     def applied(t: float) -> np.ndarray:
@@ -87,14 +121,14 @@ def _disturbance(s: dict[str, Any]) -> Disturbance:
     return TimeFunction(W_NAMES, applied)
 
 
-def _common(plant: Plant, nominal: RigidModel, s: dict[str, Any], Ts: float) -> Setup:
+def _common(plant: Plant, nominal: RigidModel, s: ArmSettings, Ts: float) -> Setup:
     rig = Rig(
         plant=plant,
         Ts=Ts,
         horizon=HORIZON,
         reference=REFERENCE,
         disturbance=_disturbance(s),
-        state_bound=float(s["state_bound"]),
+        state_bound=s.state_bound,
     )
     view = View(
         tracking=[(f"y/q{i}", f"r/q{i}d") for i in (1, 2, 3)],
@@ -103,11 +137,9 @@ def _common(plant: Plant, nominal: RigidModel, s: dict[str, Any], Ts: float) -> 
     return Setup(rig, RobotContext(nominal, Ts, Q_SENSORS, V_SENSORS, U_NAMES), view)
 
 
-def build_book(s: dict[str, Any]) -> Setup:
-    nominal = Arm3Formula(Arm3Params(kr=float(s["kr"])), str(s["model"]), bool(s["rotor_cross"]))
-    dyn = Arm3BookDynamics(
-        nominal, Perturbations(bool(s["friction"]), bool(s["tau1"]), bool(s["dB"]), bool(s["dn"]))
-    )
+def build_book(s: BookArmSettings) -> Setup:
+    nominal = Arm3Formula(Arm3Params(kr=s.kr), s.model, s.rotor_cross)
+    dyn = Arm3BookDynamics(nominal, Perturbations(s.friction, s.tau1, s.dB, s.dn))
     names = ("q1", "q2", "q3")
     spec = PlantSpec(
         u=SignalGroup.of(U_NAMES, "N*m"),
@@ -116,7 +148,7 @@ def build_book(s: dict[str, Any]) -> Setup:
         state=SignalGroup(names + tuple(f"{n}_dot" for n in names), ("rad",) * 3 + ("rad/s",) * 3),
         truth=SignalGroup(("D",), ("rad/s^2",)),
     )
-    h = float(s["h"])
+    h = s.h
     plant = OdePlant(
         spec,
         dyn.rhs,
@@ -130,24 +162,22 @@ def build_book(s: dict[str, Any]) -> Setup:
     return _common(plant, nominal, s, h)
 
 
-def build_mujoco(s: dict[str, Any]) -> Setup:
-    path = mjcf_file(float(s["kr"]))
-    model_error = (
-        [MujocoModelError(bool(s["dn"]), bool(s["use_dB"]))] if (s["dn"] or s["use_dB"]) else []
-    )
+def build_mujoco(s: MujocoArmSettings) -> Setup:
+    path = mjcf_file(s.kr)
+    model_error = [MujocoModelError(s.dn, s.use_dB)] if (s.dn or s.use_dB) else []
     plant = MujocoPlant(
         path,
-        physics_dt=float(s["physics_dt"]),
+        physics_dt=s.physics_dt,
         qpos0=Q0,
         disturbances=[ForceChannel(n, f"qfrc:q{i}", "N*m") for i, n in enumerate(W_NAMES, 1)],
         perturbations=model_error,
     )
-    if not s["friction"]:
+    if not s.friction:
         for j in ("q1", "q2", "q3"):
             plant.set_joint_damping(j, 0.0)
             plant.set_joint_frictionloss(j, 0.0)
-    nominal = NominalModel.from_mjcf(path, Mismatch(mass_scale=float(s["mismatch"])))
-    return _common(plant, nominal, s, 1.0 / float(s["control_hz"]))
+    nominal = NominalModel.from_mjcf(path, Mismatch(mass_scale=s.mismatch))
+    return _common(plant, nominal, s, 1.0 / s.control_hz)
 
 
 def _agsmc(ctx: RobotContext, gains: AdaptiveGlobalSMCGains) -> AdaptiveGlobalSMC:
@@ -170,14 +200,14 @@ CONTROLLERS = (
 COMPARISON = ("agsmc:preset=P1", "agsmc:preset=P2", "agsmc:preset=P3", "smc", "computed_torque")
 register(
     ScenarioDef(
-        "ch07.book",
-        "ch07: 3-DOF arm, book ODE plant, adaptive global SMC",
-        "ch07",
-        BOOK_SETTINGS,
-        build_book,
-        CONTROLLERS,
-        "agsmc",
-        COMPARISON,
+        name="ch07.book",
+        doc="ch07: 3-DOF arm, book ODE plant, adaptive global SMC",
+        chapter="ch07",
+        params=BookArmSettings,
+        build=build_book,
+        controllers=CONTROLLERS,
+        default_controller="agsmc",
+        comparison=COMPARISON,
     )
 )
 PRINTED_LAW = (
@@ -187,15 +217,15 @@ PRINTED_LAW = (
 )
 register(
     ScenarioDef(
-        "ch07.mujoco",
-        "ch07: 3-DOF arm in MuJoCo, Pinocchio nominal model (P2 by default)",
-        "ch07",
-        MUJOCO_SETTINGS,
-        build_mujoco,
-        CONTROLLERS,
-        "agsmc",
-        COMPARISON,
-        (("preset", "P2"),),
+        name="ch07.mujoco",
+        doc="ch07: 3-DOF arm in MuJoCo, Pinocchio nominal model (P2 by default)",
+        chapter="ch07",
+        params=MujocoArmSettings,
+        build=build_mujoco,
+        controllers=CONTROLLERS,
+        default_controller="agsmc",
+        comparison=COMPARISON,
+        defaults=(("preset", "P2"),),
         note=PRINTED_LAW,
     )
 )

@@ -9,8 +9,7 @@ recording replays the attitude on ``assets/mjcf/ch08_spacecraft.xml``.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, replace
-from typing import Any
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -20,7 +19,7 @@ from ...plants import OdePlant, PlantSpec, SignalGroup
 from ...plants.ode import CompiledRhs
 from ...rig import Rig, Setup, View
 from ...run import Run
-from ...scenario import ControllerDef, ScenarioDef, Setting, register
+from ...scenario import ControllerDef, ScenarioDef, register
 from ...signals import Actuators, Constant, Saturation
 from .environment import Environment
 from .measures import (
@@ -49,19 +48,38 @@ class SpacecraftContext:
     Ts: float
 
 
-SETTINGS = (
-    Setting("orbits", 3.0, "horizon in orbital periods T = 5939 s", minimum=0.0, exclusive=True),
-    Setting("Ts", 0.1, "control period = RK4 step (s)", minimum=0.0, exclusive=True),
-    Setting("inclination_deg", 87.0, "orbit inclination (deg) [R]"),
-    Setting("disturbances", True, "the four environmental torques (off: ideal case V2)"),
-    Setting("ideal_inertia", False, "plant inertia J = Jn (ideal case V2)"),
-    Setting("m_max", 0.0, "per-axis dipole limit (A m^2); 0: none, as in the book", minimum=0.0),
-)
+@dataclass(frozen=True)
+class SpacecraftSettings:
+    """The spacecraft scenarios' settings. Each field's doc is its line in ``show``."""
+
+    orbits: float = field(
+        default=3.0,
+        metadata={
+            "doc": "horizon in orbital periods T = 5939 s",
+            "minimum": 0.0,
+            "exclusive": True,
+        },
+    )
+    Ts: float = field(
+        default=0.1,
+        metadata={"doc": "control period = RK4 step (s)", "minimum": 0.0, "exclusive": True},
+    )
+    inclination_deg: float = field(default=87.0, metadata={"doc": "orbit inclination (deg) [R]"})
+    disturbances: bool = field(
+        default=True, metadata={"doc": "the four environmental torques (off: ideal case V2)"}
+    )
+    ideal_inertia: bool = field(
+        default=False, metadata={"doc": "plant inertia J = Jn (ideal case V2)"}
+    )
+    m_max: float = field(
+        default=0.0,
+        metadata={"doc": "per-axis dipole limit (A m^2); 0: none, as in the book", "minimum": 0.0},
+    )
 
 
-def environment(s: dict[str, Any]) -> Environment:
-    env = Environment(inclination_deg=float(s["inclination_deg"]))
-    if not s["disturbances"]:
+def environment(s: SpacecraftSettings) -> Environment:
+    env = Environment(inclination_deg=s.inclination_deg)
+    if not s.disturbances:
         env = replace(env, rho=0.0, A_sol=0.0, m_res=(0.0, 0.0, 0.0), gravity_gradient=False)
     return env
 
@@ -73,9 +91,9 @@ def replay_qpos(run: Run) -> np.ndarray:
     return np.column_stack([np.zeros((len(run.t), 3)), q])
 
 
-def build(s: dict[str, Any]) -> Setup:
+def build(s: SpacecraftSettings) -> Setup:
     inertia, env = Inertia(), environment(s)
-    J = inertia.Jn if s["ideal_inertia"] else inertia.J_true()
+    J = inertia.Jn if s.ideal_inertia else inertia.J_true()
     p = plant_params(J, env)
     Jn = inertia.Jn
     names = ("q1", "q2", "q3", "q4", "w1", "w2", "w3")
@@ -92,7 +110,7 @@ def build(s: dict[str, Any]) -> Setup:
         rows = diagnostics(t, X, U, p, Jn)  # (N, 5, 3)
         return {name: rows[:, i] for i, name in enumerate(DISTURBANCES + ("T_unc",))}
 
-    Ts = float(s["Ts"])
+    Ts = s.Ts
     plant = OdePlant(
         spec,
         CompiledRhs(rhs, p, steps=rhs_steps),
@@ -101,7 +119,7 @@ def build(s: dict[str, Any]) -> Setup:
         Ts,
         truth=truth,
     )
-    m_max = float(s["m_max"])
+    m_max = s.m_max
     actuators = (
         Actuators(Saturation(np.full(3, -m_max), np.full(3, m_max))) if m_max > 0 else Actuators()
     )
@@ -112,24 +130,22 @@ def build(s: dict[str, Any]) -> Setup:
         return {
             "error_angle_deg": attitude_error_deg(run),
             "dipole_norm": np.linalg.norm(run.stack("u", ["M1", "M2", "M3"]), axis=1),
-            "T_star_d": true_lumped_disturbance(run, bool(s["ideal_inertia"])),
+            "T_star_d": true_lumped_disturbance(run, s.ideal_inertia),
         }
 
     rig = Rig(
         plant=plant,
         Ts=Ts,
-        horizon=float(s["orbits"]) * PERIOD,
+        horizon=s.orbits * PERIOD,
         reference=Constant(("q1r", "q2r", "q3r"), (0.0, 0.0, 0.0)),
         actuators=actuators,
         state_bound=10.0,
     )
-    events = (("DOB on", float(s["t_switch_T"]) * PERIOD),) if "t_switch_T" in s else ()
     view = View(
         tracking=[(f"y/q{i}", f"r/q{i}r") for i in (1, 2, 3)],
         derived=derived,
         derived_units={"error_angle_deg": "deg", "dipole_norm": "A*m^2", "T_star_d": "N*m"},
         scene=(MJCF, replay_qpos),
-        events=events,
         time_display=("orbit", PERIOD),
         panels=("signals/error_angle_deg", "signals/dipole_norm"),
     )
@@ -175,16 +191,16 @@ VARIANTS = {
 for _name, (_doc, _ctrl, _defaults) in VARIANTS.items():
     register(
         ScenarioDef(
-            _name,
-            f"ch08 {_doc}",
-            "ch08",
-            SETTINGS,
-            build,
-            CONTROLLERS,
-            _ctrl,
-            ("baseline", "dob"),
-            _defaults,
-            figures_of_merit,
+            name=_name,
+            doc=f"ch08 {_doc}",
+            chapter="ch08",
+            params=SpacecraftSettings,
+            build=build,
+            controllers=CONTROLLERS,
+            default_controller=_ctrl,
+            comparison=("baseline", "dob"),
+            defaults=_defaults,
+            metrics=figures_of_merit,
             metric_units=MERIT_UNITS,
         )
     )

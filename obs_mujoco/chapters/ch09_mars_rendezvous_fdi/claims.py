@@ -16,7 +16,7 @@ from matplotlib.figure import Figure
 
 from controllers.thruster_fdi import UIOBank
 
-from ...claims import Claim, Draw, Outcome, declare, describe, output_dir
+from ...claims import Claim, Draw, Outcome, declare, describe, evaluation_workers, output_dir
 from ...errors import SynthesisInfeasible
 from ...figures import save_figure
 from ...run import Run
@@ -273,16 +273,17 @@ def check_pattern(runs: dict[str, Run]) -> Outcome:
 
 # ------------------------------------------------------------------ Monte Carlo
 @lru_cache(maxsize=2)
-def _monte_carlo(folder: Path) -> MonteCarlo:
+def _monte_carlo(folder: Path, workers: int) -> MonteCarlo:
     from .monte_carlo import run_monte_carlo  # pandas and Dask only when the study runs
 
-    return run_monte_carlo(folder)
+    return run_monte_carlo(folder, workers=workers)
 
 
 def monte_carlo() -> MonteCarlo:
-    """The study, in the report folder of ``reproduce`` (a per-user folder otherwise)."""
+    """The study, in the report folder of ``reproduce`` (a per-user folder otherwise), on the
+    processes the evaluation was given (``reproduce --workers``)."""
     base = output_dir() or Path.home() / ".cache" / "obs_mujoco" / "campaigns"
-    return _monte_carlo(Path(base) / "monte-carlo")
+    return _monte_carlo(Path(base) / "monte-carlo", evaluation_workers())
 
 
 def check_false_alarms(runs: dict[str, Run]) -> Outcome:

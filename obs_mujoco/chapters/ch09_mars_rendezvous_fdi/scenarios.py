@@ -10,8 +10,7 @@ every 0.01 s sample, the attitude controller at 0.1 s (it holds its ON times in 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Any
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -22,7 +21,7 @@ from controllers.thruster_fdi import InnovationGLR, PadeFilter, UIOBank
 from ...errors import ScenarioError
 from ...rig import Derived, Rig, Setup, View
 from ...run import Run
-from ...scenario import FLAG, ONE_OF, ControllerDef, ScenarioDef, Setting, register
+from ...scenario import FLAG, ONE_OF, ControllerDef, ScenarioDef, register
 from ...signals import (
     Actuators,
     Constant,
@@ -63,20 +62,29 @@ class ChaserContext:
     Ts: float
 
 
-SETTINGS = (
-    Setting("thruster", 5, "the faulty thruster (1-12)", minimum=1),
-    Setting(
-        "fault", "stuck_open", "the fault", choices=("none", "stuck_open", "stuck_closed", "loss")
-    ),
-    Setting("fault_time", 30.0, "fault onset (s)", minimum=0.0),
-    Setting("level", 0, "truth: 0 nominal, 1 a Monte Carlo draw from the seed", choices=(0, 1)),
-    Setting("noise", False, "IMU noise (1e-5 rad/s per sample)"),
-    Setting("threshold", THRESHOLD, "GLR detection threshold h", minimum=0.0, exclusive=True),
-)
+@dataclass(frozen=True)
+class ChaserSettings:
+    """The chaser scenarios' settings (ch09.nominal, ch09.fault). Each field's doc is its line in ``show``."""
+
+    thruster: int = field(default=5, metadata={"doc": "the faulty thruster (1-12)", "minimum": 1})
+    fault: str = field(
+        default="stuck_open",
+        metadata={"doc": "the fault", "choices": ("none", "stuck_open", "stuck_closed", "loss")},
+    )
+    fault_time: float = field(default=30.0, metadata={"doc": "fault onset (s)", "minimum": 0.0})
+    level: int = field(
+        default=0,
+        metadata={"doc": "truth: 0 nominal, 1 a Monte Carlo draw from the seed", "choices": (0, 1)},
+    )
+    noise: bool = field(default=False, metadata={"doc": "IMU noise (1e-5 rad/s per sample)"})
+    threshold: float = field(
+        default=THRESHOLD,
+        metadata={"doc": "GLR detection threshold h", "minimum": 0.0, "exclusive": True},
+    )
 
 
-def _faults(s: dict[str, Any]) -> list:
-    k, kind, t0 = int(s["thruster"]), str(s["fault"]), float(s["fault_time"])
+def _faults(s: ChaserSettings) -> list:
+    k, kind, t0 = s.thruster, s.fault, s.fault_time
     if kind == "none":
         return []
     if not 1 <= k <= 12:
@@ -86,17 +94,17 @@ def _faults(s: dict[str, Any]) -> list:
     return [StuckActuator(U_NAMES[k - 1], t0, 1.0 if kind == "stuck_open" else 0.0)]
 
 
-def _derived(s: dict[str, Any]) -> Derived:
+def _derived(s: ChaserSettings) -> Derived:
     """The alarm (0/1) and the isolated fine set (index into S2..S23, NaN before the alarm)."""
 
     def derived(run: Run) -> dict[str, np.ndarray]:
         if "detector.glr" not in run.arrays["signals"]:
             return {}
-        t_a = alarm_time(run, float(s["threshold"]))
+        t_a = alarm_time(run, s.threshold)
         alarm = np.zeros(len(run.t)) if t_a is None else (run.t >= t_a).astype(float)
         isolated = np.full(len(run.t), np.nan)
         if t_a is not None:
-            t_f = float(s["fault_time"]) if s["fault"] != "none" else None
+            t_f = s.fault_time if s.fault != "none" else None
             iso = isolate(run, t_a, t_f)
             isolated[run.t >= t_a + 5.0] = FINE_SETS.index(iso.decision)
         return {"alarm": alarm, "isolated": isolated}
@@ -104,9 +112,9 @@ def _derived(s: dict[str, Any]) -> Derived:
     return derived
 
 
-def build(s: dict[str, Any]) -> Setup:
-    plant = ChaserPlant(int(s["level"]))
-    noise = GaussianNoise(np.full(3, IMU_STD), channels=RATE_NAMES) if s["noise"] else None
+def build(s: ChaserSettings) -> Setup:
+    plant = ChaserPlant(s.level)
+    noise = GaussianNoise(np.full(3, IMU_STD), channels=RATE_NAMES) if s.noise else None
     rig = Rig(
         plant=plant,
         Ts=DT,
@@ -133,7 +141,7 @@ def build(s: dict[str, Any]) -> Setup:
             U_NAMES,
         ),
     ]
-    faulty = s["fault"] != "none"
+    faulty = s.fault != "none"
     view = View(
         derived=_derived(s),
         panels=("signals/detector.glr", "signals/alarm"),
@@ -142,13 +150,13 @@ def build(s: dict[str, Any]) -> Setup:
         thresholds=(
             (
                 "signals/detector.glr",
-                float(s["threshold"]),
-                f"threshold h = {float(s['threshold']):g}",
+                s.threshold,
+                f"threshold h = {s.threshold:g}",
             ),
         ),
         log=("signals/detector.glr",),
-        emphasis=(f"u/u{s['thruster']}",) if faulty else (),
-        events=((f"{s['fault']} u{s['thruster']}", float(s["fault_time"])),) if faulty else (),
+        emphasis=(f"u/u{s.thruster}",) if faulty else (),
+        events=((f"{s.fault} u{s.thruster}", s.fault_time),) if faulty else (),
     )
     return Setup(rig, ChaserContext(nominal, DT), view, monitors)
 
@@ -196,29 +204,29 @@ DIAGNOSIS_UNITS = (
 )
 register(
     ScenarioDef(
-        "ch09.nominal",
-        "ch09 MSR chaser (rebuilt), nominal truth, no fault",
-        "ch09",
-        SETTINGS,
-        build,
-        CONTROLLERS,
-        "pid",
-        ("pid",),
-        (("fault", "none"),),
+        name="ch09.nominal",
+        doc="ch09 MSR chaser (rebuilt), nominal truth, no fault",
+        chapter="ch09",
+        params=ChaserSettings,
+        build=build,
+        controllers=CONTROLLERS,
+        default_controller="pid",
+        comparison=("pid",),
+        defaults=(("fault", "none"),),
         metrics=diagnosis,
         metric_units=DIAGNOSIS_UNITS,
     )
 )
 register(
     ScenarioDef(
-        "ch09.fault",
-        "ch09 MSR chaser (rebuilt), one thruster fault, UIO bank and GLR detector",
-        "ch09",
-        SETTINGS,
-        build,
-        CONTROLLERS,
-        "pid",
-        ("pid",),
+        name="ch09.fault",
+        doc="ch09 MSR chaser (rebuilt), one thruster fault, UIO bank and GLR detector",
+        chapter="ch09",
+        params=ChaserSettings,
+        build=build,
+        controllers=CONTROLLERS,
+        default_controller="pid",
+        comparison=("pid",),
         metrics=diagnosis,
         metric_units=DIAGNOSIS_UNITS,
     )

@@ -15,7 +15,7 @@ from ...run import Run
 from ...scenario import Scenario
 from ...synthesis import design_lpv_uio
 from .model import CBAR, Ebar, vertices, zero_dynamics
-from .scenarios import RECONSTRUCTED_NOTE, T_FA, T_FA_END, T_FS, nominal
+from .scenarios import RECONSTRUCTED_NOTE, T_FA, T_FA_END, T_FS, VehicleSettings, nominal
 
 
 def state_errors(run: Run, monitor: str = "uio") -> np.ndarray:
@@ -115,7 +115,7 @@ def _faults_figure(runs: dict[str, Run], path: Path) -> Path:
 
 
 def _lpv_design() -> tuple[Any, Any]:
-    model = nominal({"v_min": 15.0, "v_max": 25.0})
+    model = nominal(VehicleSettings(v_min=15.0, v_max=25.0))
     return model, design_lpv_uio(model.vertex_matrices(), Ebar(model.p), CBAR, 0.5)
 
 

@@ -10,8 +10,7 @@ baseline at 20 m/s) run as monitors beside the open-loop steering profile.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Any
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -23,7 +22,7 @@ from controllers.open_loop import OpenLoopGains, OpenLoopProfile
 from ...errors import ScenarioError
 from ...plants import OdePlant, PlantSpec, SignalGroup
 from ...rig import Rig, Setup, View
-from ...scenario import ControllerDef, ScenarioDef, Setting, register
+from ...scenario import ControllerDef, ScenarioDef, register
 from ...signals import Actuators, AdditiveBias, Constant, GaussianNoise, Sensors
 from ...synthesis import decay_rate_state_feedback, design_lpv_uio
 from ...synthesis.uio import UIODesign
@@ -43,37 +42,68 @@ class VehicleContext:
     Ts: float
 
 
-SETTINGS = (
-    Setting("alpha", 0.5, "decay rate of the UIO error (1/s)", minimum=0.0),
-    Setting("v_min", 15.0, "lower speed of the polytope (m/s)", minimum=0.0, exclusive=True),
-    Setting("v_max", 25.0, "upper speed of the polytope (m/s)", minimum=0.0, exclusive=True),
-    Setting("v_mean", 20.0, "mean longitudinal speed (m/s)", minimum=0.0, exclusive=True),
-    Setting("v_amp", 4.0, "amplitude of the speed sinusoid, period 40 s (m/s)", minimum=0.0),
-    Setting("dt", 1e-3, "sample period = plant RK4 step (s)", minimum=0.0, exclusive=True),
-    Setting("fa", 0.01, "steering actuator fault on [10, 30) s (rad)"),
-    Setting("fs", 0.02, "yaw-rate sensor fault from 20 s (rad/s)"),
-    Setting("noise", True, "accelerometer (0.05 m/s^2) and gyro (0.001 rad/s) noise"),
-    Setting(
-        "stiffness_scale",
-        1.0,
-        "plant cornering stiffnesses / nominal (robustness: 0.9)",
-        minimum=0.0,
-        exclusive=True,
-    ),
-    Setting("tau_e", 0.1, "low-pass time constant of the fault estimates (s)", minimum=0.0),
-    Setting("h_a", 2.5e-3, "detection threshold on the steering fault (rad)", minimum=0.0),
-    Setting("h_s", 5e-3, "detection threshold on the gyro fault (rad/s)", minimum=0.0),
-)
+@dataclass(frozen=True)
+class VehicleSettings:
+    """The vehicle scenario's settings (ch10.book). Each field's doc is its line in ``show``."""
+
+    alpha: float = field(
+        default=0.5, metadata={"doc": "decay rate of the UIO error (1/s)", "minimum": 0.0}
+    )
+    v_min: float = field(
+        default=15.0,
+        metadata={"doc": "lower speed of the polytope (m/s)", "minimum": 0.0, "exclusive": True},
+    )
+    v_max: float = field(
+        default=25.0,
+        metadata={"doc": "upper speed of the polytope (m/s)", "minimum": 0.0, "exclusive": True},
+    )
+    v_mean: float = field(
+        default=20.0,
+        metadata={"doc": "mean longitudinal speed (m/s)", "minimum": 0.0, "exclusive": True},
+    )
+    v_amp: float = field(
+        default=4.0,
+        metadata={"doc": "amplitude of the speed sinusoid, period 40 s (m/s)", "minimum": 0.0},
+    )
+    dt: float = field(
+        default=1e-3,
+        metadata={"doc": "sample period = plant RK4 step (s)", "minimum": 0.0, "exclusive": True},
+    )
+    fa: float = field(default=0.01, metadata={"doc": "steering actuator fault on [10, 30) s (rad)"})
+    fs: float = field(default=0.02, metadata={"doc": "yaw-rate sensor fault from 20 s (rad/s)"})
+    noise: bool = field(
+        default=True, metadata={"doc": "accelerometer (0.05 m/s^2) and gyro (0.001 rad/s) noise"}
+    )
+    stiffness_scale: float = field(
+        default=1.0,
+        metadata={
+            "doc": "plant cornering stiffnesses / nominal (robustness: 0.9)",
+            "minimum": 0.0,
+            "exclusive": True,
+        },
+    )
+    tau_e: float = field(
+        default=0.1,
+        metadata={"doc": "low-pass time constant of the fault estimates (s)", "minimum": 0.0},
+    )
+    h_a: float = field(
+        default=2.5e-3,
+        metadata={"doc": "detection threshold on the steering fault (rad)", "minimum": 0.0},
+    )
+    h_s: float = field(
+        default=5e-3,
+        metadata={"doc": "detection threshold on the gyro fault (rad/s)", "minimum": 0.0},
+    )
 
 
-def nominal(s: dict[str, Any]) -> VehicleModel:
-    return VehicleModel(VehicleParams(v_min=float(s["v_min"]), v_max=float(s["v_max"])))
+def nominal(s: VehicleSettings) -> VehicleModel:
+    return VehicleModel(VehicleParams(v_min=s.v_min, v_max=s.v_max))
 
 
-def build(s: dict[str, Any]) -> Setup:
+def build(s: VehicleSettings) -> Setup:
     model = nominal(s)
-    p_plant = model.p.scaled_stiffness(float(s["stiffness_scale"]))
-    speed = SpeedProfile(float(s["v_mean"]), float(s["v_amp"]))
+    p_plant = model.p.scaled_stiffness(s.stiffness_scale)
+    speed = SpeedProfile(s.v_mean, s.v_amp)
     lo, hi = speed.mean - speed.amplitude, speed.mean + speed.amplitude
     if lo < model.p.v_min or hi > model.p.v_max:
         raise ScenarioError(
@@ -81,7 +111,7 @@ def build(s: dict[str, Any]) -> Setup:
             f"polytope [{model.p.v_min:g}, {model.p.v_max:g}] m/s (v_min, v_max)"
         )
     bike = Bicycle(p_plant, speed)
-    dt = float(s["dt"])
+    dt = s.dt
     spec = PlantSpec(
         u=SignalGroup.of(("delta",), "rad"),
         w=SignalGroup.of((), ""),
@@ -89,13 +119,13 @@ def build(s: dict[str, Any]) -> Setup:
         state=SignalGroup(("v_y", "r"), ("m/s", "rad/s")),
     )
     plant = OdePlant(spec, bike.rhs, bike.output, np.zeros(2), dt)
-    fa = AdditiveBias("delta", T_FA, float(s["fa"]), T_FA_END)
-    fs = AdditiveBias("r", T_FS, float(s["fs"]))
-    noise = GaussianNoise(np.array([0.05, 0.001]), channels=("a_y", "r")) if s["noise"] else None
-    design = design_lpv_uio(model.vertex_matrices(), Ebar(model.p), CBAR, float(s["alpha"]))
-    h = np.array([s["h_a"], s["h_s"]], dtype=float)
+    fa = AdditiveBias("delta", T_FA, s.fa, T_FA_END)
+    fs = AdditiveBias("r", T_FS, s.fs)
+    noise = GaussianNoise(np.array([0.05, 0.001]), channels=("a_y", "r")) if s.noise else None
+    design = design_lpv_uio(model.vertex_matrices(), Ebar(model.p), CBAR, s.alpha)
+    h = np.array([s.h_a, s.h_s], dtype=float)
     uio = LPVUnknownInputObserver(
-        design, model, dt, np.array(ZETA0), float(s["tau_e"]), ThresholdDetector(h, 2.0)
+        design, model, dt, np.array(ZETA0), s.tau_e, ThresholdDetector(h, 2.0)
     )
     v0 = 20.0
     A0, C0 = model.A(v0), model.C(v0)
@@ -137,12 +167,12 @@ CONTROLLERS = (
 )
 register(
     ScenarioDef(
-        "ch10.book",
-        f"ch10 ({RECONSTRUCTED_NOTE}): LPV UIO fault estimation",
-        "ch10",
-        SETTINGS,
-        build,
-        CONTROLLERS,
-        "open_loop",
+        name="ch10.book",
+        doc=f"ch10 ({RECONSTRUCTED_NOTE}): LPV UIO fault estimation",
+        chapter="ch10",
+        params=VehicleSettings,
+        build=build,
+        controllers=CONTROLLERS,
+        default_controller="open_loop",
     )
 )

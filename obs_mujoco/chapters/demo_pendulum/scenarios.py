@@ -4,44 +4,65 @@ model from Pinocchio, built from the same MJCF, and run on either plant through 
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import numpy as np
 
 from ...nominal import Mismatch, NominalModel
 from ...plants import ForceChannel, MujocoPlant, OdePlant, Plant, PlantSpec, SignalGroup
 from ...rig import Rig, Setup, View
 from ...robot import BASELINES, RobotContext
-from ...scenario import ScenarioDef, Setting, register
+from ...scenario import ScenarioDef, register
 from ...signals import GaussianNoise, Pulse, Sensors, Sinusoid
 from .model import JOINTS, MJCF, Q0, DoublePendulum
 
-SETTINGS = (
-    Setting("Ts", 0.01, "control period (s)", minimum=0.0, exclusive=True),
-    Setting("physics_dt", 0.001, "MuJoCo step / ODE RK4 step (s)", minimum=0.0, exclusive=True),
-    Setting("damping", 0.0, "joint viscous damping in the plant (N*m*s/rad)", minimum=0.0),
-    Setting(
-        "mass_scale",
-        1.0,
-        "nominal model masses / plant masses (mismatch)",
-        minimum=0.0,
-        exclusive=True,
-    ),
-    Setting("push", 0.0, "torque pulse on both joints at t = 1 s for 0.1 s (N*m)"),
-    Setting("noise_std", 0.0, "std of the joint sensor noise (rad, rad/s)", minimum=0.0),
-    Setting("state_bound", 1e3, "divergence bound on |state|", minimum=0.0, exclusive=True),
-)
+
+@dataclass(frozen=True)
+class PendulumSettings:
+    """The double pendulum's settings (MuJoCo and ODE alike). Each field's doc is its line in ``show``."""
+
+    Ts: float = field(
+        default=0.01, metadata={"doc": "control period (s)", "minimum": 0.0, "exclusive": True}
+    )
+    physics_dt: float = field(
+        default=0.001,
+        metadata={"doc": "MuJoCo step / ODE RK4 step (s)", "minimum": 0.0, "exclusive": True},
+    )
+    damping: float = field(
+        default=0.0,
+        metadata={"doc": "joint viscous damping in the plant (N*m*s/rad)", "minimum": 0.0},
+    )
+    mass_scale: float = field(
+        default=1.0,
+        metadata={
+            "doc": "nominal model masses / plant masses (mismatch)",
+            "minimum": 0.0,
+            "exclusive": True,
+        },
+    )
+    push: float = field(
+        default=0.0, metadata={"doc": "torque pulse on both joints at t = 1 s for 0.1 s (N*m)"}
+    )
+    noise_std: float = field(
+        default=0.0, metadata={"doc": "std of the joint sensor noise (rad, rad/s)", "minimum": 0.0}
+    )
+    state_bound: float = field(
+        default=1e3,
+        metadata={"doc": "divergence bound on |state|", "minimum": 0.0, "exclusive": True},
+    )
 
 
-def _common(plant: Plant, s: dict) -> Setup:
-    nominal = NominalModel.from_mjcf(MJCF, Mismatch(mass_scale=float(s["mass_scale"])))
-    noise = GaussianNoise(np.full(4, float(s["noise_std"]))) if s["noise_std"] > 0 else None
+def _common(plant: Plant, s: PendulumSettings) -> Setup:
+    nominal = NominalModel.from_mjcf(MJCF, Mismatch(mass_scale=s.mass_scale))
+    noise = GaussianNoise(np.full(4, s.noise_std)) if s.noise_std > 0 else None
     rig = Rig(
         plant=plant,
-        Ts=float(s["Ts"]),
+        Ts=s.Ts,
         horizon=5.0,
         reference=Sinusoid(("q1d", "q2d"), (0.4, 0.3), (1.5, 2.0), offset=tuple(Q0)),
-        disturbance=Pulse(("tau_d1", "tau_d2"), (s["push"], s["push"]), 1.0, 0.1),
+        disturbance=Pulse(("tau_d1", "tau_d2"), (s.push, s.push), 1.0, 0.1),
         sensors=Sensors(noise=noise),
-        state_bound=float(s["state_bound"]),
+        state_bound=s.state_bound,
     )
     context = RobotContext(nominal, rig.Ts, ("q1", "q2"), ("q1_dot", "q2_dot"), ("tau1", "tau2"))
     view = View(
@@ -50,10 +71,10 @@ def _common(plant: Plant, s: dict) -> Setup:
     return Setup(rig, context, view)
 
 
-def build_mujoco(s: dict) -> Setup:
+def build_mujoco(s: PendulumSettings) -> Setup:
     plant = MujocoPlant(
         MJCF,
-        physics_dt=float(s["physics_dt"]),
+        physics_dt=s.physics_dt,
         qpos0=Q0,
         disturbances=[
             ForceChannel("tau_d1", "qfrc:q1", "N*m"),
@@ -61,12 +82,12 @@ def build_mujoco(s: dict) -> Setup:
         ],
     )
     for j in JOINTS:
-        plant.set_joint_damping(j, float(s["damping"]))
+        plant.set_joint_damping(j, s.damping)
     return _common(plant, s)
 
 
-def build_ode(s: dict) -> Setup:
-    model = DoublePendulum(damping=float(s["damping"]))
+def build_ode(s: PendulumSettings) -> Setup:
+    model = DoublePendulum(damping=s.damping)
     spec = PlantSpec(
         u=SignalGroup.of(("tau1", "tau2"), "N*m"),
         w=SignalGroup.of(("tau_d1", "tau_d2"), "N*m"),
@@ -78,7 +99,7 @@ def build_ode(s: dict) -> Setup:
         model.rhs,
         lambda t, x, u: x.copy(),
         np.concatenate([Q0, [0, 0]]),
-        step=float(s["physics_dt"]),
+        step=s.physics_dt,
     )
     return _common(plant, s)
 
@@ -87,4 +108,14 @@ for _name, _build, _doc in (
     ("demo.pendulum.mujoco", build_mujoco, "proof: double pendulum, MJCF plant, Pinocchio model"),
     ("demo.pendulum.ode", build_ode, "proof: double pendulum, ODE plant with the same parameters"),
 ):
-    register(ScenarioDef(_name, _doc, "demo", SETTINGS, _build, BASELINES, "computed_torque"))
+    register(
+        ScenarioDef(
+            name=_name,
+            doc=_doc,
+            chapter="demo",
+            params=PendulumSettings,
+            build=_build,
+            controllers=BASELINES,
+            default_controller="computed_torque",
+        )
+    )
