@@ -12,10 +12,20 @@ from obs_mujoco.chapters.ch07_manipulator.model import (COMMITTED, Arm3Formula, 
 from obs_mujoco.nominal import NominalModel, cross_check
 from obs_mujoco.plants import ASSETS, load_model
 from obs_mujoco.recording import rrd_contents
-from obs_mujoco.chapters.ch07_manipulator.claims import errors, gamma_at, max_abs_after
+from obs_mujoco.chapters.ch07_manipulator.claims import errors
 
 Q0 = np.array([-0.1, -0.3, 0.2])
 OFF = {"friction": False, "tau1": False, "dB": False, "dn": False}
+
+
+def max_abs_after(run, x: np.ndarray, t0: float) -> float:  # noqa: ANN001
+    """max |x| over t >= t0 (computed here, apart from the ledger's own)."""
+    return float(np.max(np.abs(x[run.t >= t0])))
+
+
+def gamma_at(run, t: float) -> float:  # noqa: ANN001
+    """Γ̂ at the sample nearest t."""
+    return float(run["signals/Gamma_hat"][int(np.argmin(np.abs(run.t - t)))])
 
 
 def _run(name: str, items: tuple) -> Run:

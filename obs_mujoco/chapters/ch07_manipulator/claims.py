@@ -8,7 +8,8 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from ...claims import Check, Claim, Draw, Outcome, declare, describe
+from ...claim_kinds import Also, Signal, Window, bound, printed
+from ...claims import Claim, Draw, Outcome, declare, describe
 from ...figures import save_figure
 from ...run import Run
 from ...scenario import Scenario
@@ -18,14 +19,6 @@ from .scenarios import HORIZON, Q_SENSORS, REFERENCE
 def errors(run: Run) -> np.ndarray:
     """Joint tracking errors e = q - qd, shape (N, 3)."""
     return run.stack("y", Q_SENSORS) - run.stack("r", list(REFERENCE.names))
-
-
-def max_abs_after(run: Run, x: np.ndarray, t0: float) -> float:
-    return float(np.max(np.abs(x[run.t >= t0])))
-
-
-def gamma_at(run: Run, t: float) -> float:
-    return float(run["signals/Gamma_hat"][int(np.argmin(np.abs(run.t - t)))])
 
 
 def torque_ranges(run: Run) -> list[tuple[float, float]]:
@@ -43,39 +36,23 @@ P1, P2, P3 = book("P1"), book("P2"), book("P3")
 
 
 BOOK_GAIN = 1.878  # Section 4, after Fig 7.5: "The final value of the adaptation gain"
+#: Fig 7.2: the tracking errors |q - qd| converged from 4 s on (rad)
+TRACKED, TRACKED_FROM = 5e-3, Window(4.0)
+#: Fig 7.2's axes |q| <= 0.5 rad, with the reading's margin
+Q_AXIS = 0.52
+#: Theorem 1: |s| at zero (within this) from 2 s on
+SLID, SLID_FROM = 2e-3, Window(2.0)
+ERRORS = Signal("e", "rad", lambda run: errors(run))
+SLIDING = Signal("s", "rad/s", lambda run: run["signals/s"])
+GAIN_HAT = Signal("Γ̂", "rad/s^2", lambda run: run["signals/Gamma_hat"])
 
 
-def _joints_figure(key: str) -> Draw:
-    """Fig 7.2: the joints against their references, and |e| on a log scale with the
-    criterion (5e-3 rad on [4, 12] s)."""
+def largest_joint(run: Run) -> float:
+    """max |q| over the run (rad)."""
+    return float(np.max(np.abs(run.stack("y", Q_SENSORS))))
 
-    def draw(runs: dict[str, Run], path: Path) -> Path:
-        run = runs[key]
-        fig = Figure(figsize=(9, 6))
-        a, b = fig.subplots(2, 1, sharex=True)
-        e = np.abs(errors(run))
-        for i in range(3):
-            (line,) = a.plot(run.t, run[f"y/q{i + 1}"], lw=0.9, label=f"q{i + 1}")
-            a.plot(
-                run.t, run[f"r/q{i + 1}d"], "--", color=line.get_color(), lw=0.8, label=f"q{i + 1}d"
-            )
-            b.semilogy(run.t, e[:, i] + 1e-12, lw=0.8, label=f"|e{i + 1}|")
-        a.axhspan(-0.5, 0.5, color="0.93", zorder=0, label="book axis |q| <= 0.5 rad")
-        a.set_ylabel("joint angle [rad]")
-        a.legend(fontsize=7, ncol=4)
-        b.axhline(5e-3, color="r", lw=0.8, label="criterion 5e-3 rad")
-        b.axvspan(4.0, HORIZON, color="0.93", zorder=0, label="checked on [4, 12] s")
-        b.set_ylabel("|q - qd| [rad]")
-        b.set_xlabel("t [s]")
-        b.legend(fontsize=7, ncol=5)
-        fig.suptitle(
-            f"ch07 Fig 7.2, {key} (book ODE, kr = 100): max |e| on [4, 12] s = "
-            f"{max_abs_after(run, errors(run), 4.0):.2e} rad",
-            fontsize=9,
-        )
-        return save_figure(fig, path)
 
-    return draw
+JOINTS_SHOWN = tuple((f"y/q{i}", f"r/q{i}d") for i in (1, 2, 3))
 
 
 def _torque_figure(runs: dict[str, Run], path: Path) -> Path:
@@ -99,21 +76,6 @@ def _torque_figure(runs: dict[str, Run], path: Path) -> Path:
     fig.suptitle(
         "ch07 Fig 7.3: torques of the printed law P1 against the book's axis ranges", fontsize=9
     )
-    return save_figure(fig, path)
-
-
-def _sliding_figure(runs: dict[str, Run], path: Path) -> Path:
-    """Theorem 1: |s| of P1 on a log scale with the criterion band after 2 s."""
-    run = runs["P1"]
-    fig = Figure(figsize=(9, 3.6))
-    a = fig.subplots()
-    a.semilogy(run.t, np.abs(run["signals/s"]) + 1e-12, lw=0.7, label="|s| (P1)")
-    a.axhline(2e-3, color="r", lw=0.8, label="criterion 2e-3")
-    a.axvspan(2.0, HORIZON, color="0.93", zorder=0, label="checked on [2, 12] s")
-    a.set_xlabel("t [s]")
-    a.set_ylabel("|s|")
-    a.legend(fontsize=7)
-    fig.suptitle("ch07 Theorem 1: the sliding variable reaches 0 and stays (P1)", fontsize=9)
     return save_figure(fig, path)
 
 
@@ -150,59 +112,11 @@ def _manifold_figure(key: str, total: bool) -> Draw:
     return draw
 
 
-def _gain_figure(key: str) -> Draw:
-    """Fig 7.5: the adaptive gain against the book's final value 1.878."""
-
-    def draw(runs: dict[str, Run], path: Path) -> Path:
-        run = runs[key]
-        g = run["signals/Gamma_hat"]
-        fig = Figure(figsize=(9, 3.6))
-        a = fig.subplots()
-        a.plot(run.t, g, lw=0.9, label=f"Γ̂ ({key})")
-        a.axhline(BOOK_GAIN, color="k", ls="--", lw=0.8, label=f"book: Γ̂(12) = {BOOK_GAIN}")
-        a.axhspan(0.9 * BOOK_GAIN, 1.1 * BOOK_GAIN, color="0.9", zorder=0, label="±10 %")
-        a.annotate(f"Γ̂(12) = {g[-1]:.3f}", (run.t[-1], g[-1]), fontsize=8, ha="right", va="bottom")
-        a.set_xlabel("t [s]")
-        a.set_ylabel("Γ̂")
-        a.legend(fontsize=7)
-        fig.suptitle(f"ch07 Fig 7.5, {key}: the disturbance-observer gain", fontsize=9)
-        return save_figure(fig, path)
-
-    return draw
-
-
-def check_tracking_printed(runs: dict[str, Run]) -> Outcome:
-    run = runs["P1"]
-    e = errors(run)
-    late = max_abs_after(run, e, 4.0)
-    return Outcome(
-        f"P1 max |e| on [4, 12] s = {late:.3f} rad; max |q| = "
-        f"{np.max(np.abs(run.stack('y', Q_SENSORS))):.3f} rad",
-        late < 5e-3,
-    )
-
-
-def check_tracking_perjoint(runs: dict[str, Run]) -> Outcome:
-    run = runs["P2"]
-    late = max_abs_after(run, errors(run), 4.0)
-    qmax = float(np.max(np.abs(run.stack("y", Q_SENSORS))))
-    return Outcome(
-        f"P2 max |e| on [4, 12] s = {late:.1e} rad; max |q| = {qmax:.3f} rad",
-        late < 5e-3 and qmax <= 0.52,
-    )
-
-
 def check_torque_axes(runs: dict[str, Run]) -> Outcome:
     rng = torque_ranges(runs["P1"])
     inside = all(lo >= a and hi <= b for (lo, hi), (a, b) in zip(rng, FIG73_TICKS))
     text = "; ".join(f"u{i} in [{lo:.0f}, {hi:.0f}]" for i, (lo, hi) in enumerate(rng, 1))
     return Outcome(f"P1: {text} N*m", inside)
-
-
-def check_sliding(runs: dict[str, Run]) -> Outcome:
-    run = runs["P1"]
-    band = max_abs_after(run, run["signals/s"], 2.0)
-    return Outcome(f"P1 max |s| on [2, 12] s = {band:.1e}", band < 2e-3)
 
 
 def check_s_range(runs: dict[str, Run]) -> Outcome:
@@ -216,19 +130,6 @@ def check_s_range_reaching(runs: dict[str, Run]) -> Outcome:
         f"P3 min of sum s_i = {total.min():.3f} at t = {runs['P3'].t[np.argmin(total)]:.3f} s",
         total.min() < -2,
     )
-
-
-def check_gain(key: str) -> Check:
-    """Γ̂(12) within 10 % of the book's 1.878."""
-
-    def check(runs: dict[str, Run]) -> Outcome:
-        g = gamma_at(runs[key], HORIZON)
-        return Outcome(
-            f"{key} Γ̂(12) = {g:.3f} ({100 * (g / BOOK_GAIN - 1):+.1f} % of the book's {BOOK_GAIN})",
-            abs(g - BOOK_GAIN) <= 0.1 * BOOK_GAIN,
-        )
-
-    return check
 
 
 DRIFT = (
@@ -312,27 +213,43 @@ ALL_AT_ONCE = (
     "torques up to about 1.9 / 1.1 / 0.4 kN m, far outside Fig 7.3's axes."
 )
 for claim in (
-    Claim(
-        "7.2-P1",
-        "the joints track the references and the tracking errors converge (printed scalar law P1)",
-        "errors converge; axes |q_i| <= 0.5 rad",
-        (("P1", P1),),
-        check_tracking_printed,
-        _joints_figure("P1"),
+    bound(
+        id="7.2-P1",
+        text="the joints track the references and the tracking errors converge (printed scalar "
+        "law P1)",
+        book_value="errors converge; axes |q_i| <= 0.5 rad",
+        where="Fig 7.2",
+        run=("P1", P1),
+        signal=ERRORS,
+        limit=TRACKED,
+        window=TRACKED_FROM,
+        measured="P1 max |e| on {window} s = {value:.3f} rad",
+        also=(Also("max |q| = {value:.3f} rad", largest_joint),),
+        shown=JOINTS_SHOWN,
+        title="ch07 Fig 7.2, P1 (book ODE, kr = 100)",
         note=DRIFT,
-        where="Fig 7.2",
-        criterion="max |e| on [4, 12] s < 5e-3 rad",
     ),
-    Claim(
-        "7.2-P2",
-        "Fig 7.2 with the per-joint reconstruction P2: errors converge",
-        "errors converge; axes |q_i| <= 0.5 rad",
-        (("P2", P2),),
-        check_tracking_perjoint,
-        _joints_figure("P2"),
-        reconstructed=True,
+    bound(
+        id="7.2-P2",
+        text="Fig 7.2 with the per-joint reconstruction P2: errors converge",
+        book_value="errors converge; axes |q_i| <= 0.5 rad",
         where="Fig 7.2",
-        criterion="max |e| on [4, 12] s < 5e-3 rad and max |q| <= 0.52 rad (axis + reading)",
+        run=("P2", P2),
+        signal=ERRORS,
+        limit=TRACKED,
+        window=TRACKED_FROM,
+        measured="P2 max |e| on {window} s = {value:.1e} rad",
+        also=(
+            Also(
+                "max |q| = {value:.3f} rad",
+                largest_joint,
+                lambda q: q <= Q_AXIS,
+                f"max |q| <= {Q_AXIS} rad (axis + reading)",
+            ),
+        ),
+        shown=JOINTS_SHOWN,
+        title="ch07 Fig 7.2, P2 (book ODE, kr = 100)",
+        reconstructed=True,
     ),
     Claim(
         "7.3",
@@ -345,15 +262,17 @@ for claim in (
         where="Fig 7.3 (axis ticks)",
         criterion="each torque's range over the run inside its axis",
     ),
-    Claim(
-        "Thm1",
-        "s reaches 0 in finite time and stays (P1)",
-        "s -> 0 in finite time",
-        (("P1", P1),),
-        check_sliding,
-        _sliding_figure,
+    bound(
+        id="Thm1",
+        text="s reaches 0 in finite time and stays (P1)",
+        book_value="s -> 0 in finite time",
         where="Theorem 1",
-        criterion="max |s| on [2, 12] s < 2e-3",
+        run=("P1", P1),
+        signal=SLIDING,
+        limit=SLID,
+        window=SLID_FROM,
+        measured="P1 max |s| on {window} s = {value:.1e}",
+        title="ch07 Theorem 1: the sliding variable reaches 0 and stays (P1)",
     ),
     Claim(
         "7-reaching",
@@ -402,28 +321,32 @@ for claim in (
         where="Fig 7.4",
         criterion="min of sum s_i < -2",
     ),
-    Claim(
-        "7.5-P1",
-        "the final value of the adaptive gain (P1)",
-        f"Γ̂ = {BOOK_GAIN}",
-        (("P1", P1),),
-        check_gain("P1"),
-        _gain_figure("P1"),
-        note=GAIN,
+    printed(
+        id="7.5-P1",
+        text="the final value of the adaptive gain (P1)",
+        book_value=f"Γ̂ = {BOOK_GAIN}",
         where="Section 4, after Fig 7.5",
-        criterion="Γ̂(12 s) within 10 % of 1.878",
+        run=("P1", P1),
+        signal=GAIN_HAT,
+        book=BOOK_GAIN,
+        at=HORIZON,
+        measured="P1 Γ̂(12) = {value:.3f} ({percent:+.1f} % of the book's {book})",
+        title="ch07 Fig 7.5, P1: the disturbance-observer gain",
+        note=GAIN,
     ),
-    Claim(
-        "7.5-P3",
-        "Fig 7.5 with P3: final adaptive gain",
-        f"Γ̂ = {BOOK_GAIN}",
-        (("P3", P3),),
-        check_gain("P3"),
-        _gain_figure("P3"),
+    printed(
+        id="7.5-P3",
+        text="Fig 7.5 with P3: final adaptive gain",
+        book_value=f"Γ̂ = {BOOK_GAIN}",
+        where="Section 4, after Fig 7.5",
+        run=("P3", P3),
+        signal=GAIN_HAT,
+        book=BOOK_GAIN,
+        at=HORIZON,
+        measured="P3 Γ̂(12) = {value:.3f} ({percent:+.1f} % of the book's {book})",
+        title="ch07 Fig 7.5, P3: the disturbance-observer gain",
         reconstructed=True,
         note=ALL_AT_ONCE,
-        where="Section 4, after Fig 7.5",
-        criterion="Γ̂(12 s) within 10 % of 1.878",
     ),
 ):
     declare("ch07", claim)

@@ -10,7 +10,7 @@ from matplotlib.figure import Figure
 from ...claims import Claim, Draw, Outcome, declare, describe
 from ...figures import plot_overlay, save_figure
 from ...run import Run
-from ...scenario import Scenario
+from ...scenario import Scenario, get
 from .measures import PERIOD, attitude_error_deg, comparison, envelope
 from .model import Inertia
 from .scenarios import environment
@@ -178,7 +178,9 @@ TORQUE_BOUNDS = (("T_gg", "gg"), ("T_aero", "aero"), ("T_solar", "solar"), ("T_m
 def torque_peaks(run: Run) -> dict[str, tuple[float, float]]:
     """Name -> (max over the run of |T_i| over components, its infinity-norm bound)."""
     inertia = Inertia()
-    b = environment(run.meta["settings"]).bounds(inertia.Jmax, inertia.Jmin, inertia.L2)
+    b = environment(get(run.meta["scenario"]).typed(run.meta["settings"])).bounds(
+        inertia.Jmax, inertia.Jmin, inertia.L2
+    )
     return {
         name: (float(np.abs(run[f"signals/truth.{name}"]).max()), b[key])
         for name, key in TORQUE_BOUNDS
@@ -188,7 +190,9 @@ def torque_peaks(run: Run) -> dict[str, tuple[float, float]]:
 def uncertainty_ratio(run: Run) -> np.ndarray:
     """||T_unc||_2 over the envelope (8.55) at every sample."""
     inertia = Inertia()
-    S = environment(run.meta["settings"]).bounds(inertia.Jmax, inertia.Jmin, inertia.L2)["S"]
+    S = environment(get(run.meta["scenario"]).typed(run.meta["settings"])).bounds(
+        inertia.Jmax, inertia.Jmin, inertia.L2
+    )["S"]
     return np.linalg.norm(run["signals/truth.T_unc"], axis=1) / envelope(run, S)
 
 
