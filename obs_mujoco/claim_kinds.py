@@ -133,13 +133,13 @@ def bound(
             window.t1 if window.t1 is not None else r.t[-1],
             color="0.93",
             zorder=0,
-            label=f"checked on {window.text(r)} {r.meta.get('time_unit', 's')}",
+            label=f"checked on {window.text(r)} {r.time_unit}",
         )
         a.set_ylabel(f"|{signal.label}| [{signal.unit}]")
-        a.set_xlabel(f"t [{r.meta.get('time_unit', 's')}]")
+        a.set_xlabel(f"t [{r.time_unit}]")
         a.legend(fontsize=7, ncol=5)
         fig.suptitle(
-            f"{title}: max |{signal.label}| on {window.text(r)} {r.meta.get('time_unit', 's')} "
+            f"{title}: max |{signal.label}| on {window.text(r)} {r.time_unit} "
             f"= {largest(r, signal, window):.2e} {signal.unit}",
             fontsize=9,
         )
@@ -198,7 +198,7 @@ def printed(
         a.annotate(
             f"{signal.label}({at:g}) = {v:.3f}", (at, v), fontsize=8, ha="right", va="bottom"
         )
-        a.set_xlabel(f"t [{r.meta.get('time_unit', 's')}]")
+        a.set_xlabel(f"t [{r.time_unit}]")
         a.set_ylabel(f"{signal.label} [{signal.unit}]")
         a.legend(fontsize=7)
         fig.suptitle(title, fontsize=9)

@@ -273,7 +273,7 @@ def compare(
         "peak |u|",
         "TV(u)",
         "diverged at",
-        title=f"{scenario}: tracking over t >= {t0:g} {first.meta.get('time_unit', 's')}"
+        title=f"{scenario}: tracking over t >= {t0:g} {first.time_unit}"
         f" (settling: whole run), inputs once per controller",
     )
     for n, r in runs.items():

@@ -134,10 +134,8 @@ def display_time(run: Run) -> tuple[float, str]:
     shown = run.meta.get("time_display")
     if shown:
         name, length = shown
-        return 1.0 / float(
-            length
-        ), f"t [{name}s, 1 {name} = {float(length):g} {run.meta.get('time_unit', 's')}]"
-    return 1.0, f"t [{run.meta.get('time_unit', 's')}]"
+        return 1.0 / float(length), f"t [{name}s, 1 {name} = {float(length):g} {run.time_unit}]"
+    return 1.0, f"t [{run.time_unit}]"
 
 
 def _title(run: Run) -> str:
@@ -167,7 +165,7 @@ def mark_events(axes: Sequence[Axes], run: Run) -> None:
         for a in axes:
             a.axvline(run.diverged_at * scale, color="r", lw=0.8)
         axes[0].annotate(
-            f"diverged at {run.diverged_at:g} {run.meta.get('time_unit', 's')}",
+            f"diverged at {run.diverged_at:g} {run.time_unit}",
             (run.diverged_at * scale, 0.9),
             xycoords=("data", "axes fraction"),
             color="r",

@@ -64,6 +64,11 @@ class Run:
         return np.column_stack([self.arrays[group][n] for n in names])
 
     @property
+    def time_unit(self) -> str:
+        """The unit of the run's time axis (s unless the scenario's model says otherwise)."""
+        return str(self.meta.get("time_unit", "s"))
+
+    @property
     def diverged_at(self) -> float | None:
         """The time the run left its bound (None: it ran to the horizon)."""
         return self.meta.get("diverged_at")

@@ -36,7 +36,7 @@ def run_summary(run: Run, scenario: Scenario, out_dir: Path) -> Table:
     """Scenario, controller and its settings, the horizon run, the scenario's own figures of
     merit (with units), the tracking errors over the metrics window (after the transient) and
     the settling time, the peak inputs, divergence and the files."""
-    defn, unit = scenario.definition, run.meta.get("time_unit", "s")
+    defn, unit = scenario.definition, run.time_unit
     cdef = defn.controller(scenario.controller)
     values = scenario.settings()
     gains = ", ".join(f"{s.name}={values[s.name]}" for s in cdef.settings)
@@ -104,7 +104,7 @@ def estimation_errors(run: Run, t0: float) -> list[tuple[str, str]]:
     each state over the metrics window, one row per unit."""
     rows = []
     late = run.t >= t0
-    unit_t = run.meta.get("time_unit", "s")
+    unit_t = run.time_unit
     for estimate, names in (run.meta.get("figure") or {}).get("estimates", []):
         group, _, name = estimate.partition("/")
         if name not in run.arrays.get(group, {}) or not late.any():
