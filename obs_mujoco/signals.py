@@ -336,6 +336,17 @@ class SensorDrift(_Memoryless):
             x[i] += self.rate * (t - self.t0)
 
 
+def bound_positions(faults: Sequence[Fault], positions: list[int]) -> list[int]:
+    """The faults' channel positions, once :meth:`Sensors.bind` or :meth:`Actuators.bind` has
+    resolved them (the rig does, when it is made)."""
+    if len(positions) != len(faults):
+        raise ScenarioError(
+            "faults are not bound to the plant's signals: give them to a Rig "
+            "(or call Sensors.bind / Actuators.bind)"
+        )
+    return positions
+
+
 def fault_parts(faults: Sequence[Fault]) -> dict[str, object]:
     """The faults by a stable key, ``fault.<channel>.<class>`` (a random fault's stream name)."""
     out: dict[str, object] = {}
@@ -398,7 +409,7 @@ class Actuators:
         out = np.array(u, dtype=float)
         if self.saturation is not None:
             self.saturation.apply(out)
-        for f, i in zip(self.faults, self._at, strict=True):
+        for f, i in zip(self.faults, bound_positions(self.faults, self._at), strict=True):
             f.apply(t, out, i)
         return out
 
@@ -432,6 +443,6 @@ class Sensors:
         out = np.array(y, dtype=float)
         if self.noise is not None:
             self.noise.add(out, self._noise_at)
-        for f, i in zip(self.faults, self._at, strict=True):
+        for f, i in zip(self.faults, bound_positions(self.faults, self._at), strict=True):
             f.apply(t, out, i)
         return out

@@ -206,3 +206,10 @@ def test_limits_and_factors_at_their_boundaries_are_accepted():
     u = np.array([5.0])
     Saturation(np.array([1.0]), np.array([1.0])).apply(u)
     assert u[0] == 1.0
+
+
+def test_unbound_faults_say_how_to_bind_them():
+    with pytest.raises(ScenarioError, match="faults are not bound to the plant's signals"):
+        Actuators(faults=[AdditiveBias("u1", 0.0, 1.0)])(0.0, np.zeros(1))
+    with pytest.raises(ScenarioError, match="faults are not bound to the plant's signals"):
+        Sensors(faults=[SensorDrift("a", 0.0, 1.0)])(0.0, np.zeros(1))
