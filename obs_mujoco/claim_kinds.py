@@ -63,6 +63,11 @@ class Also:
     criterion: str = ""
 
 
+def with_unit(text: str, unit: str) -> str:
+    """``text unit``, or the text alone for a dimensionless signal (unit "" or "1")."""
+    return text if unit in ("", "1") else f"{text} {unit}"
+
+
 def largest(run: Run, signal: Signal, window: Window) -> float:
     """max |signal| over the window (every component)."""
     return float(np.max(np.abs(np.asarray(signal.of(run))[window.mask(run.t)])))
@@ -89,7 +94,9 @@ def bound(
     array pairs drawn above it in the figure."""
     key, _ = run
     horizon = "the run's end" if window.t1 is None else f"{window.t1:g}"
-    criterion = f"max |{signal.label}| on [{window.t0:g}, {horizon}] < {limit:g} {signal.unit}"
+    criterion = with_unit(
+        f"max |{signal.label}| on [{window.t0:g}, {horizon}] < {limit:g}", signal.unit
+    )
     criterion += "".join(f" and {a.criterion}" for a in also if a.criterion)
 
     def check(runs: dict[str, Run]) -> Outcome:
@@ -127,7 +134,7 @@ def bound(
                 lw=0.8,
                 label=f"|{signal.label}{i + 1 if x.shape[1] > 1 else ''}|",
             )
-        a.axhline(limit, color="r", lw=0.8, label=f"criterion {limit:g} {signal.unit}")
+        a.axhline(limit, color="r", lw=0.8, label=with_unit(f"criterion {limit:g}", signal.unit))
         a.axvspan(
             window.t0,
             window.t1 if window.t1 is not None else r.t[-1],
@@ -140,7 +147,7 @@ def bound(
         a.legend(fontsize=7, ncol=5)
         fig.suptitle(
             f"{title}: max |{signal.label}| on {window.text(r)} {r.time_unit} "
-            f"= {largest(r, signal, window):.2e} {signal.unit}",
+            + with_unit(f"= {largest(r, signal, window):.2e}", signal.unit),
             fontsize=9,
         )
         return save_figure(fig, path)

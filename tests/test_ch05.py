@@ -15,7 +15,13 @@ from obs_mujoco import Run, Scenario, run_scenario
 from shared import shared_run
 from obs_mujoco.chapters.ch05_mobile_robot.model import printed_chained
 from obs_mujoco.unicycle import to_chained
-from obs_mujoco.chapters.ch05_mobile_robot.claims import at, window_max, zero_dynamics_gain
+from obs_mujoco.chapters.ch05_mobile_robot.claims import at, zero_dynamics_gain
+
+
+def window_max(run, name: str, t0: float, t1: float) -> float:  # noqa: ANN001
+    """max |signals/name| on [t0, t1] (computed here, apart from the ledger's own)."""
+    inside = (run.t >= t0) & (run.t <= t1)
+    return float(np.max(np.abs(run[f"signals/{name}"][inside])))
 
 
 def _run(name: str, items: tuple) -> Run:

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
+from ...claim_kinds import Signal, Window, bound
 from ...claims import TOLERANCE, Claim, Draw, Outcome, declare, describe
 from ...figures import plot_overlay, save_figure
 from ...metrics import chattering_index, rms
@@ -16,11 +17,10 @@ from ...scenario import Scenario
 
 B1, B0 = Scenario("ch05.b1", "tsmc"), Scenario("ch05.b0", "tsmc")
 B1F = Scenario("ch05.b1", "tsmc", (("mode", "filter"), ("obs", "sat")))
-
-
-def window_max(run: Run, name: str, t0: float, t1: float) -> float:
-    inside = (run.t >= t0) & (run.t <= t1)
-    return float(np.max(np.abs(run[f"signals/{name}"][inside])))
+#: Fig 5.2 (A): x1e at 0 (within this) from 1.2 s to the end of the 3.8 s the book shows
+CONVERGED, CONVERGED_ON = 1e-3, Window(1.2, 3.8)
+#: Fig 5.4 (B): u2 on u2d (within this) on [1.5, 3.8] s
+U2_JOINED, U2_JOINED_ON = 0.1, Window(1.5, 3.8)
 
 
 def at(run: Run, name: str, t: float) -> float:
@@ -204,11 +204,6 @@ def _sign_estimate_figure(runs: dict[str, Run], path: Path) -> Path:
     return save_figure(fig, path)
 
 
-def check_x1e(runs: dict[str, Run]) -> Outcome:
-    m = window_max(runs["B1"], "x1e", 1.2, 3.8)
-    return Outcome(f"max |x1e| on [1.2, 3.8] s = {m:.1e}", m < 1e-3)
-
-
 def check_x2e_x3e(runs: dict[str, Run]) -> Outcome:
     run = runs["B1"]
     return Outcome(
@@ -308,13 +303,6 @@ def check_u1(runs: dict[str, Run]) -> Outcome:
     )
 
 
-def check_u2(runs: dict[str, Run]) -> Outcome:
-    run = runs["B1"]
-    late = (run.t >= 1.5) & (run.t <= 3.8)
-    gap = float(np.max(np.abs(run["y/u2"][late] - run["signals/u2d"][late])))
-    return Outcome(f"max |u2 - u2d| on [1.5, 3.8] s = {gap:.2g}", gap < 0.1)
-
-
 def check_f0(runs: dict[str, Run]) -> Outcome:
     run = runs["B0"]
     x3e = at(run, "x3e", 4.0)
@@ -341,15 +329,17 @@ describe(
     "5.2-BC) and README#g22.",
 )
 for claim in (
-    Claim(
-        "5.2-A",
-        "x1e converges quickly to 0",
-        "quick convergence of the tracking errors to the origin",
-        (("B1", B1),),
-        check_x1e,
-        _window_figure(("x1e",), (1.2, 3.8), 1e-3, "ch05 Fig 5.2(A), B1: |x1e|"),
+    bound(
+        id="5.2-A",
+        text="x1e converges quickly to 0",
+        book_value="quick convergence of the tracking errors to the origin",
         where="Section 4, on Fig 5.2 (A)",
-        criterion="|x1e| < 1e-3 from 1.2 s to the end of the run (3.8 s)",
+        run=("B1", B1),
+        signal=Signal("x1e", "1", lambda run: run["signals/x1e"]),
+        limit=CONVERGED,
+        window=CONVERGED_ON,
+        measured="max |x1e| on {window} s = {value:.1e}",
+        title="ch05 Fig 5.2(A), B1",
     ),
     Claim(
         "5.2-BC",
@@ -407,17 +397,18 @@ for claim in (
         where="Fig 5.4 (A)",
         criterion="|u1 - u1d| < 1e-3 from 1.2 s to the end of the run",
     ),
-    Claim(
-        "5.4-B",
-        "u2 joins u2d",
-        "u2 starts at -1 and joins u2d (Fig 5.4 B)",
-        (("B1", B1),),
-        check_u2,
-        _window_figure(
-            ("u2",), (1.5, 3.8), 0.1, "ch05 Fig 5.4(B), B1: u2 and u2d", {"u2": "signals/u2d"}
-        ),
+    bound(
+        id="5.4-B",
+        text="u2 joins u2d",
+        book_value="u2 starts at -1 and joins u2d (Fig 5.4 B)",
         where="Fig 5.4 (B)",
-        criterion="|u2 - u2d| < 0.1 on [1.5, 3.8] s",
+        run=("B1", B1),
+        signal=Signal("u2 - u2d", "1", lambda run: run["y/u2"] - run["signals/u2d"]),
+        limit=U2_JOINED,
+        window=U2_JOINED_ON,
+        measured="max |u2 - u2d| on {window} s = {value:.2g}",
+        shown=(("y/u2", "signals/u2d"),),
+        title="ch05 Fig 5.4(B), B1: u2 and u2d",
         note="It does until about 2 s, then follows the diverging x2e.",
     ),
     Claim(
@@ -491,9 +482,9 @@ def _robot_figure(runs: dict[str, Run], path: Path) -> Path:
     run = runs["M1"]
     fig = Figure(figsize=(9, 5.5))
     a, b = fig.subplots(2, 1, sharex=True)
-    for k, bound in (("x1e", 1e-3), ("x2e", 0.15), ("x3e", 0.15)):
+    for k, limit in (("x1e", 1e-3), ("x2e", 0.15), ("x3e", 0.15)):
         (line,) = a.semilogy(run.t, np.abs(run[f"signals/{k}"]) + 1e-12, lw=0.8, label=f"|{k}|")
-        a.axhline(bound, color=line.get_color(), ls="--", lw=0.7, label=f"bound {bound:g}")
+        a.axhline(limit, color=line.get_color(), ls="--", lw=0.7, label=f"bound {limit:g}")
     a.axvspan(2.0, run.t[-1], color="0.93", zorder=0, label="checked from 2 s")
     a.set_ylabel("|error| [rad, m]")
     a.legend(fontsize=7, ncol=4)
