@@ -173,8 +173,8 @@ def printed(
     **claim: Any,
 ) -> Claim:
     """A row "the signal at time ``at`` is the book's printed ``book`` within ``tolerance``".
-    ``measured`` formats ``value``, ``percent`` (its difference from the book's, in %) and
-    ``book``."""
+    ``measured`` formats ``value``, ``percent`` (its difference from the book's, in %), ``book``
+    and ``at``."""
     key, _ = run
     criterion = f"{signal.label}({at:g}) within {tolerance:.0%} of {book:g}"
 
@@ -184,7 +184,7 @@ def printed(
     def check(runs: dict[str, Run]) -> Outcome:
         v = value(runs[key])
         return Outcome(
-            measured.format(value=v, percent=100 * (v / book - 1), book=book),
+            measured.format(value=v, percent=100 * (v / book - 1), book=book, at=at),
             within(v, book, tolerance),
         )
 

@@ -208,38 +208,64 @@ def _reaching_figure(runs: dict[str, Run], path: Path) -> Path:
     return save_figure(fig, path)
 
 
+def tracking(
+    key: str, scenario: Scenario, text: str, value: str, also: tuple[Also, ...], **row: Any
+) -> Claim:
+    """Fig 7.2's row for one preset: the joint errors inside TRACKED from TRACKED_FROM on
+    (``value``: how the measured text prints the largest error)."""
+    return bound(
+        id=f"7.2-{key}",
+        text=text,
+        book_value="errors converge; axes |q_i| <= 0.5 rad",
+        where="Fig 7.2",
+        run=(key, scenario),
+        signal=ERRORS,
+        limit=TRACKED,
+        window=TRACKED_FROM,
+        measured=f"{key} max |e| on {{window}} s = {value} rad",
+        also=also,
+        shown=JOINTS_SHOWN,
+        title=f"ch07 Fig 7.2, {key} (book ODE, kr = 100)",
+        **row,
+    )
+
+
+def final_gain(key: str, scenario: Scenario, text: str, **row: Any) -> Claim:
+    """Fig 7.5's row for one preset: Γ̂ at the end of the run against the book's final value."""
+    return printed(
+        id=f"7.5-{key}",
+        text=text,
+        book_value=f"Γ̂ = {BOOK_GAIN}",
+        where="Section 4, after Fig 7.5",
+        run=(key, scenario),
+        signal=GAIN_HAT,
+        book=BOOK_GAIN,
+        at=HORIZON,
+        measured=f"{key} Γ̂({{at:g}}) = {{value:.3f}} ({{percent:+.1f}} % of the book's {{book}})",
+        title=f"ch07 Fig 7.5, {key}: the disturbance-observer gain",
+        **row,
+    )
+
+
 ALL_AT_ONCE = (
     "No variant meets Figs 7.2-7.5 at once: P3, which lands on the book's gain, needs "
     "torques up to about 1.9 / 1.1 / 0.4 kN m, far outside Fig 7.3's axes."
 )
 for claim in (
-    bound(
-        id="7.2-P1",
-        text="the joints track the references and the tracking errors converge (printed scalar "
-        "law P1)",
-        book_value="errors converge; axes |q_i| <= 0.5 rad",
-        where="Fig 7.2",
-        run=("P1", P1),
-        signal=ERRORS,
-        limit=TRACKED,
-        window=TRACKED_FROM,
-        measured="P1 max |e| on {window} s = {value:.3f} rad",
-        also=(Also("max |q| = {value:.3f} rad", largest_joint),),
-        shown=JOINTS_SHOWN,
-        title="ch07 Fig 7.2, P1 (book ODE, kr = 100)",
+    tracking(
+        "P1",
+        P1,
+        "the joints track the references and the tracking errors converge (printed scalar law P1)",
+        "{value:.3f}",
+        (Also("max |q| = {value:.3f} rad", largest_joint),),
         note=DRIFT,
     ),
-    bound(
-        id="7.2-P2",
-        text="Fig 7.2 with the per-joint reconstruction P2: errors converge",
-        book_value="errors converge; axes |q_i| <= 0.5 rad",
-        where="Fig 7.2",
-        run=("P2", P2),
-        signal=ERRORS,
-        limit=TRACKED,
-        window=TRACKED_FROM,
-        measured="P2 max |e| on {window} s = {value:.1e} rad",
-        also=(
+    tracking(
+        "P2",
+        P2,
+        "Fig 7.2 with the per-joint reconstruction P2: errors converge",
+        "{value:.1e}",
+        (
             Also(
                 "max |q| = {value:.3f} rad",
                 largest_joint,
@@ -247,8 +273,6 @@ for claim in (
                 f"max |q| <= {Q_AXIS} rad (axis + reading)",
             ),
         ),
-        shown=JOINTS_SHOWN,
-        title="ch07 Fig 7.2, P2 (book ODE, kr = 100)",
         reconstructed=True,
     ),
     Claim(
@@ -321,32 +345,9 @@ for claim in (
         where="Fig 7.4",
         criterion="min of sum s_i < -2",
     ),
-    printed(
-        id="7.5-P1",
-        text="the final value of the adaptive gain (P1)",
-        book_value=f"Γ̂ = {BOOK_GAIN}",
-        where="Section 4, after Fig 7.5",
-        run=("P1", P1),
-        signal=GAIN_HAT,
-        book=BOOK_GAIN,
-        at=HORIZON,
-        measured="P1 Γ̂(12) = {value:.3f} ({percent:+.1f} % of the book's {book})",
-        title="ch07 Fig 7.5, P1: the disturbance-observer gain",
-        note=GAIN,
-    ),
-    printed(
-        id="7.5-P3",
-        text="Fig 7.5 with P3: final adaptive gain",
-        book_value=f"Γ̂ = {BOOK_GAIN}",
-        where="Section 4, after Fig 7.5",
-        run=("P3", P3),
-        signal=GAIN_HAT,
-        book=BOOK_GAIN,
-        at=HORIZON,
-        measured="P3 Γ̂(12) = {value:.3f} ({percent:+.1f} % of the book's {book})",
-        title="ch07 Fig 7.5, P3: the disturbance-observer gain",
-        reconstructed=True,
-        note=ALL_AT_ONCE,
+    final_gain("P1", P1, "the final value of the adaptive gain (P1)", note=GAIN),
+    final_gain(
+        "P3", P3, "Fig 7.5 with P3: final adaptive gain", reconstructed=True, note=ALL_AT_ONCE
     ),
 ):
     declare("ch07", claim)
