@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from .claims import TOLERANCE, Claim, Outcome, within
@@ -73,6 +74,32 @@ def largest(run: Run, signal: Signal, window: Window) -> float:
     return float(np.max(np.abs(np.asarray(signal.of(run))[window.mask(run.t)])))
 
 
+#: the measured panel is zoomed on the checked window when the whole run spans this many times
+#: more (a divergence after the window would flatten what the row checks)
+ZOOM_RATIO = 5.0
+
+
+def _draw_shown(
+    a: Axes, r: Run, shown: tuple[tuple[str, str], ...], window: Window, unit: str
+) -> None:
+    """The (measured, reference) pairs over time, zoomed on the window when the rest of the run
+    dwarfs it."""
+    inside, values = window.mask(r.t), []
+    for measured_path, reference in shown:
+        (line,) = a.plot(r.t, r[measured_path], lw=0.9, label=measured_path)
+        a.plot(r.t, r[reference], "--", color=line.get_color(), lw=0.8, label=reference)
+        values += [np.asarray(r[measured_path]), np.asarray(r[reference])]
+    a.axvspan(r.t[inside][0], r.t[inside][-1], color="0.93", zorder=0)
+    every, checked = np.concatenate(values), np.concatenate([v[inside] for v in values])
+    lo, hi = float(checked.min()), float(checked.max())
+    if hi > lo and every.max() - every.min() > ZOOM_RATIO * (hi - lo):
+        pad = 0.2 * (hi - lo)
+        a.set_ylim(lo - pad, hi + pad)
+        a.set_title("zoomed on the checked window", fontsize=7)
+    a.legend(fontsize=7, ncol=len(shown))
+    a.set_ylabel(with_unit("measured and reference", f"[{unit}]" if unit not in ("", "1") else ""))
+
+
 def bound(
     *,
     id: str,
@@ -115,16 +142,7 @@ def bound(
         fig = Figure(figsize=(9, 6 if shown else 3.6))
         axes = fig.subplots(2 if shown else 1, 1, sharex=True, squeeze=False)[:, 0]
         if shown:
-            for measured_path, reference in shown:
-                (line,) = axes[0].plot(r.t, r[measured_path], lw=0.9, label=measured_path)
-                axes[0].plot(
-                    r.t, r[reference], "--", color=line.get_color(), lw=0.8, label=reference
-                )
-            axes[0].legend(fontsize=7, ncol=len(shown))
-            unit = unit_of(r, shown[0][0])
-            axes[0].set_ylabel(
-                f"measured and reference [{unit}]" if unit else "measured, reference"
-            )
+            _draw_shown(axes[0], r, shown, window, unit_of(r, shown[0][0]) or signal.unit)
         x = np.abs(np.asarray(signal.of(r), dtype=float).reshape(len(r.t), -1))
         a = axes[-1]
         for i in range(x.shape[1]):

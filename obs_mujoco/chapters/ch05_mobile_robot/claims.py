@@ -21,6 +21,8 @@ B1F = Scenario("ch05.b1", "tsmc", (("mode", "filter"), ("obs", "sat")))
 CONVERGED, CONVERGED_ON = 1e-3, Window(1.2, 3.8)
 #: Fig 5.4 (B): u2 on u2d (within this) on [1.5, 3.8] s
 U2_JOINED, U2_JOINED_ON = 0.1, Window(1.5, 3.8)
+#: the filtered DOB estimate on the true d (within this) on [0.5, 2.5] s
+RECOVERED, RECOVERED_ON = 0.15, Window(0.5, 2.5)
 
 
 def at(run: Run, name: str, t: float) -> float:
@@ -110,30 +112,6 @@ def _zero_dynamics_figure(runs: dict[str, Run], path: Path) -> Path:
     b.set_xlabel("t [s]")
     b.legend(fontsize=7)
     fig.suptitle("ch05: on sigma1 = 0, x3e' = -c(t) x3e + d; c < 0 after 2.07 s (README#g22)")
-    return save_figure(fig, path)
-
-
-def _filter_figure(runs: dict[str, Run], path: Path) -> Path:
-    """The filtered DOB estimate against the true d, and its error, with the checked window."""
-    run = runs["B1F"]
-    fig = Figure(figsize=(9, 5))
-    a, b = fig.subplots(2, 1, sharex=True)
-    a.plot(run.t, run["signals/truth.d"], "k--", lw=0.9, label="d (truth)")
-    a.plot(run.t, run["signals/d_F"], lw=0.8, label="d_F (filtered DOB estimate)")
-    a.set_ylabel("d [1/s]")
-    a.legend(fontsize=7)
-    b.semilogy(
-        run.t,
-        np.abs(run["signals/d_F"] - run["signals/truth.d"]) + 1e-12,
-        lw=0.8,
-        label="|d_F - d|",
-    )
-    b.axhline(0.15, color="r", lw=0.8, label="criterion 0.15")
-    b.axvspan(0.5, 2.5, color="0.92", zorder=0, label="checked on [0.5, 2.5] s")
-    b.set_ylabel("|error| [1/s]")
-    b.set_xlabel("t [s]")
-    b.legend(fontsize=7)
-    fig.suptitle("ch05 B1, filter mode and saturated observer: the DOB estimate of d", fontsize=9)
     return save_figure(fig, path)
 
 
@@ -313,13 +291,6 @@ def check_f0(runs: dict[str, Run]) -> Outcome:
     )
 
 
-def check_filter(runs: dict[str, Run]) -> Outcome:
-    run = runs["B1F"]
-    inside = (run.t >= 0.5) & (run.t <= 2.5)
-    err = float(np.max(np.abs(run["signals/d_F"] - run["signals/truth.d"])[inside]))
-    return Outcome(f"filter mode: max |d_F - d| on [0.5, 2.5] s = {err:.3f}", err < 0.15)
-
-
 describe(
     "ch05",
     "B1: the benchmark as printed (5.29)-(5.32), oracle mode (true d, d', d'', s', "
@@ -459,16 +430,19 @@ for claim in (
         where="not in the book",
         criterion="no blow-up, 0 < x3e(4 s) < 1",
     ),
-    Claim(
-        "DOB",
-        "the finite-time DOB, filtered, recovers d (filter mode, sat observer)",
-        None,
-        (("B1F", B1F),),
-        check_filter,
-        _filter_figure,
-        reconstructed=True,
+    bound(
+        id="DOB",
+        text="the finite-time DOB, filtered, recovers d (filter mode, sat observer)",
+        book_value=None,
         where="not in the book (this project's filter mode)",
-        criterion="max |d_F - d| on [0.5, 2.5] s < 0.15",
+        run=("B1F", B1F),
+        signal=Signal("d_F - d", "1/s", lambda run: run["signals/d_F"] - run["signals/truth.d"]),
+        limit=RECOVERED,
+        window=RECOVERED_ON,
+        measured="filter mode: max |d_F - d| on {window} s = {value:.3f}",
+        shown=(("signals/d_F", "signals/truth.d"),),
+        title="ch05 filter mode, B1: the filtered DOB estimate against the true d",
+        reconstructed=True,
     ),
 ):
     declare("ch05", claim)

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
+from ...claim_kinds import Signal, Window, bound
 from ...claims import Claim, Outcome, declare
 from ...figures import save_figure
 from ...run import Run
@@ -21,13 +22,6 @@ def _max_state_gap(runs: dict[str, Run]) -> Outcome:
         for n in a.arrays["state"]
     )
     return Outcome(f"max |x_mujoco - x_ode| = {gap:.2e}", gap < 1e-9)
-
-
-def _tracks(runs: dict[str, Run]) -> Outcome:
-    run = runs["mujoco"]
-    late = run.t >= 3.0
-    err = float(np.max(np.abs(run["signals/e"][late])))
-    return Outcome(f"max |e| on [3, 5] s = {err:.2e} rad", err < 5e-3)
 
 
 def _gap_figure(runs: dict[str, Run], path: Path) -> Path:
@@ -52,24 +46,6 @@ def _gap_figure(runs: dict[str, Run], path: Path) -> Path:
     return save_figure(fig, path)
 
 
-def _tracking_figure(runs: dict[str, Run], path: Path) -> Path:
-    """|e| per joint on a log scale with the 5e-3 rad bound over the checked window."""
-    run = runs["mujoco"]
-    fig = Figure(figsize=(9, 3.8))
-    a = fig.subplots()
-    e = np.asarray(run["signals/e"]).reshape(len(run.t), -1)
-    for j in range(e.shape[1]):
-        a.semilogy(run.t, np.abs(e[:, j]) + 1e-15, lw=0.8, label=f"|e{j + 1}| [rad]")
-    a.hlines(5e-3, 3.0, run.t[-1], color="r", lw=1.0, label="criterion 5e-3 rad from 3 s")
-    a.set_xlabel("t [s]")
-    a.set_ylabel("tracking error [rad]")
-    a.legend(fontsize=7)
-    fig.suptitle(
-        "double pendulum in MuJoCo: computed torque on the Pinocchio model, 100 Hz", fontsize=9
-    )
-    return save_figure(fig, path)
-
-
 _PAIR = (
     ("mujoco", Scenario("demo.pendulum.mujoco", "computed_torque")),
     ("ode", Scenario("demo.pendulum.ode", "computed_torque")),
@@ -87,17 +63,21 @@ declare(
         criterion="max |x_mujoco - x_ode| over every state < 1e-9",
     ),
 )
+#: the computed-torque loop's tracking band (rad) and the window it is checked on
+TRACKED, TRACKED_FROM = 5e-3, Window(3.0)
 declare(
     "demo",
-    Claim(
-        "D2",
-        "computed torque on the exact Pinocchio model, sampled at "
-        "100 Hz, tracks within 5e-3 rad after 3 s",
-        None,
-        _PAIR[:1],
-        _tracks,
-        _tracking_figure,
+    bound(
+        id="D2",
+        text="computed torque on the exact Pinocchio model, sampled at 100 Hz, tracks within "
+        "5e-3 rad after 3 s",
+        book_value=None,
         where="not in the book (the testbed's own check)",
-        criterion="max |e| on [3, 5] s < 5e-3 rad",
+        run=_PAIR[0],
+        signal=Signal("e", "rad", lambda run: run["signals/e"]),
+        limit=TRACKED,
+        window=TRACKED_FROM,
+        measured="max |e| on {window} s = {value:.2e} rad",
+        title="double pendulum in MuJoCo: computed torque on the Pinocchio model, 100 Hz",
     ),
 )
