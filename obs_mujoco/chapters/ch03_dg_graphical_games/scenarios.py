@@ -104,10 +104,10 @@ def build_filter(s: FilterSettings) -> Setup:
         disturbance=process_noise(True, ("w1",)),
         sensors=sensors(True, 2),
     )
-    kf = unit_filter(1, float(s.init_std), np.array(T1_X0))
+    kf = unit_filter(1, s.init_std, np.array(T1_X0))
     return Setup(
         rig,
-        NetworkContext(n, "reference", True, float(s.init_std)),
+        NetworkContext(n, "reference", True, s.init_std),
         View(estimates=(("signals/kf1.x_hat", ("v1_a", "v1_b")),)),
         monitors=[kf],
     )
@@ -142,7 +142,7 @@ def sync_metrics(run: Run, band: float = 0.05) -> dict[str, float]:
 
 
 def build_network(s: NetworkSettings) -> Setup:
-    n, noise = NET, bool(s.noise)
+    n, noise = NET, s.noise
     plant = DiscretePlant(
         spec(UNITS),
         lambda k, x, u, w: n.step(x.reshape(n.N, 2), u, w).ravel(),
@@ -153,7 +153,7 @@ def build_network(s: NetworkSettings) -> Setup:
     rig = Rig(
         plant=plant,
         Ts=TS,
-        horizon=int(s.samples) * TS,
+        horizon=s.samples * TS,
         reference=LEADER,
         disturbance=process_noise(noise, W_NAMES),
         sensors=sensors(noise, 2 * n.N),
@@ -164,7 +164,7 @@ def build_network(s: NetworkSettings) -> Setup:
         derived_units={f"sync_{i}": "pu" for i in UNITS},
         panels=tuple(f"signals/sync_{i}" for i in UNITS),
     )
-    return Setup(rig, NetworkContext(n, str(s.learning), bool(s.filters), float(s.init_std)), view)
+    return Setup(rig, NetworkContext(n, s.learning, s.filters, s.init_std), view)
 
 
 def _policy(ctx: NetworkContext, K: np.ndarray, synthesis: dict | None) -> DistributedPolicy:
