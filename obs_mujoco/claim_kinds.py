@@ -36,6 +36,13 @@ class Signal:
     label: str
     unit: str
     of: Callable[[Run], np.ndarray]
+    #: for a gap between two run arrays: (measured, reference), drawn over the gap by ``bound``
+    pair: tuple[str, str] | None = None
+
+    @classmethod
+    def gap(cls, label: str, unit: str, measured: str, reference: str) -> Signal:
+        """``run[measured] - run[reference]``, the two arrays shown above it in the figure."""
+        return cls(label, unit, lambda run: run[measured] - run[reference], (measured, reference))
 
 
 @dataclass(frozen=True)
@@ -137,12 +144,14 @@ def bound(
             holds = holds and (a.holds is None or a.holds(v))
         return Outcome("; ".join(parts), holds)
 
+    pairs = shown + ((signal.pair,) if signal.pair is not None else ())
+
     def figure(runs: dict[str, Run], path: Path) -> Path:
         r = runs[key]
-        fig = Figure(figsize=(9, 6 if shown else 3.6))
-        axes = fig.subplots(2 if shown else 1, 1, sharex=True, squeeze=False)[:, 0]
-        if shown:
-            _draw_shown(axes[0], r, shown, window, unit_of(r, shown[0][0]) or signal.unit)
+        fig = Figure(figsize=(9, 6 if pairs else 3.6))
+        axes = fig.subplots(2 if pairs else 1, 1, sharex=True, squeeze=False)[:, 0]
+        if pairs:
+            _draw_shown(axes[0], r, pairs, window, unit_of(r, pairs[0][0]) or signal.unit)
         x = np.abs(np.asarray(signal.of(r), dtype=float).reshape(len(r.t), -1))
         a = axes[-1]
         for i in range(x.shape[1]):

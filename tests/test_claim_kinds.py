@@ -63,3 +63,12 @@ def test_the_bound_figure_draws_the_limit_and_the_window(tmp_path):
                 shown=(("y/q", "y/q"),))
     path = row.figure({"r": decaying(2.0)}, tmp_path / "b.png")
     assert path.stat().st_size > 1000
+
+
+def test_a_gap_signal_is_the_difference_of_its_two_arrays_and_draws_them():
+    run = Run(T, {"y": {"u": 2.0 * T}, "signals": {"ud": T}}, meta={"time_unit": "s"})
+    gap = Signal.gap("u - ud", "1", "y/u", "signals/ud")
+    assert np.array_equal(gap.of(run), T) and gap.pair == ("y/u", "signals/ud")
+    row = bound(id="G", text="", book_value=None, where="", run=("r", SC), signal=gap,
+                limit=11.0, window=Window(0.0), title="t", measured="{value:g}")
+    assert row.check({"r": run}).measured == "10"
