@@ -227,6 +227,7 @@ class Stepper:
     def start(self) -> np.ndarray:
         """Reset plant, actuators and monitors; the first (sensed) measurement."""
         rig = self.rig
+        rig.sensors.reset()
         y = rig.sensors(0.0, rig.plant.reset())
         rig.actuators.reset()
         for m, w in self.monitors:
@@ -378,6 +379,7 @@ def _assemble(
     units["signals"].update({f"truth.{k}": u for k, u in zip(spec.truth.names, spec.truth.units)})
     for name, f in rig.truth.items():
         truth[name] = np.array([f(tk) for tk in t])
+    units["signals"].update({f"truth.{k}": u for k, u in rig.truth_units.items()})
     for name, a in truth.items():
         arrays["signals"][f"truth.{name}"] = a
     if rec.applied is not None:

@@ -43,6 +43,8 @@ class Rig:
     actuators: Actuators = field(default_factory=Actuators)
     state_bound: float = math.inf
     truth: dict[str, Callable[[float], Any]] = field(default_factory=dict)
+    #: the units of ``truth`` (those it names)
+    truth_units: dict[str, str] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.Ts) and self.Ts > 0):
@@ -146,6 +148,8 @@ class Setup:
     view: View = field(default_factory=View)
     monitors: list[Observer] = field(default_factory=list)
     controller: Controller | None = None
+    #: the challenges applied and the parameters they perturbed (run.json's ``challenges``)
+    challenges: dict[str, Any] = field(default_factory=dict)
 
     def built(self) -> Controller:
         """The controller, once the scenario has built it (:meth:`Scenario.build`)."""

@@ -109,6 +109,8 @@ def complete(run: Run, scenario: Scenario, setup: Setup) -> Run:
         "emphasis": list(v.emphasis),
     }
     run.meta["models"] = model_files(setup)
+    if setup.challenges:
+        run.meta["challenges"] = setup.challenges
     if setup.built().synthesis is not None:
         run.meta["synthesis"] = setup.built().synthesis
     if setup.view.derived is not None and len(run.t):

@@ -17,6 +17,8 @@ from typing import Any
 
 from controllers.base import Controller
 
+from . import challenges as challenge
+from .challenge_rig import apply_challenges
 from .errors import ScenarioError
 from .rig import Setup
 
@@ -160,6 +162,9 @@ class ScenarioDef:
     #: the unit of each of ``metrics``: a physical unit, ``FLAG`` (0 or 1, shown as no / yes)
     #: or ``one of a|b|c`` (an index into those names, shown as the name)
     metric_units: tuple[tuple[str, str], ...] = ()
+    #: the physical parameters its ODE plant exposes to ``param.<name>`` challenges (a MuJoCo
+    #: plant exposes its model's by MJCF name)
+    parameters: tuple[challenge.PhysicalParameter, ...] = ()
 
     @property
     def settings(self) -> tuple[Setting, ...]:
@@ -257,6 +262,9 @@ class Scenario:
                     f"scenario '{self.name}': overrides must be (name, value) pairs, got {item!r}"
                 )
             key, value = item
+            if challenge.is_challenge(key):
+                parsed[key] = challenge.canonical(key, value)
+                continue
             if key not in valid:
                 raise ScenarioError(
                     f"unknown setting '{key}' for scenario '{self.name}' with "
@@ -279,9 +287,13 @@ class Scenario:
         name: str,
         controller: str | None = None,
         settings: dict[str, Any] | Sequence[tuple[str, Any]] = (),
+        challenges: dict[str, Any] | Sequence[tuple[str, Any]] = (),
     ) -> Scenario:
-        """From a mapping (or pairs) of settings, e.g. parsed from the command line."""
-        return cls(name, controller, tuple(dict(settings).items()))
+        """From a mapping (or pairs) of settings, e.g. parsed from the command line, and of
+        challenges (``{"delay.action": 1}``: see :mod:`obs_mujoco.challenges`; they may also
+        be given among the settings)."""
+        merged = dict(settings) | dict(challenges)
+        return cls(name, controller, tuple(merged.items()))
 
     @property
     def definition(self) -> ScenarioDef:
@@ -299,13 +311,23 @@ class Scenario:
         merged.update(changes)
         return Scenario.make(self.name, self.controller, merged)
 
+    @property
+    def challenges(self) -> tuple[challenge.Challenge, ...]:
+        """The challenges given (see :mod:`obs_mujoco.challenges`)."""
+        return challenge.split(self.overrides)[1]
+
     def build(self) -> Setup:
-        """Build rig, context, monitors, view and controller from the settings."""
+        """Build rig, context, monitors, view and controller from the settings, with the
+        challenges applied (the controller's nominal model untouched)."""
         defn = self.definition
         values = self.settings()
-        setup = defn.build(defn.typed(values))
+        build = challenge.BuildChallenges(self.challenges, defn.parameters)
+        with challenge.building(build):
+            setup = defn.build(defn.typed(values))
         if float(values["duration"]) > 0:
             setup.rig.horizon = float(values["duration"])
+        if build.challenges:
+            setup.challenges = apply_challenges(setup, build, self.name, defn.parameters)
         cdef = defn.controller(self.controller)
         gains = cdef.gains(**{s.name: values[s.name] for s in cdef.settings})
         setup.controller = cdef.factory(setup.context, gains)

@@ -10,13 +10,16 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
 from .errors import ScenarioError
 from .plants.base import SignalGroup
 from .wiring import resolve
+
+if TYPE_CHECKING:
+    from .challenge_stages import Stage
 
 
 def sig(x: np.ndarray | float, a: float) -> np.ndarray | float:
@@ -206,13 +209,15 @@ class GaussianNoise:
     def reseed(self, seed: np.random.SeedSequence) -> None:
         self.rng = np.random.default_rng(seed)
 
-    def add(self, y: np.ndarray, index: np.ndarray | None) -> None:
-        """y[index] += noise (the whole of y when ``index`` is None)."""
+    def add(self, y: np.ndarray, index: np.ndarray | None, gain: float = 1.0) -> None:
+        """y[index] += gain * noise (the whole of y when ``index`` is None)."""
         if self.rng is None:
             raise ScenarioError(
                 "GaussianNoise has no generator: the run's seed was not spawned to it (reseed)"
             )
         noise = self.rng.standard_normal(self.std.shape) * self.std
+        if gain != 1.0:
+            noise *= gain
         if index is None:
             y += noise
         else:
@@ -304,8 +309,9 @@ class LossOfEffectiveness(_Memoryless):
 
 
 @dataclass
-class StuckActuator:
-    """From ``t0`` on, the actuator stays at ``value`` (default: the value it had at t0)."""
+class Stuck:
+    """From ``t0`` on, the actuator or sensor stays at ``value`` (default: the value it had at
+    t0)."""
 
     channel: str
     t0: float
@@ -383,30 +389,39 @@ class Saturation:
 
 @dataclass
 class Actuators:
-    """What reaches the plant: ``u' = faults(sat(u))`` (limits first, then actuator faults);
-    the faults' channels are input names, resolved by :meth:`bind`."""
+    """What reaches the plant: ``u' = faults(sat(stages(u)))`` (a challenge's delay and
+    limits, the scenario's limits, then actuator faults); the faults' channels are input
+    names, resolved by :meth:`bind`."""
 
     saturation: Saturation | None = None
     faults: list[Fault] = field(default_factory=list)
+    #: what challenges add, in order (:mod:`~obs_mujoco.challenge_stages`), by their key
+    stages: dict[str, Stage] = field(default_factory=dict)
     _at: list[int] = field(default_factory=list, init=False, repr=False)
 
     @property
     def active(self) -> bool:
-        return self.saturation is not None or bool(self.faults)
+        return self.saturation is not None or bool(self.faults) or bool(self.stages)
 
     def bind(self, inputs: SignalGroup) -> None:
-        """Resolve the faults' channels against the plant's inputs."""
+        """Resolve the faults' and stages' channels against the plant's inputs."""
         self._at = channel_positions(self.faults, inputs, "actuator fault", "input")
+        for stage in self.stages.values():
+            stage.bind(inputs)
 
     def random_parts(self) -> dict[str, object]:
-        return fault_parts(self.faults)
+        return fault_parts(self.faults) | {f"challenge.{k}": s for k, s in self.stages.items()}
 
     def reset(self) -> None:
         for f in self.faults:
             f.reset()
+        for stage in self.stages.values():
+            stage.reset()
 
     def __call__(self, t: float, u: np.ndarray) -> np.ndarray:
         out = np.array(u, dtype=float)
+        for stage in self.stages.values():
+            stage.apply(t, out)
         if self.saturation is not None:
             self.saturation.apply(out)
         for f, i in zip(self.faults, bound_positions(self.faults, self._at), strict=True):
@@ -416,17 +431,28 @@ class Actuators:
 
 @dataclass
 class Sensors:
-    """What the controller reads: ``y_m = faults(y + noise)``; the noise's and the faults'
-    channels are measurement names, resolved by :meth:`bind`."""
+    """What the controller reads: ``y_m = stages(faults(y + gain(t) noise))``; the noise's and
+    the faults' channels are measurement names, resolved by :meth:`bind`. A challenge scales
+    the noise (``noise_gain``) and adds stages (added noise, quantisation, dropout, delay)."""
 
     noise: GaussianNoise | None = None
     faults: list[Fault] = field(default_factory=list)
+    #: what challenges add, in order (:mod:`~obs_mujoco.challenge_stages`), by their key
+    stages: dict[str, Stage] = field(default_factory=dict)
+    noise_gain: Callable[[float], float] | None = None
     _noise_at: np.ndarray | None = field(default=None, init=False, repr=False)
     _at: list[int] = field(default_factory=list, init=False, repr=False)
 
     @property
     def active(self) -> bool:
-        return self.noise is not None or bool(self.faults)
+        return self.noise is not None or bool(self.faults) or bool(self.stages)
+
+    def reset(self) -> None:
+        """Forget what a previous run left (a stuck value, a delay line)."""
+        for f in self.faults:
+            f.reset()
+        for stage in self.stages.values():
+            stage.reset()
 
     def bind(self, measurements: SignalGroup) -> None:
         """Resolve the noise's and the faults' channels against the plant's measurements."""
@@ -435,14 +461,19 @@ class Sensors:
                 self.noise.channels, measurements, "sensor noise", "measurement"
             )
         self._at = channel_positions(self.faults, measurements, "sensor fault", "measurement")
+        for stage in self.stages.values():
+            stage.bind(measurements)
 
     def random_parts(self) -> dict[str, object]:
-        return fault_parts(self.faults)
+        return fault_parts(self.faults) | {f"challenge.{k}": s for k, s in self.stages.items()}
 
     def __call__(self, t: float, y: np.ndarray) -> np.ndarray:
         out = np.array(y, dtype=float)
         if self.noise is not None:
-            self.noise.add(out, self._noise_at)
+            gain = 1.0 if self.noise_gain is None else self.noise_gain(t)
+            self.noise.add(out, self._noise_at, gain)
         for f, i in zip(self.faults, bound_positions(self.faults, self._at), strict=True):
             f.apply(t, out, i)
+        for stage in self.stages.values():
+            stage.apply(t, out)
         return out

@@ -5,7 +5,7 @@ from obs_mujoco.errors import ScenarioError
 from obs_mujoco.plants import SignalGroup
 from obs_mujoco.signals import (Actuators, AdditiveBias, Constant, GaussianNoise,
                                 LossOfEffectiveness, Pulse, Saturation, SensorDrift, Sensors,
-                                Sinusoid, StuckActuator, sig)
+                                Sinusoid, Stuck, sig)
 
 
 def test_sinusoid_derivatives_match_finite_differences():
@@ -40,7 +40,7 @@ def test_pulse_is_on_only_in_its_window():
 def test_actuator_chain_saturates_then_applies_faults():
     act = Actuators(Saturation(np.array([-1.0, -1, -1]), np.array([1.0, 1, 1])),
                     [LossOfEffectiveness("u1", 1.0, 0.5), AdditiveBias("u2", 2.0, 0.25),
-                     StuckActuator("u3", 1.5)])
+                     Stuck("u3", 1.5)])
     act.bind(SignalGroup.of(("u1", "u2", "u3"), "1"))
     np.testing.assert_allclose(act(0.0, np.array([3.0, 0.2, -0.3])), [1.0, 0.2, -0.3])
     np.testing.assert_allclose(act(1.5, np.array([3.0, 0.2, 0.9])), [0.5, 0.2, 0.9])

@@ -7,7 +7,7 @@ from obs_mujoco.errors import ScenarioError
 from obs_mujoco.plants import SignalGroup
 from obs_mujoco.signals import (Actuators, AdditiveBias, Constant, GaussianNoise,
                                 LossOfEffectiveness, Pulse, SampledNoise, Saturation, SensorDrift,
-                                Sensors, SineWave, Sinusoid, StuckActuator, TimeFunction, Zero,
+                                Sensors, SineWave, Sinusoid, Stuck, TimeFunction, Zero,
                                 sample_reference)
 
 
@@ -106,7 +106,7 @@ def test_a_channel_the_plant_lacks_is_refused_naming_it_and_the_valid_ones():
     with pytest.raises(ScenarioError, match="sensor fault: no plant measurement named 'z'"):
         Sensors(faults=[SensorDrift("z", 0.0, 1.0)]).bind(y)
     with pytest.raises(ScenarioError, match="actuator fault: no plant input named 'u9'"):
-        Actuators(faults=[StuckActuator("u9", 0.0)]).bind(SignalGroup.of(("u1",), "N"))
+        Actuators(faults=[Stuck("u9", 0.0)]).bind(SignalGroup.of(("u1",), "N"))
 
 
 def test_faults_act_on_their_channel_from_their_time():
@@ -125,7 +125,7 @@ def test_faults_act_on_their_channel_from_their_time():
     SensorDrift("b", 2.0, 0.5).apply(4.0, drift, 1)
     SensorDrift("b", 2.0, 0.5).apply(1.0, drift, 1)
     assert np.array_equal(drift, [0.0, 1.0])
-    stuck = StuckActuator("a", 1.0)
+    stuck = Stuck("a", 1.0)
     u = np.array([3.0])
     stuck.apply(0.5, u, 0)
     assert u[0] == 3.0
@@ -135,9 +135,9 @@ def test_faults_act_on_their_channel_from_their_time():
     assert u[0] == 3.0                                         # held at its value at t0
     stuck.reset()
     stuck.apply(2.0, u, 0)
-    assert u[0] == 3.0 and StuckActuator("a", 0.0, 9.0)._held is None
+    assert u[0] == 3.0 and Stuck("a", 0.0, 9.0)._held is None
     v = np.array([1.0])
-    StuckActuator("a", 0.0, 9.0).apply(0.0, v, 0)
+    Stuck("a", 0.0, 9.0).apply(0.0, v, 0)
     assert v[0] == 9.0
 
 

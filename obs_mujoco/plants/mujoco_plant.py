@@ -283,12 +283,22 @@ class MujocoPlant(Plant):
             self._w_qfrc is not None or self._w_xfrc is not None or bool(self.perturbations)
         )
         self._rk4 = m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
+        #: physics substeps between the measurement and the new command (delay.compute)
+        self.compute_delay = 0
         self._period = (float("nan"), 0)  # (Ts, substeps) of the last advance
         self._warn_ids = [int(getattr(mujoco.mjtWarning, w)) for w in _WARNINGS]
         self._warn_slice = slice(min(self._warn_ids), max(self._warn_ids) + 1)
         if self._warn_slice.stop - self._warn_slice.start != len(self._warn_ids):
             raise ModelError("MuJoCo's bad-state warnings are no longer contiguous")
         self.reset()
+
+    def add_perturbation(self, p: Perturbation) -> None:
+        """One more perturbation acting before every substep (a challenge's schedule); it
+        reports no ground truth of its own."""
+        p.bind(self.model)
+        self.perturbations = (*self.perturbations, p)
+        self._clear_qfrc = self._w_qfrc is None and any(q.adds_force for q in self.perturbations)
+        self._forces = True
 
     def _sensor_layout(
         self, sensors: Sequence[str] | None
@@ -428,9 +438,27 @@ class MujocoPlant(Plant):
         if Ts != self._period[0]:
             self._period = (Ts, check_period(Ts, m.opt.timestep, "physics_dt"))
         n = self._period[1]
-        d.ctrl[self._u_slice] = u
         # with no perturbation and no disturbance, qfrc/xfrc_applied stay the zeros of reset
         forces = self._forces and (bool(self.perturbations) or not isinstance(w, Zero))
+        late = self.compute_delay
+        if late:  # the previous command (zero after reset) acts until the new one is computed
+            if late >= n:
+                raise ModelError(
+                    f"delay.compute={late} substeps leaves no substep of the {n} of a control "
+                    f"period for the new command"
+                )
+            self._substeps(late, w, forces)
+        d.ctrl[self._u_slice] = u
+        self._substeps(n - late, w, forces)
+        if self._rk4:
+            mujoco.mj_step1(m, d)
+        if self._warn_view.tobytes() != self._warn_bytes:
+            self._raise_warning()
+
+    def _substeps(self, n: int, w: Disturbance, forces: bool) -> None:
+        """``n`` physics steps with the current ``ctrl`` (RK4 whole, or ``mj_step2`` then
+        ``mj_step1``: see :meth:`advance`)."""
+        m, d = self.model, self.data
         kinematic, dt, qpos = self._w_qpos, m.opt.timestep, self._qpos
         if self._rk4:
             for _ in range(n):
@@ -439,7 +467,6 @@ class MujocoPlant(Plant):
                 mujoco.mj_step(m, d)
                 if kinematic is not None:
                     qpos += kinematic @ w(d.time - 0.5 * dt) * dt
-            mujoco.mj_step1(m, d)
         else:  # d holds the position/velocity stage of the current state (mj_step1)
             for _ in range(n):
                 if forces:
@@ -448,8 +475,6 @@ class MujocoPlant(Plant):
                 if kinematic is not None:
                     qpos += kinematic @ w(d.time - 0.5 * dt) * dt
                 mujoco.mj_step1(m, d)
-        if self._warn_view.tobytes() != self._warn_bytes:
-            self._raise_warning()
 
     def _apply_forces(self, w: Disturbance, t: float) -> None:
         """``qfrc_applied`` = map of w(t) + the perturbations' forces; ``xfrc_applied`` = map

@@ -27,6 +27,7 @@ from controllers.polynomial import (
     PolynomialObserver,
 )
 
+from ...challenges import PhysicalParameter, control_period, plant_parameters
 from ...plants import OdePlant, PlantSpec, SignalGroup
 from ...plants.ode import CompiledRhs
 from ...rig import Derived, Rig, Setup, View
@@ -60,6 +61,18 @@ def origin(names: tuple[str, ...]) -> tuple[Constant, list[tuple[str, str]]]:
 X0_PS = np.array([0.4, 0.0, 0.0, -0.3, 0.0, 0.0])
 LARGE_DIRECTION = np.array([1.0, 0.0, 0.0, -0.75, 0.0, 0.0])
 POWER = ThreeMachine()
+#: the RK4 step of the two-state example, its control period too
+STEP = 1e-3
+#: what param.<name> scales in the three-machine plant
+POWER_PARAMETERS = tuple(
+    PhysicalParameter(f"machine{i}.{name}", f"m{i}.{attr}", unit, doc)
+    for i in (1, 2)
+    for name, attr, unit, doc in (
+        ("inertia", "H", "s", "inertia constant H of the generator"),
+        ("damping", "D", "pu", "damping coefficient D of the generator"),
+        ("reactance", "xd", "pu", "direct-axis reactance x_d"),
+    )
+)
 
 
 @dataclass(frozen=True)
@@ -121,7 +134,7 @@ class TwoStateSettings:
 
 
 def build_two_state(s: TwoStateSettings) -> Setup:
-    a, Ts = s.a, 1e-3
+    a, Ts = s.a, control_period(STEP)
     spec = PlantSpec(
         u=SignalGroup.of(("u",), "1"),
         w=SignalGroup.of((), ""),
@@ -133,7 +146,7 @@ def build_two_state(s: TwoStateSettings) -> Setup:
         CompiledRhs(two_state_rhs, np.array([a]), steps=two_state_steps),
         lambda t, x, u: x[:1].copy(),
         np.array([s.x1_0, s.x2_0]),
-        step=Ts,
+        step=STEP,
     )
     reference, tracking = origin(("x1", "x2"))
     rig = Rig(plant=plant, Ts=Ts, horizon=10.0, reference=reference, state_bound=1e6)
@@ -252,13 +265,14 @@ def _power_setup(x0: np.ndarray, horizon: float, step: float) -> Setup:
     )
     plant = OdePlant(
         spec,
-        CompiledRhs(power_rhs, POWER.parameters(), steps=power_steps),
+        CompiledRhs(power_rhs, plant_parameters(POWER).parameters(), steps=power_steps),
         lambda t, x, u: x.copy(),
         x0,
         step=step,
     )
     reference, tracking = origin(("d_delta1", "d_delta2"))
-    rig = Rig(plant=plant, Ts=step, horizon=horizon, reference=reference, state_bound=1e3)
+    Ts = control_period(step)
+    rig = Rig(plant=plant, Ts=Ts, horizon=horizon, reference=reference, state_bound=1e3)
     view = View(
         tracking=tracking,
         derived=_estimation_error(STATE_NAMES),
@@ -266,7 +280,7 @@ def _power_setup(x0: np.ndarray, horizon: float, step: float) -> Setup:
         estimates=(("signals/obs.x_hat", STATE_NAMES),),
         derived_units=EPS_UNITS,
     )
-    return Setup(rig, PowerContext(POWER, step), view)
+    return Setup(rig, PowerContext(POWER, Ts), view)
 
 
 def build_power(s: NoSettings) -> Setup:
@@ -362,6 +376,7 @@ COMPARISON = ("open_loop", "sf_poly", "obs_lin", "obs_poly")
 register(
     ScenarioDef(
         name="ch01.ps",
+        parameters=POWER_PARAMETERS,
         doc="ch01 three-machine power system (rebuilt), decentralised "
         "polynomial observer-based excitation control",
         chapter="ch01",
@@ -375,6 +390,7 @@ register(
 register(
     ScenarioDef(
         name="ch01.ps-large",
+        parameters=POWER_PARAMETERS,
         doc="ch01 three-machine power system from a large kick s (1, 0, 0, -0.75, 0, 0)",
         chapter="ch01",
         params=KickSettings,

@@ -28,6 +28,7 @@ from controllers.ts_wind import (
     TSWindObserver,
 )
 
+from ...challenges import PhysicalParameter, control_period, plant_parameters
 from ...plants import OdePlant, PlantSpec, SignalGroup
 from ...rig import Rig, Setup, View
 from ...run import Run
@@ -37,6 +38,14 @@ from . import design
 from .model import RPM, TAU_WIND, TSModel, Turbine, ts_model
 
 DT = 0.01
+#: what param.<name> scales in the turbine plant (the drive train is rigid: no stiffness)
+PARAMETERS = (
+    PhysicalParameter("rotor.inertia", "J_r", "kg*m^2", "rotor inertia J_r"),
+    PhysicalParameter("generator.inertia", "J_g", "kg*m^2", "generator inertia J_g"),
+    PhysicalParameter("air.density", "rho", "kg/m^3", "air density ρ"),
+    PhysicalParameter("pitch.time_constant", "tau_beta", "s", "pitch actuator time constant"),
+    PhysicalParameter("pitch.rate_limit", "beta_rate", "rad/s", "pitch rate limit"),
+)
 
 
 def steps(levels: tuple[float, ...], times: tuple[float, ...]) -> Callable[[float], float]:
@@ -112,10 +121,12 @@ def build(s: TurbineSettings, case: str) -> Setup:
         state=SignalGroup(("w", "beta", "w_f"), ("rad/s", "rad", "rad/s")),
     )
     x0 = np.array([turbine.w_rated, turbine.beta0(v0), turbine.w_rated])
-    plant = OdePlant(spec, turbine.rhs, turbine.output, x0, DT)
+    actual = plant_parameters(turbine)
+    plant = OdePlant(spec, actual.rhs, actual.output, x0, DT)
+    Ts = control_period(DT)
     rig = Rig(
         plant=plant,
-        Ts=DT,
+        Ts=Ts,
         horizon=horizon,
         reference=Constant(("dw_ref",), (0.0,)),
         disturbance=TimeFunction(("v",), lambda t: np.array([wind(t)])),
@@ -132,7 +143,7 @@ def build(s: TurbineSettings, case: str) -> Setup:
         ts_model(s.torque),
         s.wind_model,
         v0 + s.v_hat0_offset,
-        DT,
+        Ts,
     )
     return Setup(rig, ctx, view)
 
@@ -206,6 +217,7 @@ for _name, _case, _doc, _cmp, _defaults in (
             name=_name,
             doc=f"ch02 {_doc}",
             chapter="ch02",
+            parameters=PARAMETERS,
             params=TurbineSettings,
             build=partial(build, case=_case),
             controllers=CONTROLLERS,

@@ -20,6 +20,7 @@ from controllers.graphical_game import DistributedPolicy
 from controllers.kalman import KalmanFilter
 from controllers.open_loop import OpenLoopGains, OpenLoopProfile
 
+from ...challenges import PhysicalParameter, plant_parameters
 from ...plants import DiscretePlant, PlantSpec, SignalGroup
 from ...rig import Rig, Setup, View
 from ...run import Run
@@ -29,6 +30,11 @@ from .learning import VARIANTS, learn
 from .model import TS, X0_DEMO, DGNetwork, leader
 
 NET = DGNetwork()
+#: what param.<name> scales in the network plant (the filters and policies keep NET's values)
+PARAMETERS = (
+    PhysicalParameter("units.input_gain", "B", "pu", "every unit's input matrix B_i"),
+    PhysicalParameter("load.noise", "sigma_w", "pu", "std of the load-current noise w"),
+)
 UNITS = tuple(range(1, NET.N + 1))
 V_NAMES = tuple(f"v{i}_{c}" for i in UNITS for c in ("a", "b"))  # alpha, beta per unit
 U_NAMES = tuple(f"u{i}" for i in UNITS)
@@ -82,16 +88,17 @@ def sensors(noise: bool, channels: int) -> Sensors:
     return Sensors(GaussianNoise(np.full(channels, NET.sigma_v))) if noise else Sensors()
 
 
-def process_noise(noise: bool, names: tuple[str, ...]) -> SampledNoise | None:
-    return SampledNoise(names, (NET.sigma_w,) * len(names), TS) if noise else None
+def process_noise(noise: bool, names: tuple[str, ...], net: DGNetwork) -> SampledNoise | None:
+    return SampledNoise(names, (net.sigma_w,) * len(names), TS) if noise else None
 
 
 def build_filter(s: FilterSettings) -> Setup:
     """T1: unit 1 alone with u = 0, its filter beside the loop."""
     n = NET
+    actual = plant_parameters(n)
     plant = DiscretePlant(
         spec((1,)),
-        lambda k, x, u, w: n.A @ x + n.Bmat[0] * u[0] + n.Bd * w[0],
+        lambda k, x, u, w: actual.A @ x + actual.Bmat[0] * u[0] + actual.Bd * w[0],
         lambda k, x: x.copy(),
         np.array(T1_X0),
         TS,
@@ -101,7 +108,7 @@ def build_filter(s: FilterSettings) -> Setup:
         Ts=TS,
         horizon=200 * TS,
         reference=LEADER,
-        disturbance=process_noise(True, ("w1",)),
+        disturbance=process_noise(True, ("w1",), actual),
         sensors=sensors(True, 2),
     )
     kf = unit_filter(1, s.init_std, np.array(T1_X0))
@@ -143,9 +150,10 @@ def sync_metrics(run: Run, band: float = 0.05) -> dict[str, float]:
 
 def build_network(s: NetworkSettings) -> Setup:
     n, noise = NET, s.noise
+    actual = plant_parameters(n)
     plant = DiscretePlant(
         spec(UNITS),
-        lambda k, x, u, w: n.step(x.reshape(n.N, 2), u, w).ravel(),
+        lambda k, x, u, w: actual.step(x.reshape(n.N, 2), u, w).ravel(),
         lambda k, x: x.copy(),
         np.array(X0_DEMO).ravel(),
         TS,
@@ -155,7 +163,7 @@ def build_network(s: NetworkSettings) -> Setup:
         Ts=TS,
         horizon=s.samples * TS,
         reference=LEADER,
-        disturbance=process_noise(noise, W_NAMES),
+        disturbance=process_noise(noise, W_NAMES, actual),
         sensors=sensors(noise, 2 * n.N),
     )
     view = View(
@@ -241,6 +249,7 @@ register(
         name="ch03.t1",
         doc="ch03 T1: one unit's Kalman filter (u = 0)",
         chapter="ch03",
+        parameters=PARAMETERS,
         params=FilterSettings,
         build=build_filter,
         controllers=(ControllerDef("zero", "u = 0", OpenLoopGains, _zero),),
@@ -271,6 +280,7 @@ for _name, _doc, _defaults in (
             name=_name,
             doc=f"ch03 {_doc}",
             chapter="ch03",
+            parameters=PARAMETERS,
             params=NetworkSettings,
             build=build_network,
             controllers=CONTROLLERS,

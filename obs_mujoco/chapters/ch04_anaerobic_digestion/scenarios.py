@@ -21,6 +21,7 @@ from controllers.lpv_observer import LPVModel, LPVObserver
 from controllers.open_loop import OpenLoopGains, OpenLoopProfile
 from controllers.tracking_feedback import TrackingFeedback, TrackingGains
 
+from ...challenges import PhysicalParameter, control_period, plant_parameters
 from ...plants import OdePlant, PlantSpec, SignalGroup
 from ...rig import Rig, Setup, View
 from ...run import Run
@@ -49,6 +50,21 @@ from .model import (
 )
 
 TS = 0.025  # day: the book's figures are sampled at this step
+#: what param.<name> scales in the plant (the AM2 model's kinetic and yield coefficients)
+PARAMETERS = (
+    PhysicalParameter("acidogenesis.mu_max", "mu1max", "1/day", "μ1max, acidogens' growth rate"),
+    PhysicalParameter("methanogenesis.mu_max", "mu2max", "1/day", "μ2max, methanogens' rate"),
+    PhysicalParameter("acidogenesis.K_S", "KS1", "g/L", "KS1, half-saturation of S1"),
+    PhysicalParameter("methanogenesis.K_S", "KS2", "mmol/L", "KS2, half-saturation of S2"),
+    PhysicalParameter("methanogenesis.K_I", "KI2", "mmol/L", "KI2, inhibition constant of S2"),
+    PhysicalParameter("transfer.kLa", "kLa", "1/day", "kLa, liquid-gas transfer rate"),
+    *(
+        PhysicalParameter(f"yield.k{i}", f"k{i}", unit, f"yield coefficient k{i}")
+        for i, unit in enumerate(
+            ("g/g", "mmol/g", "mmol/g", "mmol/g", "mmol/g", "mmol/g"), start=1
+        )
+    ),
+)
 HORIZON = 50.0  # day
 U_NAMES = ("u1", "u2")
 MEASURED = ("x1", "x3", "x6")
@@ -140,16 +156,19 @@ def build(s: DigesterSettings) -> Setup:
         truth=SignalGroup(("quality", "qm"), ("1", "mmol/(L*day)")),
     )
 
+    q = plant_parameters(p)
+
     def truth(t: np.ndarray, X: np.ndarray, U: np.ndarray, W: np.ndarray) -> dict[str, np.ndarray]:
-        gas = np.array([p.gas(x) for x in X])
+        gas = np.array([q.gas(x) for x in X])
         return {"quality": gas[:, 2], "qm": gas[:, 1]}
 
     plant = OdePlant(
-        spec, p.rhs, lambda t, x, u: np.append(x, p.gas(x)[0]), X0, TS, truth=truth, method="LSODA"
+        spec, q.rhs, lambda t, x, u: np.append(x, q.gas(x)[0]), X0, TS, truth=truth, method="LSODA"
     )
+    Ts = control_period(TS)
     rig = Rig(
         plant=plant,
-        Ts=TS,
+        Ts=Ts,
         horizon=HORIZON,
         reference=Constant(tuple(f"{n}d" for n in NAMES), tuple(XD), order=0),
         state_bound=1e4,
@@ -167,7 +186,7 @@ def build(s: DigesterSettings) -> Setup:
         panels=("signals/truth.quality",),
         estimates=(("signals/obs.x_hat", NAMES),),
     )
-    return Setup(rig, DigesterContext(p, s.gains, s.observer_gains, TS), view)
+    return Setup(rig, DigesterContext(p, s.gains, s.observer_gains, Ts), view)
 
 
 def _state_feedback(ctx: DigesterContext, gains: TrackingGains) -> TrackingFeedback:
@@ -256,5 +275,6 @@ for _name, _doc, _ctrl, _defaults in (
             default_controller=_ctrl,
             comparison=("state_feedback", "observer_based", "uncontrolled"),
             defaults=_defaults,
+            parameters=PARAMETERS,
         )
     )

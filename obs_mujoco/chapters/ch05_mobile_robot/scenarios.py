@@ -23,6 +23,7 @@ import numpy as np
 from controllers.diffdrive import ChainedTorqueAdapter, KanayamaGains, KanayamaTracker
 from controllers.recursive_tsmc import Oracle, RecursiveTSMC, TSMCGains
 
+from ...challenges import control_period
 from ...errors import ScenarioError
 from ...plants import ForceChannel, MujocoPlant, OdePlant, PlantSpec, SignalGroup
 from ...rig import Rig, Setup, View
@@ -93,13 +94,13 @@ def chained_spec(unit: str, w_unit: str) -> PlantSpec:
 
 
 def build_book(s: BenchmarkSettings, with_drift: bool) -> Setup:
-    h = s.h
+    h = control_period(s.h)
     plant = OdePlant(
         chained_spec("1", "1"),
         ChainedDynamics(with_drift).rhs,
         lambda t, x, u: x.copy(),
         np.array(X0),
-        h,
+        s.h,
     )
     rig = Rig(
         plant=plant,
@@ -195,7 +196,7 @@ def build_robot(s: RobotSettings) -> Setup:
             ForceChannel("push_y", "xfrc:chassis:fy", "N"),
         ],
     )
-    Ts = 1.0 / s.control_hz
+    Ts = control_period(1.0 / s.control_hz)
     rig = Rig(
         plant=plant,
         Ts=Ts,
@@ -218,13 +219,14 @@ def build_robot(s: RobotSettings) -> Setup:
 
 def build_ideal(s: RobotSettings) -> Setup:
     """The same controller on the ideal plant (5.1) + (5.3), f = 0, d = d_M, at the same rate."""
-    Ts = 1.0 / s.control_hz
+    step = 1.0 / s.control_hz
+    Ts = control_period(step)
     plant = OdePlant(
         chained_spec("SI", "m/s"),
         ChainedDynamics(False).rhs,
         lambda t, x, u: x.copy(),
         np.array(XE0_ROBOT + (0.0, 0.0)),
-        Ts,
+        step,
     )
     d_M = drift_speed(s)
     rig = Rig(

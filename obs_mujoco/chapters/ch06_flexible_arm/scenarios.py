@@ -22,6 +22,7 @@ from controllers.ndo_smc_backstepping import CompositeFlexibleControl, Composite
 from controllers.pd import PDGains, PDGravity
 from controllers.rigid_computed_torque import RigidComputedTorque
 
+from ...challenges import PhysicalParameter, control_period, plant_parameters
 from ...nominal import NominalModel
 from ...plants import ForceChannel, MujocoPlant, OdePlant, Plant, PlantSpec, SignalGroup
 from ...plants.base import Disturbance
@@ -114,6 +115,16 @@ class FlexibleArmContext:
 
 
 U_NAMES = ("tau1", "tau2")
+#: what param.<name> scales in the ODE plant (a MuJoCo plant exposes its MJCF's parameters)
+ODE_PARAMETERS = (
+    PhysicalParameter("link1.mass", "m1", "kg", "mass of link 1"),
+    PhysicalParameter("link2.mass", "m2", "kg", "mass of link 2"),
+    PhysicalParameter("payload.mass", "payload", "kg", "tip payload"),
+    PhysicalParameter("joint1.stiffness", "Ks1", "N*m/rad", "joint 1 stiffness Ks1"),
+    PhysicalParameter("joint2.stiffness", "Ks2", "N*m/rad", "joint 2 stiffness Ks2"),
+    PhysicalParameter("hub1.damping", "Beq1", "N*m*s/rad", "hub 1 viscous damping Beq1"),
+    PhysicalParameter("hub2.damping", "Beq2", "N*m*s/rad", "hub 2 viscous damping Beq2"),
+)
 REFERENCE = Trajectory(("theta1d", "theta2d"), reference)  # (6.63)
 
 
@@ -123,7 +134,7 @@ def _setup(plant: Plant, p: ArmParams, nominal: NominalModel, s: ArmSettings) ->
     truth = {} if hold or s.disturbance == "none" else {"d": lambda t: np.full(2, 0.1 * np.sin(t))}
     rig = Rig(
         plant=plant,
-        Ts=s.control_dt,
+        Ts=control_period(s.control_dt),
         horizon=3.0 if hold else 12.0,
         reference=ref,
         disturbance=_disturbance(s),
@@ -163,7 +174,9 @@ def build_mujoco(s: ArmSettings) -> Setup:
 def build_ode(s: ArmSettings) -> Setup:
     p = params(s)
     nominal = NominalModel.from_mjcf(mjcf_file(p))
-    dyn = LumpedArmDynamics(p, nominal, s.disturbance == "kinematic")
+    actual = plant_parameters(p)
+    plant_model = nominal if actual == p else NominalModel.from_mjcf(mjcf_file(actual))
+    dyn = LumpedArmDynamics(actual, plant_model, s.disturbance == "kinematic")
     names = tuple(p.joint_names())
     spec = PlantSpec(
         u=SignalGroup.of(("tau1", "tau2"), "N*m"),
@@ -309,5 +322,6 @@ for _name, (_doc, _build, _defaults) in VARIANTS.items():
             comparison=COMPARISON,
             defaults=_defaults,
             metrics=figures_of_merit,
+            parameters=ODE_PARAMETERS if _build is build_ode else (),
         )
     )

@@ -16,6 +16,7 @@ import numpy as np
 from controllers.adaptive_global_smc import AdaptiveGlobalSMC, AdaptiveGlobalSMCGains
 from controllers.smc import SlidingModeControl, SMCGains
 
+from ...challenges import PhysicalParameter, control_period, plant_parameters
 from ...nominal import Mismatch, NominalModel
 from ...plants import ForceChannel, MujocoPlant, OdePlant, Plant, PlantSpec, SignalGroup
 from ...plants.base import Disturbance
@@ -35,6 +36,21 @@ from .model import (
 )
 
 Q0 = (-0.1, -0.3, 0.2)  # book
+#: what param.<name> scales in the book's ODE plant (the MuJoCo arm exposes its MJCF's)
+BOOK_PARAMETERS = (
+    *(
+        PhysicalParameter(f"{part}{i}.{attr}", f"{field}{i}", unit, f"{doc} {i}")
+        for i in (1, 2, 3)
+        for part, attr, field, unit, doc in (
+            ("link", "mass", "ml", "kg", "mass of link"),
+            ("link", "inertia", "Il", "kg*m^2", "inertia of link"),
+            ("motor", "mass", "mm", "kg", "mass of motor"),
+            ("motor", "inertia", "Im", "kg*m^2", "rotor inertia of motor"),
+        )
+    ),
+    PhysicalParameter("joints.viscous_friction", "fd", "N*m*s/rad", "viscous friction fd"),
+    PhysicalParameter("joints.coulomb_friction", "fs", "N*m", "Coulomb friction fs"),
+)
 HORIZON = 12.0  # Figs 7.2, 7.3, 7.5
 W_NAMES = ("tau_d1", "tau_d2", "tau_d3")
 Q_SENSORS, V_SENSORS = ("q1", "q2", "q3"), ("q1_dot", "q2_dot", "q3_dot")
@@ -138,8 +154,11 @@ def _common(plant: Plant, nominal: RigidModel, s: ArmSettings, Ts: float) -> Set
 
 
 def build_book(s: BookArmSettings) -> Setup:
-    nominal = Arm3Formula(Arm3Params(kr=s.kr), s.model, s.rotor_cross)
-    dyn = Arm3BookDynamics(nominal, Perturbations(s.friction, s.tau1, s.dB, s.dn))
+    params = Arm3Params(kr=s.kr)
+    nominal = Arm3Formula(params, s.model, s.rotor_cross)
+    actual = plant_parameters(params)
+    formula = nominal if actual == params else Arm3Formula(actual, s.model, s.rotor_cross)
+    dyn = Arm3BookDynamics(formula, Perturbations(s.friction, s.tau1, s.dB, s.dn))
     names = ("q1", "q2", "q3")
     spec = PlantSpec(
         u=SignalGroup.of(U_NAMES, "N*m"),
@@ -159,7 +178,7 @@ def build_book(s: BookArmSettings) -> Setup:
             "D": np.array([dyn.lumped_D(x, u, w) for x, u, w in zip(X, U, W)])
         },
     )
-    return _common(plant, nominal, s, h)
+    return _common(plant, nominal, s, control_period(h))
 
 
 def build_mujoco(s: MujocoArmSettings) -> Setup:
@@ -177,7 +196,7 @@ def build_mujoco(s: MujocoArmSettings) -> Setup:
             plant.set_joint_damping(j, 0.0)
             plant.set_joint_frictionloss(j, 0.0)
     nominal = NominalModel.from_mjcf(path, Mismatch(mass_scale=s.mismatch))
-    return _common(plant, nominal, s, 1.0 / s.control_hz)
+    return _common(plant, nominal, s, control_period(1.0 / s.control_hz))
 
 
 def _agsmc(ctx: RobotContext, gains: AdaptiveGlobalSMCGains) -> AdaptiveGlobalSMC:
@@ -201,6 +220,7 @@ COMPARISON = ("agsmc:preset=P1", "agsmc:preset=P2", "agsmc:preset=P3", "smc", "c
 register(
     ScenarioDef(
         name="ch07.book",
+        parameters=BOOK_PARAMETERS,
         doc="ch07: 3-DOF arm, book ODE plant, adaptive global SMC",
         chapter="ch07",
         params=BookArmSettings,

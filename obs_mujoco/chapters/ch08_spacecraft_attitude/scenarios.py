@@ -15,6 +15,7 @@ import numpy as np
 
 from controllers.magnetic_smc import MagneticSMC, MagneticSMCGains
 
+from ...challenges import PhysicalParameter, control_period, plant_parameters
 from ...plants import OdePlant, PlantSpec, SignalGroup
 from ...plants.ode import CompiledRhs
 from ...rig import Rig, Setup, View
@@ -32,6 +33,15 @@ from .measures import (
 from .model import DISTURBANCES, Inertia, diagnostics, measure, plant_params, rhs, rhs_steps
 
 Q0 = np.array([0.123, 0.707, 0.0, 0.696])
+#: what param.<name> scales in the plant (the controller keeps the nominal Jn and bounds)
+PARAMETERS = (
+    *(
+        PhysicalParameter(f"spacecraft.J{i}", f"J{i}", "kg*m^2", f"principal inertia J{i}")
+        for i in (1, 2, 3)
+    ),
+    PhysicalParameter("atmosphere.density", "rho", "kg/m^3", "atmospheric density (drag)"),
+    PhysicalParameter("spacecraft.residual_dipole", "m_res", "A*m^2", "residual magnetic dipole"),
+)
 W0 = np.array([5.0, 7.0, 6.0]) * 1e-2 * np.pi / 180  # Table 8.1, deg/s -> rad/s
 MJCF = "ch08_spacecraft.xml"  # the 3-D view (and the MuJoCo cross-check) of the spacecraft
 
@@ -93,8 +103,9 @@ def replay_qpos(run: Run) -> np.ndarray:
 
 def build(s: SpacecraftSettings) -> Setup:
     inertia, env = Inertia(), environment(s)
-    J = inertia.Jn if s.ideal_inertia else inertia.J_true()
-    p = plant_params(J, env)
+    actual = plant_parameters(inertia)
+    J = actual.Jn if s.ideal_inertia else actual.J_true()
+    p = plant_params(J, plant_parameters(env))
     Jn = inertia.Jn
     names = ("q1", "q2", "q3", "q4", "w1", "w2", "w3")
     units = ("1",) * 4 + ("rad/s",) * 3
@@ -110,13 +121,13 @@ def build(s: SpacecraftSettings) -> Setup:
         rows = diagnostics(t, X, U, p, Jn)  # (N, 5, 3)
         return {name: rows[:, i] for i, name in enumerate(DISTURBANCES + ("T_unc",))}
 
-    Ts = s.Ts
+    Ts = control_period(s.Ts)
     plant = OdePlant(
         spec,
         CompiledRhs(rhs, p, steps=rhs_steps),
         lambda t, x, u: measure(t, x, p),
         np.concatenate([Q0 / np.linalg.norm(Q0), W0]),
-        Ts,
+        s.Ts,
         truth=truth,
     )
     m_max = s.m_max
@@ -194,6 +205,7 @@ for _name, (_doc, _ctrl, _defaults) in VARIANTS.items():
             name=_name,
             doc=f"ch08 {_doc}",
             chapter="ch08",
+            parameters=PARAMETERS,
             params=SpacecraftSettings,
             build=build,
             controllers=CONTROLLERS,

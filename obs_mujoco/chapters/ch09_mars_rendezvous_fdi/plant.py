@@ -40,10 +40,12 @@ SPEC = PlantSpec(
 
 class ChaserPlant(OdePlant):
     """y = [Θ (navigation, exact), w (the IMU; its noise is the rig's sensors)]. With
-    ``level = 1`` :meth:`reseed` draws the truth's parameters and initial state."""
+    ``level = 1`` :meth:`reseed` draws the truth's parameters (around ``base``, the nominal
+    chaser unless a challenge scaled it) and initial state."""
 
-    def __init__(self, level: int) -> None:
-        self.level, self.params = level, Chaser()
+    def __init__(self, level: int, base: Chaser | None = None) -> None:
+        self.base = Chaser() if base is None else base
+        self.level, self.params = level, self.base
         super().__init__(
             SPEC,
             CompiledRhs(chaser_rhs, self.params.parameters(), steps=chaser_steps),
@@ -57,7 +59,7 @@ class ChaserPlant(OdePlant):
         if self.level == 0:
             return
         rng = np.random.default_rng(seed)
-        self.params = Chaser().perturbed(rng)
+        self.params = self.base.perturbed(rng)
         self.rhs = CompiledRhs(chaser_rhs, self.params.parameters(), steps=chaser_steps)
         x0 = np.zeros(34)
         x0[0:3] = rng.uniform(-1e-4, 1e-4, 3)

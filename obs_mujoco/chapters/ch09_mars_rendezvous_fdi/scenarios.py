@@ -18,6 +18,7 @@ from controllers.open_loop import OpenLoopGains, OpenLoopProfile
 from controllers.thruster_attitude import AttitudeGains, PIDAllocation
 from controllers.thruster_fdi import InnovationGLR, PadeFilter, UIOBank
 
+from ...challenges import PhysicalParameter, plant_parameters
 from ...errors import ScenarioError
 from ...rig import Derived, Rig, Setup, View
 from ...run import Run
@@ -29,7 +30,7 @@ from ...signals import (
     LossOfEffectiveness,
     Saturation,
     Sensors,
-    StuckActuator,
+    Stuck,
 )
 from .design import bank, kalman_detector, pade_step
 from .fdi import FINE_SETS, alarm_time, diagnosis, isolate
@@ -41,6 +42,14 @@ GLR_WINDOW = 200  # samples (2 s)
 #: (calibrated by ``obs-mujoco reproduce ch09``, README#threshold)
 THRESHOLD = 60.0
 LOSS = 0.5  # the partial-loss fraction lambda
+#: what param.<name> scales in the plant (the FDI designs keep the nominal chaser)
+PARAMETERS = (
+    PhysicalParameter("chaser.mass", "m", "kg", "mass of the chaser"),
+    PhysicalParameter("chaser.inertia", "J", "kg*m^2", "inertia matrix of the hub"),
+    PhysicalParameter("arrays.inertia", "J_sa", "kg*m^2", "inertia of each solar array"),
+    PhysicalParameter("slosh.mass", "m_s", "kg", "sloshing masses of the two tanks"),
+    PhysicalParameter("modes.damping", "xi", "1", "damping ratios of the flexible modes"),
+)
 
 
 def force_demand(t: float) -> np.ndarray:
@@ -91,7 +100,7 @@ def _faults(s: ChaserSettings) -> list:
         raise ScenarioError(f"setting 'thruster' must be 1-12, got {k}")
     if kind == "loss":
         return [LossOfEffectiveness(U_NAMES[k - 1], t0, 1 - LOSS)]
-    return [StuckActuator(U_NAMES[k - 1], t0, 1.0 if kind == "stuck_open" else 0.0)]
+    return [Stuck(U_NAMES[k - 1], t0, 1.0 if kind == "stuck_open" else 0.0)]
 
 
 def _derived(s: ChaserSettings) -> Derived:
@@ -113,7 +122,7 @@ def _derived(s: ChaserSettings) -> Derived:
 
 
 def build(s: ChaserSettings) -> Setup:
-    plant = ChaserPlant(s.level)
+    plant = ChaserPlant(s.level, plant_parameters(Chaser()))
     noise = GaussianNoise(np.full(3, IMU_STD), channels=RATE_NAMES) if s.noise else None
     rig = Rig(
         plant=plant,
@@ -207,6 +216,7 @@ register(
         name="ch09.nominal",
         doc="ch09 MSR chaser (rebuilt), nominal truth, no fault",
         chapter="ch09",
+        parameters=PARAMETERS,
         params=ChaserSettings,
         build=build,
         controllers=CONTROLLERS,
@@ -222,6 +232,7 @@ register(
         name="ch09.fault",
         doc="ch09 MSR chaser (rebuilt), one thruster fault, UIO bank and GLR detector",
         chapter="ch09",
+        parameters=PARAMETERS,
         params=ChaserSettings,
         build=build,
         controllers=CONTROLLERS,

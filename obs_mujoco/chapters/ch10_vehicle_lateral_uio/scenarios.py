@@ -19,6 +19,7 @@ from controllers.lpv_uio import LPVUnknownInputObserver
 from controllers.luenberger import LuenbergerObserver
 from controllers.open_loop import OpenLoopGains, OpenLoopProfile
 
+from ...challenges import PhysicalParameter, control_period, plant_parameters
 from ...errors import ScenarioError
 from ...plants import OdePlant, PlantSpec, SignalGroup
 from ...rig import Rig, Setup, View
@@ -31,6 +32,13 @@ from .model import CBAR, Bicycle, Ebar, SpeedProfile, VehicleModel, VehicleParam
 RECONSTRUCTED_NOTE = "reconstruction: the source has only the chapter's headings"
 ZETA0 = (0.3, 0.02, 0.0, 0.0)
 T_FA, T_FA_END, T_FS = 10.0, 30.0, 20.0
+#: what param.<name> scales in the plant (the UIO keeps the nominal model)
+PARAMETERS = (
+    PhysicalParameter("vehicle.mass", "m", "kg", "vehicle mass"),
+    PhysicalParameter("vehicle.yaw_inertia", "Iz", "kg*m^2", "yaw moment of inertia"),
+    PhysicalParameter("front_tyres.cornering_stiffness", "Cf", "N/rad", "front cornering stiffness"),
+    PhysicalParameter("rear_tyres.cornering_stiffness", "Cr", "N/rad", "rear cornering stiffness"),
+)
 
 
 @dataclass(frozen=True)
@@ -102,7 +110,7 @@ def nominal(s: VehicleSettings) -> VehicleModel:
 
 def build(s: VehicleSettings) -> Setup:
     model = nominal(s)
-    p_plant = model.p.scaled_stiffness(s.stiffness_scale)
+    p_plant = plant_parameters(model.p.scaled_stiffness(s.stiffness_scale))
     speed = SpeedProfile(s.v_mean, s.v_amp)
     lo, hi = speed.mean - speed.amplitude, speed.mean + speed.amplitude
     if lo < model.p.v_min or hi > model.p.v_max:
@@ -111,14 +119,14 @@ def build(s: VehicleSettings) -> Setup:
             f"polytope [{model.p.v_min:g}, {model.p.v_max:g}] m/s (v_min, v_max)"
         )
     bike = Bicycle(p_plant, speed)
-    dt = s.dt
+    dt = control_period(s.dt)
     spec = PlantSpec(
         u=SignalGroup.of(("delta",), "rad"),
         w=SignalGroup.of((), ""),
         y=SignalGroup(("a_y", "r", "v_x"), ("m/s^2", "rad/s", "m/s")),
         state=SignalGroup(("v_y", "r"), ("m/s", "rad/s")),
     )
-    plant = OdePlant(spec, bike.rhs, bike.output, np.zeros(2), dt)
+    plant = OdePlant(spec, bike.rhs, bike.output, np.zeros(2), s.dt)
     fa = AdditiveBias("delta", T_FA, s.fa, T_FA_END)
     fs = AdditiveBias("r", T_FS, s.fs)
     noise = GaussianNoise(np.array([0.05, 0.001]), channels=("a_y", "r")) if s.noise else None
@@ -170,6 +178,7 @@ register(
         name="ch10.book",
         doc=f"ch10 ({RECONSTRUCTED_NOTE}): LPV UIO fault estimation",
         chapter="ch10",
+        parameters=PARAMETERS,
         params=VehicleSettings,
         build=build,
         controllers=CONTROLLERS,

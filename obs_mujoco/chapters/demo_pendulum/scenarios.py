@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ...challenges import PhysicalParameter, control_period, plant_parameters
 from ...nominal import Mismatch, NominalModel
 from ...plants import ForceChannel, MujocoPlant, OdePlant, Plant, PlantSpec, SignalGroup
 from ...rig import Rig, Setup, View
@@ -52,12 +53,23 @@ class PendulumSettings:
     )
 
 
+#: what param.<name> scales in the ODE plant (the MuJoCo plant exposes its MJCF's)
+ODE_PARAMETERS = tuple(
+    PhysicalParameter(f"link{i}.{attr}", f"{field}{i}", unit, f"{doc} {i}")
+    for i in (1, 2)
+    for attr, field, unit, doc in (
+        ("mass", "m", "kg", "mass of link"),
+        ("inertia", "I", "kg*m^2", "inertia of link about its centre of mass"),
+    )
+)
+
+
 def _common(plant: Plant, s: PendulumSettings) -> Setup:
     nominal = NominalModel.from_mjcf(MJCF, Mismatch(mass_scale=s.mass_scale))
     noise = GaussianNoise(np.full(4, s.noise_std)) if s.noise_std > 0 else None
     rig = Rig(
         plant=plant,
-        Ts=s.Ts,
+        Ts=control_period(s.Ts),
         horizon=5.0,
         reference=Sinusoid(("q1d", "q2d"), (0.4, 0.3), (1.5, 2.0), offset=tuple(Q0)),
         disturbance=Pulse(("tau_d1", "tau_d2"), (s.push, s.push), 1.0, 0.1),
@@ -87,7 +99,7 @@ def build_mujoco(s: PendulumSettings) -> Setup:
 
 
 def build_ode(s: PendulumSettings) -> Setup:
-    model = DoublePendulum(damping=s.damping)
+    model = plant_parameters(DoublePendulum(damping=s.damping))
     spec = PlantSpec(
         u=SignalGroup.of(("tau1", "tau2"), "N*m"),
         w=SignalGroup.of(("tau_d1", "tau_d2"), "N*m"),
@@ -117,5 +129,6 @@ for _name, _build, _doc in (
             build=_build,
             controllers=BASELINES,
             default_controller="computed_torque",
+            parameters=ODE_PARAMETERS if _build is build_ode else (),
         )
     )
