@@ -6,12 +6,15 @@ varied setting (each metric against it: a box per value for a few values, a scat
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from .challenges import is_challenge, kind_of
 from .errors import OutputError
 from .figures import save_figure
 
@@ -71,6 +74,38 @@ def outcome_shares(table: pd.DataFrame, setting: str) -> pd.DataFrame:
     return shares
 
 
+def _axis_label(setting: str) -> str:
+    """A varied setting's axis label, a challenge's with its unit."""
+    return f"{setting} [{kind_of(setting)[0].unit}]" if is_challenge(setting) else setting
+
+
+def _boxes(a: Axes, done: pd.DataFrame, col: str, metric: str, values: list) -> None:
+    """One box per value of ``col``; several controllers side by side, one colour each."""
+    controllers = sorted(done["controller"].unique()) or [""]
+    width = 0.8 / len(controllers)
+    for i, c in enumerate(controllers):
+        rows = done[done["controller"] == c] if len(controllers) > 1 else done
+        data = [rows.loc[rows[col] == v, metric].dropna().to_numpy() for v in values]
+        shift = (i - (len(controllers) - 1) / 2) * width
+        color = f"C{i}"
+        a.boxplot(
+            data,
+            positions=np.arange(len(values)) + shift,
+            widths=width * 0.9,
+            patch_artist=True,
+            boxprops={"facecolor": color, "alpha": 0.5},
+            medianprops={"color": "k"},
+            manage_ticks=False,
+        )
+        if len(controllers) > 1:
+            a.plot([], [], "s", color=color, alpha=0.5, label=c)
+    a.set_xticks(
+        range(len(values)), [f"{v:g}" if isinstance(v, float) else str(v) for v in values]
+    )
+    if len(controllers) > 1:
+        a.legend(fontsize=6)
+
+
 def _figure(table: pd.DataFrame, setting: str, metrics: list[str], path: Path) -> Path:
     done = table[table["status"] == "done"]
     units = units_of(table)
@@ -81,19 +116,17 @@ def _figure(table: pd.DataFrame, setting: str, metrics: list[str], path: Path) -
     fig = Figure(figsize=(4 * cols, 3 * rows))
     axes = np.atleast_1d(fig.subplots(rows, cols)).ravel()
     boxes = table[col].nunique() <= MAX_BOXES
+    label = _axis_label(setting)
     for a, m in zip(axes, metrics):
         if boxes:
-            values = sorted(table[col].unique())
-            data = [done.loc[done[col] == v, m].dropna().to_numpy() for v in values]
-            a.boxplot(
-                data, tick_labels=[f"{v:g}" if isinstance(v, float) else str(v) for v in values]
-            )
+            _boxes(a, done, col, m, sorted(table[col].unique()))
         else:
-            a.plot(done[col], done[m], ".", ms=4, label="done")
+            for c, rows_c in done.groupby("controller"):
+                a.plot(rows_c[col], rows_c[m], ".", ms=4, label=f"{c} (done)")
             a.legend(fontsize=7)
         a.set_title(m, fontsize=8)
         a.set_ylabel(f"[{units[m]}]" if units.get(m) else "", fontsize=7)
-        a.set_xlabel(setting)
+        a.set_xlabel(label)
         a.tick_params(labelsize=7)
     rates = outcome_rates(table, setting)
     ax = axes[len(metrics)]
@@ -104,7 +137,7 @@ def _figure(table: pd.DataFrame, setting: str, metrics: list[str], path: Path) -
     ax.set_xticks(range(len(rates)), [str(i) for i in rates.index], fontsize=6, rotation=30)
     ax.set_ylabel("fraction of points")
     ax.set_title("outcome per value", fontsize=8)
-    ax.set_xlabel(setting)
+    ax.set_xlabel(label)
     ax.legend(fontsize=7)
     for a in axes[n:]:
         a.set_visible(False)
@@ -144,6 +177,16 @@ def _with_units(q: pd.DataFrame, units: dict[str, str]) -> pd.DataFrame:
     return q
 
 
+def challenge_axes(varied: list[str]) -> list[str]:
+    """The report's lines naming the varied challenges (none: no line)."""
+    rows = []
+    for v in varied:
+        if is_challenge(v):
+            kind, _ = kind_of(v)
+            rows.append(f"- `{v}` ({kind.unit}): {kind.doc}")
+    return ["Challenge axes:", "", *rows, ""] if rows else []
+
+
 def write_report(out_dir: str | Path) -> Path:
     """``report.md`` and one PNG per varied setting in the campaign folder."""
     from .campaign import load_results, read_spec
@@ -166,6 +209,7 @@ def write_report(out_dir: str | Path) -> Path:
         'Read the whole table with `obs_mujoco.campaign.load_results("DIR")`, DIR this '
         "folder.",
         "",
+        *challenge_axes(spec.get("varied", [])),
         "## Quantiles of the metrics (points done)",
         "",
         markdown_table(_with_units(quantile_table(table, metrics), units_of(table))),
@@ -174,7 +218,8 @@ def write_report(out_dir: str | Path) -> Path:
     for setting in spec.get("varied", []):
         if f"setting.{setting}" not in table:
             continue
-        fig = _figure(table, setting, metrics, out / f"report_{setting}.png")
+        stem = re.sub(r"[^\w.-]", "_", setting)  # a glob's * is no file name
+        fig = _figure(table, setting, metrics, out / f"report_{stem}.png")
         lines += [
             f"## Against {setting}",
             "",

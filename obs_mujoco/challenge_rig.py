@@ -25,43 +25,43 @@ from .signals import Stuck
 
 @dataclass(frozen=True)
 class Offer:
-    """A challenge a scenario accepts: its key, unit, bounds and doc (``show`` lists them)."""
+    """A kind of challenge a scenario accepts: its pattern, the names it takes there (none
+    for a fixed key), its unit, bounds and doc (``show`` lists them)."""
 
-    key: str
+    pattern: str
+    names: tuple[str, ...]
     unit: str
     bounds: str
     doc: str
 
 
-def parameters_of(setup: Setup, declared: tuple[PhysicalParameter, ...]) -> dict[str, str]:
-    """The physical parameters a built scenario exposes, name -> unit (a MuJoCo plant's by
-    MJCF name, an ODE plant's as its chapter declares them)."""
+def parameters_of(
+    setup: Setup, declared: tuple[PhysicalParameter, ...]
+) -> dict[str, tuple[str, str]]:
+    """The physical parameters a built scenario exposes, name -> (unit, doc): a MuJoCo plant's
+    by MJCF name, an ODE plant's as its chapter declares them."""
     plant = setup.rig.plant
     if isinstance(plant, MujocoPlant):
-        return {n: p.unit for n, p in model_parameters(plant.model).items()}
-    return {p.name: p.unit for p in declared}
+        return {n: (p.unit, p.doc) for n, p in model_parameters(plant.model).items()}
+    return {p.name: (p.unit, p.doc) for p in declared}
 
 
 def offers(setup: Setup, declared: tuple[PhysicalParameter, ...], fixed_rate: bool) -> list[Offer]:
-    """Every challenge the built scenario accepts, the named ones once per name."""
-    spec, rig = setup.rig.plant.spec, setup.rig
+    """Every kind of challenge the built scenario accepts, with the names it takes."""
+    spec = setup.rig.plant.spec
     names = {
-        "<signal>": dict(zip(spec.y.names, spec.y.units)),
-        "<input>": dict(zip(spec.u.names, spec.u.units)),
-        "<name>": parameters_of(setup, declared),
+        "<signal>": spec.y.names,
+        "<input>": spec.u.names,
+        "<name>": tuple(parameters_of(setup, declared)),
     }
     out = []
     for kind in KINDS:
-        if _refusal(kind.pattern, setup, fixed_rate) is not None:
+        tail = kind.pattern.partition(".")[2]
+        taken = names.get(tail, ())
+        if _refusal(kind.pattern, setup, fixed_rate) is not None or (tail in names and not taken):
             continue
-        head, _, tail = kind.pattern.partition(".")
-        targets = names.get(tail, {"": kind.unit})
-        for target, unit in targets.items():
-            key = f"{head}.{target}" if target else kind.pattern
-            shown = unit if kind.unit == SIGNAL_UNIT else kind.unit
-            if kind.unit == "time":
-                shown = setup.view.time_unit
-            out.append(Offer(key, shown, kind.bounds(), kind.doc))
+        unit = {SIGNAL_UNIT: "the signal's", "time": setup.view.time_unit}.get(kind.unit, kind.unit)
+        out.append(Offer(kind.pattern, taken, unit, kind.bounds(), kind.doc))
     return out
 
 
@@ -79,8 +79,6 @@ def _refusal(pattern: str, setup: Setup, fixed_rate: bool) -> str | None:
             "its control period is fixed by its model (a discrete-time model, or designs "
             "discretised at the book's period)"
         )
-    if pattern == "param.<name>" and not parameters_of(setup, ()) and isinstance(plant, MujocoPlant):
-        return "its MuJoCo model names no parameter"
     return None
 
 
@@ -133,7 +131,7 @@ def _check_targets(
                 list(spec.u.names),
                 given=c.target,
             )
-        if tail == "<name>" and not fnmatch.filter(params, c.target):
+        if tail == "<name>" and not any(fnmatch.fnmatchcase(n, c.target) for n in params):
             raise ScenarioError(
                 f"challenge '{c.key}': {scenario} has no physical parameter "
                 f"'{c.target}'" + ("" if params else " (it declares none)"),

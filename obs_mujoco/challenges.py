@@ -99,7 +99,7 @@ KINDS: tuple[Kind, ...] = (
         "delay.observation",
         "the controller reads the measurements this many control periods late (the first "
         "measurement until then)",
-        "periods",
+        "control periods",
         0.0,
         integer=True,
     ),
@@ -107,7 +107,7 @@ KINDS: tuple[Kind, ...] = (
         "delay.action",
         "the plant receives each command this many control periods late (the first command "
         "until then)",
-        "periods",
+        "control periods",
         0.0,
         integer=True,
     ),
@@ -145,8 +145,9 @@ KINDS: tuple[Kind, ...] = (
     ),
     Kind(
         "param.<name>",
-        "multiplies a physical parameter of the plant (a glob such as *.mass names several); "
-        "the controller's nominal model keeps the nominal value",
+        "multiplies a physical parameter of the plant (a glob such as *.mass names several; "
+        "a schedule on MuJoCo plants only); the controller's nominal model keeps the nominal "
+        "value",
         "x",
         1.0,
         exclusive=True,
@@ -198,8 +199,8 @@ class Challenge:
         f = self.schedule.fraction(t)
         if f == 1.0:
             return self.value
-        if f == 0.0 or math.isinf(self.kind.neutral):
-            return self.kind.neutral if f == 0.0 else self.value
+        if f == 0.0:
+            return self.kind.neutral
         return self.kind.neutral + (self.value - self.kind.neutral) * f
 
     @property
@@ -270,6 +271,8 @@ def parse(key: str, value: Any) -> Challenge:
         raise ScenarioError(f"challenge '{key}' must be {kind.bounds()}, got {text!r}")
     if at and not kind.scheduled:
         raise ScenarioError(f"challenge '{key}' takes no schedule, got {text!r}")
+    if schedule.kind == "ramp" and math.isinf(kind.neutral):
+        raise ScenarioError(f"challenge '{key}' cannot ramp from no bound: give a step, got {text!r}")
     return Challenge(key, kind, target, v, schedule)
 
 
@@ -392,3 +395,16 @@ def split(
     settings = tuple((k, v) for k, v in overrides if not is_challenge(k))
     challenges = tuple(parse(k, v) for k, v in overrides if is_challenge(k))
     return settings, challenges
+
+
+def vocabulary_table() -> str:
+    """The vocabulary as a markdown table (the README's, checked by the tests)."""
+    rows = [
+        "| challenge | unit | bounds | schedule | what it does |",
+        "|---|---|---|---|---|",
+    ]
+    for k in KINDS:
+        unit = "the signal's" if k.unit == SIGNAL_UNIT else k.unit
+        when = "step, ramp" if k.scheduled else "none"
+        rows.append(f"| `{k.pattern}` | {unit} | {k.bounds()} | {when} | {k.doc} |")
+    return "\n".join(rows)

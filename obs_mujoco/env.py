@@ -223,9 +223,15 @@ class ScenarioEnv(dm_env.Environment):
 
 
 def make(
-    name: str, controller: str | None = None, *, reward: bool = False, **settings: Any
+    name: str,
+    controller: str | None = None,
+    *,
+    reward: bool = False,
+    challenges: dict[str, Any] | None = None,
+    **settings: Any,
 ) -> ScenarioEnv:
     """The environment of scenario ``name`` with its settings (any scenario or controller
-    setting by name, validated); ``controller`` chooses the scenario controller that
+    setting by name, validated) and its challenges (``{"delay.action": 1}``, see
+    :mod:`obs_mujoco.challenges`); ``controller`` chooses the scenario controller that
     :meth:`ScenarioEnv.controller_action` runs (default: the scenario's)."""
-    return ScenarioEnv(Scenario.make(name, controller, settings), reward=reward)
+    return ScenarioEnv(Scenario.make(name, controller, settings, challenges or {}), reward=reward)

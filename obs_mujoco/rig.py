@@ -150,6 +150,8 @@ class Setup:
     controller: Controller | None = None
     #: the challenges applied and the parameters they perturbed (run.json's ``challenges``)
     challenges: dict[str, Any] = field(default_factory=dict)
+    #: whether the builder fixes the control period (``rate.scale`` does not apply)
+    fixed_rate: bool = False
 
     def built(self) -> Controller:
         """The controller, once the scenario has built it (:meth:`Scenario.build`)."""

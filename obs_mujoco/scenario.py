@@ -326,6 +326,7 @@ class Scenario:
             setup = defn.build(defn.typed(values))
         if float(values["duration"]) > 0:
             setup.rig.horizon = float(values["duration"])
+        setup.fixed_rate = not build.period_scaled
         if build.challenges:
             setup.challenges = apply_challenges(setup, build, self.name, defn.parameters)
         cdef = defn.controller(self.controller)

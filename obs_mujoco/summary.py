@@ -12,6 +12,9 @@ from rich.markup import escape
 from rich.table import Table
 
 from .metrics import metrics_window, run_metrics
+from .challenge_rig import offers, parameters_of
+from .challenges import PhysicalParameter
+from .rig import Setup
 from .run import Run
 from .scenario import COMMON, FLAG, ONE_OF, Scenario, Setting, get
 
@@ -156,6 +159,26 @@ def settings_table(title: str, settings: tuple[Setting, ...]) -> Table:
     return table
 
 
+def challenge_tables(
+    name: str, setup: Setup, declared: tuple[PhysicalParameter, ...]
+) -> list[Table]:
+    """The challenges the scenario accepts (with the names each takes) and its physical
+    parameters with units."""
+    table = Table(
+        "challenge", "unit", "bounds", "applies to", "what it does", title=f"{name}: challenges"
+    )
+    for o in offers(setup, declared, setup.fixed_rate):
+        named = ", ".join(o.names)
+        shown = named if len(named) <= 60 else f"{len(o.names)} names (see below)"
+        table.add_row(*map(escape, (o.pattern, o.unit, o.bounds, shown, o.doc)))
+    params = Table(
+        "param.<name>", "unit", "what it is", title=f"{name}: physical parameters (param.<name>)"
+    )
+    for pname, (unit, doc) in parameters_of(setup, declared).items():
+        params.add_row(escape(pname), escape(unit), escape(doc))
+    return [table, params] if params.row_count else [table]
+
+
 def show(name: str) -> list[Table]:
     """Every setting, the controllers and their gains, the signals with units, the claims."""
     from .claims import claims_of
@@ -192,6 +215,7 @@ def show(name: str) -> list[Table]:
                 group, escape(", ".join(f"{n} [{u}]" for n, u in zip(grp.names, grp.units)))
             )
     out.append(signals)
+    out += challenge_tables(name, setup, defn.parameters)
     claims = Table(
         "claim",
         "what the book states",

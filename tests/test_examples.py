@@ -42,6 +42,8 @@ def test_campaign_example_runs_and_writes_its_report(script: Path, tmp_path) -> 
 
 
 PYTHON_EXAMPLES = sorted((ROOT / "examples").glob("*.py"))
+#: the examples that run a campaign (minutes): in the slow suite
+CAMPAIGN_EXAMPLES = ("challenges",)
 
 
 def test_every_python_example_is_in_the_readme() -> None:
@@ -49,13 +51,20 @@ def test_every_python_example_is_in_the_readme() -> None:
     assert PYTHON_EXAMPLES and all(f"examples/{p.name}" in readme for p in PYTHON_EXAMPLES)
 
 
-@pytest.mark.parametrize("script", PYTHON_EXAMPLES, ids=lambda p: p.stem)
+@pytest.mark.parametrize(
+    "script",
+    [pytest.param(p, marks=pytest.mark.slow) if p.stem in CAMPAIGN_EXAMPLES else p
+     for p in PYTHON_EXAMPLES],
+    ids=lambda p: p.stem,
+)
 def test_python_example_runs(script: Path, tmp_path, monkeypatch, capsys) -> None:
     import runpy
     monkeypatch.chdir(tmp_path)
     runpy.run_path(str(script), run_name="__main__")
     out = capsys.readouterr().out
     assert "rad" in out or "return" in out
+    if script.stem == "challenges":
+        assert "computed_torque" in out and (tmp_path / "runs/challenges-ch07/report.md").is_file()
     if script.stem == "own_controller":
         assert (tmp_path / "runs/own_controller/pd/run.rrd").is_file()
         assert (tmp_path / "runs/own_controller/compare.png").is_file()
