@@ -99,9 +99,7 @@ def _boxes(a: Axes, done: pd.DataFrame, col: str, metric: str, values: list) -> 
         )
         if len(controllers) > 1:
             a.plot([], [], "s", color=color, alpha=0.5, label=c)
-    a.set_xticks(
-        range(len(values)), [f"{v:g}" if isinstance(v, float) else str(v) for v in values]
-    )
+    a.set_xticks(range(len(values)), [f"{v:g}" if isinstance(v, float) else str(v) for v in values])
     if len(controllers) > 1:
         a.legend(fontsize=6)
 

@@ -5,8 +5,9 @@ actuators, its MuJoCo model scaled, and what was applied recorded as ground trut
 from __future__ import annotations
 
 import fnmatch
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
+from functools import partial
 from typing import Any
 
 import mujoco
@@ -18,7 +19,7 @@ from .errors import ModelError, ScenarioError
 from .plants.base import check_period
 from .plants.mujoco_plant import MujocoPlant, Perturbation
 from .plants.ode import OdePlant
-from .plants.parameters import ModelParameter, Scaled, model_parameters
+from .plants.parameters import Scaled, model_parameters
 from .rig import Rig, Setup
 from .signals import Stuck
 
@@ -104,6 +105,15 @@ def apply_challenges(
     if isinstance(plant, MujocoPlant):
         perturbed |= _scale_model(plant, build.params())
     _record(rig, build.challenges)
+    shown = [c.key for c in build.challenges if not c.constant and c.kind.pattern != "param.<name>"]
+    for name, by in matches(perturbed, build.params()).items():
+        rig.truth[f"param.{name}"] = partial(level_product, by)
+        rig.truth_units[f"param.{name}"] = "x"
+        if not all(c.constant for c in by):
+            shown.append(f"param.{name}")
+    if shown:  # what follows a schedule, drawn in one panel of the run's figure
+        overlay = ("scheduled challenges", tuple(f"signals/truth.{k}" for k in shown))
+        setup.view.overlays = (*setup.view.overlays, overlay)
     rig.sensors.bind(plant.spec.y)
     rig.actuators.bind(plant.spec.u)
     return {"applied": {c.key: c.text for c in build.challenges}, "parameters": perturbed}
@@ -159,7 +169,9 @@ def _check_period(setup: Setup, build: BuildChallenges, scenario: str) -> None:
         try:
             check_period(rig.Ts, step, "the plant's step")
         except ModelError as exc:
-            raise ScenarioError(f"challenge 'rate.scale={rate.text}' on {scenario}: {exc}") from None
+            raise ScenarioError(
+                f"challenge 'rate.scale={rate.text}' on {scenario}: {exc}"
+            ) from None
     ctx_Ts = getattr(setup.context, "Ts", rig.Ts)
     if abs(ctx_Ts - rig.Ts) > 1e-12 * rig.Ts:
         raise ScenarioError(
@@ -235,21 +247,33 @@ class _Scheduled(Perturbation):
         return {}
 
 
+def matches(names: Iterable[str], challenges: list[Challenge]) -> dict[str, tuple[Challenge, ...]]:
+    """The parameters among ``names`` some ``param.<glob>`` challenge matches, with those that
+    do."""
+    out = {}
+    for name in names:
+        by = tuple(c for c in challenges if fnmatch.fnmatchcase(name, c.target))
+        if by:
+            out[name] = by
+    return out
+
+
+def level_product(by: tuple[Challenge, ...], t: float) -> float:
+    """A parameter's scale at t: the product of the levels of the challenges matching it."""
+    return float(np.prod([c.level(t) for c in by]))
+
+
 def _scale_model(plant: MujocoPlant, challenges: list[Challenge]) -> dict[str, dict[str, Any]]:
     """Scale the plant's model parameters each challenge matches (the product where several
     match one); constant ones once, scheduled ones before every substep."""
     if not challenges:
         return {}
     catalogue = model_parameters(plant.model)
-    matched: list[tuple[ModelParameter, list[Challenge]]] = []
-    for name, p in catalogue.items():
-        by = [c for c in challenges if fnmatch.fnmatchcase(name, c.target)]
-        if by:
-            matched.append((p, by))
+    matched = [(catalogue[n], by) for n, by in matches(catalogue, challenges).items()]
     scaled = Scaled(plant.model, [p for p, _ in matched])
 
     def levels(t: float) -> list[float]:
-        return [float(np.prod([c.level(t) for c in by])) for _, by in matched]
+        return [level_product(by, t) for _, by in matched]
 
     full = [float(np.prod([c.value for c in by])) for _, by in matched]
     if all(c.constant for c in challenges):
@@ -263,15 +287,27 @@ def _scale_model(plant: MujocoPlant, challenges: list[Challenge]) -> dict[str, d
     }
 
 
+def _frozen(t: float, t0: float) -> float:
+    """1 once a sensor stuck at t0 is frozen."""
+    return float(t >= t0)
+
+
+def _lost(dropout: Dropout, Ts: float, i: int, t: float) -> float:
+    """1 where the dropout lost measurement i at the sample of time t."""
+    return float(dropout.lost[int(round(t / Ts))][i])
+
+
 def _record(rig: Rig, challenges: tuple[Challenge, ...]) -> None:
     """Each challenge's level at every sample as ``truth.<key>`` (a stuck sensor: 1 once
-    frozen), and the dropout's lost samples as ``truth.dropout.<signal>``."""
+    frozen; a parameter's scale per parameter, ``truth.param.<name>``), and the dropout's lost
+    samples as ``truth.dropout.<signal>``."""
     spec = rig.plant.spec
     units = dict(zip(spec.y.names, spec.y.units)) | dict(zip(spec.u.names, spec.u.units))
     for c in challenges:
+        if c.kind.pattern == "param.<name>":
+            continue  # recorded per parameter (apply_challenges)
         if c.kind.pattern == "stuck.<signal>":
-            t0 = c.value
-            rig.truth[c.key] = lambda t, t0=t0: float(t >= t0)
+            rig.truth[c.key] = partial(_frozen, t0=c.value)
             rig.truth_units[c.key] = "flag"
             continue
         rig.truth[c.key] = c.level
@@ -282,5 +318,5 @@ def _record(rig: Rig, challenges: tuple[Challenge, ...]) -> None:
         Ts = rig.Ts
         for i, name in enumerate(spec.y.names):
             key = f"dropout.{name}"
-            rig.truth[key] = lambda t, i=i: float(dropout.lost[int(round(t / Ts))][i])
+            rig.truth[key] = partial(_lost, dropout, Ts, i)
             rig.truth_units[key] = "flag"

@@ -243,9 +243,7 @@ def _number(key: str, text: str) -> float:
 def _schedule(key: str, text: str) -> Schedule:
     m = _SCHEDULE.match(text.replace(" ", ""))
     if m is None:
-        raise ScenarioError(
-            f"challenge '{key}': schedule '{text}' is not step(t) or ramp(t0,t1)"
-        )
+        raise ScenarioError(f"challenge '{key}': schedule '{text}' is not step(t) or ramp(t0,t1)")
     args = [_number(key, a) for a in m.group(2).split(",")]
     if m.group(1) == "step" and len(args) == 1:
         return Schedule("step", args[0])
@@ -272,7 +270,9 @@ def parse(key: str, value: Any) -> Challenge:
     if at and not kind.scheduled:
         raise ScenarioError(f"challenge '{key}' takes no schedule, got {text!r}")
     if schedule.kind == "ramp" and math.isinf(kind.neutral):
-        raise ScenarioError(f"challenge '{key}' cannot ramp from no bound: give a step, got {text!r}")
+        raise ScenarioError(
+            f"challenge '{key}' cannot ramp from no bound: give a step, got {text!r}"
+        )
     return Challenge(key, kind, target, v, schedule)
 
 

@@ -11,9 +11,9 @@ import numpy as np
 from rich.markup import escape
 from rich.table import Table
 
-from .metrics import metrics_window, run_metrics
 from .challenge_rig import offers, parameters_of
 from .challenges import PhysicalParameter
+from .metrics import metrics_window, run_metrics
 from .rig import Setup
 from .run import Run
 from .scenario import COMMON, FLAG, ONE_OF, Scenario, Setting, get

@@ -176,8 +176,9 @@ def test_param_changes_mujoco_and_not_pinocchio():
 
 def test_a_ramped_parameter_follows_its_schedule():
     run = arm(**{"param.*.mass": "1.2@ramp(0.01,0.03)"})
-    level = run["signals/truth.param.*.mass"]
+    level = run["signals/truth.param.link2.mass"]
     assert level[0] == 1.0 and level[-1] == 1.2 and np.all(np.diff(level) >= 0)
+    assert np.array_equal(run["signals/truth.param.rotor3.mass"], level)
     assert not np.array_equal(run["state/q2"], arm()["state/q2"])
 
 
@@ -302,3 +303,20 @@ def test_every_challenge_on_representative_scenarios(name):
 @pytest.mark.parametrize("name", sorted(registry()))
 def test_every_scenario_accepts_the_whole_vocabulary(name):
     three_samples(name, every_challenge(name))
+
+
+@pytest.mark.parametrize(("name", "duration"), [(ARM, 0.05), ("ch10.book", 0.5)])
+def test_a_challenge_campaign_runs_and_its_report_names_the_axes(name, duration, tmp_path):
+    from obs_mujoco.campaign import points, run_campaign
+    from obs_mujoco.campaign_report import write_report
+    from obs_mujoco.variation import combinations
+    from obs_mujoco.variation import parse as vary
+
+    specs = [vary("delay.action=0,1"), vary("param.*.mass~uniform(0.8,1.2)")]
+    todo = points(name, None, combinations(specs, 1, 0), range(1), {"duration": duration})
+    table = run_campaign(todo, tmp_path, workers=1, varied=[s.name for s in specs])
+    assert (table["status"] == "done").all() and len(table) == 2
+    assert sorted(table["setting.delay.action"]) == [0.0, 1.0]
+    report = write_report(tmp_path).read_text()
+    assert "Challenge axes:" in report and "`param.*.mass` (x)" in report
+    assert (tmp_path / "report_param._.mass.png").is_file()

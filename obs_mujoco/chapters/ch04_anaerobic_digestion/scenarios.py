@@ -60,9 +60,7 @@ PARAMETERS = (
     PhysicalParameter("transfer.kLa", "kLa", "1/day", "kLa, liquid-gas transfer rate"),
     *(
         PhysicalParameter(f"yield.k{i}", f"k{i}", unit, f"yield coefficient k{i}")
-        for i, unit in enumerate(
-            ("g/g", "mmol/g", "mmol/g", "mmol/g", "mmol/g", "mmol/g"), start=1
-        )
+        for i, unit in enumerate(("g/g", "mmol/g", "mmol/g", "mmol/g", "mmol/g", "mmol/g"), start=1)
     ),
 )
 HORIZON = 50.0  # day

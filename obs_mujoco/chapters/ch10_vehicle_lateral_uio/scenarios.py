@@ -36,7 +36,9 @@ T_FA, T_FA_END, T_FS = 10.0, 30.0, 20.0
 PARAMETERS = (
     PhysicalParameter("vehicle.mass", "m", "kg", "vehicle mass"),
     PhysicalParameter("vehicle.yaw_inertia", "Iz", "kg*m^2", "yaw moment of inertia"),
-    PhysicalParameter("front_tyres.cornering_stiffness", "Cf", "N/rad", "front cornering stiffness"),
+    PhysicalParameter(
+        "front_tyres.cornering_stiffness", "Cf", "N/rad", "front cornering stiffness"
+    ),
     PhysicalParameter("rear_tyres.cornering_stiffness", "Cr", "N/rad", "rear cornering stiffness"),
 )
 
