@@ -320,3 +320,38 @@ def test_a_challenge_campaign_runs_and_its_report_names_the_axes(name, duration,
     report = write_report(tmp_path).read_text()
     assert "Challenge axes:" in report and "`param.*.mass` (x)" in report
     assert (tmp_path / "report_param._.mass.png").is_file()
+
+
+def test_show_lists_the_challenges_and_the_physical_parameters_with_units():
+    from typer.testing import CliRunner
+
+    from obs_mujoco.cli import app
+
+    res = CliRunner().invoke(app, ["show", "ch05.m1"], terminal_width=240)
+    assert res.exit_code == 0, res.output
+    text = " ".join(res.output.replace("│", " ").split())
+    for row in (
+        "delay.action control periods >= 0",
+        "dropout.p probability >= 0, <= 1",
+        "limit.<input> the signal's > 0 tau_R, tau_L",
+        "chassis.mass kg mass of the body",
+        "wheel_R.damping N*m*s/rad viscous damping of the joint",
+        "deck_x.damping N*s/m",
+        "tau_R.gear 1 transmission gear",
+    ):
+        assert row in text, row
+    assert "noise.scale" not in text  # the robot has no sensor noise of its own
+    ode = CliRunner().invoke(app, ["show", "ch04.s1"], terminal_width=240)
+    assert "yield.k6 mmol/g" in " ".join(ode.output.replace("│", " ").split())
+
+
+def test_a_challenge_that_does_not_apply_exits_2_with_one_line(tmp_path):
+    from typer.testing import CliRunner
+
+    from obs_mujoco.cli import app
+
+    out = tmp_path / "r"
+    res = CliRunner().invoke(app, ["run", ARM, "--set", "stuck.q9=1", "--out", str(out)])
+    assert res.exit_code == 2 and not out.exists()
+    lines = [line for line in res.output.splitlines() if line.strip()]
+    assert len(lines) == 1 and "measures no signal 'q9'" in lines[0]
