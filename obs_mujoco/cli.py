@@ -8,6 +8,7 @@ internal error (a bug: the traceback is printed with ``--debug``). Errors are on
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import sys
 from functools import partial
@@ -457,6 +458,80 @@ def _print_head(table: Any, varied: list[str], rows: int = 10) -> None:
     for _, r in table.head(rows).iterrows():
         t.add_row(*[f"{r[c]:.4g}" if isinstance(r[c], float) else str(r[c]) for c in cols])
     _out.print(t)
+
+
+@app.command()
+def atlas(
+    target: str = typer.Argument("all", help="a chapter (ch07), a scenario or all"),
+    axes: str | None = typer.Option(None, help="comma-separated axes (default: all declared)"),
+    controllers: str | None = typer.Option(
+        None, help="comma-separated designs, by label or controller (default: both)"
+    ),
+    seeds: int = typer.Option(0, help="runs per severity of a random axis (0: each axis's own)"),
+    resolution: float = typer.Option(1.0, help="multiplies each axis's resolution"),
+    grid: int = typer.Option(5, help="nodes per axis of the 2-D map"),
+    quick: bool = typer.Option(False, help="a coarse look: 4 x resolution, 2 seeds, 3 x 3 map"),
+    out: Path | None = typer.Option(None, help="atlas directory (default runs/atlas-TARGET)"),
+    workers: int = typer.Option(2, help="local cluster: process workers, one thread each"),
+    scheduler: str | None = typer.Option(
+        None, help="address of a running Dask scheduler (instead of a local cluster)"
+    ),
+) -> None:
+    """How far each design survives each challenge against its baseline: boundaries by
+    bisection on Dask (resumable), then atlas.md with its figures."""
+    from .atlas import Options, run_atlas, select
+    from .atlas_report import rows, write_atlas
+
+    out_dir = out or Path("runs") / f"atlas-{target}"
+    try:
+        if workers < 1 and scheduler is None:
+            raise ScenarioError(f"--workers must be >= 1, got {workers}")
+        if resolution <= 0 or grid < 2 or seeds < 0:
+            raise ScenarioError(
+                f"--resolution must be > 0, --grid >= 2 and --seeds >= 0 "
+                f"(got {resolution:g}, {grid}, {seeds})"
+            )
+        selected = select(target)
+        chosen = tuple(x.strip() for x in (axes or "").split(",") if x.strip())
+        for key in chosen:
+            if not any(key in (a.key for a in at.axes) for at in selected):
+                selected[0].axis(key)  # raises, listing the axes
+        wanted = tuple(x.strip() for x in (controllers or "").split(",") if x.strip())
+        labels = tuple(
+            d.label
+            for at in selected
+            for d in at.designs()
+            if not wanted or d.label in wanted or d.controller in wanted
+        )
+        base = Options.quick() if quick else Options()
+        options = dataclasses.replace(
+            base,
+            resolution=base.resolution * resolution,
+            seeds=seeds or base.seeds,
+            grid=grid if not quick or grid != 5 else base.grid,
+            axes=chosen,
+            designs=labels if wanted else (),
+        )
+        with _progress() as prog:
+            task = prog.add_task(f"atlas {target}", total=None)
+
+            def step(k: int, n: int) -> None:
+                prog.update(task, description=f"atlas {target}: round {k} ({n} runs)")
+
+            result = run_atlas(selected, out_dir, options, scheduler, workers, step)
+        path = write_atlas(out_dir, selected, result)
+    except ObsMujocoError as exc:
+        _fail(exc)
+    table = Table(
+        "chapter", "axis", "design survives", "baseline survives", "ratio", title=f"atlas {target}"
+    )
+    for at in selected:
+        for r in rows(at, result):
+            table.add_row(
+                at.chapter, r["axis"], r["survives up to"], r["baseline survives up to"], r["ratio"]
+            )
+    _out.print(table)
+    console.print(f"wrote {path}")
 
 
 @app.command("campaign-report")

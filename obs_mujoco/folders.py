@@ -33,6 +33,8 @@ RUN_FILES = frozenset(
 )
 #: the file that makes a folder a campaign folder
 CAMPAIGN_SPEC = "campaign.json"
+#: the file that makes a folder an atlas folder
+ATLAS_SPEC = "atlas.json"
 #: what a chapter's report folder holds besides its figures and the campaigns its claims run
 REPORT = "report.md"
 #: entries shown when a refused folder is named
@@ -115,6 +117,17 @@ def check_campaign_folder(out: Path, option: str = "--out") -> Path:
         raise OutputError(
             f"{option} {out} is not a campaign folder (no {CAMPAIGN_SPEC}; "
             f"{_holds(target)}): choose a new folder"
+        )
+    return target
+
+
+def check_atlas_folder(out: Path, option: str = "--out") -> Path:
+    """A folder an atlas may write: missing, empty or an atlas folder (it only adds files)."""
+    target = refuse_protected(out, option)
+    if target.is_dir() and _names(target) and not (target / ATLAS_SPEC).is_file():
+        raise OutputError(
+            f"{option} {out} is not an atlas folder (no {ATLAS_SPEC}; {_holds(target)}): "
+            f"choose a new folder"
         )
     return target
 

@@ -15,6 +15,7 @@ from ...rig import Rig, Setup, View
 from ...robot import BASELINES, RobotContext
 from ...scenario import ScenarioDef, register
 from ...signals import GaussianNoise, Pulse, Sensors, Sinusoid
+from . import scalar_loop  # noqa: F401 (registers demo.scalar)
 from .model import JOINTS, MJCF, Q0, DoublePendulum
 
 
