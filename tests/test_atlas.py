@@ -1,0 +1,174 @@
+"""The robustness atlas: the boundary search is right (synthetic thresholds exactly, closed-form
+margins of demo.scalar within one resolution step), resumes to the same atlas, and its folder
+and report behave."""
+
+import math
+import os
+import signal
+import subprocess
+
+import numpy as np
+import pytest
+
+from obs_mujoco.atlas import Options, run_atlas, select
+from obs_mujoco.atlas_report import write_atlas
+from obs_mujoco.boundary import FAILS_NOMINAL, INSIDE, WHOLE_RANGE, holds_share, search
+from obs_mujoco.errors import OutputError
+from obs_mujoco.survival import Bound, Survival
+
+
+def drive(s, holds):
+    """Run a search against a criterion ``holds(value)``; (boundary, values asked)."""
+    asked = []
+    values = next(s)
+    while True:
+        asked += values
+        try:
+            values = s.send({v: holds(v) for v in values})
+        except StopIteration as done:
+            return done.value, asked
+
+
+@pytest.mark.parametrize("threshold", [0.37, 1.0, 2.999])
+def test_a_monotone_criterion_gives_its_threshold_within_the_resolution(threshold):
+    b, _ = drive(search(0.0, 5.0, 0.01), lambda v: v <= threshold)
+    assert b.outcome == INSIDE and b.survives <= threshold < b.fails
+    assert b.fails - b.survives <= 0.01
+
+
+def test_an_integer_axis_gives_the_exact_threshold():
+    b, asked = drive(search(0, 20, 1, integer=True), lambda v: v <= 7)
+    assert (b.survives, b.fails) == (7, 8) and all(float(v).is_integer() for v in asked)
+    assert len(asked) <= 2 + math.ceil(math.log2(20))
+
+
+def test_a_decreasing_axis_and_the_edge_cases():
+    b, _ = drive(search(1.0, 0.05, 0.01), lambda v: v >= 0.3)
+    assert b.fails < 0.3 <= b.survives and b.survives - b.fails <= 0.01
+    assert drive(search(0, 4, 1, True), lambda v: True)[0].outcome == WHOLE_RANGE
+    nominal_fails = drive(search(0, 4, 1, True), lambda v: False)[0]
+    assert nominal_fails.outcome == FAILS_NOMINAL and nominal_fails.survives is None
+
+
+def test_a_random_axis_survives_at_ninety_percent_of_its_seeds():
+    assert holds_share([True] * 9 + [False]) and not holds_share([True] * 8 + [False] * 2)
+
+
+def test_survival_bounds_and_divergence():
+    s = Survival("tracks", (Bound(("a", "b"), "<=", 1.0), Bound(("c",), ">=", 2.0)))
+    assert s.holds({"status": "done", "a": 0.5, "b": 1.0, "c": 2.0})
+    assert not s.holds({"status": "done", "a": 0.5, "b": 1.1, "c": 2.0})
+    assert not s.holds({"status": "diverged", "a": 0.5, "b": 0.5, "c": 3.0})
+    assert not s.holds({"status": "done", "a": 0.5, "c": 3.0})  # a metric missing
+    assert s.metric({"status": "diverged"}) == math.inf
+    assert s.criterion() == "max of a, b <= 1 and c >= 2"
+
+
+# ------------------------------------------------------------- closed-form margins, end to end
+ANALYTIC = Options(axes=("param.plant.gain", "delay.action", "rate.scale"), grid=2)
+
+
+@pytest.fixture(scope="module")
+def scalar_atlas(tmp_path_factory):
+    out = tmp_path_factory.mktemp("atlas")
+    return out, run_atlas(select("demo"), out, ANALYTIC, workers=2)
+
+
+def test_the_search_finds_the_closed_form_margins(scalar_atlas):
+    _, result = scalar_atlas
+    b = result.boundaries
+    gain = b[("demo", "k = 5", "param.plant.gain")]
+    assert gain.survives <= 4.0 < gain.fails and gain.fails - gain.survives <= 0.01
+    assert (b[("demo", "k = 5", "delay.action")].survives, b[("demo", "k = 5", "delay.action")].fails) == (2, 3)
+    assert b[("demo", "k = 2.5", "delay.action")].survives == 5
+    assert b[("demo", "k = 5", "rate.scale")].survives == 4
+    assert b[("demo", "k = 2.5", "param.plant.gain")].outcome == WHOLE_RANGE
+
+
+def test_the_atlas_resumes_to_the_same_result_without_new_runs(scalar_atlas):
+    out, result = scalar_atlas
+    runs = len(list((out / "results").glob("*.parquet")))
+    again = run_atlas(select("demo"), out, ANALYTIC, workers=1)
+    assert again.boundaries == result.boundaries
+    assert again.table().equals(result.table())
+    assert len(list((out / "results").glob("*.parquet"))) == runs
+
+
+def test_the_report_has_the_table_the_figures_and_the_map(scalar_atlas):
+    out, result = scalar_atlas
+    text = write_atlas(out, select("demo"), result).read_text()
+    assert "| design | axis | survives up to | baseline survives up to | ratio |" in text
+    assert "| k = 5 | `delay.action` (from 0) | 2 periods | 5 periods | 0.40 |" in text
+    assert "survives less than the baseline" in text
+    for name in ("atlas_demo_delay.action.png", "atlas_demo_map.png"):
+        assert (out / name).is_file() and name in text
+
+
+def test_the_atlas_never_writes_into_a_folder_it_does_not_own(tmp_path):
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("keep")
+    with pytest.raises(OutputError, match="not an atlas folder"):
+        run_atlas(select("demo"), mine, ANALYTIC, workers=1)
+    assert [p.name for p in mine.iterdir()] == ["notes.txt"]
+
+
+def test_the_cli_atlas_quick_and_its_errors(tmp_path):
+    from typer.testing import CliRunner
+
+    from obs_mujoco.cli import app
+
+    res = CliRunner().invoke(app, ["atlas", "ch99"])
+    assert res.exit_code == 2 and "no atlas for 'ch99'" in res.output
+    res = CliRunner().invoke(app, ["atlas", "demo", "--axes", "delay.nope"])
+    assert res.exit_code == 2 and "no axis 'delay.nope'" in res.output
+    out = tmp_path / "a"
+    res = CliRunner().invoke(
+        app, ["atlas", "demo", "--quick", "--axes", "delay.action", "--out", str(out)],
+        terminal_width=200,
+    )
+    assert res.exit_code == 0, res.output
+    assert "2 periods" in res.output and (out / "atlas.md").is_file()
+
+
+@pytest.mark.slow
+def test_a_killed_worker_gives_the_same_atlas(tmp_path, scalar_atlas):
+    """A scheduler and two workers as processes; one is killed after the first round: the
+    atlas completes on the other and equals the one found without the kill."""
+    import json
+
+    from test_campaign import _start, _wait_for
+
+    from obs_mujoco.atlas import find_boundaries, points_on
+
+    sched_file = tmp_path / "scheduler.json"
+    log = open(tmp_path / "dask.log", "w")
+    procs = [_start(["scheduler", "--scheduler-file", str(sched_file), "--port", "0",
+                     "--no-dashboard"], log)]
+    try:
+        _wait_for(sched_file)
+        address = json.loads(sched_file.read_text())["address"]
+        for _ in range(2):
+            procs.append(_start(["worker", address, "--nthreads", "1", "--no-nanny",
+                                 "--no-dashboard"], log))
+
+        def kill_after_first(k: int, n: int) -> None:
+            if k == 1:
+                os.killpg(procs[2].pid, signal.SIGKILL)
+
+        with points_on(tmp_path / "killed", address, 0) as points:
+            points.client.wait_for_workers(2, timeout=60)
+            result = find_boundaries(select("demo"), points, ANALYTIC, kill_after_first)
+        assert procs[2].wait(timeout=10) != 0
+        assert result.boundaries == scalar_atlas[1].boundaries
+        assert np.array_equal(result.table()["holds"], scalar_atlas[1].table()["holds"])
+    finally:
+        for p in procs:
+            if p.poll() is None:
+                os.killpg(p.pid, signal.SIGTERM)
+        for p in procs:
+            try:
+                p.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+        log.close()
