@@ -19,6 +19,9 @@ Adding a chapter (``tests/test_layout.py`` checks the steps marked *):
    "what reproduces" section that follows the rows.
 6. * The main README's chapter table row with the ledger's status counts, and the pins in
    ``tests/data/ledger_pins.json`` (``OBS_MUJOCO_REPIN=1``).
+7. * ``atlas.py``: the chapter's robustness atlas (:func:`~obs_mujoco.atlas.declare`): its
+   survival criterion (the book's claim, or why this bound, also in the README), the book's
+   design and the baseline, at least five axes and the two of its 2-D map.
 """
 
 from __future__ import annotations
@@ -45,10 +48,11 @@ CHAPTERS = {
 
 
 def load_all() -> None:
-    """Import every chapter's scenarios and claims (they register themselves)."""
+    """Import every chapter's scenarios, claims and atlas (they register themselves)."""
     for package in CHAPTERS.values():
-        for module in ("scenarios", "claims"):
-            importlib.import_module(f"{__name__}.{package}.{module}")
+        for module in ("scenarios", "claims", "atlas"):
+            if module != "atlas" or (Path(__file__).parent / package / "atlas.py").is_file():
+                importlib.import_module(f"{__name__}.{package}.{module}")
 
 
 #: a reference to a chapter's README in a text shown to users: ``README#g4``,

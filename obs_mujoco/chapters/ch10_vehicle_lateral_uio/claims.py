@@ -10,12 +10,20 @@ from matplotlib.figure import Figure
 
 from ...claims import Claim, Outcome, declare, describe
 from ...figures import plot_overlay, save_figure
-from ...metrics import detection_delay, false_alarms, rms
+from ...metrics import rms
 from ...run import Run
 from ...scenario import Scenario
 from ...synthesis import design_lpv_uio
 from .model import CBAR, Ebar, vertices, zero_dynamics
-from .scenarios import RECONSTRUCTED_NOTE, T_FA, T_FA_END, T_FS, VehicleSettings, nominal
+from .scenarios import (
+    RECONSTRUCTED_NOTE,
+    T_FA,
+    T_FA_END,
+    T_FS,
+    VehicleSettings,
+    detection,
+    nominal,
+)
 
 
 def state_errors(run: Run, monitor: str = "uio") -> np.ndarray:
@@ -39,16 +47,6 @@ def settle_time(run: Run, path: str, t_step: float, target: float, size: float) 
     t, x = run.t[inside], run[path][inside]
     out = np.nonzero(np.abs(x - target) > 0.1 * abs(size))[0]
     return 0.0 if len(out) == 0 else float(t[out[-1]] - t_step + (t[1] - t[0]))
-
-
-def detection(run: Run, monitor: str = "uio") -> dict[str, Any]:
-    t = run.t
-    return {
-        "delay_a": detection_delay(t, run[f"signals/{monitor}.alarm_a"], T_FA),
-        "delay_s": detection_delay(t, run[f"signals/{monitor}.alarm_s"], T_FS),
-        "false_a": false_alarms(t, run[f"signals/{monitor}.alarm_a"], T_FA),
-        "false_s": false_alarms(t, run[f"signals/{monitor}.alarm_s"], T_FS),
-    }
 
 
 NOMINAL = Scenario("ch10.book", "open_loop")

@@ -11,6 +11,7 @@ baseline at 20 m/s) run as monitors beside the open-loop steering profile.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -21,8 +22,10 @@ from controllers.open_loop import OpenLoopGains, OpenLoopProfile
 
 from ...challenges import PhysicalParameter, control_period, plant_parameters
 from ...errors import ScenarioError
+from ...metrics import detection_delay, false_alarms
 from ...plants import OdePlant, PlantSpec, SignalGroup
 from ...rig import Rig, Setup, View
+from ...run import Run
 from ...scenario import ControllerDef, ScenarioDef, register
 from ...signals import Actuators, AdditiveBias, Constant, GaussianNoise, Sensors
 from ...synthesis import decay_rate_state_feedback, design_lpv_uio
@@ -166,6 +169,30 @@ def build(s: VehicleSettings) -> Setup:
     return Setup(rig, VehicleContext(design, dt), view, monitors=[uio, luen])
 
 
+def detection(run: Run, monitor: str = "uio") -> dict[str, Any]:
+    """A monitor's detection delays of the steering and the gyro fault (None: never detected)
+    and its false alarms before each (alarm onsets)."""
+    t = run.t
+    return {
+        "delay_a": detection_delay(t, run[f"signals/{monitor}.alarm_a"], T_FA),
+        "delay_s": detection_delay(t, run[f"signals/{monitor}.alarm_s"], T_FS),
+        "false_a": false_alarms(t, run[f"signals/{monitor}.alarm_a"], T_FA),
+        "false_s": false_alarms(t, run[f"signals/{monitor}.alarm_s"], T_FS),
+    }
+
+
+def figures_of_merit(run: Run) -> dict[str, float]:
+    """Each monitor's detection delays (s; infinite when it never detects) and false alarms:
+    ``uio_delay_a``, ``luenberger_false_s``, ... (what the atlas's criteria bound)."""
+    out: dict[str, float] = {}
+    for monitor in ("uio", "luenberger"):
+        if f"{monitor}.alarm_a" not in run.arrays["signals"]:
+            continue
+        for name, v in detection(run, monitor).items():
+            out[f"{monitor}_{name}"] = float("inf") if v is None else float(v)
+    return out
+
+
 def _open_loop(ctx: VehicleContext, gains: OpenLoopGains) -> OpenLoopProfile:
     return OpenLoopProfile(lambda t: np.array([steering(t)]), ("delta",))
 
@@ -181,6 +208,7 @@ register(
         doc=f"ch10 ({RECONSTRUCTED_NOTE}): LPV UIO fault estimation",
         chapter="ch10",
         parameters=PARAMETERS,
+        metrics=figures_of_merit,
         params=VehicleSettings,
         build=build,
         controllers=CONTROLLERS,
