@@ -26,6 +26,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
@@ -102,7 +103,8 @@ def evaluate_point(sc: Scenario) -> dict[str, Any]:
     row.update({f"version.{k}": v for k, v in package_versions().items()})
     start = time.perf_counter()
     try:
-        run = run_scenario(sc, raise_on_divergence=False)
+        with np.errstate(all="ignore"):  # a diverging point is a result, its overflows too
+            run = run_scenario(sc, raise_on_divergence=False)
     except ObsMujocoError as exc:
         return row | {
             "status": "error",

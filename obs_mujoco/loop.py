@@ -38,6 +38,8 @@ from .wiring import Wire, wire_controller, wire_observer
 Progress = Callable[[float], None]
 # the reductions of the per-step checks, called directly (the array methods add a Python layer)
 _max = np.maximum.reduce
+#: what a controller raises when its arithmetic meets infinities or NaNs: a divergence
+NUMERIC_FAILURES = (np.linalg.LinAlgError, FloatingPointError, ZeroDivisionError, OverflowError)
 #: the largest run the loop allocates (bytes of the per-sample arrays); override with the
 #: environment variable OBS_MUJOCO_MAX_RUN_BYTES
 MAX_RUN_BYTES = 4 * 2**30
@@ -298,7 +300,11 @@ def _run_loop(
         tk = times[k]
         if k:
             y = step.measure(tk)
-        u = np.asarray(ctrl(tk, y if ysel is None else y[ysel], R[k]), dtype=float)
+        try:
+            u = np.asarray(ctrl(tk, y if ysel is None else y[ysel], R[k]), dtype=float)
+        except NUMERIC_FAILURES as exc:  # its own state blew up (an inverse of an inf matrix)
+            state = rec.X[k].copy()
+            return k, SimulationDiverged(tk, state, step.names, f"the controller failed: {exc}")
         if order is not None:
             u = u[order]
         failure = step.apply(k, tk, y, u, ctrl)

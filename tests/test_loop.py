@@ -101,3 +101,26 @@ def test_run_saves_and_loads(tmp_path):
     back = Run.load(tmp_path)
     assert arrays_equal(run, back)
     assert back.units["u"]["tau1"] == "N*m" and back.meta["scenario"] == "demo.pendulum.ode"
+
+
+def test_a_controller_failing_on_infinities_is_a_divergence_with_the_run_up_to_it():
+    from obs_mujoco.errors import SimulationDiverged
+    from obs_mujoco.runner import run_scenario
+    from obs_mujoco.scenario import Scenario
+
+    from controllers.base import Controller
+
+    class Breaks(Controller):
+        reads, commands = ("x",), ("u",)
+
+        def reset(self, t0, y0, r0):
+            pass
+
+        def __call__(self, t, y, r):
+            if t >= 0.5:
+                raise np.linalg.LinAlgError("Array must not contain infs or NaNs.")
+            return -5.0 * y
+
+    with pytest.raises(SimulationDiverged, match="the controller failed") as info:
+        run_scenario(Scenario("demo.scalar"), controller=Breaks())
+    assert info.value.time == 0.5 and len(info.value.run.t) == 5
