@@ -379,11 +379,14 @@ def _maps(selected: list[ChapterAtlas], points: Points, options: Options, result
 
 
 def specification(selected: list[ChapterAtlas], options: Options) -> dict[str, Any]:
-    """What an atlas folder is bound to: the chapters' declarations and the options."""
+    """What an atlas folder is bound to: the chapters, the options and the package versions
+    (its runs are reused by their settings; a criterion's change only changes the verdicts)."""
+    from .runner import package_versions
+
     return {
         "chapters": [a.chapter for a in selected],
-        "declarations": [repr(a) for a in selected],
         "options": asdict(options),
+        "versions": dict(package_versions()),
     }
 
 
@@ -397,7 +400,7 @@ def bind(out: Path, spec: dict[str, Any]) -> None:
             raise OutputError(f"{path}: unreadable atlas specification ({exc})") from None
         if old != json.loads(json.dumps(spec)):
             raise ScenarioError(
-                f"{out} holds another atlas (other chapters, declarations or options); "
+                f"{out} holds another atlas (other chapters, options or package versions); "
                 f"choose another --out"
             )
         return

@@ -31,7 +31,7 @@ def reach(b: Boundary | None, axis: Axis) -> str:
         return "fails at nominal"
     if b.outcome == WHOLE_RANGE:
         return f">= {b.survives:g}{unit} (whole range)"
-    return f"{b.survives:.4g}{unit}"
+    return f"{b.survives:.4g}{unit} (fails at {b.fails:.4g})"
 
 
 def margin(b: Boundary | None, start: float) -> float:
@@ -198,6 +198,19 @@ def write_atlas(out_dir: str | Path, selected: list[ChapterAtlas], result: Resul
     path = out / "atlas.md"
     path.write_text("\n".join(lines) + "\n")
     return path
+
+
+def summary(atlas: ChapterAtlas, result: Result, link: str) -> str:
+    """The chapter's atlas as a section of its ledger report (``reproduce --atlas``)."""
+    lines = [
+        "## Robustness atlas",
+        "",
+        f"Survives when: {atlas.survival.text} ({atlas.survival.criterion()}). "
+        f"Figures and the map: [{link}]({link}).",
+        "",
+        *_markdown(rows(atlas, result)),
+    ]
+    return "\n".join(lines) + "\n"
 
 
 def _stem(key: str) -> str:

@@ -43,15 +43,15 @@ def _middle(lo: float, hi: float, integer: bool) -> float:
 
 def search(nominal: float, extreme: float, resolution: float, integer: bool = False) -> Search:
     """Bracket [nominal, extreme] (the severity grows from ``nominal`` toward ``extreme``, in
-    either direction), then bisect until the bracket is no wider than ``resolution`` (whole
-    steps on an ``integer`` axis: until they are neighbours)."""
+    either direction), then bisect until the bracket is no wider than ``resolution`` (on an
+    ``integer`` axis whole steps, at least 1: a resolution of 1 ends on neighbours)."""
     verdict = yield [nominal, extreme]
     if not verdict[nominal]:
         return Boundary(None, nominal, FAILS_NOMINAL)
     if verdict[extreme]:
         return Boundary(extreme, None, WHOLE_RANGE)
     lo, hi = nominal, extreme
-    step = 1.0 if integer else resolution
+    step = max(1.0, resolution) if integer else resolution
     while abs(hi - lo) > step:
         mid = _middle(lo, hi, integer) if lo < hi else -_middle(-lo, -hi, integer)
         if mid in (lo, hi):

@@ -337,6 +337,9 @@ def reproduce(
     chapter: str = typer.Argument(..., help="chapter (e.g. ch07) or all"),
     out: Path | None = typer.Option(None, help="output directory"),
     workers: int = typer.Option(2, help="processes running the scenarios (1: this one)"),
+    with_atlas: bool = typer.Option(
+        False, "--atlas", help="also the chapter's robustness atlas (--quick), in the report"
+    ),
 ) -> None:
     """Run a chapter's book scenarios and write report.md with the claims and figures."""
     try:
@@ -353,6 +356,8 @@ def reproduce(
 
                 results = evaluate(ch, out_dir, step, workers=workers)
             path = write_report(ch, results, out_dir)
+            if with_atlas:
+                _atlas_section(ch, out_dir, path, workers)
             table = Table("claim", "measured", "status", title=f"chapter {ch}")
             for r in results:
                 color = "green" if r.status != "not reproduced" else "red"
@@ -361,6 +366,26 @@ def reproduce(
             console.print(f"wrote {path}")
     except ObsMujocoError as exc:
         _fail(exc)
+
+
+def _atlas_section(chapter: str, out_dir: Path, report: Path, workers: int) -> None:
+    """The chapter's quick atlas in ``out_dir/atlas``, its table appended to the report."""
+    from .atlas import Options, run_atlas, select
+    from .atlas_report import summary, write_atlas
+
+    selected = select(chapter)
+    with _progress() as prog:
+        task = prog.add_task(f"{chapter}: atlas", total=None)
+        result = run_atlas(
+            selected,
+            out_dir / "atlas",
+            Options.quick(),
+            workers=workers,
+            on_round=lambda k, n: prog.update(task, description=f"{chapter}: atlas round {k}"),
+        )
+    write_atlas(out_dir / "atlas", selected, result)
+    with report.open("a") as fh:
+        fh.write("\n" + summary(selected[0], result, "atlas/atlas.md"))
 
 
 @app.command()

@@ -147,8 +147,8 @@ def is_report(path: Path, chapter: str) -> bool:
 
 def check_report_folder(out: Path, chapter: str, option: str = "--out") -> Path:
     """A folder a chapter's report may write: missing, empty or an earlier report of that
-    chapter (its report.md, figures and the campaign folders its claims ran, directly or in a
-    folder of campaigns)."""
+    chapter (its report.md, figures, the campaign folders its claims ran, directly or in a
+    folder of campaigns, and its atlas folder)."""
     target = refuse_protected(out, option)
     if not target.is_dir() or not _names(target):
         return target
@@ -159,6 +159,7 @@ def check_report_folder(out: Path, chapter: str, option: str = "--out") -> Path:
         and p.suffix != ".png"
         and not is_campaign_folder(p)
         and not _holds_campaigns(p)
+        and not (p / ATLAS_SPEC).is_file()
     ]
     if not is_report(target / REPORT, chapter) or strays:
         raise OutputError(

@@ -14,6 +14,7 @@ from obs_mujoco.atlas import Options, run_atlas, select
 from obs_mujoco.atlas_report import write_atlas
 from obs_mujoco.boundary import FAILS_NOMINAL, INSIDE, WHOLE_RANGE, holds_share, search
 from obs_mujoco.errors import OutputError
+from obs_mujoco.scenario import Scenario
 from obs_mujoco.survival import Bound, Survival
 
 
@@ -98,7 +99,8 @@ def test_the_report_has_the_table_the_figures_and_the_map(scalar_atlas):
     out, result = scalar_atlas
     text = write_atlas(out, select("demo"), result).read_text()
     assert "| design | axis | survives up to | baseline survives up to | ratio |" in text
-    assert "| k = 5 | `delay.action` (from 0) | 2 periods | 5 periods | 0.40 |" in text
+    row = "| k = 5 | `delay.action` (from 0) | 2 periods (fails at 3) | 5 periods (fails at 6) | 0.40 |"
+    assert row in text
     assert "survives less than the baseline" in text
     for name in ("atlas_demo_delay.action.png", "atlas_demo_map.png"):
         assert (out / name).is_file() and name in text
@@ -128,7 +130,7 @@ def test_the_cli_atlas_quick_and_its_errors(tmp_path):
         terminal_width=200,
     )
     assert res.exit_code == 0, res.output
-    assert "2 periods" in res.output and (out / "atlas.md").is_file()
+    assert "2 periods (fails at 3)" in res.output and (out / "atlas.md").is_file()
 
 
 @pytest.mark.slow
@@ -172,3 +174,33 @@ def test_a_killed_worker_gives_the_same_atlas(tmp_path, scalar_atlas):
             except subprocess.TimeoutExpired:
                 os.killpg(p.pid, signal.SIGKILL)
         log.close()
+
+
+# ------------------------------------------------------------------------- chapters' atlases
+def test_every_chapter_declares_its_atlas_with_five_axes_and_a_map():
+    from obs_mujoco.atlas import atlases
+    from obs_mujoco.chapters import CHAPTERS, readme
+
+    found = atlases()
+    assert set(found) == set(CHAPTERS)
+    for chapter, atlas in found.items():
+        keys = [a.key for a in atlas.axes]
+        assert len(keys) >= 5 and len(set(keys)) == len(keys), chapter
+        assert set(atlas.grid) <= set(keys), chapter
+        text = " ".join(readme(chapter).read_text().split())
+        assert '<a id="atlas"></a>' in text and atlas.survival.text in text, chapter
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("chapter", ["ch01", "ch02", "ch03", "ch04", "ch05", "ch06", "ch07",
+                                     "ch08", "ch09", "ch10"])
+def test_the_book_design_survives_at_nominal(chapter):
+    from obs_mujoco.atlas import atlases
+    from obs_mujoco.campaign import evaluate_point
+
+    atlas = atlases()[chapter]
+    design = atlas.design
+    row = evaluate_point(
+        Scenario.make(atlas.scenario, design.controller, dict(atlas.settings) | dict(design.settings))
+    )
+    assert atlas.criterion_of(design).holds(row), (row["status"], atlas.survival.criterion())

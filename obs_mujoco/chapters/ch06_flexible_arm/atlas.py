@@ -17,9 +17,10 @@ declare(
             (Bound(("y/theta1.max", "y/theta2.max"), "<=", TRACKING_BOUND, "rad"),),
         ),
         why=(
-            "The book's Fig 6.x tracks within a few hundredths of a radian after the first "
-            "second; 0.1 rad by 2 s asks that it still tracks. The tip deflection is not "
-            "bounded: the book gives no range for it (README#atlas)."
+            "The book's Table 6.4 gives tracking times of 0.3 and 0.4 s (0.28 / 0.64 s here); "
+            "0.1 rad from 2 s on asks that the arm still tracks, with margin. The tip "
+            "deflection is not bounded: the lumped link 2 already leaves Fig 6.7's ranges "
+            "(the ledger's Fig 6.7 row)."
         ),
         design=Design("composite control", "composite"),
         baseline=Design("rigid computed torque", "rigid_ct"),

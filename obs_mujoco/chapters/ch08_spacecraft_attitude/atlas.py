@@ -16,8 +16,9 @@ declare(
             (Bound(("scenario.final_error_deg",), "<=", POINTING_BOUND, "deg"),),
         ),
         why=(
-            "The book's Figs 8.x settle to a few degrees with magnetic torquers only (2.8 deg "
-            "here); 5 deg says the design still points."
+            "Figs 8.15-8.16 show an attitude error that settles to a few degrees with "
+            "magnetic torquers only (2.8 deg at the end here); 5 deg says the design still "
+            "points."
         ),
         design=Design("DOB-based SMC", "dob"),
         baseline=Design("baseline SMC", "baseline"),

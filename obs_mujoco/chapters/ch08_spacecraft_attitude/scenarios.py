@@ -101,10 +101,28 @@ def replay_qpos(run: Run) -> np.ndarray:
     return np.column_stack([np.zeros((len(run.t), 3)), q])
 
 
+@dataclass(frozen=True)
+class PrincipalInertia:
+    """The plant's principal inertias (kg m^2), what ``param.spacecraft.J<i>`` scales."""
+
+    J1: float
+    J2: float
+    J3: float
+
+
+def plant_inertia(inertia: Inertia, J: np.ndarray) -> np.ndarray:
+    """``J`` with its principal inertias scaled as the challenges ask: D J D with
+    D = diag(sqrt(J_i' / J_i)), so J_ii' = J_ii scale_i and J stays positive definite (the
+    design's bounds, and its reaching condition (8.48a), stay the nominal inertia's)."""
+    nominal = PrincipalInertia(inertia.J1, inertia.J2, inertia.J3)
+    actual = plant_parameters(nominal)
+    scale = np.sqrt([actual.J1 / nominal.J1, actual.J2 / nominal.J2, actual.J3 / nominal.J3])
+    return J if np.all(scale == 1.0) else scale[:, None] * J * scale[None, :]
+
+
 def build(s: SpacecraftSettings) -> Setup:
     inertia, env = Inertia(), environment(s)
-    actual = plant_parameters(inertia)
-    J = actual.Jn if s.ideal_inertia else actual.J_true()
+    J = plant_inertia(inertia, inertia.Jn if s.ideal_inertia else inertia.J_true())
     p = plant_params(J, plant_parameters(env))
     Jn = inertia.Jn
     names = ("q1", "q2", "q3", "q4", "w1", "w2", "w3")

@@ -88,7 +88,7 @@ declare(
             Axis("param.plant.gain", extreme=8.0, resolution=0.01, unit="x"),
             Axis("delay.action", extreme=6, resolution=1, integer=True, unit="periods"),
             Axis("rate.scale", extreme=8, resolution=1, integer=True, unit="x"),
-            Axis("dropout.p", extreme=0.9, resolution=0.05, seeds=5, unit="probability"),
+            Axis("dropout.p", extreme=0.9, resolution=0.05, seeds=5),
             Axis("noise.x", extreme=2.0, resolution=0.05, seeds=5, unit="1"),
         ),
         grid=("param.plant.gain", "delay.action"),
