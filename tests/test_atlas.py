@@ -126,7 +126,9 @@ def test_the_cli_atlas_quick_and_its_errors(tmp_path):
     assert res.exit_code == 2 and "no axis 'delay.nope'" in res.output
     out = tmp_path / "a"
     res = CliRunner().invoke(
-        app, ["atlas", "demo", "--quick", "--axes", "delay.action", "--out", str(out)],
+        app,
+        ["atlas", "demo", "--quick", "--resolution", "0.25", "--axes", "delay.action",
+         "--out", str(out)],
         terminal_width=200,
     )
     assert res.exit_code == 0, res.output

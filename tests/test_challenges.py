@@ -305,6 +305,7 @@ def test_every_scenario_accepts_the_whole_vocabulary(name):
     three_samples(name, every_challenge(name))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("name", "duration"), [(ARM, 0.05), ("ch10.book", 0.5)])
 def test_a_challenge_campaign_runs_and_its_report_names_the_axes(name, duration, tmp_path):
     from obs_mujoco.campaign import points, run_campaign

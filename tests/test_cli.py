@@ -47,7 +47,7 @@ def test_run_without_scenario_runs_the_default(tmp_path, monkeypatch):
 def test_unknown_names_exit_2_and_suggest_the_close_ones_or_list_them_all(tmp_path):
     res = invoke("run", "demo.pendulum.odee", "--out", str(tmp_path))
     assert res.exit_code == 2 and "did you mean demo.pendulum.ode or demo.pendulum.mujoco? " \
-        "(49 valid: obs-mujoco list)" in res.output.replace("\n", " ")
+        "(50 valid: obs-mujoco list)" in res.output.replace("\n", " ")
     res = invoke("run", "zzz", "--out", str(tmp_path))
     assert res.exit_code == 2 and "demo.pendulum.mujoco, demo.pendulum.ode" in res.output
     res = invoke("run", "demo.pendulum.ode", "--set", "gain=3", "--out", str(tmp_path))
@@ -67,7 +67,7 @@ def test_unknown_names_exit_2_and_suggest_the_close_ones_or_list_them_all(tmp_pa
     (["run", "--durations", "2"], "no option --durations; did you mean --duration? (see "
                                   "obs-mujoco run --help)"),
     (["run", "--set"], "Option '--set' requires an argument."),
-    (["runn"], "no command 'runn'; did you mean run? (8 valid) (see obs-mujoco --help)"),
+    (["runn"], "no command 'runn'; did you mean run? (9 valid) (see obs-mujoco --help)"),
     (["campaign"], "Missing argument 'scenario'. (see obs-mujoco campaign --help)"),
     (["run", "--durations", "2", "--debug"], "no option --durations; did you mean --duration?"),
 ])
