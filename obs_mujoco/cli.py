@@ -559,6 +559,60 @@ def atlas(
     console.print(f"wrote {path}")
 
 
+@app.command("docs")
+def docs_cmd(
+    out: Path = typer.Option(Path("site"), help="where the site is built"),
+    results: bool = typer.Option(
+        True, "--results/--no-results", help="fresh ledger and atlas results first"
+    ),
+    chapters_: str | None = typer.Option(
+        None, "--chapters", help="comma-separated chapters whose results to refresh (default all)"
+    ),
+    atlas_from: Path | None = typer.Option(
+        None, help="an atlas folder to show instead of running `atlas all --quick`"
+    ),
+    workers: int = typer.Option(2, help="processes running the scenarios"),
+) -> None:
+    """The documentation site: fresh reproduce and atlas results into docs/results, then
+    mkdocs build --strict into --out (open OUT/index.html)."""
+    from . import docs_site
+
+    try:
+        root = docs_site.project_root()
+        refuse_protected(out)
+        results_dir = root / "docs" / docs_site.RESULTS
+        if results:
+            chosen = [c.strip() for c in (chapters_ or "").split(",") if c.strip()]
+            for ch in chosen or chapters():
+                work = Path("runs") / "docs" / ch
+                with _progress() as prog:
+                    task = prog.add_task(ch, total=None)
+
+                    def step(desc: str, i: int, n: int, task: Any = task, ch: str = ch) -> None:
+                        prog.update(task, description=f"{ch}: {desc}", completed=i, total=n)
+
+                    found = evaluate(ch, work, step, workers=workers)
+                docs_site.copy_results(Path(write_report(ch, found, work)).parent, results_dir / ch)
+            atlas_dir = atlas_from
+            if atlas_dir is None:
+                from .atlas import Options, run_atlas, select
+                from .atlas_report import write_atlas
+
+                atlas_dir = Path("runs") / "docs" / "atlas"
+                selected = select("all")
+                write_atlas(
+                    atlas_dir,
+                    selected,
+                    run_atlas(selected, atlas_dir, Options.quick(), None, workers),
+                )
+            docs_site.copy_results(atlas_dir, results_dir / "atlas")
+            (results_dir / "commit.txt").write_text(docs_site.commit(root) + "\n")
+        docs_site.build(root, out)
+    except ObsMujocoError as exc:
+        _fail(exc)
+    console.print(f"wrote {out}/ (open {out}/index.html)")
+
+
 @app.command("campaign-report")
 def campaign_report_cmd(folder: Path = typer.Argument(..., help="campaign directory")) -> None:
     """Write report.md and its figures for a campaign folder."""
