@@ -67,7 +67,7 @@ def test_unknown_names_exit_2_and_suggest_the_close_ones_or_list_them_all(tmp_pa
     (["run", "--durations", "2"], "no option --durations; did you mean --duration? (see "
                                   "obs-mujoco run --help)"),
     (["run", "--set"], "Option '--set' requires an argument."),
-    (["runn"], "no command 'runn'; did you mean run? (9 valid) (see obs-mujoco --help)"),
+    (["runn"], "no command 'runn'; did you mean run? (10 valid) (see obs-mujoco --help)"),
     (["campaign"], "Missing argument 'scenario'. (see obs-mujoco campaign --help)"),
     (["run", "--durations", "2", "--debug"], "no option --durations; did you mean --duration?"),
 ])

@@ -27,7 +27,8 @@ def test_run_json_records_versions_python_platform_and_commit(tmp_path) -> None:
 def test_every_dependency_is_bounded_and_pinned() -> None:
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
     extras = project["optional-dependencies"]
-    deps = project["dependencies"] + extras["test"] + extras["mutation"]
+    own = f"{project['name']}["  # an extra of this package itself (test takes docs)
+    deps = [d for d in project["dependencies"] + sum(extras.values(), []) if not d.startswith(own)]
     pins = {re.split(r"==", line)[0].lower().replace("_", "-")
             for line in (ROOT / "constraints.txt").read_text().splitlines()
             if line and not line.startswith("#")}
