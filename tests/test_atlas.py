@@ -17,6 +17,8 @@ from obs_mujoco.errors import OutputError
 from obs_mujoco.scenario import Scenario
 from obs_mujoco.survival import Bound, Survival
 
+pytestmark = pytest.mark.xdist_group("atlas")  # one worker builds the module's atlas
+
 
 def drive(s, holds):
     """Run a search against a criterion ``holds(value)``; (boundary, values asked)."""
@@ -206,3 +208,23 @@ def test_the_book_design_survives_at_nominal(chapter):
         Scenario.make(atlas.scenario, design.controller, dict(atlas.settings) | dict(design.settings))
     )
     assert atlas.criterion_of(design).holds(row), (row["status"], atlas.survival.criterion())
+
+
+@pytest.mark.slow
+def test_reproduce_with_atlas_appends_the_chapters_table(tmp_path):
+    from typer.testing import CliRunner
+
+    from obs_mujoco.cli import app
+
+    out = tmp_path / "rep"
+    res = CliRunner().invoke(
+        app, ["reproduce", "demo", "--atlas", "--out", str(out), "--workers", "1"]
+    )
+    assert res.exit_code == 0, res.output
+    report = (out / "demo" / "report.md").read_text()
+    assert "## Robustness atlas" in report and "| k = 5 | `delay.action` (from 0) |" in report
+    assert (out / "demo" / "atlas" / "atlas.md").is_file()
+    again = CliRunner().invoke(
+        app, ["reproduce", "demo", "--atlas", "--out", str(out), "--workers", "1"]
+    )
+    assert again.exit_code == 0, again.output  # its own report folder, atlas included

@@ -13,6 +13,7 @@ from obs_mujoco.chapters import CHAPTERS, readme
 from obs_mujoco.docs_site import chapter_page
 
 ROOT = Path(__file__).resolve().parents[1]
+pytestmark = pytest.mark.xdist_group("docs")  # one worker builds the site
 
 
 @pytest.fixture(scope="module")
