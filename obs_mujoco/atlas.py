@@ -422,7 +422,8 @@ def run_atlas(
     on_round: Callable[[int, int], None] | None = None,
 ) -> Result:
     """Find the atlas of ``selected`` in ``out_dir`` (resumed from its runs), write its
-    evaluations (``atlas.parquet``) and return it."""
+    evaluations (``atlas.parquet``: each verdict and criterion metric beside its run's row,
+    ``run.setting.<challenge>``, ``run.setting.seed``, ``run.<metric>``) and return it."""
     out = check_atlas_folder(Path(out_dir))
     out.parent.mkdir(parents=True, exist_ok=True)
     spec = specification(selected, options)
@@ -430,7 +431,11 @@ def run_atlas(
         bind(out, spec)
         with points_on(out, scheduler, workers) as points:
             result = find_boundaries(selected, points, options, on_round)
-        _write_table(out / "atlas.parquet", result.table())
+            runs = pd.DataFrame([points.rows[e.key] for e in result.evaluations])
+        table = result.table()
+        if len(table):  # each evaluation beside its run's row: challenges, seed, metrics
+            table = pd.concat([table, runs.drop(columns=["key"]).add_prefix("run.")], axis=1)
+        _write_table(out / "atlas.parquet", table)
     return result
 
 

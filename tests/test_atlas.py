@@ -88,6 +88,20 @@ def test_the_search_finds_the_closed_form_margins(scalar_atlas):
     assert b[("demo", "k = 2.5", "param.plant.gain")].outcome == WHOLE_RANGE
 
 
+def test_every_evaluation_is_a_parquet_row_with_its_challenge_seed_metrics_and_verdict(
+    scalar_atlas,
+):
+    import pandas as pd
+
+    out, result = scalar_atlas
+    table = pd.read_parquet(out / "atlas.parquet")
+    assert len(table) == len(result.evaluations)
+    delayed = table[(table["axis"] == "delay.action") & (table["design"] == "k = 5")]
+    assert np.array_equal(delayed["value"], delayed["run.setting.delay.action"])
+    assert set(delayed["run.setting.seed"]) == {0}
+    assert (delayed["holds"] == (delayed["run.y/x.max"] <= 1.0)).all()
+
+
 def test_the_atlas_resumes_to_the_same_result_without_new_runs(scalar_atlas):
     out, result = scalar_atlas
     runs = len(list((out / "results").glob("*.parquet")))
