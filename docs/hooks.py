@@ -4,7 +4,7 @@ from pathlib import Path
 
 from mkdocs.structure.files import File, Files
 
-from obs_mujoco.docs_site import pages
+from obs_mujoco.docs_site import pages, without_roles
 
 
 def on_files(files: Files, config) -> Files:
@@ -12,3 +12,7 @@ def on_files(files: Files, config) -> Files:
     for path, content in pages(docs, docs.parent).items():
         files.append(File.generated(config, path, content=content))
     return files
+
+
+def on_page_content(html: str, page, config, files) -> str:
+    return without_roles(html)

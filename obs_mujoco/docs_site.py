@@ -26,6 +26,8 @@ INTERFACES = (
 )
 _README_LINK = re.compile(r"\[([^\]]*)\]\([^)]*README\.md#([\w-]+)\)")
 _IMAGE = re.compile(r"!\[([^\]]*)\]\(([^)/]+\.png)\)")
+#: a docstring's Sphinx role before its code (``:class:`~obs_mujoco.rig.Setup```, rendered)
+_ROLE = re.compile(r":(?:mod|class|func|meth|attr|data|exc|obj):(<code>)~?")
 
 
 def commit(root: Path) -> str:
@@ -201,6 +203,11 @@ def build(root: Path, out: Path) -> None:
     if proc.returncode != 0:
         lines = [ln for ln in (proc.stderr or proc.stdout).splitlines() if ln.strip()]
         raise OutputError(f"mkdocs build failed: {lines[-1] if lines else proc.returncode}")
+
+
+def without_roles(html: str) -> str:
+    """A rendered page with the docstrings' Sphinx roles dropped (the code they mark stays)."""
+    return _ROLE.sub(r"\1", html)
 
 
 def pages(docs: Path, root: Path) -> dict[str, str | bytes]:

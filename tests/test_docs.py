@@ -42,6 +42,7 @@ def test_every_public_name_and_command_has_its_reference_entry(site):
         assert f'id="obs_mujoco.{name}"' in api, name
     for name in ("obs_mujoco.env.make", "controllers.base.Controller", "obs_mujoco.plants.base.Plant"):
         assert f'id="{name}"' in api, name
+    assert ":class:" not in api and ":mod:" not in api  # the docstrings' roles are dropped
     cli = (site / "reference" / "cli" / "index.html").read_text()
     for command in ("run", "show", "reproduce", "campaign", "atlas", "docs", "bench"):
         assert f"obs-mujoco {command}" in cli, command
