@@ -160,8 +160,9 @@ def grid_point(
 
 @dataclass(frozen=True)
 class Options:
-    """How hard the atlas looks: ``resolution`` multiplies each axis's own, ``seeds`` (0: each
-    axis's own) the runs per severity of a random axis, ``grid`` the map's nodes per axis."""
+    """How hard the atlas looks: ``resolution`` multiplies each continuous axis's own,
+    ``seeds`` (0: each axis's own) the runs per severity of a random axis, ``grid`` the map's
+    nodes per axis."""
 
     resolution: float = 1.0
     seeds: int = 0
@@ -171,14 +172,16 @@ class Options:
 
     @classmethod
     def quick(cls, **changes: Any) -> Options:
-        """A coarse look (4 x the resolution, 2 seeds, a 3 x 3 map)."""
+        """A coarse look (4 x the continuous axes' resolution, 2 seeds, a 3 x 3 map)."""
         return replace(cls(resolution=4.0, seeds=2, grid=3), **changes)
 
     def seeds_of(self, axis: Axis) -> int:
         return axis.seeds if self.seeds == 0 or axis.seeds == 1 else self.seeds
 
     def resolution_of(self, axis: Axis) -> float:
-        return axis.resolution * self.resolution
+        """A continuous axis's resolution times the factor; an integer axis keeps its own
+        (whole steps: a coarser one saves a round or two and loses the boundary)."""
+        return axis.resolution if axis.integer else axis.resolution * self.resolution
 
 
 # ----------------------------------------------------------------------------- running points

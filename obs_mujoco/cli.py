@@ -493,9 +493,13 @@ def atlas(
         None, help="comma-separated designs, by label or controller (default: both)"
     ),
     seeds: int = typer.Option(0, help="runs per severity of a random axis (0: each axis's own)"),
-    resolution: float = typer.Option(1.0, help="multiplies each axis's resolution"),
+    resolution: float = typer.Option(
+        1.0, help="multiplies each continuous axis's resolution (integer axes keep theirs)"
+    ),
     grid: int = typer.Option(5, help="nodes per axis of the 2-D map"),
-    quick: bool = typer.Option(False, help="a coarse look: 4 x resolution, 2 seeds, 3 x 3 map"),
+    quick: bool = typer.Option(
+        False, help="a coarse look: 4 x the continuous resolution, 2 seeds, a 3 x 3 map"
+    ),
     out: Path | None = typer.Option(None, help="atlas directory (default runs/atlas-TARGET)"),
     workers: int = typer.Option(2, help="local cluster: process workers, one thread each"),
     scheduler: str | None = typer.Option(
