@@ -3,6 +3,8 @@ claims ledger asks first), and small test doubles (an RK4 written out, a two-rul
 solver whose returned point a test corrupts)."""
 import ctypes
 import platform
+from collections.abc import Iterator
+from contextlib import contextmanager
 from functools import lru_cache
 from pathlib import Path
 from typing import Callable
@@ -92,3 +94,47 @@ def zero_if(keep: Callable[[object], bool]) -> Callable[[list], None]:
             if not keep(v):
                 v.value = np.zeros(v.shape)
     return change
+
+
+@contextmanager
+def external_cluster(folder: Path, workers: int = 2) -> Iterator[tuple[str, list]]:
+    """A Dask scheduler and ``workers`` worker processes (no nanny), as the README's scale-out
+    commands start them; yields the scheduler's address and the processes (scheduler first),
+    all stopped at the end."""
+    import json
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    sched_file = folder / "scheduler.json"
+    log = open(folder / "dask.log", "w")
+
+    def start(args: list[str]) -> subprocess.Popen:
+        return subprocess.Popen([sys.executable, "-m", "dask", *args], stdout=log,
+                                stderr=subprocess.STDOUT, start_new_session=True)
+
+    procs = [start(["scheduler", "--scheduler-file", str(sched_file), "--port", "0",
+                    "--no-dashboard"])]
+    try:
+        end = time.monotonic() + 60
+        while not sched_file.exists():
+            if time.monotonic() > end:
+                raise TimeoutError(f"{sched_file} not written within 60 s")
+            time.sleep(0.2)
+        address = json.loads(sched_file.read_text())["address"]
+        for _ in range(workers):
+            procs.append(start(["worker", address, "--nthreads", "1", "--no-nanny",
+                                "--no-dashboard"]))
+        yield address, procs
+    finally:
+        for p in procs:
+            if p.poll() is None:
+                os.killpg(p.pid, signal.SIGTERM)
+        for p in procs:
+            try:
+                p.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+        log.close()

@@ -5,7 +5,6 @@ and report behave."""
 import math
 import os
 import signal
-import subprocess
 
 import numpy as np
 import pytest
@@ -155,22 +154,11 @@ def test_the_cli_atlas_quick_and_its_errors(tmp_path):
 def test_a_killed_worker_gives_the_same_atlas(tmp_path, scalar_atlas):
     """A scheduler and two workers as processes; one is killed after the first round: the
     atlas completes on the other and equals the one found without the kill."""
-    import json
-
-    from test_campaign import _start, _wait_for
+    from shared import external_cluster
 
     from obs_mujoco.atlas import find_boundaries, points_on
 
-    sched_file = tmp_path / "scheduler.json"
-    log = open(tmp_path / "dask.log", "w")
-    procs = [_start(["scheduler", "--scheduler-file", str(sched_file), "--port", "0",
-                     "--no-dashboard"], log)]
-    try:
-        _wait_for(sched_file)
-        address = json.loads(sched_file.read_text())["address"]
-        for _ in range(2):
-            procs.append(_start(["worker", address, "--nthreads", "1", "--no-nanny",
-                                 "--no-dashboard"], log))
+    with external_cluster(tmp_path) as (address, procs):
 
         def kill_after_first(k: int, n: int) -> None:
             if k == 1:
@@ -182,16 +170,6 @@ def test_a_killed_worker_gives_the_same_atlas(tmp_path, scalar_atlas):
         assert procs[2].wait(timeout=10) != 0
         assert result.boundaries == scalar_atlas[1].boundaries
         assert np.array_equal(result.table()["holds"], scalar_atlas[1].table()["holds"])
-    finally:
-        for p in procs:
-            if p.poll() is None:
-                os.killpg(p.pid, signal.SIGTERM)
-        for p in procs:
-            try:
-                p.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                os.killpg(p.pid, signal.SIGKILL)
-        log.close()
 
 
 # ------------------------------------------------------------------------- chapters' atlases

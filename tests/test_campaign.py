@@ -1,9 +1,6 @@
 import json
 import os
 import signal
-import subprocess
-import sys
-import time
 
 import numpy as np
 import pandas as pd
@@ -84,34 +81,14 @@ def test_outcome_rates_count_divergence() -> None:
     assert rates.loc[1e3, "done"] == 0.5 and rates.loc[1e3, "error"] == 0.5
 
 
-def _start(args: list[str], log) -> subprocess.Popen:  # noqa: ANN001
-    return subprocess.Popen([sys.executable, "-m", "dask", *args], stdout=log,
-                            stderr=subprocess.STDOUT, start_new_session=True)
-
-
-def _wait_for(path, timeout: float = 60.0) -> None:  # noqa: ANN001
-    end = time.monotonic() + timeout
-    while not path.exists():
-        if time.monotonic() > end:
-            raise TimeoutError(f"{path} not written within {timeout} s")
-        time.sleep(0.2)
-
-
 @pytest.mark.slow
 def test_external_scheduler_and_workers_survive_a_killed_worker(tmp_path) -> None:
     """A scheduler and two workers as separate processes (what the README's scale-out
     commands start); one worker is killed after the first point: nothing finished is lost and
     the campaign completes on the other."""
-    sched_file = tmp_path / "scheduler.json"
-    log = open(tmp_path / "dask.log", "w")
-    procs = [_start(["scheduler", "--scheduler-file", str(sched_file), "--port", "0",
-                     "--no-dashboard"], log)]
-    try:
-        _wait_for(sched_file)
-        address = json.loads(sched_file.read_text())["address"]
-        for _ in range(2):
-            procs.append(_start(["worker", address, "--nthreads", "1", "--no-nanny",
-                                 "--no-dashboard"], log))
+    from shared import external_cluster
+
+    with external_cluster(tmp_path) as (address, procs):
         from distributed import Client
         with Client(address, timeout=30) as c:
             c.wait_for_workers(2, timeout=60)
@@ -128,16 +105,6 @@ def test_external_scheduler_and_workers_survive_a_killed_worker(tmp_path) -> Non
         assert procs[2].wait(timeout=10) != 0          # really killed
         assert len(table) == 8 and (table["status"] == "done").all()
         assert first[0] in set(table["key"]) and len(set(first)) == 8
-    finally:
-        for p in procs:
-            if p.poll() is None:
-                os.killpg(p.pid, signal.SIGTERM)
-        for p in procs:
-            try:
-                p.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                os.killpg(p.pid, signal.SIGKILL)
-        log.close()
 
 
 def test_load_results_of_an_empty_folder_is_empty(tmp_path) -> None:
