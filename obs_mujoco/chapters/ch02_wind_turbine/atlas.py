@@ -3,10 +3,10 @@ wind steps of Fig 2.9 (README#atlas)."""
 
 from ...atlas import Axis, ChapterAtlas, Design, declare
 from ...survival import Bound, Survival
+from .model import RPM
 
 #: rotor overspeed below 1.5 rpm over the whole run (rad/s on the filtered speed error)
-RPM = 2 * 3.141592653589793 / 60
-OVERSPEED_BOUND = 1.5 * RPM
+OVERSPEED_BOUND = 1.5 / RPM
 
 declare(
     ChapterAtlas(

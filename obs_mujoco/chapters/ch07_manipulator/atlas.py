@@ -3,9 +3,7 @@ computed torque on the same Pinocchio model (README#atlas)."""
 
 from ...atlas import Axis, ChapterAtlas, Design, declare
 from ...survival import Bound, Survival
-
-#: the book's tracking claim (Figs 7.2, 7.5): |e| below 5e-3 rad on [4, 12] s
-TRACKING_BOUND, WINDOW_START = 5e-3, 4.0
+from .claims import TRACKED, TRACKED_FROM
 
 declare(
     ChapterAtlas(
@@ -14,7 +12,7 @@ declare(
         survival=Survival(
             "the arm still tracks: no divergence and max |e| of every joint on [4, 12] s below "
             "5e-3 rad",
-            (Bound(("y/q1.max", "y/q2.max", "y/q3.max"), "<=", TRACKING_BOUND, "rad"),),
+            (Bound(("y/q1.max", "y/q2.max", "y/q3.max"), "<=", TRACKED, "rad"),),
         ),
         why="The bound and window are the book's claim for Figs 7.2 and 7.5.",
         design=Design("adaptive global SMC", "agsmc"),
@@ -29,6 +27,6 @@ declare(
             Axis("mismatch", extreme=0.3, resolution=0.05, unit="x"),
         ),
         grid=("delay.action", "param.*.mass"),
-        settings=(("metrics_from", WINDOW_START),),
+        settings=(("metrics_from", TRACKED_FROM.t0),),
     )
 )

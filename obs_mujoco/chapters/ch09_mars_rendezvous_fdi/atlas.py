@@ -3,9 +3,7 @@ thruster fault of ch09.fault (README#atlas). The chapter has no FDI baseline."""
 
 from ...atlas import Axis, ChapterAtlas, Design, declare
 from ...survival import Bound, Survival
-
-#: detected within 10 s, isolated correctly, no alarm before the fault
-DETECTION_WINDOW = 10.0  # s
+from .fdi import DETECTION_WINDOW
 
 declare(
     ChapterAtlas(

@@ -23,7 +23,7 @@ from ...run import Run
 from ...scenario import Scenario
 from ...synthesis.uio import hinf_uio
 from .design import ALPHA, ALPHA_MAX, bank, pade_augmented, set_directions
-from .fdi import EFFECT_MIN
+from .fdi import DETECTION_WINDOW, EFFECT_MIN
 from .model import SETS, Chaser, linear_model
 
 if TYPE_CHECKING:
@@ -300,11 +300,11 @@ def check_false_alarms(runs: dict[str, Run]) -> Outcome:
     )
 
 
-#: the share of effective faults to detect within 10 s, the largest median delay (s) and the
+#: the share of effective faults to detect within DETECTION_WINDOW, the largest median delay (s) and the
 #: share of the detected to isolate correctly, for faults that may have no effect
 DETECTED_SHARE, MEDIAN_DELAY, ISOLATED_SHARE = 0.6, 5.0, 0.5
 PARTIAL_CRITERION = (
-    f"of the effective faults >= {DETECTED_SHARE:.0%} detected within 10 s, "
+    f"of the effective faults >= {DETECTED_SHARE:.0%} detected within {DETECTION_WINDOW:g} s, "
     f"median delay < {MEDIAN_DELAY:g} s, >= {ISOLATED_SHARE:.0%} of the "
     f"detected isolated correctly"
 )
@@ -350,7 +350,7 @@ def _partial_faults(kind: str) -> Outcome:
     eff = max(r["effective"], 1)
     return Outcome(
         f"{r['without_effect']} of {r['runs']} faults without effect (thruster idle); "
-        f"of {r['effective']} effective: {r['detected_10s']} detected within 10 s "
+        f"of {r['effective']} effective: {r['detected_10s']} detected within {DETECTION_WINDOW:g} s "
         f"(median delay {r['delay_median_s']:.1f} s), {r['isolated_correctly']} of "
         f"{r['detected']} detected isolated correctly",
         r["effective"] > 0

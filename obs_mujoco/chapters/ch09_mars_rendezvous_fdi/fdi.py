@@ -22,6 +22,7 @@ T_ARMED = 20.0  # s: the detector is armed after the transient
 WINDOW = 5.0  # s: isolation window after the alarm
 BIAS = (10.0, 1.0)  # s before the alarm: the bias window
 EFFECT_MIN = 0.005  # mean ON-time change that makes a fault effective
+DETECTION_WINDOW = 10.0  # s: a fault detected within it counts as detected (Monte Carlo, atlas)
 
 
 def alarm_time(run: Run, threshold: float) -> float | None:

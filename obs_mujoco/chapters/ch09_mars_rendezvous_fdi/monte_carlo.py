@@ -16,7 +16,7 @@ import pandas as pd
 from ...campaign import run_campaign
 from ...campaign_report import markdown_table, write_report
 from ...scenario import Scenario
-from .fdi import EFFECT_MIN
+from .fdi import DETECTION_WINDOW, EFFECT_MIN
 
 CALIBRATION_RUNS = 12
 FAULT_TYPES = ("stuck_open", "stuck_closed", "loss")
@@ -81,7 +81,7 @@ def fdi_table(faults: pd.DataFrame) -> pd.DataFrame:
             "runs": len(d),
             "effective": len(eff),
             "detected": int(det.shape[0]),
-            "detected_10s": int((det["scenario.delay"] <= 10).sum()),
+            "detected_10s": int((det["scenario.delay"] <= DETECTION_WINDOW).sum()),
             "delay_median_s": float(det["scenario.delay"].median()),
             "delay_max_s": float(det["scenario.delay"].max()),
             "isolated_correctly": int(ok.shape[0]),

@@ -3,9 +3,7 @@ with the same thresholds, both beside the same runs (README#atlas)."""
 
 from ...atlas import Axis, ChapterAtlas, Design, declare
 from ...survival import Bound, Survival
-
-#: both faults detected within 0.1 s, no false alarm (the ledger's detection row)
-DETECTION_DELAY = 0.1  # s
+from .scenarios import DETECTION_DELAY
 
 
 def detects(monitor: str) -> Survival:

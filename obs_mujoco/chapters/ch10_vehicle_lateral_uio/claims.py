@@ -16,6 +16,7 @@ from ...scenario import Scenario
 from ...synthesis import design_lpv_uio
 from .model import CBAR, Ebar, vertices, zero_dynamics
 from .scenarios import (
+    DETECTION_DELAY,
     RECONSTRUCTED_NOTE,
     T_FA,
     T_FA_END,
@@ -237,7 +238,7 @@ def check_detection(runs: dict[str, Run]) -> Outcome:
         and d["false_s"] == 0
         and d["delay_a"] is not None
         and d["delay_s"] is not None
-        and max(d["delay_a"], d["delay_s"]) < 0.1
+        and max(d["delay_a"], d["delay_s"]) < DETECTION_DELAY
     )
 
     def shown(x: float | None) -> str:
@@ -401,14 +402,14 @@ for claim in (
     ),
     Claim(
         "R10-detect",
-        "threshold detection without false alarms, delay < 0.1 s",
+        f"threshold detection without false alarms, delay < {DETECTION_DELAY:g} s",
         None,
         (("nominal", NOMINAL),),
         check_detection,
         _alarms_figure,
         reconstructed=True,
         where="not in the source (headings only)",
-        criterion="no false alarm and both delays < 0.1 s",
+        criterion=f"no false alarm and both delays < {DETECTION_DELAY:g} s",
     ),
     Claim(
         "R10-robust",

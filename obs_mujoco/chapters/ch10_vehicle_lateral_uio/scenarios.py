@@ -35,6 +35,8 @@ from .model import CBAR, Bicycle, Ebar, SpeedProfile, VehicleModel, VehicleParam
 RECONSTRUCTED_NOTE = "reconstruction: the source has only the chapter's headings"
 ZETA0 = (0.3, 0.02, 0.0, 0.0)
 T_FA, T_FA_END, T_FS = 10.0, 30.0, 20.0
+#: the largest detection delay of a fault (s): the ledger's detection row and the atlas's criterion
+DETECTION_DELAY = 0.1
 #: what param.<name> scales in the plant (the UIO keeps the nominal model)
 PARAMETERS = (
     PhysicalParameter("vehicle.mass", "m", "kg", "vehicle mass"),
